@@ -1,0 +1,70 @@
+"""Planar rod geometry in the task frame (thesis 4.20, 4.38, 4.39) — the ONE place for it.
+
+Conventions (task frame, SI):
+  * ŷ is the surface normal (into free space), the surface is the line y = 0.
+  * g = (x_g, y_g) is the gripping point; y_g > 0 is its height above the surface [m].
+  * c = (x_c, 0) is the rod's contact point on the surface.
+  * r = c − g = (r_x, r_y) [m]; in contact r_y = −y_g (known), r_x is what the estimator finds.
+  * Object state: l = |r| [m], θ = atan2(r_x, −r_y) [rad], the angle between the rod and −ŷ,
+    positive when the contact lies on the +x̂ side of the gripping point.
+    Hence r_x = l·sin θ, r_y = −l·cos θ, and the height map y_g = g(l, θ) = l·cos θ (4.20).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from . import _checks
+
+
+def height_map(l_m: float, theta_rad: float) -> float:
+    """Height of the gripping point above the surface [m] for a rod of length-to-contact
+    ``l_m`` [m] at angle ``theta_rad`` [rad] with its tip on the surface: y = l·cos θ (4.20)."""
+    return l_m * math.cos(theta_rad)
+
+
+def state_from_contact_vector(r_x_m: float, r_y_m: float) -> tuple[float, float]:
+    """(l [m], θ [rad]) from the contact vector r = c − g [m] (4.38, 4.39)."""
+    return math.hypot(r_x_m, r_y_m), math.atan2(r_x_m, -r_y_m)
+
+
+def contact_vector_from_state(l_m: float, theta_rad: float) -> tuple[float, float]:
+    """(r_x, r_y) [m] from the state (l [m], θ [rad]): r_x = l·sin θ, r_y = −l·cos θ."""
+    return l_m * math.sin(theta_rad), -l_m * math.cos(theta_rad)
+
+
+@dataclass(frozen=True)
+class RodState:
+    """The rod relative to the gripping point, task frame: r = c − g [m].
+
+    Construct from the contact vector (``RodState(r_x_m, r_y_m)``) or from the state
+    (``RodState.from_polar(l_m, theta_rad)``).
+    """
+
+    r_x_m: float
+    r_y_m: float
+
+    def __post_init__(self) -> None:
+        _checks.finite("r_x_m", self.r_x_m, "m")
+        _checks.finite("r_y_m", self.r_y_m, "m")
+
+    @classmethod
+    def from_polar(cls, l_m: float, theta_rad: float) -> "RodState":
+        _checks.non_negative("l_m", l_m, "m")
+        _checks.finite("theta_rad", theta_rad, "rad")
+        return cls(*contact_vector_from_state(l_m, theta_rad))
+
+    @property
+    def l_m(self) -> float:
+        """Distance from the gripping point to the contact point [m] (4.38)."""
+        return math.hypot(self.r_x_m, self.r_y_m)
+
+    @property
+    def theta_rad(self) -> float:
+        """Angle between the rod and −ŷ [rad] (4.39)."""
+        return math.atan2(self.r_x_m, -self.r_y_m)
+
+    @property
+    def height_m(self) -> float:
+        """Height of the gripping point above the tip, −r_y [m] (= l·cos θ, 4.20)."""
+        return -self.r_y_m

@@ -1,0 +1,151 @@
+"""In-process lockstep backend: every node of a run in one process, driven by virtual time.
+
+A discrete-event executor. Wall time is virtual: it jumps straight to the next due wall-clock
+timer (the simulator bridge's 1 ms step timer), so a run goes as fast as the CPU allows and never
+depends on the host's load. Nodes with ``use_sim_time`` follow ``/clock`` as on a real system.
+Messages go through the same CDR bytes as on the wire (serialised at publish, deserialised per
+subscriber), so a publisher may reuse its message object as it can under rclpy, and a subscriber
+gets its own copy. QoS semantics that matter are kept: KEEP_LAST depth per subscription,
+reliability/durability matching, and transient-local latching for late subscribers.
+
+Same inputs and the same seed give bit-identical outputs: delivery is FIFO in publish order and
+simultaneous timers fire in (due time, node creation, timer creation) order.
+"""
+from collections import deque
+
+from .qos import DurabilityPolicy, HistoryPolicy, compatible
+from ._context import Context
+
+
+class _Topic:
+    def __init__(self, name: str, msg_type: type) -> None:
+        self.name = name
+        self.msg_type = msg_type
+        self.publishers: list["_Publisher"] = []
+        self.subscriptions: list["_Subscription"] = []
+
+
+class _Publisher:
+    def __init__(self, context: "InprocContext", topic: _Topic, qos) -> None:
+        self.context, self.topic, self.qos = context, topic, qos
+        latched = qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
+        self.history: deque | None = deque(maxlen=qos.depth) if latched else None
+
+    def publish(self, message) -> None:
+        data = message.serialize()
+        if self.history is not None:
+            self.history.append(data)
+        for sub in self.topic.subscriptions:
+            if compatible(self.qos, sub.subscription.qos_profile):
+                sub.push(data)
+
+    def subscription_count(self) -> int:
+        return sum(compatible(self.qos, s.subscription.qos_profile) for s in self.topic.subscriptions)
+
+    def destroy(self) -> None:
+        if self in self.topic.publishers:
+            self.topic.publishers.remove(self)
+
+
+class _Subscription:
+    def __init__(self, context: "InprocContext", topic: _Topic, subscription) -> None:
+        self.context, self.topic, self.subscription = context, topic, subscription
+        qos = subscription.qos_profile
+        depth = None if qos.history == HistoryPolicy.KEEP_ALL else qos.depth
+        self.queue: deque = deque(maxlen=depth)
+
+    def push(self, data: bytes) -> None:
+        self.queue.append(data)
+        self.context._pending.append(self)
+
+    def deliver_one(self) -> None:
+        if not self.queue:
+            return  # its message was pushed out of a full KEEP_LAST queue
+        data = self.queue.popleft()
+        sub = self.subscription
+        if sub.raw:
+            sub.callback(data)
+            return
+        try:
+            message = sub.msg_type.deserialize(data)
+        except Exception as exc:  # a malformed message never kills the subscriber
+            sub.malformed_count += 1
+            sub.node.get_logger().warning(
+                f"dropped a malformed message on {sub.topic_name}: {exc}", throttle_duration_sec=1.0)
+            return
+        sub.callback(message)
+
+    def destroy(self) -> None:
+        if self in self.topic.subscriptions:
+            self.topic.subscriptions.remove(self)
+
+
+class InprocContext(Context):
+    """Lockstep executor for all nodes in this process."""
+
+    def __init__(self, global_args=None, start_time_ns: int = 0) -> None:
+        super().__init__(global_args)
+        self._now_ns = start_time_ns
+        self._topics: dict[str, _Topic] = {}
+        self._pending: deque[_Subscription] = deque()
+
+    def wall_time_ns(self) -> int:
+        return self._now_ns
+
+    def _topic(self, name: str, msg_type: type) -> _Topic:
+        topic = self._topics.get(name)
+        if topic is None:
+            topic = self._topics[name] = _Topic(name, msg_type)
+        elif topic.msg_type is not msg_type:
+            raise TypeError(f"topic {name} already carries {topic.msg_type.__name__}, "
+                            f"not {msg_type.__name__}")
+        return topic
+
+    def create_publisher_impl(self, node, topic: str, msg_type: type, qos):
+        publisher = _Publisher(self, self._topic(topic, msg_type), qos)
+        publisher.topic.publishers.append(publisher)
+        return publisher
+
+    def create_subscription_impl(self, subscription):
+        topic = self._topic(subscription.topic_name, subscription.msg_type)
+        impl = _Subscription(self, topic, subscription)
+        topic.subscriptions.append(impl)
+        if subscription.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL:
+            for publisher in topic.publishers:
+                if publisher.history and compatible(publisher.qos, subscription.qos_profile):
+                    for data in publisher.history:
+                        impl.push(data)
+        return impl
+
+    # -- executor ------------------------------------------------------------------------------
+    def _drain(self) -> None:
+        while self._pending:
+            self._pending.popleft().deliver_one()
+
+    def spin_once(self) -> bool:
+        """Deliver pending messages, then fire one due timer or advance virtual time to the next.
+
+        Returns False when nothing can ever happen again (no timers left)."""
+        self._drain()
+        ready = self.ready_timers()
+        if ready:
+            ready[0].call()
+            self._drain()
+            return True
+        next_wall = [t.next_call_ns for n in self.nodes if not n.get_clock().ros_time_is_active
+                     for t in n.timers if not t.canceled]
+        if not next_wall:
+            return False
+        self._now_ns = max(self._now_ns, min(next_wall))
+        return True
+
+    def spin(self, until=None, timeout_s: float | None = None) -> None:
+        """Run until ``until()`` is true, ``timeout_s`` of virtual time passed, or shutdown."""
+        deadline = None if timeout_s is None else self._now_ns + int(timeout_s * 1e9)
+        while self.ok() and self.nodes:
+            if until is not None and until():
+                return
+            if deadline is not None and self._now_ns >= deadline:
+                return
+            if not self.spin_once():
+                return

@@ -1,0 +1,350 @@
+"""The rclpy-shaped Node shared by our two backends (Cyclone DDS and in-process lockstep).
+
+The backend (a ``Context``) owns the transport and the executor; this module owns what a node
+is: its names, parameters, clock, timers, publishers and subscriptions. Node code written against
+this API runs unchanged on real rclpy.
+"""
+import logging
+import math
+import sys
+import time as _time
+from typing import Any, Callable, Iterable
+
+from . import messages as msg
+from .parameters import (
+    Parameter, ParameterDescriptor, ParameterError, RosArguments, check_value, load_params_file,
+    parse_ros_arguments,
+)
+from .qos import QoSProfile, as_profile, qos_profile_clock
+from .time import Clock, Duration, Time
+
+
+class Publisher:
+    def __init__(self, node: "Node", topic: str, msg_type: type, qos: QoSProfile, impl) -> None:
+        self.topic_name = topic
+        self.msg_type = msg_type
+        self.qos_profile = qos
+        self._node = node
+        self._impl = impl
+
+    def publish(self, message) -> None:
+        if not isinstance(message, self.msg_type):
+            raise TypeError(
+                f"{self.topic_name} takes {self.msg_type.__name__}, got {type(message).__name__}")
+        self._impl.publish(message)
+
+    def get_subscription_count(self) -> int:
+        return self._impl.subscription_count()
+
+    def destroy(self) -> None:
+        self._impl.destroy()
+
+
+class Subscription:
+    """Messages wait in a KEEP_LAST queue of the profile's depth until the executor delivers them."""
+
+    def __init__(self, node: "Node", topic: str, msg_type: type, callback: Callable,
+                 qos: QoSProfile, raw: bool = False) -> None:
+        self.topic_name = topic
+        self.msg_type = msg_type
+        self.callback = callback
+        self.qos_profile = qos
+        self.raw = raw  # deliver serialized CDR bytes instead of message objects (bag recording)
+        self.node = node
+        self.impl = None
+        self.malformed_count = 0
+
+    def destroy(self) -> None:
+        if self.impl is not None:
+            self.impl.destroy()
+
+
+class Timer:
+    """A periodic timer on a node's clock. Missed periods are skipped, as rcl does."""
+
+    def __init__(self, period_ns: int, callback: Callable[[], None], clock: Clock) -> None:
+        if period_ns <= 0:
+            raise ValueError(f"timer period must be positive, got {period_ns} ns")
+        self.timer_period_ns = period_ns
+        self.callback = callback
+        self.clock = clock
+        self.next_call_ns = clock.now_ns() + period_ns
+        self.canceled = False
+        self.call_count = 0
+
+    def is_ready(self, now_ns: int | None = None) -> bool:
+        now = self.clock.now_ns() if now_ns is None else now_ns
+        return not self.canceled and now >= self.next_call_ns
+
+    def call(self) -> None:
+        now = self.clock.now_ns()
+        self.next_call_ns += self.timer_period_ns
+        if now >= self.next_call_ns:  # fell behind by more than a period: skip, don't burst
+            missed = (now - self.next_call_ns) // self.timer_period_ns + 1
+            self.next_call_ns += missed * self.timer_period_ns
+        self.call_count += 1
+        self.callback()
+
+    def rearm(self) -> None:
+        """After a clock jump backwards (e.g. bag loop), restart from the current time."""
+        self.next_call_ns = self.clock.now_ns() + self.timer_period_ns
+
+    def cancel(self) -> None:
+        self.canceled = True
+
+    def reset(self) -> None:
+        self.canceled = False
+        self.rearm()
+
+    def is_canceled(self) -> bool:
+        return self.canceled
+
+    def destroy(self) -> None:
+        self.cancel()
+
+
+class Logger:
+    """rclpy's logger surface: debug/info/warning/error/fatal, with ``throttle_duration_sec`` and ``once``."""
+
+    def __init__(self, name: str, clock: Clock) -> None:
+        self.name = name
+        self._log = logging.getLogger(name)
+        self._clock = clock
+        self._last_emit: dict[tuple, float] = {}
+        self._once: set = set()
+
+    def get_child(self, suffix: str) -> "Logger":
+        return Logger(f"{self.name}.{suffix}", self._clock)
+
+    def _emit(self, level: int, message: str, throttle_duration_sec: float = 0.0,
+              once: bool = False, skip_first: bool = False, **_: Any) -> bool:
+        key = (level, sys._getframe(2).f_code.co_filename, sys._getframe(2).f_lineno)
+        if once:
+            if key in self._once:
+                return False
+            self._once.add(key)
+        if throttle_duration_sec:
+            now = self._clock.now_ns() * 1e-9
+            last = self._last_emit.get(key)
+            if last is None and skip_first:
+                self._last_emit[key] = now
+                return False
+            if last is not None and now - last < throttle_duration_sec:
+                return False
+            self._last_emit[key] = now
+        sec, nsec = divmod(self._clock.now_ns(), 1_000_000_000)
+        self._log.log(level, "[%d.%09d] [%s]: %s", sec, nsec, self.name, message)
+        return True
+
+    def debug(self, message: str, **kw: Any) -> bool:
+        return self._emit(logging.DEBUG, message, **kw)
+
+    def info(self, message: str, **kw: Any) -> bool:
+        return self._emit(logging.INFO, message, **kw)
+
+    def warning(self, message: str, **kw: Any) -> bool:
+        return self._emit(logging.WARNING, message, **kw)
+
+    warn = warning
+
+    def error(self, message: str, **kw: Any) -> bool:
+        return self._emit(logging.ERROR, message, **kw)
+
+    def fatal(self, message: str, **kw: Any) -> bool:
+        return self._emit(logging.CRITICAL, message, **kw)
+
+
+def _join(namespace: str, name: str) -> str:
+    return (namespace.rstrip("/") + "/" + name) if namespace not in ("", "/") else "/" + name
+
+
+class Node:
+    """rclpy.node.Node's API subset: topics, timers, parameters, clock, logger."""
+
+    def __init__(self, node_name: str, *, context=None, cli_args: Iterable[str] | None = None,
+                 namespace: str | None = None, use_global_arguments: bool = True,
+                 parameter_overrides: list[Parameter] | None = None,
+                 automatically_declare_parameters_from_overrides: bool = False, **_: Any) -> None:
+        from . import _context  # late: the context module depends on this one
+
+        self.context = context or _context.default_context()
+        local, _rest = parse_ros_arguments(["--ros-args", *cli_args] if cli_args and
+                                           "--ros-args" not in cli_args else list(cli_args or []))
+        args = self.context.global_args.merged_with(local) if use_global_arguments else local
+        self._args = args
+        self._name = args.node_name or node_name
+        ns = args.namespace or namespace or "/"
+        self._namespace = ns if ns.startswith("/") else "/" + ns
+        self._clock = Clock(self.context.wall_time_ns)
+        self._logger = Logger(self._name, self._clock)
+        self.publishers: list[Publisher] = []
+        self.subscriptions: list[Subscription] = []
+        self.timers: list[Timer] = []
+        self._parameters: dict[str, Parameter] = {}
+        self._descriptors: dict[str, ParameterDescriptor] = {}
+        # Overrides: params files in order, then -p, then constructor overrides (most specific last).
+        self._overrides: dict[str, tuple[Any, str]] = {}
+        for path in args.params_files:
+            self._overrides.update(load_params_file(path, self._name, self._namespace))
+        self._overrides.update(args.parameter_overrides)
+        for p in parameter_overrides or []:
+            self._overrides[p.name] = (p.value, "parameter_overrides")
+        self.context.add_node(self)
+        use_sim_time = self.declare_parameter("use_sim_time", False).value
+        if use_sim_time:
+            self._clock.use_sim_time(True)
+            self._clock_sub = self.create_subscription(
+                msg.Clock, "/clock", self._on_clock, qos_profile_clock)
+        if automatically_declare_parameters_from_overrides:
+            for name, (value, _src) in self._overrides.items():
+                if name not in self._parameters:
+                    self.declare_parameter(name, value)
+
+    # --- names ------------------------------------------------------------------------------
+    def get_name(self) -> str:
+        return self._name
+
+    def get_namespace(self) -> str:
+        return self._namespace
+
+    def get_fully_qualified_name(self) -> str:
+        return _join(self._namespace, self._name)
+
+    def resolve_topic_name(self, topic: str) -> str:
+        """Expand ~ and relative names, then apply remapping rules (first match wins, as in rcl)."""
+        if topic.startswith("~"):
+            name = self.get_fully_qualified_name() + topic[1:]
+        elif topic.startswith("/"):
+            name = topic
+        else:
+            name = _join(self._namespace, topic)
+        for src, dst in self._args.remappings:
+            if src.startswith("~"):
+                src_fq = self.get_fully_qualified_name() + src[1:]
+            else:
+                src_fq = src if src.startswith("/") else _join(self._namespace, src)
+            if src_fq == name:
+                return dst if dst.startswith("/") else _join(self._namespace, dst)
+        return name
+
+    # --- clock and logging ------------------------------------------------------------------
+    def get_clock(self) -> Clock:
+        return self._clock
+
+    def get_logger(self) -> Logger:
+        return self._logger
+
+    def _on_clock(self, message: msg.Clock) -> None:
+        new_ns = message.clock.sec * 1_000_000_000 + message.clock.nanosec
+        jumped_back = new_ns < self._clock.now_ns()
+        self._clock.set_sim_time(new_ns)
+        if jumped_back:
+            for timer in self.timers:
+                timer.rearm()
+
+    # --- entities ---------------------------------------------------------------------------
+    def create_publisher(self, msg_type: type, topic: str, qos_profile: QoSProfile | int,
+                         **_: Any) -> Publisher:
+        qos = as_profile(qos_profile)
+        name = self.resolve_topic_name(topic)
+        publisher = Publisher(self, name, msg_type, qos,
+                              self.context.create_publisher_impl(self, name, msg_type, qos))
+        self.publishers.append(publisher)
+        return publisher
+
+    def create_subscription(self, msg_type: type, topic: str, callback: Callable,
+                            qos_profile: QoSProfile | int, *, raw: bool = False,
+                            **_: Any) -> Subscription:
+        qos = as_profile(qos_profile)
+        name = self.resolve_topic_name(topic)
+        subscription = Subscription(self, name, msg_type, callback, qos, raw=raw)
+        subscription.impl = self.context.create_subscription_impl(subscription)
+        self.subscriptions.append(subscription)
+        return subscription
+
+    def create_timer(self, timer_period_sec: float, callback: Callable[[], None],
+                     **_: Any) -> Timer:
+        if not (isinstance(timer_period_sec, (int, float)) and math.isfinite(timer_period_sec)):
+            raise ValueError(f"timer period must be a finite number of seconds, got {timer_period_sec!r}")
+        timer = Timer(int(round(timer_period_sec * 1e9)), callback, self._clock)
+        self.timers.append(timer)
+        self.context.timer_added(timer)
+        return timer
+
+    def destroy_timer(self, timer: Timer) -> None:
+        timer.cancel()
+        if timer in self.timers:
+            self.timers.remove(timer)
+
+    def destroy_publisher(self, publisher: Publisher) -> None:
+        publisher.destroy()
+        if publisher in self.publishers:
+            self.publishers.remove(publisher)
+
+    def destroy_subscription(self, subscription: Subscription) -> None:
+        subscription.destroy()
+        if subscription in self.subscriptions:
+            self.subscriptions.remove(subscription)
+
+    def destroy_node(self) -> None:
+        for timer in self.timers:
+            timer.cancel()
+        for entity in [*self.subscriptions, *self.publishers]:
+            entity.destroy()
+        self.timers, self.subscriptions, self.publishers = [], [], []
+        self.context.remove_node(self)
+
+    # --- parameters -------------------------------------------------------------------------
+    def declare_parameter(self, name: str, value: Any = None,
+                          descriptor: ParameterDescriptor | None = None,
+                          ignore_override: bool = False) -> Parameter:
+        if name in self._parameters:
+            raise ParameterError(f"node '{self._name}': parameter '{name}' is already declared")
+        descriptor = descriptor or ParameterDescriptor()
+        chosen, source = value, "default"
+        if not ignore_override and name in self._overrides:
+            chosen, source = self._overrides[name]
+        chosen = check_value(self._name, name, chosen, value, descriptor,
+                             "" if source == "default" else source)
+        parameter = Parameter(name, chosen)
+        self._parameters[name] = parameter
+        self._descriptors[name] = descriptor
+        return parameter
+
+    def declare_parameters(self, namespace: str, parameters: list[tuple]) -> list[Parameter]:
+        out = []
+        for entry in parameters:
+            name = f"{namespace}.{entry[0]}" if namespace else entry[0]
+            out.append(self.declare_parameter(name, *entry[1:]))
+        return out
+
+    def has_parameter(self, name: str) -> bool:
+        return name in self._parameters
+
+    def get_parameter(self, name: str) -> Parameter:
+        if name not in self._parameters:
+            raise ParameterError(f"node '{self._name}': parameter '{name}' is not declared")
+        return self._parameters[name]
+
+    def get_parameters(self, names: list[str]) -> list[Parameter]:
+        return [self.get_parameter(n) for n in names]
+
+    def set_parameters(self, parameters: list[Parameter]) -> list[bool]:
+        results = []
+        for p in parameters:
+            current = self.get_parameter(p.name)
+            check_value(self._name, p.name, p.value, current.value, self._descriptors[p.name], "set")
+            current.value = p.value
+            results.append(True)
+        return results
+
+    def undeclared_overrides(self) -> list[str]:
+        """Overrides that named no declared parameter: likely typos in a params file."""
+        return sorted(n for n in self._overrides if n not in self._parameters)
+
+
+def wall_clock_ns() -> int:
+    return _time.time_ns()
+
+
+__all__ = ["Node", "Publisher", "Subscription", "Timer", "Logger", "Time", "Duration", "Clock"]
