@@ -8,6 +8,7 @@ required; everything is taken from the MCAP file itself.
 """
 from __future__ import annotations
 
+import datetime as dt
 import io
 import warnings
 import zlib
@@ -20,7 +21,7 @@ from mcap.data_stream import ReadDataStream
 from mcap.exceptions import McapError
 from mcap.opcode import Opcode
 from mcap.reader import SeekingReader
-from mcap.records import Channel, Chunk, Footer, Header, Message, Metadata, Schema
+from mcap.records import Channel, Chunk, Header, Message, Metadata, Schema
 from mcap.stream_reader import breakup_chunk
 
 from .qos import QosProfile, parse_qos_yaml
@@ -88,7 +89,6 @@ class BagInfo:
 
     def __str__(self) -> str:
         def stamp(ns: int) -> str:
-            import datetime as dt
             t = dt.datetime.fromtimestamp(ns // 1_000_000_000, dt.timezone.utc)
             return (f"{t:%b %d %Y %H:%M:%S}.{ns % 1_000_000_000:09d} "
                     f"({ns // 1_000_000_000}.{ns % 1_000_000_000:09d})")
@@ -275,17 +275,43 @@ class _Bag:
                 continue
             yield BagMessage(ch.topic, self.type_name(ch.id), m.data, m.log_time, m.publish_time)
 
+    def rosbag2_metadata(self) -> dict:
+        """The BagMetadata mapping of the ``rosbag2`` Metadata record ({} if absent)."""
+        for m in self.metadata:
+            if m.name == "rosbag2" and m.metadata.get("serialized_metadata"):
+                try:
+                    inner = yaml.safe_load(m.metadata["serialized_metadata"])
+                except yaml.YAMLError:
+                    continue
+                if isinstance(inner, dict):
+                    return inner
+        return {}
+
     def ros_distro(self) -> str:
         for m in self.metadata:
-            if m.name == "rosbag2":
-                if "ROS_DISTRO" in m.metadata:
-                    return m.metadata["ROS_DISTRO"]
-                try:
-                    inner = yaml.safe_load(m.metadata.get("serialized_metadata", "")) or {}
-                    return str(inner.get("ros_distro", ""))
-                except yaml.YAMLError:
-                    pass
-        return ""
+            if m.name == "rosbag2" and m.metadata.get("ROS_DISTRO"):
+                return m.metadata["ROS_DISTRO"]
+        return str(self.rosbag2_metadata().get("ros_distro", ""))
+
+
+def _fill_from_metadata_record(topics: list[TopicInfo], meta: dict) -> None:
+    """Take QoS / type hash from the rosbag2 record where channel metadata lacks them
+    (rosbags' writer, for one, leaves the channel's QoS empty and omits the hash)."""
+    by_name = {}
+    for t in meta.get("topics_with_message_count") or []:
+        tm = t.get("topic_metadata", {}) if isinstance(t, dict) else {}
+        by_name[tm.get("name")] = tm
+    for t in topics:
+        tm = by_name.get(t.name)
+        if not tm:
+            continue
+        if not t.type_hash:
+            t.type_hash = str(tm.get("type_description_hash") or "")
+        if not t.qos:
+            try:
+                t.qos = parse_qos_yaml(tm.get("offered_qos_profiles"))
+            except (yaml.YAMLError, ValueError, KeyError, TypeError):
+                pass
 
 
 def _topic(bag: _Bag, ch: Channel, count: int) -> TopicInfo:
@@ -318,6 +344,7 @@ def bag_info(path: str | Path) -> BagInfo:
                 start = m.log_time if start is None else min(start, m.log_time)
                 end = m.log_time if end is None else max(end, m.log_time)
         topics = [_topic(bag, ch, counts.get(cid, 0)) for cid, ch in sorted(bag.channels.items())]
+        _fill_from_metadata_record(topics, bag.rosbag2_metadata())
         return BagInfo(bag.path, bag.size, topics, total, start or 0, end or 0, bag.truncated,
                        bag.note, bag.ros_distro(), bag.header.library if bag.header else "")
     finally:

@@ -1,0 +1,69 @@
+"""The method core: pure Python + numpy (+ filterpy), SI units, no ROS and no I/O.
+
+Equation numbers refer to the thesis (seeds/002, chapters 3–5); see METHOD.md.
+"""
+from .admittance import (
+    AdmittanceController,
+    AdmittanceOutput,
+    AdmittanceParams,
+    equilibrium_velocity,
+    speed_ratio,
+)
+from .estimator import (
+    ContactEstimate,
+    ContactEstimator,
+    EstimatorParams,
+    ProcessModel,
+    virtual_measurement,
+)
+from .frames import PlanarWrench, TaskFrame, torque_at_gripping_point
+from .friction import FrictionFit, fit_friction
+from .ft_calibration import STANDARD_GRAVITY_W, FTCalibration, calibrate
+from .geometry import RodState, contact_vector_from_state, height_map, state_from_contact_vector
+from .grasp import GraspController, GraspOutput, GraspParams, reference_force
+from .hand_map import HandMapResult, HandMode, apply_hand_map
+from .primitives import (
+    P12Switch,
+    Plan,
+    PlanStep,
+    Primitive,
+    PrimitiveParams,
+    Progress,
+    TorsionLimit,
+    Unreachable,
+    check_progress,
+    default_params,
+    goal_height,
+    p1_torque_margin_nm,
+    p2_torque_margin_nm,
+    plan_primitives,
+    process_model_for,
+    sideways_velocity,
+)
+from .quaternion import (
+    matrix_to_quat,
+    quat_conjugate,
+    quat_from_axis_angle,
+    quat_multiply,
+    quat_normalize,
+    quat_rotate,
+    quat_to_matrix,
+)
+from .wrench_filter import WrenchLowPass, WrenchLowPassParams
+
+__all__ = [
+    "AdmittanceController", "AdmittanceOutput", "AdmittanceParams", "equilibrium_velocity", "speed_ratio",
+    "ContactEstimate", "ContactEstimator", "EstimatorParams", "ProcessModel", "virtual_measurement",
+    "PlanarWrench", "TaskFrame", "torque_at_gripping_point",
+    "FrictionFit", "fit_friction",
+    "STANDARD_GRAVITY_W", "FTCalibration", "calibrate",
+    "RodState", "contact_vector_from_state", "height_map", "state_from_contact_vector",
+    "GraspController", "GraspOutput", "GraspParams", "reference_force",
+    "HandMapResult", "HandMode", "apply_hand_map",
+    "P12Switch", "Plan", "PlanStep", "Primitive", "PrimitiveParams", "Progress", "TorsionLimit",
+    "Unreachable", "check_progress", "default_params", "goal_height", "p1_torque_margin_nm",
+    "p2_torque_margin_nm", "plan_primitives", "process_model_for", "sideways_velocity",
+    "matrix_to_quat", "quat_conjugate", "quat_from_axis_angle", "quat_multiply", "quat_normalize",
+    "quat_rotate", "quat_to_matrix",
+    "WrenchLowPass", "WrenchLowPassParams",
+]

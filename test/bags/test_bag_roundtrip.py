@@ -11,7 +11,7 @@ from rosbags.highlevel import AnyReader
 from prehensile_push.bags import (BagInfo, QosProfile, bag_info, message_definition,
                                   read_messages, type_hash, typestore)
 
-from conftest import TOPICS, assert_msg_equal
+from bag_samples import TOPICS, assert_msg_equal
 
 
 def _expected_by_topic(stream):

@@ -1,0 +1,65 @@
+"""`prehensile-push`: the ROS tools' counterparts for machines without ROS.
+
+    prehensile-push run NODE [--ros-args ...]      like `ros2 run prehensile_push NODE`
+    prehensile-push launch --scenario FILE ...     the whole system (see `launch --help`)
+    prehensile-push bag info|record|play ...       rosbag2-compatible MCAP bags
+    prehensile-push replay BAG --node NODE ...     feed a bag into a node offline
+    prehensile-push bench transport|replay         print measured numbers
+"""
+import argparse
+import sys
+from importlib import metadata
+
+DISTRIBUTION = "prehensile_push"
+
+
+def node_executables() -> dict[str, metadata.EntryPoint]:
+    """The node executables as installed (setup.py's console_scripts, minus this CLI)."""
+    try:
+        points = metadata.distribution(DISTRIBUTION).entry_points
+    except metadata.PackageNotFoundError:
+        return {}
+    return {ep.name: ep for ep in points
+            if ep.group == "console_scripts" and ep.name != "prehensile-push"}
+
+
+def _run(argv: list[str]) -> int:
+    executables = node_executables()
+    if not argv or argv[0] in ("-h", "--help"):
+        print("usage: prehensile-push run NODE [--ros-args ...]\nnodes: " + ", ".join(sorted(executables)))
+        return 0 if argv else 2
+    name, rest = argv[0], argv[1:]
+    if name not in executables:
+        print(f"error: no executable '{name}' in prehensile_push; available: "
+              + ", ".join(sorted(executables)), file=sys.stderr)
+        return 2
+    main = executables[name].load()
+    return main(rest) or 0
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ("-h", "--help"):
+        print(__doc__)
+        return 0 if argv else 2
+    command, rest = argv[0], argv[1:]
+    if command == "run":
+        return _run(rest)
+    if command == "launch":
+        from .launching.cli import launch_main
+        return launch_main(rest)
+    if command == "bag":
+        from .bags.cli import bag_main
+        return bag_main(rest)
+    if command == "replay":
+        from .bags.cli import replay_main
+        return replay_main(rest)
+    if command == "bench":
+        from .bench import bench_main
+        return bench_main(rest)
+    print(f"error: unknown command '{command}'\n{__doc__}", file=sys.stderr)
+    return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,223 @@
+"""Contact-point estimator: a scalar Kalman filter on r_x (thesis 4.24–4.39).
+
+Measurement (4.24–4.26): with the planar wrench (f_x, f_y, τ) at the gripping point and the
+known r_y = −y_g, the torque balance τ = r_x·f_y − r_y·f_x gives the virtual measurement
+
+    z = (τ + r_y·f_x)/f_y = r_x + ε_w.                                       (4.26, 4.33)
+
+It is only defined in contact: below ``contact_threshold_n`` the update is skipped (gating,
+which also keeps the division away from f_y ≈ 0).
+
+Prediction (4.27–4.32), the process model chosen by the caller from the running primitive:
+  * STATIC (4.27): r_x unchanged;
+  * SLIDING (4.28): tip fixed on the surface, Δr_x = −Δx_g (sign from r = c − g; the thesis
+    writes +Δx_f·x̂) — for S and for P2 (tip held by friction);
+  * PIVOTING (4.29): l fixed, r_x = sign(r_x)·√(l² − r_y²) after the gripper's height change
+    (the exact form of 4.29) — for P1.
+The kinematics come from :func:`.hand_map.apply_hand_map`. The variance is propagated as in the
+thesis, σ̄ = σ + q (4.32, i.e. F = 1, conservative since |∂r_x'/∂r_x| ≤ 1 while descending).
+Without contact the model falls back to STATIC (there is no contact point to hold).
+
+Update (4.34–4.36) by ``filterpy.kalman.KalmanFilter`` (Joseph form: the variance stays ≥ 0).
+State (4.38, 4.39): l̂ = √(r̂_x² + r_y²), θ̂ = atan2(r̂_x, −r_y).
+
+Units and tuning (the thesis gives w = 0.01, q = 0.0001, σ₀ = 0.01 without units):
+  * sigma0_m2 σ₀ [m²] = 0.01: a prior std of 10 cm, consistent with an initial guess anywhere in
+    ±16 cm (a uniform ±16 cm has variance 0.0085 m²) — the thesis's number read in m².
+  * w_m2 [m²] = 1e-6 (1 mm std). Assumed sensor: ATI Mini45 raw noise 0.06 N (force) and
+    0.002 N·m (torque) per 1 kHz sample, then the γ = 3 s⁻¹ low-pass (gain 0.003 per sample,
+    noise × 0.039 → 2.3 mN and 78 µN·m). At f_y = 0.75 N and r_y ≈ −0.11 m that is a
+    std(z) ≈ 0.5 mm, but strongly correlated (time constant 1/γ = 0.33 s, i.e. ~33 samples of
+    the 100 Hz filter); w is set ×4 above that white-noise figure to avoid over-confidence.
+  * q [m²/s], scaled by the step Δt: q_static_m2_per_s = 1e-6 gives q = 1e-8 m² per 10 ms step,
+    the thesis's ratio q/w = 0.01 (steady-state gain ≈ 0.095, time constant ≈ 0.1 s at 100 Hz).
+    The kinematic models (sliding, pivoting) predict the motion, so their model error is small:
+    q_kinematic_m2_per_s = 1e-7.
+
+NaN policy: a non-finite wrench sample is a sensor fault; the update is skipped (prediction
+only, STATIC) and the result says so (``skip_reason``). Non-finite kinematics (dt, gripper
+position) raise ValueError.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from enum import Enum
+
+import numpy as np
+from filterpy.kalman import KalmanFilter
+
+from . import _checks
+from .geometry import RodState
+from .hand_map import HandMode, apply_hand_map
+
+
+class ProcessModel(Enum):
+    STATIC = "static"  # (4.27)
+    SLIDING = "sliding"  # (4.28)
+    PIVOTING = "pivoting"  # (4.29)
+
+
+_MODE = {ProcessModel.SLIDING: HandMode.SLIDING, ProcessModel.PIVOTING: HandMode.PIVOTING}
+
+
+@dataclass(frozen=True)
+class EstimatorParams:
+    """See the module docstring for the units and the noise model behind the defaults."""
+
+    w_m2: float = 1e-6
+    q_static_m2_per_s: float = 1e-6
+    q_kinematic_m2_per_s: float = 1e-7
+    sigma0_m2: float = 0.01
+    r_x0_m: float = 0.0
+    contact_threshold_n: float = 0.3
+
+    def __post_init__(self) -> None:
+        _checks.positive("w_m2", self.w_m2, "m²")
+        _checks.non_negative("q_static_m2_per_s", self.q_static_m2_per_s, "m²/s")
+        _checks.non_negative("q_kinematic_m2_per_s", self.q_kinematic_m2_per_s, "m²/s")
+        _checks.positive("sigma0_m2", self.sigma0_m2, "m²")
+        _checks.finite("r_x0_m", self.r_x0_m, "m")
+        _checks.positive("contact_threshold_n", self.contact_threshold_n, "N")
+
+
+@dataclass(frozen=True)
+class ContactEstimate:
+    """Estimate after one step (task frame, SI).
+
+    r_x_m, r_y_m: contact vector r = c − g [m] (r_y known = −y_g); l_m [m], theta_rad [rad]
+    (4.38–4.39); variance_m2: σ of r̂_x [m²]; l_variance_m2 [m²], theta_variance_rad2 [rad²]:
+    σ mapped through (4.38–4.39) to first order (∂l/∂r_x = sin θ, ∂θ/∂r_x = cos θ / l);
+    measurement_m: z of (4.26) when an update was made; updated: the update ran;
+    in_contact: f_y above the threshold; skip_reason: why the update was skipped.
+    """
+
+    r_x_m: float
+    r_y_m: float
+    l_m: float
+    theta_rad: float
+    variance_m2: float
+    l_variance_m2: float
+    theta_variance_rad2: float
+    measurement_m: float | None
+    updated: bool
+    in_contact: bool
+    skip_reason: str | None
+    model_used: ProcessModel
+
+
+def virtual_measurement(f_x_n: float, f_y_n: float, tau_nm: float, r_y_m: float) -> float:
+    """z = (τ + r_y·f_x)/f_y [m] (4.26): forces [N], torque at the gripping point [N·m],
+    r_y [m]. Requires f_y > 0 (in contact)."""
+    fx = _checks.finite("f_x_n", f_x_n, "N")
+    fy = _checks.positive("f_y_n", f_y_n, "N")
+    return (_checks.finite("tau_nm", tau_nm, "N·m") + _checks.finite("r_y_m", r_y_m, "m") * fx) / fy
+
+
+class ContactEstimator:
+    """Scalar Kalman filter on r_x (4.27–4.39); call :meth:`update` at the estimator rate."""
+
+    def __init__(self, params: EstimatorParams) -> None:
+        self.params = params
+        self._kf = KalmanFilter(dim_x=1, dim_z=1)
+        self._kf.F = np.eye(1)
+        self._kf.H = np.eye(1)
+        self._kf.B = np.eye(1)
+        self._kf.R = np.array([[params.w_m2]])
+        self._prev_gripper: tuple[float, float] | None = None
+        self.reset()
+
+    def reset(self, r_x0_m: float | None = None, variance_m2: float | None = None) -> None:
+        """Restart from r̂_x = ``r_x0_m`` [m] with variance ``variance_m2`` [m²] (defaults:
+        the parameters' r_x0 and σ₀)."""
+        r0 = self.params.r_x0_m if r_x0_m is None else _checks.finite("r_x0_m", r_x0_m, "m")
+        s0 = self.params.sigma0_m2 if variance_m2 is None else _checks.positive("variance_m2", variance_m2, "m²")
+        self._kf.x = np.array([[r0]])
+        self._kf.P = np.array([[s0]])
+        self._prev_gripper = None
+
+    @property
+    def r_x_m(self) -> float:
+        return float(self._kf.x[0, 0])
+
+    @property
+    def variance_m2(self) -> float:
+        return float(self._kf.P[0, 0])
+
+    def update(
+        self,
+        dt_s: float,
+        gripper_x_m: float,
+        gripper_y_m: float,
+        f_x_n: float,
+        f_y_n: float,
+        tau_nm: float,
+        model: ProcessModel = ProcessModel.STATIC,
+    ) -> ContactEstimate:
+        """One predict/update cycle.
+
+        dt_s: time since the previous call [s]; gripper_x_m, gripper_y_m: gripping point in the
+        task frame [m] (y = height above the surface, > 0); f_x_n, f_y_n [N], tau_nm [N·m]: the
+        planar wrench with the torque at the gripping point (4.25), f_y ≥ 0 the surface reaction;
+        model: the process model of the running primitive.
+        """
+        dt = _checks.positive("dt_s", dt_s, "s")
+        x_g = _checks.finite("gripper_x_m", gripper_x_m, "m")
+        y_g = _checks.positive("gripper_y_m", gripper_y_m, "m")
+        if not isinstance(model, ProcessModel):
+            raise ValueError(f"model must be a ProcessModel, got {model!r}")
+        r_y = -y_g
+
+        wrench = (f_x_n, f_y_n, tau_nm)
+        finite = all(_is_finite(v) for v in wrench)
+        in_contact = finite and float(f_y_n) >= self.params.contact_threshold_n
+        skip_reason = None
+        if not finite:
+            skip_reason = "non-finite wrench sample"
+        elif not in_contact:
+            skip_reason = f"no contact (f_y < {self.params.contact_threshold_n} N)"
+
+        # Prediction (4.31, 4.32).
+        used = model if in_contact else ProcessModel.STATIC
+        delta = 0.0
+        if used is not ProcessModel.STATIC and self._prev_gripper is not None:
+            px, py = self._prev_gripper
+            moved = apply_hand_map(RodState(self.r_x_m, -py), x_g - px, y_g - py, _MODE[used])
+            if moved.feasible:
+                delta = moved.state.r_x_m - self.r_x_m
+            else:
+                used = ProcessModel.STATIC
+        q_rate = self.params.q_static_m2_per_s if used is ProcessModel.STATIC else self.params.q_kinematic_m2_per_s
+        self._kf.predict(u=np.array([[delta]]), Q=np.array([[q_rate * dt]]))
+        self._prev_gripper = (x_g, y_g)
+
+        # Update (4.33–4.36).
+        z = None
+        if in_contact:
+            z = virtual_measurement(float(f_x_n), float(f_y_n), float(tau_nm), r_y)  # (4.26)
+            self._kf.update(np.array([[z]]))
+
+        r_x, var = self.r_x_m, max(self.variance_m2, 0.0)
+        rod = RodState(r_x, r_y)
+        l, theta = rod.l_m, rod.theta_rad  # (4.38, 4.39)
+        return ContactEstimate(
+            r_x_m=r_x,
+            r_y_m=r_y,
+            l_m=l,
+            theta_rad=theta,
+            variance_m2=var,
+            l_variance_m2=math.sin(theta) ** 2 * var,
+            theta_variance_rad2=(math.cos(theta) / l) ** 2 * var,
+            measurement_m=z,
+            updated=z is not None,
+            in_contact=in_contact,
+            skip_reason=skip_reason,
+            model_used=used,
+        )
+
+
+def _is_finite(v: object) -> bool:
+    try:
+        return math.isfinite(float(v))  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        return False

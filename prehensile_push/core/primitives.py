@@ -1,0 +1,337 @@
+"""Motion primitives S, P1, P2, P1+2 (thesis 4.1–4.3, 5.3, Table 5.1) and the planner.
+
+Primitives (each moves one state variable, the other held):
+  * S — sliding: push along the rod, the tip sticks, the rod slides in the grasp; changes l
+    with θ ≈ const ≈ 0; only shortens: l_d < l (4.1).
+  * P1 — pivoting by the normal force: |θ| grows, l fixed; needs |θ_d| > |θ|, same sign (4.2).
+  * P2 — pivoting by surface friction (sideways gripper motion, the tip sticks): works while
+    |θ| < α = atan μ_s (4.3) and can cross θ = 0.
+  * P1+2 — P2 then P1 (5.3.3): sideways at 0.5 cm/s until θ passes the switch angle (30°) on the
+    goal's side, then ẋ_d = 0.
+
+Sharpened applicability (static balance at the gripping point, METHOD.md), used when the grip's
+torsional limit τ_max(N) = μ_t·N^(1+γ) is given: P1 pivots only if
+l·f_y·(sin|θ| − μ_s·cos θ) > τ_max(N_min); P2 only if l·f_y·(μ_s·cos θ − sin|θ|) > τ_max(N_min);
+S needs the push along the rod (≈ f_d,y) to exceed 2·μ_g·N_min (two fingertips) while the tip
+sticks (|θ| < α). Without it the conditions reduce to |θ| > α (P1), |θ| < α (P2), |θ| < α (S).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+from enum import Enum
+
+from . import _checks
+from .admittance import AdmittanceParams
+from .estimator import ProcessModel
+from .grasp import GraspParams
+from .geometry import height_map
+
+
+class Primitive(Enum):
+    S = "S"
+    P1 = "P1"
+    P2 = "P2"
+    P1_2 = "P1+2"
+
+
+@dataclass(frozen=True)
+class PrimitiveParams:
+    """Set points and gains of one primitive (Table 5.1 defaults via :func:`default_params`).
+
+    x_dot_d_m_per_s: sideways speed |ẋ_d| [m/s] (its sign is chosen from the goal, see
+    :func:`sideways_velocity`); y_dot_d_m_per_s: ẏ_d < 0 [m/s]; f_d_y_n: f_d,y > 0 [N];
+    k_p_n_per_n [N/N], k_i_per_s [1/s]: grasp PI gains; n_min_n, n_max_n [N]: grip range
+    (N_0 = N_max); beta_per_s: β [1/s]; gripper_to_normal_rad: gripper orientation w.r.t. the
+    surface normal [rad] (about ẑ); switch_angle_rad: P1+2's hand-over angle |θ| [rad].
+    """
+
+    x_dot_d_m_per_s: float
+    y_dot_d_m_per_s: float
+    f_d_y_n: float
+    k_p_n_per_n: float
+    k_i_per_s: float
+    n_min_n: float
+    n_max_n: float
+    beta_per_s: float = 0.75
+    gripper_to_normal_rad: float = 0.0
+    switch_angle_rad: float = math.radians(30.0)
+
+    def __post_init__(self) -> None:
+        _checks.non_negative("x_dot_d_m_per_s", self.x_dot_d_m_per_s, "m/s")
+        _checks.positive("switch_angle_rad", self.switch_angle_rad, "rad")
+        _checks.finite("gripper_to_normal_rad", self.gripper_to_normal_rad, "rad")
+        self.grasp_params()  # validates f_d,y, ẏ_d, β, gains, N range
+
+    def grasp_params(self) -> GraspParams:
+        return GraspParams(
+            f_d_y_n=self.f_d_y_n,
+            y_dot_d_m_per_s=self.y_dot_d_m_per_s,
+            beta_per_s=self.beta_per_s,
+            k_p_n_per_n=self.k_p_n_per_n,
+            k_i_per_s=self.k_i_per_s,
+            n_min_n=self.n_min_n,
+            n_max_n=self.n_max_n,
+        )
+
+    def admittance_params(
+        self, y_min_m: float, v_max_m_per_s: float = 0.1, mass_kg: float = 0.0
+    ) -> AdmittanceParams:
+        """Damping control for this primitive (K = 0, D = −f_d,y/ẏ_d), min clearance y_min [m]."""
+        return AdmittanceParams.damping_control(
+            self.f_d_y_n, self.y_dot_d_m_per_s, y_min_m=y_min_m, v_max_m_per_s=v_max_m_per_s, mass_kg=mass_kg
+        )
+
+
+_TABLE_5_1 = {
+    Primitive.S: PrimitiveParams(0.0, -0.04, 4.0, 6.0, 15.0, 1.0, 50.0, gripper_to_normal_rad=math.radians(45.0)),
+    Primitive.P1: PrimitiveParams(0.0, -0.02, 0.75, 300.0, 750.0, 5.0, 120.0),
+    Primitive.P1_2: PrimitiveParams(0.005, -0.02, 0.75, 300.0, 750.0, 5.0, 120.0),
+}
+_TABLE_5_1[Primitive.P2] = replace(_TABLE_5_1[Primitive.P1_2])  # P2 alone: P1+2's gains, ẋ_d 0.5 cm/s
+
+
+def default_params(primitive: Primitive) -> PrimitiveParams:
+    """Table 5.1 (and 5.3's N ranges) for ``primitive``; P2 uses P1+2's values."""
+    return _TABLE_5_1[Primitive(primitive)]
+
+
+# -- running a primitive -----------------------------------------------------------------------
+
+
+def sideways_velocity(theta_rad: float, theta_d_rad: float, speed_m_per_s: float) -> float:
+    """P2's ẋ_d [m/s] that turns θ towards θ_d: with the tip stuck, θ = atan2(x_c − x_g, y_g)
+    falls as x_g rises, so ẋ_d = −sign(θ_d − θ)·speed (thesis: +0.5 cm/s from θ > 0 to θ_d < 0)."""
+    d = _checks.finite("theta_d_rad", theta_d_rad, "rad") - _checks.finite("theta_rad", theta_rad, "rad")
+    v = _checks.non_negative("speed_m_per_s", speed_m_per_s, "m/s")
+    return 0.0 if d == 0.0 else -math.copysign(v, d)
+
+
+class P12Switch:
+    """P1+2's switching rule (5.3.3), for goals of either sign: ẋ_d = −sign(θ_d)·0.5 cm/s (P2
+    phase) until θ·sign(θ_d) ≥ switch angle (θ = −30° for θ_d < 0), then ẋ_d = 0 (P1 phase).
+    The switch latches, so noise on θ̂ cannot toggle it back."""
+
+    def __init__(self, params: PrimitiveParams, theta_d_rad: float) -> None:
+        self.params = params
+        self.theta_d_rad = _checks.finite("theta_d_rad", theta_d_rad, "rad")
+        if self.theta_d_rad == 0.0:
+            raise ValueError("theta_d_rad must be non-zero for P1+2 (the goal's side sets the direction)")
+        self.in_p1 = False
+
+    def update(self, theta_rad: float) -> tuple[float, ProcessModel]:
+        """(ẋ_d [m/s], the estimator's process model) for the current θ̂ [rad]."""
+        side = math.copysign(1.0, self.theta_d_rad)
+        if not self.in_p1 and _checks.finite("theta_rad", theta_rad, "rad") * side >= self.params.switch_angle_rad:
+            self.in_p1 = True
+        if self.in_p1:
+            return 0.0, ProcessModel.PIVOTING
+        return -side * self.params.x_dot_d_m_per_s, ProcessModel.SLIDING
+
+
+def process_model_for(primitive: Primitive, p1_phase: bool = False) -> ProcessModel:
+    """The estimator's process model while ``primitive`` runs: S and P2 keep the tip stuck on the
+    surface (SLIDING, 4.28), P1 keeps l (PIVOTING, 4.29); P1+2 is SLIDING until it switches."""
+    p = Primitive(primitive)
+    if p is Primitive.P1 or (p is Primitive.P1_2 and p1_phase):
+        return ProcessModel.PIVOTING
+    return ProcessModel.SLIDING
+
+
+def goal_height(primitive: Primitive, l_hat_m: float, theta_hat_rad: float, l_d_m: float, theta_d_rad: float) -> float:
+    """ȳ_d [m] for the grasp controller (4.16, 4.20): S moves l with θ held, ȳ_d = g(l_d, θ̂);
+    the pivots move θ with l held, ȳ_d = g(l̂, θ_d)."""
+    for name, v, unit in (("l_hat_m", l_hat_m, "m"), ("theta_hat_rad", theta_hat_rad, "rad"),
+                          ("l_d_m", l_d_m, "m"), ("theta_d_rad", theta_d_rad, "rad")):
+        _checks.finite(name, v, unit)
+    if Primitive(primitive) is Primitive.S:
+        return height_map(l_d_m, theta_hat_rad)
+    return height_map(l_hat_m, theta_d_rad)
+
+
+class Progress(Enum):
+    RUNNING = "running"
+    REACHED = "reached"
+    OVERSHOOT = "overshoot"
+
+
+def check_progress(
+    primitive: Primitive,
+    start: tuple[float, float],
+    goal: tuple[float, float],
+    current: tuple[float, float],
+    l_tol_m: float = 0.002,
+    theta_tol_rad: float = math.radians(1.0),
+) -> Progress:
+    """Has the primitive's variable (l for S, θ for the pivots) reached the goal, or passed it?
+    ``start``, ``goal``, ``current`` are (l [m], θ [rad]). The planner should hold on REACHED and
+    on OVERSHOOT (MEASURED.md: a loop left descending at the goal creeps)."""
+    idx, tol = (0, l_tol_m) if Primitive(primitive) is Primitive.S else (1, theta_tol_rad)
+    s, g, c = (_checks.finite(n, v[idx]) for n, v in (("start", start), ("goal", goal), ("current", current)))
+    remaining = math.copysign(1.0, g - s) * (g - c) if g != s else -abs(g - c)
+    if abs(g - c) <= tol:
+        return Progress.REACHED
+    return Progress.OVERSHOOT if remaining < 0.0 else Progress.RUNNING
+
+
+# -- planning -------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class TorsionLimit:
+    """Grip's torsional limit τ_max(N) = μ_t·N^(1+γ) [N·m] (3.6–3.7); mu_t in N·m/N^(1+γ)
+    (m for Coulomb, γ = 0), gamma ∈ [0, 1/3]."""
+
+    mu_t: float
+    gamma: float = 0.0
+
+    def __post_init__(self) -> None:
+        _checks.non_negative("mu_t", self.mu_t, "N·m/N^(1+γ)")
+        g = _checks.finite("gamma", self.gamma)
+        if not 0.0 <= g <= 1.0 / 3.0 + 1e-12:
+            raise ValueError(f"gamma must lie in [0, 1/3], got {g}")
+
+    def tau_max_nm(self, grip_n: float) -> float:
+        return self.mu_t * _checks.non_negative("grip_n", grip_n, "N") ** (1.0 + self.gamma)
+
+
+@dataclass(frozen=True)
+class PlanStep:
+    """Run ``primitive`` until the rod reaches (l_goal_m [m], theta_goal_rad [rad])."""
+
+    primitive: Primitive
+    l_goal_m: float
+    theta_goal_rad: float
+
+
+@dataclass(frozen=True)
+class Plan:
+    steps: tuple[PlanStep, ...]
+    reachable: bool = True
+
+    @property
+    def primitives(self) -> tuple[Primitive, ...]:
+        return tuple(s.primitive for s in self.steps)
+
+
+@dataclass(frozen=True)
+class Unreachable:
+    reason: str
+    reachable: bool = False
+
+
+def p1_torque_margin_nm(l_m: float, theta_rad: float, f_y_n: float, mu_s: float) -> float:
+    """Net pivoting torque of P1 [N·m], l·f_y·(sin|θ| − μ_s·cos θ): the normal force's torque
+    less that of the surface friction holding the tip (METHOD.md)."""
+    return l_m * f_y_n * (math.sin(abs(theta_rad)) - mu_s * math.cos(theta_rad))
+
+
+def p2_torque_margin_nm(l_m: float, theta_rad: float, f_y_n: float, mu_s: float) -> float:
+    """Net pivoting torque of P2 [N·m], l·f_y·(μ_s·cos θ − sin|θ|)."""
+    return -p1_torque_margin_nm(l_m, theta_rad, f_y_n, mu_s)
+
+
+def plan_primitives(
+    state: tuple[float, float],
+    goal: tuple[float, float],
+    mu_s: float,
+    *,
+    torsion: TorsionLimit | None = None,
+    mu_g: float | None = None,
+    params: dict[Primitive, PrimitiveParams] | None = None,
+    l_tol_m: float = 0.002,
+    theta_tol_rad: float = math.radians(1.0),
+    angle_margin_rad: float = 0.0,
+    min_clearance_m: float | None = None,
+) -> Plan | Unreachable:
+    """Ordered primitives taking ``state`` (l [m], θ [rad]) to ``goal`` (l_d [m], θ_d [rad]) with
+    surface friction ``mu_s``, or Unreachable with the reason.
+
+    Order: l first (S works only near θ = 0, and no primitive brings |θ| back below α once it is
+    above), then θ with l held. ``torsion`` (with each pivot's f_d,y and N_min from ``params``)
+    and ``mu_g`` enable the sharpened static-balance conditions; without them the angle
+    conditions use ``angle_margin_rad`` [rad] around α. ``min_clearance_m``: reject goals whose
+    gripping-point height l_d·cos θ_d [m] is below it.
+    """
+    l = _checks.positive("l_m (state)", state[0], "m")
+    th = _checks.finite("theta_rad (state)", state[1], "rad")
+    l_d = _checks.positive("l_d_m (goal)", goal[0], "m")
+    th_d = _checks.finite("theta_d_rad (goal)", goal[1], "rad")
+    mu = _checks.non_negative("mu_s", mu_s)
+    margin = _checks.non_negative("angle_margin_rad", angle_margin_rad, "rad")
+    for name, v in (("theta_rad (state)", th), ("theta_d_rad (goal)", th_d)):
+        if abs(v) >= math.pi / 2:
+            raise ValueError(f"{name} must lie in (−90°, 90°) (rod above the surface), got {math.degrees(v):.1f}°")
+    prm = {p: default_params(p) for p in Primitive}
+    prm.update(params or {})
+    alpha = math.atan(mu)
+    deg = math.degrees
+
+    if min_clearance_m is not None and height_map(l_d, th_d) < min_clearance_m:
+        return Unreachable(
+            f"goal height l_d·cos θ_d = {height_map(l_d, th_d) * 100:.1f} cm is below the minimum clearance "
+            f"{min_clearance_m * 100:.1f} cm"
+        )
+
+    def p1_ok(length: float, angle: float) -> bool:
+        if torsion is None:
+            return abs(angle) > alpha + margin
+        p = prm[Primitive.P1]
+        return p1_torque_margin_nm(length, angle, p.f_d_y_n, mu) > torsion.tau_max_nm(p.n_min_n)
+
+    def p2_ok(length: float, angle: float) -> bool:
+        if torsion is None:
+            return abs(angle) < alpha - margin
+        p = prm[Primitive.P2]
+        return p2_torque_margin_nm(length, angle, p.f_d_y_n, mu) > torsion.tau_max_nm(p.n_min_n)
+
+    steps: list[PlanStep] = []
+    if abs(l_d - l) > l_tol_m:
+        if l_d > l:
+            return Unreachable(
+                f"l_d = {l_d * 100:.1f} cm > l = {l * 100:.1f} cm: sliding S only shortens l (4.1) and the "
+                "pivots keep it"
+            )
+        if abs(th) >= alpha - margin:
+            return Unreachable(
+                f"S needs the tip to stick under the push along the rod, |θ| < α = {deg(alpha):.1f}°, "
+                f"but θ = {deg(th):.1f}°; no primitive brings |θ| back inside the friction cone"
+            )
+        s = prm[Primitive.S]
+        if mu_g is not None and s.f_d_y_n <= 2.0 * mu_g * s.n_min_n:
+            return Unreachable(
+                f"S cannot break the grasp: push f_d,y = {s.f_d_y_n} N ≤ 2·μ_g·N_min = "
+                f"{2.0 * mu_g * s.n_min_n:.2f} N"
+            )
+        steps.append(PlanStep(Primitive.S, l_d, th))
+        l = l_d
+
+    if abs(th_d - th) > theta_tol_rad:
+        same_side = th * th_d > 0.0
+        if same_side and abs(th_d) > abs(th) and p1_ok(l, th):
+            steps.append(PlanStep(Primitive.P1, l, th_d))  # (4.2)
+        elif p2_ok(l, th) and p2_ok(l, th_d):
+            steps.append(PlanStep(Primitive.P2, l, th_d))  # (4.3)
+        elif p2_ok(l, th) and p1_ok(l, th_d) and (not same_side or abs(th_d) > abs(th)):
+            steps.append(PlanStep(Primitive.P1_2, l, th_d))  # 5.3.3
+        elif same_side and abs(th_d) < abs(th):
+            return Unreachable(
+                f"|θ| must fall from {deg(abs(th)):.1f}° to {deg(abs(th_d)):.1f}°: P1 only raises |θ| (4.2) and "
+                f"P2 works only inside the friction cone (|θ| < α = {deg(alpha):.1f}°, 4.3)"
+            )
+        elif not same_side and not p2_ok(l, th):
+            return Unreachable(
+                f"θ must cross 0 (from {deg(th):.1f}° to {deg(th_d):.1f}°), which only P2 does, and P2 needs "
+                f"|θ| < α = {deg(alpha):.1f}° (4.3)"
+            )
+        elif not p1_ok(l, th) and not p2_ok(l, th):
+            return Unreachable(
+                f"at θ = {deg(th):.1f}° neither pivot primitive overcomes the grip's torsional limit at N_min "
+                f"(|θ| ≈ α = {deg(alpha):.1f}°): the loop would stall at s = 0"
+            )
+        else:
+            return Unreachable(
+                f"θ_d = {deg(th_d):.1f}° lies where neither P1 nor P2 overcomes the grip's torsional limit "
+                f"at N_min (around α = {deg(alpha):.1f}°)"
+            )
+    return Plan(tuple(steps))

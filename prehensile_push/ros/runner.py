@@ -1,0 +1,45 @@
+"""The body of every node executable's ``main()``: init, build, spin, and clean errors.
+
+A bad parameter or file ends the process with a one-line message naming what was wrong and a
+non-zero exit code, never a traceback; Ctrl-C stops it quietly.
+"""
+import logging
+import os
+import sys
+from typing import Callable
+
+from . import ParameterError, init, shutdown, spin
+
+EXIT_BAD_CONFIGURATION = 2
+
+
+def configure_logging() -> None:
+    level = os.environ.get("PREHENSILE_PUSH_LOG_LEVEL", "INFO").upper()
+    logging.basicConfig(level=getattr(logging, level, logging.INFO),
+                        format="[%(levelname)s] %(message)s", stream=sys.stderr)
+
+
+def run_node(make_node: Callable[[], object], args: list[str] | None = None) -> int:
+    """Run one node in its own process until Ctrl-C or shutdown. Returns the exit code."""
+    configure_logging()
+    node = None
+    try:
+        init(args=args)
+        node = make_node()
+        spin(node)
+        return 0
+    except ParameterError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_BAD_CONFIGURATION
+    except (ValueError, FileNotFoundError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return EXIT_BAD_CONFIGURATION
+    except KeyboardInterrupt:
+        return 0
+    finally:
+        try:
+            if node is not None:
+                node.destroy_node()
+            shutdown()
+        except Exception:  # already shut down (signal) or never initialised
+            pass

@@ -1,0 +1,178 @@
+"""Configuration of the simulated world: dataclasses with SI units and documented defaults.
+
+Friction assignment (MEASURED.md, "PyBullet friction is combined per contact"): Bullet combines each
+contact's coefficients from both bodies — lateral μ = μ_A·μ_B, spinning = s_A·μ_B + s_B·μ_A. So the rod
+carries lateral friction 1 and spinning/rolling friction 0; the table carries μ_s; each fingertip carries
+μ_g (lateral) and the torsional coefficient (spinning). Every pair then gets exactly the value meant
+for it: tip–rod lateral μ_g, tip–rod spinning = tip's value, rod–table lateral μ_s, rod–table spinning 0.
+
+Material presets describe the *fingertip–rod* pair (that is what differs between the thesis's wood and
+PLA rods, section 5.4.2) plus the rod's density.
+
+Torsional friction law (METHOD.md, contact mechanics): the grasp as a whole resists a torque about the
+grasp axis up to τ_max = μ_t·N^(1+γ) (N the grip force; γ = 0 is Coulomb, γ ∈ (0, 1/3] the soft-finger
+law). ``torsion_coeff`` is that grasp-level μ_t (units m·N^-γ; plain metres for γ = 0).
+Calibration of μ_t (wood): in the thesis's P1 runs the rod stops at −45° with N ≈ 70 N and at −60° with
+N ≈ 100 N, both at f_y = 0.75 N, f_x ≈ 0.18 N, l ≈ 0.16 m. The torque at the gripping point then is
+|τ| = |r_x f_y − r_y f_x| ≈ 0.064 N·m (−45°) and ≈ 0.090 N·m (−60°): 0.064/70 = 0.00091 m and
+0.090/100 = 0.00090 m, i.e. linear in N (γ ≈ 0) with μ_t ≈ 0.0009 m. A closed-loop prototype
+(MEASURED.md) reached 65–70 N at −45° with an effective grasp coefficient of 0.00083 m. We take
+μ_t = 0.00085 m for wood. PLA needs ≈ 120 N where wood needs ≈ 70 N → μ_t(PLA) = 0.00085·70/120 ≈
+0.0005 m; its lateral μ_g is scaled by the same ratio (PLA is "more slippery").
+"""
+from dataclasses import dataclass, field
+from typing import List, Optional, Tuple
+
+import numpy as np
+
+
+@dataclass
+class Material:
+    name: str
+    density_kg_m3: float
+    tip_mu_g: float  # fingertip–rod lateral (Coulomb) friction
+    torsion_coeff: float  # grasp-level μ_t: τ_max = μ_t·N^(1+γ), m·N^-γ
+    torsion_gamma: float = 0.0  # γ of the soft-finger law (0 = Coulomb, ≤ 1/3 Xydas–Kao)
+
+
+MATERIALS = {
+    "wood": Material("wood", density_kg_m3=600.0, tip_mu_g=0.8, torsion_coeff=0.00085),
+    "pla": Material("pla", density_kg_m3=1240.0, tip_mu_g=0.8 * 70.0 / 120.0, torsion_coeff=0.00085 * 70.0 / 120.0),
+}
+
+
+@dataclass
+class RodConfig:
+    """A thin capsule rod (a cylinder with hemispherical ends: the rounded tip removes the corner-contact
+    bias between the contact vector r and the rod axis, MEASURED.md)."""
+    length_m: float = 0.22  # overall, tip to tip
+    radius_m: float = 0.005  # 1 cm diameter
+    mass_kg: Optional[float] = None  # None: from the material's density
+
+
+@dataclass
+class TableConfig:
+    mu_s: float = 0.21  # rod–table friction (thesis fig. 5.11)
+    height_m: float = 0.45  # table top above the floor (the robot base is on the floor)
+    center_xy_m: Tuple[float, float] = (0.65, 0.188)
+    size_xy_m: Tuple[float, float] = (0.6, 0.8)
+    # origin of the surface frame on the table top (world x, y); its z axis is the table normal
+    surface_origin_xy_m: Tuple[float, float] = (0.45, -0.1)
+
+
+@dataclass
+class FingertipConfig:
+    """Soft hemispherical tips after seed 003: normal force f = k·Δx² with viscous damping ξ(Δx)·Δẋ,
+    ξ = c·Δx. k: OMD-20 domes deflect about 2.5 mm at their 200 N range (assumed) → k = 200/0.0025²."""
+    radius_m: float = 0.010
+    k_quadratic_n_m2: float = 3.2e7  # f = k·Δx²
+    c_damping_n_s_m2: float = 3.0e4  # ξ = c·Δx  (critically damps the rod between the tips at ~70 N)
+    spin_viscosity_n_m_s: float = 5e-4  # seed 003's c_t: viscous torque about the grasp axis per tip
+    min_force_for_stiffness_n: float = 1.0  # the secant stiffness is evaluated at max(N, this)
+
+
+@dataclass
+class GripperConfig:
+    force_range_n: Tuple[float, float] = (0.5, 200.0)  # commanded grip clamped here; never opens on its own
+    kp: float = 0.3  # force PID on the measured grip (mean of the tips' normal forces), 1 kHz
+    ki: float = 60.0  # 1/s
+    kd: float = 0.0
+    integral_limit_n: float = 30.0
+    centering_stiffness_n_m: float = 2000.0  # mechanical coupling of the two fingers (keeps them symmetric)
+    centering_damping_n_s_m: float = 20.0
+
+
+@dataclass
+class ArmConfig:
+    ik_iterations: int = 10
+    ik_residual_m: float = 1e-6
+    position_gain: float = 0.5  # PyBullet motor positionGain (per-step correction fraction)
+    velocity_gain: float = 1.0
+    max_cartesian_speed_m_s: float = 0.5  # target rate limit (a safety net like the PR2 controller's)
+
+
+@dataclass
+class AtiConfig:
+    """ATI Mini45 (SI-145-5 calibration). Noise σ = the published resolution (1/16 N Fxy, 1/8 N Fz,
+    1/752 N·m Txy, 1/1504 N·m Tz... the DAQ-dependent 'resolution' is taken as 1σ white noise).
+    Range ±145 N (Fxy), ±290 N (Fz), ±5 N·m."""
+    noise_force_n: Tuple[float, float, float] = (1 / 16, 1 / 16, 1 / 8)
+    noise_torque_nm: Tuple[float, float, float] = (1 / 752, 1 / 752, 1 / 1504)
+    range_force_n: Tuple[float, float, float] = (145.0, 145.0, 290.0)
+    range_torque_nm: Tuple[float, float, float] = (5.0, 5.0, 5.0)
+    bias_force_n: Optional[Tuple[float, float, float]] = None  # None: drawn from the seed (σ below)
+    bias_torque_nm: Optional[Tuple[float, float, float]] = None
+    bias_sigma_force_n: float = 2.0
+    bias_sigma_torque_nm: float = 0.1
+    drift_sigma_force_n: float = 0.05  # stationary σ of a slow Gauss–Markov drift
+    drift_sigma_torque_nm: float = 0.002
+    drift_tau_s: float = 60.0
+    enabled_noise: bool = True
+
+
+@dataclass
+class OptoforceConfig:
+    """Optoforce OMD-20-FE-200N, 3 axes at 100 Hz. Noise and lateral range assumed (datasheet not at hand):
+    σ 0.05 N lateral, 0.1 N normal; Fz range 0–200 N, Fxy ±50 N."""
+    rate_hz: float = 100.0
+    noise_n: Tuple[float, float, float] = (0.05, 0.05, 0.1)
+    range_xy_n: float = 50.0
+    range_z_n: float = 200.0
+    enabled_noise: bool = True
+
+
+@dataclass
+class Perturbation:
+    """A scripted external force on the rod's lower tip (thesis 5.4.1, the manual push)."""
+    start_s: float
+    duration_s: float
+    force_world_n: Tuple[float, float, float]
+
+
+@dataclass
+class WorldConfig:
+    rod: RodConfig = field(default_factory=RodConfig)
+    material: str = "wood"
+    table: TableConfig = field(default_factory=TableConfig)
+    tip: FingertipConfig = field(default_factory=FingertipConfig)
+    gripper: GripperConfig = field(default_factory=GripperConfig)
+    arm: ArmConfig = field(default_factory=ArmConfig)
+    ati: AtiConfig = field(default_factory=AtiConfig)
+    optoforce: OptoforceConfig = field(default_factory=OptoforceConfig)
+    # initial object state in the grasp (task frame, r = contact point − gripping point)
+    initial_l_m: float = 0.16
+    initial_theta_rad: float = 0.0
+    initial_clearance_m: float = 0.02  # lowest rod point above the table at the start
+    initial_x_m: float = 0.6  # gripping point, world x (reach)
+    initial_grip_n: float = 120.0  # N_0
+    # gripper orientation: angle between the approach axis and −(surface normal), about the grasp axis
+    # (Table 5.1: 45° for S, 0° for P1/P1+2)
+    gripper_vs_normal_rad: float = 0.0
+    # grasp axis direction in the surface plane: angle of the task x̂ from the surface x axis
+    grasp_yaw_rad: float = 0.0
+    perturbations: List[Perturbation] = field(default_factory=list)
+    gravity_m_s2: float = 9.81
+    dt_s: float = 0.001
+    settle_s: float = 0.4  # grasp settling before t = 0 (rod held by a temporary weld for the first half)
+    solver_iterations: int = 150
+    seed: int = 0
+
+    def material_preset(self) -> Material:
+        return MATERIALS[self.material]
+
+    def rod_mass_kg(self) -> float:
+        if self.rod.mass_kg is not None:
+            return self.rod.mass_kg
+        r, L = self.rod.radius_m, self.rod.length_m
+        vol = np.pi * r * r * (L - 2 * r) + 4.0 / 3.0 * np.pi * r ** 3
+        return float(vol * self.material_preset().density_kg_m3)
+
+    def noiseless(self) -> "WorldConfig":
+        """A copy with all sensor noise, bias and drift off (physics tests)."""
+        import copy
+        c = copy.deepcopy(self)
+        c.ati.enabled_noise = False
+        c.ati.bias_force_n = (0.0, 0.0, 0.0)
+        c.ati.bias_torque_nm = (0.0, 0.0, 0.0)
+        c.optoforce.enabled_noise = False
+        return c

@@ -1,0 +1,57 @@
+"""A second OS process for the DDS tests: `python dds_peer.py ROLE SECONDS`."""
+import json
+import sys
+
+import prehensile_push.ros as ros
+
+
+def talker(seconds: float) -> None:
+    ctx = ros.init([], backend="dds")
+    node = ros.Node("peer_talker")
+    default_pub = node.create_publisher(ros.String, "/chatter", 10)
+    sensor_pub = node.create_publisher(ros.WrenchStamped, "/wrist_ft/wrench", ros.qos_profile_sensor_data)
+    latched = node.create_publisher(ros.PoseStamped, "/surface/pose", ros.qos_profile_latched)
+    surface = ros.PoseStamped()
+    surface.header.frame_id = "world"
+    surface.pose.position.z = 0.72
+    latched.publish(surface)
+    count = [0]
+    wrench = ros.WrenchStamped()
+
+    def tick() -> None:
+        count[0] += 1
+        default_pub.publish(ros.String(data=f"hello {count[0]}"))
+        wrench.wrench.force.z = float(count[0])
+        sensor_pub.publish(wrench)
+    node.create_timer(0.005, tick)
+    ctx.spin(timeout_s=seconds)
+
+
+def clock(seconds: float) -> None:
+    """Publish /clock at 1 kHz of wall time, sim time starting at 0."""
+    ctx = ros.init([], backend="dds")
+    node = ros.Node("peer_clock")
+    pub = node.create_publisher(ros.ClockMsg, "/clock", 10)
+    sim_ns = [0]
+
+    def tick() -> None:
+        sim_ns[0] += 1_000_000
+        pub.publish(ros.ClockMsg(clock=ros.Time(nanoseconds=sim_ns[0]).to_msg()))
+    import time
+    time.sleep(1.0)  # let the subscriber discover us before sim time starts
+    node.create_timer(0.001, tick)
+    ctx.spin(timeout_s=seconds)
+
+
+def sim_timer(seconds: float) -> None:
+    """A node on sim time with a 100 Hz timer; prints the sim times at which it fired."""
+    ctx = ros.init(["--ros-args", "-p", "use_sim_time:=true"], backend="dds")
+    node = ros.Node("peer_sim_timer")
+    fired: list[int] = []
+    node.create_timer(0.01, lambda: fired.append(node.get_clock().now().nanoseconds))
+    ctx.spin(timeout_s=seconds)
+    print(json.dumps(fired))
+
+
+if __name__ == "__main__":
+    {"talker": talker, "clock": clock, "sim_timer": sim_timer}[sys.argv[1]](float(sys.argv[2]))
