@@ -11,6 +11,12 @@ How it is realised in PyBullet, and why:
   clamped to the PR2 joint limits, and PyBullet's joint position motors track them with a velocity
   feed-forward (the IK solution's finite difference), which removes the lag of a pure position loop.
   The finger joints are not on the chain to the tool frame, so IK never touches them.
+- Compliance: the PR2's Cartesian controller is a PD on the pose, so the gripper yields to contact
+  forces. A rigid position source would make any force loop on top of it (the admittance controller)
+  see an almost infinite contact stiffness. The gripping point therefore follows command + e, with e
+  the deflection of a virtual mass-spring-damper (``cartesian_stiffness_n_m``, ~20 Hz, critically
+  damped) driven by the external force on the gripper (rod and table contacts, from world.py).
+  Rotation stays stiff (the method assumes a constant, known gripper orientation).
 - The commanded pose is rate-limited (``max_cartesian_speed_m_s``) as a safety net against jumps.
 - Tracking error is the distance between the commanded and the actual gripping point.
 - The real PR2 arm is spring-counterbalanced; here the motors' effort limits are raised instead
@@ -76,6 +82,9 @@ class Arm:
         self.ref_pos: Optional[np.ndarray] = None  # rate-limited reference actually pursued
         self.ref_quat: Optional[np.ndarray] = None
         self.last_efforts = np.zeros(7)
+        self.defl = np.zeros(3)  # compliance deflection e and its rate
+        self.defl_v = np.zeros(3)
+        self.external_force = np.zeros(3)
 
     # --- state -------------------------------------------------------------------------------------
     def joint_positions(self) -> np.ndarray:
@@ -155,7 +164,15 @@ class Arm:
         n = np.linalg.norm(step)
         self.ref_pos = self.cmd_pos.copy() if n <= vmax else self.ref_pos + step * (vmax / n)
         self.ref_quat = self.cmd_quat
-        sol = self._ik(self.ref_pos, self.ref_quat, self.cfg.ik_iterations, self._all_dof_positions())
+        k = self.cfg.cartesian_stiffness_n_m
+        if k:
+            wn = 2 * np.pi * self.cfg.compliance_natural_hz
+            m = k / wn ** 2
+            d = 2 * self.cfg.compliance_damping_ratio * np.sqrt(k * m)
+            acc = (self.external_force - d * self.defl_v - k * self.defl) / m
+            self.defl_v = self.defl_v + acc * self.dt
+            self.defl = self.defl + self.defl_v * self.dt
+        sol = self._ik(self.ref_pos + self.defl, self.ref_quat, self.cfg.ik_iterations, self._all_dof_positions())
         q_new = sol[self.arm_dof_pos]
         v_ff = (q_new - self.q_target) / self.dt
         self.q_target = q_new

@@ -53,6 +53,9 @@ class RodConfig:
 @dataclass
 class TableConfig:
     mu_s: float = 0.21  # rod–table friction (thesis fig. 5.11)
+    friction_anchor: bool = True  # Bullet frictionAnchor on the rod–table contacts (tip sticks; P2 works)
+    contact_stiffness_n_m: Optional[float] = None  # None: rigid table contact
+    contact_damping_n_s_m: float = 50.0
     height_m: float = 0.45  # table top above the floor (the robot base is on the floor)
     center_xy_m: Tuple[float, float] = (0.65, 0.188)
     size_xy_m: Tuple[float, float] = (0.6, 0.8)
@@ -68,18 +71,18 @@ class FingertipConfig:
     k_quadratic_n_m2: float = 3.2e7  # f = k·Δx²
     c_damping_n_s_m2: float = 3.0e4  # ξ = c·Δx  (critically damps the rod between the tips at ~70 N)
     spin_viscosity_n_m_s: float = 5e-4  # seed 003's c_t: viscous torque about the grasp axis per tip
-    min_force_for_stiffness_n: float = 1.0  # the secant stiffness is evaluated at max(N, this)
+    min_deformation_m: float = 0.0001  # the secant stiffness k·Δx is evaluated at max(Δx, this)
 
 
 @dataclass
 class GripperConfig:
     force_range_n: Tuple[float, float] = (0.5, 200.0)  # commanded grip clamped here; never opens on its own
-    kp: float = 0.3  # force PID on the measured grip (mean of the tips' normal forces), 1 kHz
-    ki: float = 60.0  # 1/s
-    kd: float = 0.0
-    integral_limit_n: float = 30.0
-    centering_stiffness_n_m: float = 2000.0  # mechanical coupling of the two fingers (keeps them symmetric)
-    centering_damping_n_s_m: float = 20.0
+    time_constant_s: float = 0.004  # force loop (1 kHz) response time, gain-scheduled on the tip stiffness
+    ki: float = 0.0  # 1/s, extra integral action (the finger position already integrates the velocity)
+    integral_limit_n_s: float = 0.05
+    max_speed_m_s: float = 0.05  # finger closing/opening speed limit
+    max_effort_n: float = 250.0  # finger servo effort limit
+    centering_rate_1_s: float = 50.0  # linkage keeping the two fingers symmetric
 
 
 @dataclass
@@ -89,6 +92,12 @@ class ArmConfig:
     position_gain: float = 0.5  # PyBullet motor positionGain (per-step correction fraction)
     velocity_gain: float = 1.0
     max_cartesian_speed_m_s: float = 0.5  # target rate limit (a safety net like the PR2 controller's)
+    # translational compliance of the Cartesian controller (the PR2's real-time Cartesian controller is a
+    # PD on pose, not a rigid position source): the gripping point yields to external forces as a
+    # mass-spring-damper with this stiffness, natural frequency and damping ratio. None: rigid.
+    cartesian_stiffness_n_m: Optional[float] = 1000.0
+    compliance_natural_hz: float = 20.0
+    compliance_damping_ratio: float = 1.0
 
 
 @dataclass

@@ -3,23 +3,32 @@
 How each piece is realised in PyBullet, and why:
 
 Force loop. The PR2 ran a 1 kHz PID on the gripping force on top of its gripper position controller.
-Here each finger is a prismatic joint driven in TORQUE_CONTROL (its default velocity motor disabled):
-the closing force is the commanded grip N_cmd (feed-forward) plus a PID on the measured grip
-N_meas = mean of the two tips' contact normal forces (what the Optoforce tips measure). The feed-forward
-makes the static grip exact; the PID removes what the fingers' own dynamics and the centring coupling
-take. The commanded force is clamped to the PR2 gripper's range and never below its minimum, so the
-grip never opens on its own (``command_force``). A stiff spring-damper between the two finger joints
-plays the mechanical linkage that keeps PR2 fingers symmetric; it sums to zero on the object.
+Here the same structure: each finger is a prismatic joint servoed by PyBullet's (implicit, hence stiff
+and stable) velocity motor with the PR2 gripper's effort limit, and the 1 kHz force loop turns the force
+error into the fingers' closing velocity: v = K(N)·(e + K_i·∫e dt), e = N_cmd − N_meas, N_meas =
+mean of the tips' contact normal forces (what the Optoforce tips measure). The finger position integrates
+v, so even K_i = 0 (the default) is an integral force loop with no steady-state error. K(N) = 1/(τ·K_c(N)) is scheduled on the
+tips' tangent stiffness K_c = 2·√(k·N) (quadratic law), so the force responds with the same time
+constant τ at 5 N as at 120 N. The closing speed is limited (``max_speed_m_s``). A first version drove
+the fingers in TORQUE_CONTROL (feed-forward N_cmd): the soft tips' stored energy flung the fingers open
+when the command stepped down (120 → 5 N) and the rod fell — a servoed finger, like the PR2's screw
+drive, does not do that. Both fingers get the same closing velocity plus a centring term (the mechanical
+linkage that keeps PR2 fingers symmetric). The commanded force is clamped to the gripper's range and
+never below its minimum, so the grip never opens on its own (``command_force``).
 
 Soft fingertips (seed 003, Yoshida–Arimoto–Tahara): the reproducing force of a hemispherical soft tip
 is f = k·Δx² in the deformation Δx, with a viscous term ξ(Δx)·Δẋ, ξ = c·Δx. PyBullet contacts are
 linear spring-dampers (``contactStiffness``/``contactDamping`` → ERP/CFM of a soft constraint). Every
 step, each tip's contact stiffness is set to the *secant* stiffness of the quadratic law at the tip's
-current load, k_s = √(k·N) (so f = k_s·Δx holds exactly at Δx = √(N/k), the quadratic law's
-deformation), and its damping to c·Δx. At a steady grip the tip therefore sinks by √(N/k) into the rod
-as the quadratic law says (checked in the tests); the per-step update is a contraction (slope 1/2 at
-the fixed point), so it converges without oscillating. The contact impulse itself is linear within a
-step, which is the approximation.
+current deformation (the contact's penetration depth), k_s = k·Δx, so that the next step's contact
+force is k_s·Δx = k·Δx², and its damping to c·Δx. The stiffness follows the deformation, not the
+force: a force-based update (k_s = √(k·N)) is a positive feedback while the tip is still sinking in
+(measured: it ejected the fingers at first contact). A floor Δx ≥ ``min_deformation_m`` gives the tip a
+stiffness before it touches. At a steady grip the tip sinks by √(N/k) (checked in the tests).
+Trap (measured): with ``frictionAnchor`` on a body, Bullet keeps a sticking contact point for good
+(``replaceContactPoint`` refuses to replace it while inside the friction cone), and with it the
+stiffness, damping and spinning friction combined when the contact was created: per-step changes would
+be silently ignored. So the anchor is put on the table, not on the rod or the tips.
 
 Torsional friction (soft-finger limit, METHOD.md): PyBullet's ``spinningFriction`` makes each contact
 resist spinning about its normal — here the grasp axis — up to s·N_contact. Every step the tips get
@@ -43,7 +52,7 @@ FINGER_JOINTS = ["l_gripper_l_finger_joint", "l_gripper_r_finger_joint"]
 FINGER_LINKS = ["l_gripper_l_finger_link", "l_gripper_r_finger_link"]
 TIP_FRAMES = ["l_gripper_l_tip_frame", "l_gripper_r_tip_frame"]
 # Bullet's spinning-friction efficiency for these sphere tips: break-away torque per contact = κ·s·N.
-BULLET_SPIN_EFFICIENCY = 0.825
+BULLET_SPIN_EFFICIENCY = 1.04
 
 
 class Gripper:
@@ -56,8 +65,6 @@ class Gripper:
         self.finger_links = [lmap[n] for n in FINGER_LINKS]
         self.tip_frames = [lmap[n] for n in TIP_FRAMES]
         self.palm_link = lmap["l_gripper_palm_link"]
-        for j in self.joints:
-            p.setJointMotorControl2(body, j, p.VELOCITY_CONTROL, force=0.0, physicsClientId=client)
         for link in self.finger_links:
             p.changeDynamics(body, link, lateralFriction=material.tip_mu_g, rollingFriction=0.0,
                              spinningFriction=self.spin_coefficient(10.0), physicsClientId=client)
@@ -65,8 +72,9 @@ class Gripper:
         self.integral = 0.0
         self.prev_err = 0.0
         self.tip_normal = np.zeros(2)  # per-tip normal force of the last step
-        self.applied = np.zeros(2)  # closing force applied per finger
-        self.set_soft_contact(np.array([1.0, 1.0]))
+        self.applied = np.zeros(2)  # motor force of each finger joint (opening positive)
+        self.tip_depth = np.zeros(2)
+        self.set_soft_contact(np.zeros(2))
 
     # --- model ---------------------------------------------------------------------------------------
     def spin_coefficient(self, grip_n: float) -> float:
@@ -79,11 +87,11 @@ class Gripper:
     def deformation(self, force_n: float) -> float:
         return float(np.sqrt(max(force_n, 0.0) / self.tip.k_quadratic_n_m2))
 
-    def set_soft_contact(self, loads: np.ndarray) -> None:
-        for link, n in zip(self.finger_links, loads):
-            n = max(float(n), self.tip.min_force_for_stiffness_n)
-            k_s = np.sqrt(self.tip.k_quadratic_n_m2 * n)  # secant stiffness of f = kΔx² at load n
-            d = self.tip.c_damping_n_s_m2 * self.deformation(n)  # ξ = c·Δx
+    def set_soft_contact(self, depths: np.ndarray) -> None:
+        for link, dx in zip(self.finger_links, depths):
+            dx = max(float(dx), self.tip.min_deformation_m)
+            k_s = self.tip.k_quadratic_n_m2 * dx  # secant stiffness of f = kΔx² at deformation dx
+            d = self.tip.c_damping_n_s_m2 * dx  # ξ = c·Δx
             p.changeDynamics(self.body, link, contactStiffness=k_s, contactDamping=d, physicsClientId=self.c)
 
     # --- commands ------------------------------------------------------------------------------------
@@ -96,35 +104,40 @@ class Gripper:
         return float(np.mean(self.tip_normal))
 
     # --- 1 kHz loop ----------------------------------------------------------------------------------
-    def control_step(self, tip_normal: np.ndarray) -> None:
-        """tip_normal: the tips' contact normal forces of the last physics step."""
+    def control_step(self, tip_normal: np.ndarray, tip_depth: np.ndarray) -> None:
+        """tip_normal, tip_depth: the tips' contact normal forces and penetration depths of the last step."""
         self.tip_normal = np.asarray(tip_normal, float)
+        self.tip_depth = np.asarray(tip_depth, float)
         n_meas = self.measured_grip()
         err = self.n_cmd - n_meas
-        self.integral = float(np.clip(self.integral + self.cfg.ki * err * self.dt,
-                                      -self.cfg.integral_limit_n, self.cfg.integral_limit_n))
-        deriv = (err - self.prev_err) / self.dt
-        self.prev_err = err
-        closing = max(0.0, self.n_cmd + self.cfg.kp * err + self.integral + self.cfg.kd * deriv)
+        n_ref = max(self.n_cmd, n_meas, 1.0)
+        k_c = 2.0 * np.sqrt(self.tip.k_quadratic_n_m2 * n_ref)  # tangent stiffness of one tip, N/m
+        # two tips in series with the rod: the opening changes each tip's deformation by half the motion
+        gain = 1.0 / (self.cfg.time_constant_s * k_c)
+        if n_meas > 0.05:
+            self.integral = float(np.clip(self.integral + err * self.dt, -self.cfg.integral_limit_n_s,
+                                          self.cfg.integral_limit_n_s))
+        else:
+            self.integral = 0.0  # no contact: close at the proportional rate, no wound-up memory
+        v_close = gain * (err + self.cfg.ki * self.integral)
+        v_close = float(np.clip(v_close, -self.cfg.max_speed_m_s, self.cfg.max_speed_m_s))
         st = p.getJointStates(self.body, self.joints, physicsClientId=self.c)
         q = np.array([s[0] for s in st])
-        qd = np.array([s[1] for s in st])
-        # linkage: the more open finger closes harder; zero net force on the object
-        diff = self.cfg.centering_stiffness_n_m * (q[0] - q[1]) + self.cfg.centering_damping_n_s_m * (qd[0] - qd[1])
-        self.applied = np.array([closing + diff, closing - diff])
-        # joint axis = opening direction: a closing force is a negative joint force
-        p.setJointMotorControlArray(self.body, self.joints, p.TORQUE_CONTROL, forces=list(-self.applied),
-                                    physicsClientId=self.c)
-        grip = max(n_meas, self.tip.min_force_for_stiffness_n)
-        s = self.spin_coefficient(grip)
+        # linkage: the more open finger closes faster; zero net motion of the pair
+        d = self.cfg.centering_rate_1_s * (q[0] - q[1]) / 2.0
+        v_open = np.array([-v_close - d, -v_close + d])
+        p.setJointMotorControlArray(self.body, self.joints, p.VELOCITY_CONTROL, targetVelocities=list(v_open),
+                                    forces=[self.cfg.max_effort_n] * 2, physicsClientId=self.c)
+        self.applied = np.array([s[3] for s in st])
+        s = self.spin_coefficient(max(n_meas, 0.1))
         for link in self.finger_links:
             p.changeDynamics(self.body, link, spinningFriction=s, physicsClientId=self.c)
-        self.set_soft_contact(self.tip_normal)
+        self.set_soft_contact(self.tip_depth)
 
     def joint_states(self) -> Tuple[List[str], np.ndarray, np.ndarray, np.ndarray]:
         st = p.getJointStates(self.body, self.joints, physicsClientId=self.c)
         return (list(self.joint_names), np.array([s[0] for s in st]), np.array([s[1] for s in st]),
-                -self.applied.copy())
+                np.array([s[3] for s in st]))
 
     def opening_m(self) -> float:
         st = p.getJointStates(self.body, self.joints, physicsClientId=self.c)

@@ -63,6 +63,11 @@ class GroundTruth:
     grasp_slide_m: float = 0.0  # rod centre's position along its axis relative to the gripping point
 
 
+def _cross(a, b) -> np.ndarray:
+    # np.cross costs ~50 µs per call on 3-vectors; this is ~1 µs
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
+
+
 def _rot(q) -> np.ndarray:
     return np.array(p.getMatrixFromQuaternion(q)).reshape(3, 3)
 
@@ -93,7 +98,7 @@ def task_axes(surface_quat, grasp_yaw_rad: float = 0.0) -> np.ndarray:
     S = _rot(surface_quat)
     y = S[:, 2]
     x = np.cos(grasp_yaw_rad) * S[:, 0] + np.sin(grasp_yaw_rad) * S[:, 1]
-    z = np.cross(x, y)
+    z = _cross(x, y)
     return np.column_stack([x, y, z])
 
 
@@ -105,7 +110,7 @@ def gripper_quaternion(surface_quat, gripper_vs_normal_rad: float = 0.0, grasp_y
     T = task_axes(surface_quat, grasp_yaw_rad)
     xh, yh, zh = T[:, 0], T[:, 1], T[:, 2]
     ax = -np.cos(gripper_vs_normal_rad) * yh + np.sin(gripper_vs_normal_rad) * xh
-    R = np.column_stack([ax, zh, np.cross(ax, zh)])
+    R = np.column_stack([ax, zh, _cross(ax, zh)])
     return _quat_from_matrix(R)
 
 
@@ -134,8 +139,12 @@ class SimWorld:
         vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.4, 0.25, 1], physicsClientId=c)
         self.table = p.createMultiBody(0, col, vis, [tc.center_xy_m[0], tc.center_xy_m[1], tc.height_m / 2],
                                        physicsClientId=c)
+        # frictionAnchor on the table (not the rod): see the module docstring
         p.changeDynamics(self.table, -1, lateralFriction=tc.mu_s, spinningFriction=0.0, rollingFriction=0.0,
-                         physicsClientId=c)
+                         frictionAnchor=int(tc.friction_anchor), physicsClientId=c)
+        if tc.contact_stiffness_n_m:
+            p.changeDynamics(self.table, -1, contactStiffness=tc.contact_stiffness_n_m,
+                             contactDamping=tc.contact_damping_n_s_m, physicsClientId=c)
         self.surface_pos = np.array([tc.surface_origin_xy_m[0], tc.surface_origin_xy_m[1], tc.height_m])
         self.surface_quat = np.array([0.0, 0.0, 0.0, 1.0])
         self.T = task_axes(self.surface_quat, config.grasp_yaw_rad)  # refreshed from the gripper each step
@@ -170,7 +179,7 @@ class SimWorld:
         rod_pos, rod_quat = self._rod_placement(g_pos, l0, th0)
         self.rod = p.createMultiBody(self.rod_mass, col, vis, list(rod_pos), list(rod_quat), physicsClientId=c)
         p.changeDynamics(self.rod, -1, lateralFriction=1.0, spinningFriction=0.0, rollingFriction=0.0,
-                         frictionAnchor=1, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
+                         linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
         di = p.getDynamicsInfo(self.rod, -1, physicsClientId=c)
         self.rod_inertia_diag = np.array(di[2])
         # only the fingertips and the table touch the rod
@@ -193,17 +202,21 @@ class SimWorld:
         self.user_torque = None
         self.rod_v_prev, self.rod_w_prev = np.zeros(3), np.zeros(3)
         self.palm_v_prev = np.zeros(3)
+        self._last_tip_normals, self._last_tip_depths = np.zeros(2), np.zeros(2)
 
         # --- settle the grasp ---------------------------------------------------------------------------
+        n_first = max(1.0, 0.1 * config.initial_grip_n)
         for k, j in enumerate(self.gripper.joints):
-            p.resetJointState(self.robot, j, rc.radius_m + 0.0003, physicsClientId=c)
+            p.resetJointState(self.robot, j, rc.radius_m - self.gripper.deformation(n_first), physicsClientId=c)
         weld = p.createConstraint(self.rod, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], list(rod_pos),
                                   childFrameOrientation=list(rod_quat), physicsClientId=c)
         p.changeConstraint(weld, maxForce=1000.0, physicsClientId=c)
         self.command_pose(g_pos, self.home_quat)
-        self.command_grip_force(config.initial_grip_n)
-        n_settle = int(round(config.settle_s / self.dt_s))
+        n_settle = max(2, int(round(config.settle_s / self.dt_s)))
         for i in range(n_settle):
+            # grip ramps up over the first quarter while the rod is welded in place; weld off at half time
+            ramp = min(1.0, (i + 1) / max(1, n_settle // 4))
+            self.command_grip_force(n_first + ramp * (config.initial_grip_n - n_first))
             if i == n_settle // 2:
                 p.removeConstraint(weld, physicsClientId=c)
             self.step()
@@ -218,7 +231,7 @@ class SimWorld:
         n = _rot(self.surface_quat)[:, 2]
         z = grasp - np.dot(grasp, n) * n
         z /= np.linalg.norm(z)
-        self.T = np.column_stack([np.cross(n, z), n, z])
+        self.T = np.column_stack([_cross(n, z), n, z])
 
     def _rod_placement(self, g, l, theta):
         """Rod centre and orientation so that its lowest point sits at r = l(sinθ, −cosθ) from g and its
@@ -230,7 +243,7 @@ class SimWorld:
         u = a / d
         centre = g + u * (d - (self.rod_length / 2 - self.rod_radius))
         z = np.array([0.0, 0.0, 1.0])
-        axis = np.cross(z, u)
+        axis = _cross(z, u)
         s = np.linalg.norm(axis)
         if s < 1e-9:
             quat = np.array([0, 0, 0, 1.0]) if u[2] > 0 else np.array([1.0, 0, 0, 0])
@@ -282,6 +295,7 @@ class SimWorld:
     # --- stepping -----------------------------------------------------------------------------------------
     def _tip_contacts(self):
         normals, forces, points = np.zeros(2), [np.zeros(3), np.zeros(3)], [None, None]
+        depths = np.zeros(2)
         for i, link in enumerate(self.gripper.finger_links):
             cps = p.getContactPoints(self.robot, self.rod, link, -1, physicsClientId=self.c)
             F = np.zeros(3)
@@ -289,21 +303,23 @@ class SimWorld:
             n_sum = 0.0
             for cp in cps:
                 n = cp[9]
-                # force on body A (the tip): normal along contactNormalOnB (B→A), frictions along their dirs
-                f = n * np.array(cp[7]) + cp[10] * np.array(cp[11]) + cp[12] * np.array(cp[13])
+                # force on body A (the tip): normal along contactNormalOnB (B→A); the reported lateral friction
+                # impulses act on A *against* lateralFrictionDir1/2 (checked: a pushed box on a table)
+                f = n * np.array(cp[7]) - cp[10] * np.array(cp[11]) - cp[12] * np.array(cp[13])
                 F += f
                 P += n * np.array(cp[5])
                 n_sum += n
+                depths[i] = max(depths[i], -cp[8])
             normals[i] = n_sum
             forces[i] = F
             points[i] = P / n_sum if n_sum > 0 else None
-        return normals, forces, points
+        return normals, forces, points, depths
 
     def _table_contacts_of(self, body, link=-2):
         out = []
         kw = {} if link == -2 else {"linkIndexA": link}
         for cp in p.getContactPoints(body, self.table, physicsClientId=self.c, **kw):
-            f = cp[9] * np.array(cp[7]) + cp[10] * np.array(cp[11]) + cp[12] * np.array(cp[13])
+            f = cp[9] * np.array(cp[7]) - cp[10] * np.array(cp[11]) - cp[12] * np.array(cp[13])
             out.append((np.array(cp[6]), f, cp[3]))  # point on the table, force on `body`, link
         return out
 
@@ -319,12 +335,12 @@ class SimWorld:
         rod_pos, _ = self.rod_pose()
         if np.any(F_ext):
             p.applyExternalForce(self.rod, -1, list(F_ext), list(P_ext), p.WORLD_FRAME, physicsClientId=c)
-            mom_ext += np.cross(P_ext - rod_pos, F_ext)
+            mom_ext += _cross(P_ext - rod_pos, F_ext)
         F_user = np.zeros(3)
         if self.user_force is not None:
             F_user, P_user = self.user_force
             p.applyExternalForce(self.rod, -1, list(F_user), list(P_user), p.WORLD_FRAME, physicsClientId=c)
-            mom_ext += np.cross(P_user - rod_pos, F_user)
+            mom_ext += _cross(P_user - rod_pos, F_user)
             self.user_force = None
         if self.user_torque is not None:
             tau_ext = self.user_torque
@@ -345,7 +361,7 @@ class SimWorld:
 
         # 1 kHz loops
         self.arm.control_step()
-        self.gripper.control_step(self._last_tip_normals if hasattr(self, "_last_tip_normals") else np.zeros(2))
+        self.gripper.control_step(self._last_tip_normals, self._last_tip_depths)
 
         self.rod_v_prev, self.rod_w_prev = np.array(v_rod), w_rod
         p.stepSimulation(physicsClientId=c)
@@ -355,8 +371,9 @@ class SimWorld:
     def _post_step(self, F_ext, mom_ext) -> None:
         c, dt = self.c, self.dt_s
         self._update_task_frame()
-        normals, tip_forces, tip_points = self._tip_contacts()
+        normals, tip_forces, tip_points, depths = self._tip_contacts()
         self._last_tip_normals = normals
+        self._last_tip_depths = depths
         self.tip_force_world = tip_forces
         self.tip_points = tip_points
         self.table_contacts = self._table_contacts_of(self.rod)
@@ -369,18 +386,22 @@ class SimWorld:
         R = _rot(rod_q)
         I_w = R @ np.diag(self.rod_inertia_diag) @ R.T
         F_tot = self.rod_mass * (v - self.rod_v_prev) / dt
-        tau_tot = I_w @ ((w - self.rod_w_prev) / dt) + np.cross(w, I_w @ w)
+        tau_tot = I_w @ ((w - self.rod_w_prev) / dt) + _cross(w, I_w @ w)
         F_tab = np.zeros(3)
         M_tab = np.zeros(3)
         for pt, f, _ in self.table_contacts:
             F_tab += f
-            M_tab += np.cross(pt - rod_pos, f)
+            M_tab += _cross(pt - rod_pos, f)
         F_grasp = F_tot - self.rod_mass * self.gravity - F_tab - F_ext
         tau_grasp = tau_tot - M_tab - mom_ext  # about the rod's centre of mass
         # wrench on the gripper (everything beyond the sensor), about the sensor origin, world frame
         s_pos, s_quat = self.arm.link_pose(self.arm.ft_link)
         F = -F_grasp
-        T = -tau_grasp + np.cross(rod_pos - s_pos, F)
+        T = -tau_grasp + _cross(rod_pos - s_pos, F)
+        F_contacts = F.copy()
+        for pt, f, _ in grip_table:
+            F_contacts = F_contacts + f
+        self.arm.external_force = F_contacts  # drives the Cartesian compliance
         # weights and inertia of the links beyond the sensor
         states = p.getLinkStates(self.robot, self.beyond_links, computeLinkVelocity=1, physicsClientId=c)
         palm_v = np.array(p.getLinkState(self.robot, self.gripper.palm_link, computeLinkVelocity=1,
@@ -391,10 +412,10 @@ class SimWorld:
             com = np.array(st[0])
             fw = m * (self.gravity - a_palm)
             F = F + fw
-            T = T + np.cross(com - s_pos, fw)
+            T = T + _cross(com - s_pos, fw)
         for pt, f, _ in grip_table:
             F = F + f
-            T = T + np.cross(pt - s_pos, f)
+            T = T + _cross(pt - s_pos, f)
         Rs = _rot(s_quat)
         self.true_wrench_sensor = (Rs.T @ F, Rs.T @ T)
         self.raw = self.ati.update(*self.true_wrench_sensor)
@@ -427,7 +448,7 @@ class SimWorld:
             items.append((self.rod_mass, self.rod_pose()[0]))
         for m, com in items:
             F += m * self.gravity
-            T += np.cross(com - s_pos, m * self.gravity)
+            T += _cross(com - s_pos, m * self.gravity)
         Rs = _rot(s_quat)
         return Rs.T @ F, Rs.T @ T
 

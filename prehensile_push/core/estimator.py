@@ -6,7 +6,10 @@ known r_y = −y_g, the torque balance τ = r_x·f_y − r_y·f_x gives the virt
     z = (τ + r_y·f_x)/f_y = r_x + ε_w.                                       (4.26, 4.33)
 
 It is only defined in contact: below ``contact_threshold_n`` the update is skipped (gating,
-which also keeps the division away from f_y ≈ 0).
+which also keeps the division away from f_y ≈ 0). Because z divides the wrench noise by f_y,
+the measurement variance is scaled as R = w·(f_ref/f_y)², w being the variance at the
+reference reaction f_ref (``w_reference_force_n``): weak-contact samples (P1 pivots at the
+N_min brake with f_y ≈ 0.1 N) count for less instead of being trusted or thrown away.
 
 Prediction (4.27–4.32), the process model chosen by the caller from the running primitive:
   * STATIC (4.27): r_x unchanged;
@@ -16,7 +19,9 @@ Prediction (4.27–4.32), the process model chosen by the caller from the runnin
     (the exact form of 4.29) — for P1.
 The kinematics come from :func:`.hand_map.apply_hand_map`. The variance is propagated as in the
 thesis, σ̄ = σ + q (4.32, i.e. F = 1, conservative since |∂r_x'/∂r_x| ≤ 1 while descending).
-Without contact the model falls back to STATIC (there is no contact point to hold).
+The model applies whether or not this sample passes the contact gate (a pivoting rod stays on
+the surface at a small reaction); the caller selects STATIC while the rod is off the surface.
+If the hand map reports the move infeasible (gripper at the surface) STATIC is used.
 
 Update (4.34–4.36) by ``filterpy.kalman.KalmanFilter`` (Joseph form: the variance stays ≥ 0).
 State (4.38, 4.39): l̂ = √(r̂_x² + r_y²), θ̂ = atan2(r̂_x, −r_y).
@@ -24,15 +29,16 @@ State (4.38, 4.39): l̂ = √(r̂_x² + r_y²), θ̂ = atan2(r̂_x, −r_y).
 Units and tuning (the thesis gives w = 0.01, q = 0.0001, σ₀ = 0.01 without units):
   * sigma0_m2 σ₀ [m²] = 0.01: a prior std of 10 cm, consistent with an initial guess anywhere in
     ±16 cm (a uniform ±16 cm has variance 0.0085 m²) — the thesis's number read in m².
-  * w_m2 [m²] = 1e-6 (1 mm std). Assumed sensor: ATI Mini45 raw noise 0.06 N (force) and
-    0.002 N·m (torque) per 1 kHz sample, then the γ = 3 s⁻¹ low-pass (gain 0.003 per sample,
-    noise × 0.039 → 2.3 mN and 78 µN·m). At f_y = 0.75 N and r_y ≈ −0.11 m that is a
-    std(z) ≈ 0.5 mm, but strongly correlated (time constant 1/γ = 0.33 s, i.e. ~33 samples of
-    the 100 Hz filter); w is set ×4 above that white-noise figure to avoid over-confidence.
-  * q [m²/s], scaled by the step Δt: q_static_m2_per_s = 1e-6 gives q = 1e-8 m² per 10 ms step,
-    the thesis's ratio q/w = 0.01 (steady-state gain ≈ 0.095, time constant ≈ 0.1 s at 100 Hz).
-    The kinematic models (sliding, pivoting) predict the motion, so their model error is small:
-    q_kinematic_m2_per_s = 1e-7.
+  * w_m2 [m²] = 2e-5 (std 4.5 mm). Assumed sensor: ATI Mini45, white noise 0.06 N (force) and
+    0.002 N·m (torque) per 1 kHz sample. Fed with the 10 ms mean of the raw samples (noise /√10),
+    at f_y = 0.75 N and r_y ≈ −0.11 m, std(z) ≈ 4 mm. Fed instead with the γ = 3 s⁻¹ low-pass
+    (noise × 0.039, but correlated over 1/γ = 0.33 s) std(z) ≈ 0.5 mm; w is then conservative.
+    The low-pass delays z by ≈ 1/γ while the rod moves (MEASURED.md: 2–3° lag), so the
+    estimator is better fed with the block mean (see the tests for the numbers).
+  * q [m²/s], scaled by the step Δt: q_static_m2_per_s = 2e-5 gives q/w = 0.01 per 10 ms step,
+    the thesis's ratio (steady-state gain ≈ 0.095, time constant ≈ 0.1 s at 100 Hz). The
+    kinematic models (sliding, pivoting) predict the motion, so their model error is small:
+    q_kinematic_m2_per_s = 1e-6.
 
 NaN policy: a non-finite wrench sample is a sensor fault; the update is skipped (prediction
 only, STATIC) and the result says so (``skip_reason``). Non-finite kinematics (dt, gripper
@@ -63,14 +69,18 @@ _MODE = {ProcessModel.SLIDING: HandMode.SLIDING, ProcessModel.PIVOTING: HandMode
 
 @dataclass(frozen=True)
 class EstimatorParams:
-    """See the module docstring for the units and the noise model behind the defaults."""
+    """w_m2 [m²]: variance of z at the reaction w_reference_force_n [N]; q_*_m2_per_s [m²/s]:
+    process noise intensities (STATIC; SLIDING and PIVOTING); sigma0_m2 [m²], r_x0_m [m]: prior;
+    contact_threshold_n [N]: no update below this reaction. See the module docstring for the
+    units and the noise model behind the defaults."""
 
-    w_m2: float = 1e-6
-    q_static_m2_per_s: float = 1e-6
-    q_kinematic_m2_per_s: float = 1e-7
+    w_m2: float = 2e-5
+    q_static_m2_per_s: float = 2e-5
+    q_kinematic_m2_per_s: float = 1e-6
     sigma0_m2: float = 0.01
     r_x0_m: float = 0.0
-    contact_threshold_n: float = 0.3
+    w_reference_force_n: float = 0.75
+    contact_threshold_n: float = 0.1
 
     def __post_init__(self) -> None:
         _checks.positive("w_m2", self.w_m2, "m²")
@@ -78,6 +88,7 @@ class EstimatorParams:
         _checks.non_negative("q_kinematic_m2_per_s", self.q_kinematic_m2_per_s, "m²/s")
         _checks.positive("sigma0_m2", self.sigma0_m2, "m²")
         _checks.finite("r_x0_m", self.r_x0_m, "m")
+        _checks.positive("w_reference_force_n", self.w_reference_force_n, "N")
         _checks.positive("contact_threshold_n", self.contact_threshold_n, "N")
 
 
@@ -178,7 +189,7 @@ class ContactEstimator:
             skip_reason = f"no contact (f_y < {self.params.contact_threshold_n} N)"
 
         # Prediction (4.31, 4.32).
-        used = model if in_contact else ProcessModel.STATIC
+        used = model
         delta = 0.0
         if used is not ProcessModel.STATIC and self._prev_gripper is not None:
             px, py = self._prev_gripper
@@ -195,7 +206,8 @@ class ContactEstimator:
         z = None
         if in_contact:
             z = virtual_measurement(float(f_x_n), float(f_y_n), float(tau_nm), r_y)  # (4.26)
-            self._kf.update(np.array([[z]]))
+            r = self.params.w_m2 * (self.params.w_reference_force_n / float(f_y_n)) ** 2
+            self._kf.update(np.array([[z]]), R=np.array([[r]]))
 
         r_x, var = self.r_x_m, max(self.variance_m2, 0.0)
         rod = RodState(r_x, r_y)

@@ -1,0 +1,157 @@
+"""Plumbing shared by the nodes: declared parameters, message conversions, the task frame.
+
+Nothing of the method lives here (that is prehensile_push.core); this is what every thin node
+needs to turn messages into the core's plain numbers and back.
+"""
+import json
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+import prehensile_push.ros as ros
+from prehensile_push.core import TaskFrame, quat_to_matrix
+
+#: How the gripping-point frame is built (PR2 l_gripper_tool_frame): x along the fingers,
+#: y the fingers' closing direction = the grasp axis (task ẑ).
+GRASP_AXIS_IN_TOOL = np.array([0.0, 1.0, 0.0])
+
+
+@dataclass(frozen=True)
+class Param:
+    """One declared parameter: default (its type fixes the parameter's type), unit, range."""
+
+    name: str
+    default: Any
+    description: str
+    low: float | None = None
+    high: float | None = None
+
+
+def declare(node, specs: list[Param]) -> dict[str, Any]:
+    """Declare each parameter with a descriptor (description with units, range) and return the
+    values by name. Out-of-range or mistyped values raise ParameterError naming node and parameter."""
+    values = {}
+    for spec in specs:
+        descriptor = ros.ParameterDescriptor(description=spec.description)
+        if spec.low is not None and isinstance(spec.default, float):
+            descriptor.floating_point_range = [
+                ros.FloatingPointRange(from_value=spec.low, to_value=spec.high, step=0.0)]
+        elif spec.low is not None and isinstance(spec.default, int) and not isinstance(spec.default, bool):
+            descriptor.integer_range = [
+                ros.IntegerRange(from_value=int(spec.low), to_value=int(spec.high), step=1)]
+        values[spec.name] = node.declare_parameter(spec.name, spec.default, descriptor).value
+    for name in getattr(node, "undeclared_overrides", lambda: [])():
+        if name != "use_sim_time":
+            node.get_logger().warning(f"parameter '{name}' was given but this node has no such "
+                                      "parameter (typo in the params file?)")
+    return values
+
+
+def stamp_ns(header) -> int:
+    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
+
+
+def pose_arrays(pose) -> tuple[np.ndarray, np.ndarray]:
+    """geometry_msgs/Pose → (position [m], quaternion xyzw)."""
+    p, q = pose.position, pose.orientation
+    return np.array([p.x, p.y, p.z]), np.array([q.x, q.y, q.z, q.w])
+
+
+def set_pose(pose, position: np.ndarray, quat_xyzw: np.ndarray) -> None:
+    pose.position.x, pose.position.y, pose.position.z = (float(v) for v in position)
+    (pose.orientation.x, pose.orientation.y, pose.orientation.z,
+     pose.orientation.w) = (float(v) for v in quat_xyzw)
+
+
+def wrench_arrays(wrench) -> tuple[np.ndarray, np.ndarray]:
+    f, t = wrench.force, wrench.torque
+    return np.array([f.x, f.y, f.z]), np.array([t.x, t.y, t.z])
+
+
+def all_finite(*arrays) -> bool:
+    return all(np.all(np.isfinite(a)) for a in arrays)
+
+
+def quat_from_yaw_about_z(theta_rad: float) -> tuple[float, float, float, float]:
+    """Rotation by θ about ẑ (the grasp axis): the object-state orientation convention."""
+    return 0.0, 0.0, math.sin(theta_rad / 2.0), math.cos(theta_rad / 2.0)
+
+
+def yaw_from_quat_about_z(q) -> float:
+    return 2.0 * math.atan2(q.z, q.w)
+
+
+class TaskGeometry:
+    """The latest surface pose and gripping-point pose, and the task frame they define.
+
+    The task frame is built from the latched surface pose and the gripper's grasp axis (4.4–4.6)
+    and rebuilt only when the surface changes; the grasp axis is taken from the first arm pose
+    (it stays parallel to the surface during a task).
+    """
+
+    def __init__(self, sensor_to_gripping_point_m: np.ndarray) -> None:
+        self.sensor_to_gripping_point_m = np.asarray(sensor_to_gripping_point_m, dtype=float)
+        self.frame: TaskFrame | None = None
+        self._surface: tuple[np.ndarray, np.ndarray] | None = None
+        self.gripper_position_w: np.ndarray | None = None
+        self.gripper_rotation_w: np.ndarray | None = None
+        self.arm_stamp_ns: int | None = None
+        self.error: str | None = None
+
+    def on_surface(self, message) -> None:
+        position, quat = pose_arrays(message.pose)
+        if all_finite(position, quat) and np.linalg.norm(quat) > 0.5:
+            self._surface = (position, quat / np.linalg.norm(quat))
+            self.frame = None
+            self._rebuild()
+
+    def on_arm_pose(self, message) -> None:
+        position, quat = pose_arrays(message.pose)
+        if not all_finite(position, quat) or np.linalg.norm(quat) < 0.5:
+            return
+        self.gripper_position_w = position
+        self.gripper_rotation_w = quat_to_matrix(quat / np.linalg.norm(quat))
+        self.arm_stamp_ns = stamp_ns(message.header)
+        if self.frame is None:
+            self._rebuild()
+
+    def _rebuild(self) -> None:
+        if self._surface is None or self.gripper_rotation_w is None:
+            return
+        try:
+            self.frame = TaskFrame.from_surface(
+                self._surface[0], self._surface[1], self.gripper_rotation_w @ GRASP_AXIS_IN_TOOL)
+            self.error = None
+        except ValueError as exc:
+            self.frame, self.error = None, str(exc)
+
+    @property
+    def ready(self) -> bool:
+        return self.frame is not None and self.gripper_position_w is not None
+
+    def gripper_in_task(self) -> np.ndarray:
+        """Gripping point (x, y, z) in the task frame [m]; y is its height above the surface."""
+        return self.frame.point_to_task(self.gripper_position_w)
+
+    def planar_wrench(self, force_s: np.ndarray, torque_s: np.ndarray):
+        """Sensor-frame wrench (the sensor's axes are the tool frame's) → (f_x, f_y, τ at the
+        gripping point) in the task plane (4.6, 4.25)."""
+        rotation = self.gripper_rotation_w
+        sensor_w = self.gripper_position_w - rotation @ self.sensor_to_gripping_point_m
+        return self.frame.planar_wrench_at_gripping_point(
+            rotation @ force_s, rotation @ torque_s, sensor_w, self.gripper_position_w)
+
+
+def status_text(**fields: Any) -> str:
+    """/task/status payload: one JSON object (phase, primitive, state, reason, ...)."""
+    return json.dumps(fields, sort_keys=True, separators=(",", ":"))
+
+
+def parse_status(text: str) -> dict:
+    try:
+        value = json.loads(text)
+        return value if isinstance(value, dict) else {}
+    except (ValueError, TypeError):
+        return {}

@@ -1,0 +1,144 @@
+"""admittance_controller (100 Hz): force control along the surface normal, pose along the surface.
+
+    in   /wrist_ft/wrench          geometry_msgs/WrenchStamped  compensated, sensor frame (1 kHz)
+         /arm/pose                 geometry_msgs/PoseStamped    gripping point, world
+         /surface/pose             geometry_msgs/PoseStamped    latched surface frame (+z = normal)
+         /planner/pose_desired     geometry_msgs/PoseStamped    desired gripping-point pose, world
+         /planner/twist_desired    geometry_msgs/TwistStamped   (ẋ_d, ẏ_d) in the task frame [m/s]
+         /planner/wrench_desired   geometry_msgs/WrenchStamped  f_d,y in the task frame [N]
+    out  /arm/pose_command         geometry_msgs/PoseStamped    for the arm's Cartesian controller
+
+Along ŷ the core's damping-control admittance (K = 0, D = −f_d,y/ẏ_d) turns the force error into
+ẏ_r; along x̂ and ẑ and in orientation the command is the planner's desired pose. Safe holds
+(the reference is frozen where it is, never sent below the minimum clearance): a wrench older
+than ``wrench_timeout_s`` or NaN, planner set points older than ``planner_timeout_s``, ẏ_d = 0
+(the planner's stop). Nothing is commanded before the first complete set of inputs.
+"""
+import math
+import sys
+
+import numpy as np
+
+import prehensile_push.ros as ros
+from prehensile_push.core import (
+    AdmittanceController, AdmittanceParams, WrenchLowPass, WrenchLowPassParams,
+)
+from prehensile_push.nodes._common import (
+    Param, TaskGeometry, all_finite, declare, pose_arrays, set_pose, stamp_ns, wrench_arrays,
+)
+from prehensile_push.ros.runner import run_node
+
+PARAMS = [
+    Param("rate_hz", 100.0, "control rate [Hz]", 10.0, 1000.0),
+    Param("filter_gamma_per_s", 3.0, "wrench low-pass bandwidth γ (thesis 5.1) [1/s]", 0.1, 500.0),
+    Param("min_clearance_m", 0.02, "the gripping point is never commanded lower than this above the surface [m]", 0.0, 0.5),
+    Param("max_speed_m_per_s", 0.1, "limit on |ẏ_r| [m/s]", 0.001, 1.0),
+    Param("virtual_mass_kg", 0.0, "virtual mass M of the admittance (0: pure damping) [kg]", 0.0, 100.0),
+    Param("wrench_timeout_s", 0.05, "hold the pose when the wrench is older than this [s]", 0.001, 5.0),
+    Param("planner_timeout_s", 0.5, "hold the pose when the planner's set points are older than this [s]", 0.01, 60.0),
+    Param("sensor_to_gripping_point_m", [0.0, 0.0, 0.0], "vector from the F/T sensor origin to the gripping point, sensor/tool axes [m]"),
+]
+
+
+class AdmittanceControllerNode(ros.Node):
+    def __init__(self, **kwargs) -> None:
+        super().__init__("admittance_controller", **kwargs)
+        self.p = declare(self, PARAMS)
+        offset = self.p["sensor_to_gripping_point_m"]
+        if len(offset) != 3:
+            raise ros.ParameterError("node 'admittance_controller', parameter "
+                                     f"'sensor_to_gripping_point_m': expected 3 numbers, got {offset}")
+        self.geometry = TaskGeometry(np.array(offset, float))
+        self.filter = WrenchLowPass(WrenchLowPassParams(self.p["filter_gamma_per_s"], size=3))
+        self.controller: AdmittanceController | None = None
+        self.last_wrench_ns: int | None = None
+        self.desired_pose = None
+        self.desired_twist = None
+        self.desired_wrench = None
+        self.desired_ns = {"pose": None, "twist": None, "wrench": None}
+        self.period_s = 1.0 / self.p["rate_hz"]
+        self.hold_reason: str | None = None
+        self.command = ros.PoseStamped()
+        self.command.header.frame_id = "world"
+        self.pub = self.create_publisher(ros.PoseStamped, "/arm/pose_command", 10)
+        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench", self.on_wrench, 50)
+        self.create_subscription(ros.PoseStamped, "/arm/pose", self.geometry.on_arm_pose, 10)
+        self.create_subscription(ros.PoseStamped, "/surface/pose", self.geometry.on_surface,
+                                 ros.qos_profile_latched)
+        self.create_subscription(ros.PoseStamped, "/planner/pose_desired",
+                                 lambda m: self._desired("pose", m), 10)
+        self.create_subscription(ros.TwistStamped, "/planner/twist_desired",
+                                 lambda m: self._desired("twist", m), 10)
+        self.create_subscription(ros.WrenchStamped, "/planner/wrench_desired",
+                                 lambda m: self._desired("wrench", m), 10)
+        self.create_timer(self.period_s, self.step)
+
+    def _desired(self, kind: str, message) -> None:
+        setattr(self, f"desired_{kind}", message)
+        self.desired_ns[kind] = self.get_clock().now().nanoseconds
+
+    def on_wrench(self, message) -> None:
+        if not self.geometry.ready:
+            return
+        force, torque = wrench_arrays(message.wrench)
+        if not all_finite(force, torque):
+            return  # stays stale: the controller holds after wrench_timeout_s
+        stamp = stamp_ns(message.header)
+        dt = self.period_s if self.last_wrench_ns is None else (stamp - self.last_wrench_ns) * 1e-9
+        if dt <= 0.0:
+            return
+        planar = self.geometry.planar_wrench(force, torque)
+        self.filter.update(dt, planar.as_array())
+        self.last_wrench_ns = stamp
+
+    def _hold(self, reason: str) -> None:
+        if reason != self.hold_reason:
+            self.get_logger().warning(f"holding pose: {reason}")
+            self.hold_reason = reason
+        if self.controller is not None:
+            self.command.header.stamp = self.get_clock().now().to_msg()
+            self.pub.publish(self.command)
+
+    def step(self) -> None:
+        now = self.get_clock().now().nanoseconds
+        if not self.geometry.ready or self.desired_pose is None or self.desired_twist is None \
+                or self.desired_wrench is None:
+            return
+        if self.last_wrench_ns is None or (now - self.last_wrench_ns) * 1e-9 > self.p["wrench_timeout_s"]:
+            return self._hold("wrench is stale or missing")
+        if any((now - t) * 1e-9 > self.p["planner_timeout_s"] for t in self.desired_ns.values()):
+            return self._hold("planner set points are stale")
+        frame = self.geometry.frame
+        gripper_t = self.geometry.gripper_in_task()
+        if self.controller is None:
+            start = max(gripper_t[1], self.p["min_clearance_m"])
+            self.controller = AdmittanceController(
+                AdmittanceParams(mass_kg=self.p["virtual_mass_kg"], damping_ns_per_m=1.0,
+                                 y_min_m=self.p["min_clearance_m"],
+                                 v_max_m_per_s=self.p["max_speed_m_per_s"]), start)
+        position_d, quat_d = pose_arrays(self.desired_pose.pose)
+        y_dot_d = self.desired_twist.twist.linear.y
+        f_d = self.desired_wrench.wrench.force.y
+        if not all_finite(position_d, quat_d, np.array([y_dot_d, f_d])):
+            return self._hold("planner set points are not finite")
+        desired_t = frame.point_to_task(position_d)
+        f_y = float(self.filter.value[1])
+        hold = y_dot_d == 0.0 or f_d <= 0.0
+        if not hold:
+            self.controller.params = AdmittanceParams.damping_control(
+                f_d, min(y_dot_d, -1e-6), y_min_m=self.p["min_clearance_m"],
+                v_max_m_per_s=self.p["max_speed_m_per_s"], mass_kg=self.p["virtual_mass_kg"])
+        out = self.controller.step(self.period_s, f_y, min(y_dot_d, 0.0), float(desired_t[0]), hold=hold)
+        target_t = np.array([out.x_r_m, out.y_r_m, desired_t[2]])
+        self.hold_reason = None
+        self.command.header.stamp = self.get_clock().now().to_msg()
+        set_pose(self.command.pose, frame.point_to_world(target_t), quat_d)
+        self.pub.publish(self.command)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(AdmittanceControllerNode, sys.argv[1:] if args is None else args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,157 @@
+"""ft_compensator (1 kHz): bias and gravity compensation of the wrist F/T sensor.
+
+    in   /wrist_ft/wrench_raw  geometry_msgs/WrenchStamped  sensor frame, as the ATI Mini45 gives it
+         /arm/pose             geometry_msgs/PoseStamped    gripping point (the sensor's orientation)
+    out  /wrist_ft/wrench      geometry_msgs/WrenchStamped  external wrench on the tool, sensor frame,
+                                                            torque about the sensor origin
+         /arm/pose_command     geometry_msgs/PoseStamped    only during the start-up calibration
+
+Calibration (Kubus et al., as the thesis's setup ran before every experiment): with
+``calibration: startup`` the node turns the wrist through a few static orientations about the
+gripping point, averages the raw wrench at each and fits bias, payload mass and centre of mass
+(core.ft_calibration). The fit is logged in params-file form, so that ``calibration: stored``
+can reuse it. Nothing is published on /wrist_ft/wrench until a calibration is in place; samples
+that are NaN, or arrive before an arm pose, are dropped (counted, logged at most once a second).
+"""
+import math
+import sys
+
+import numpy as np
+
+import prehensile_push.ros as ros
+from prehensile_push.core import FTCalibration, calibrate, quat_from_axis_angle, quat_multiply, quat_to_matrix
+from prehensile_push.core.ft_calibration import STANDARD_GRAVITY_W
+from prehensile_push.nodes._common import Param, all_finite, declare, pose_arrays, set_pose, wrench_arrays
+from prehensile_push.ros.runner import run_node
+
+PARAMS = [
+    Param("calibration", "startup", "startup: fit at start over static poses; stored: use the values below"),
+    Param("force_bias_n", [0.0, 0.0, 0.0], "stored calibration: force bias, sensor frame [N]"),
+    Param("torque_bias_nm", [0.0, 0.0, 0.0], "stored calibration: torque bias, sensor frame [N·m]"),
+    Param("payload_mass_kg", 0.0, "stored calibration: mass beyond the sensor [kg]", 0.0, 20.0),
+    Param("payload_com_m", [0.0, 0.0, 0.0], "stored calibration: centre of mass, sensor frame [m]"),
+    Param("calibration_tilt_deg", 25.0, "start-up: tilt of the wrist per calibration pose [deg]", 5.0, 45.0),
+    Param("calibration_settle_s", 0.8, "start-up: wait after each pose change [s]", 0.1, 10.0),
+    Param("calibration_average_s", 0.4, "start-up: averaging window per pose [s]", 0.05, 10.0),
+]
+
+#: Start-up poses: rotations about the tool's own axes (y = grasp axis, z) so that gravity takes
+#: three non-coplanar directions in the sensor frame; the last entry returns to the start.
+_POSE_AXES = [None, (0.0, 1.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0), (0.0, 0.0, -1.0), None]
+
+
+class FtCompensatorNode(ros.Node):
+    def __init__(self, **kwargs) -> None:
+        super().__init__("ft_compensator", **kwargs)
+        self.p = declare(self, PARAMS)
+        if self.p["calibration"] not in ("startup", "stored"):
+            raise ros.ParameterError(
+                f"node 'ft_compensator', parameter 'calibration': must be 'startup' or 'stored', "
+                f"got {self.p['calibration']!r}")
+        self.pub = self.create_publisher(ros.WrenchStamped, "/wrist_ft/wrench", 10)
+        self.pose_pub = self.create_publisher(ros.PoseStamped, "/arm/pose_command", 10)
+        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench_raw", self.on_raw, 50)
+        self.create_subscription(ros.PoseStamped, "/arm/pose", self.on_pose, 10)
+        self.rotation_ws: np.ndarray | None = None
+        self.start_pose: tuple[np.ndarray, np.ndarray] | None = None
+        self.dropped = 0
+        self.calibration: FTCalibration | None = None
+        self.out = ros.WrenchStamped()
+        if self.p["calibration"] == "stored":
+            self.calibration = FTCalibration(
+                np.array(self.p["force_bias_n"], float), np.array(self.p["torque_bias_nm"], float),
+                float(self.p["payload_mass_kg"]), np.array(self.p["payload_com_m"], float),
+                STANDARD_GRAVITY_W)
+        else:
+            self.pose_index, self.pose_started_ns = 0, None
+            self.samples: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+            self.readings: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+            self.calibration_timer = self.create_timer(0.01, self.calibration_step)
+
+    # -- 1 kHz path ------------------------------------------------------------------------------
+    def on_pose(self, message) -> None:
+        position, quat = pose_arrays(message.pose)
+        if all_finite(position, quat) and np.linalg.norm(quat) > 0.5:
+            self.rotation_ws = quat_to_matrix(quat / np.linalg.norm(quat))
+            if self.start_pose is None:
+                self.start_pose = (position, quat / np.linalg.norm(quat))
+
+    def on_raw(self, message) -> None:
+        force, torque = wrench_arrays(message.wrench)
+        if self.rotation_ws is None or not all_finite(force, torque):
+            self.dropped += 1
+            self.get_logger().warning(f"dropping raw wrench samples ({self.dropped} so far): "
+                                      "no arm pose yet or NaN", throttle_duration_sec=1.0)
+            return
+        if self.calibration is None:
+            if getattr(self, "collecting", False):
+                self.samples.append((force, torque, self.rotation_ws))
+            return
+        f, t = self.calibration.compensate(force, torque, self.rotation_ws)
+        out = self.out
+        out.header = message.header
+        out.wrench.force.x, out.wrench.force.y, out.wrench.force.z = float(f[0]), float(f[1]), float(f[2])
+        out.wrench.torque.x, out.wrench.torque.y, out.wrench.torque.z = float(t[0]), float(t[1]), float(t[2])
+        self.pub.publish(out)
+
+    # -- start-up calibration (100 Hz until done) --------------------------------------------------
+    def calibration_step(self) -> None:
+        if self.start_pose is None:
+            return
+        now = self.get_clock().now().nanoseconds
+        position, quat = self.start_pose
+        axis = _POSE_AXES[self.pose_index]
+        target = quat if axis is None else quat_multiply(
+            quat, quat_from_axis_angle(np.array(axis), math.radians(self.p["calibration_tilt_deg"])))
+        command = ros.PoseStamped()
+        command.header.stamp = self.get_clock().now().to_msg()
+        command.header.frame_id = "world"
+        set_pose(command.pose, position, target)
+        self.pose_pub.publish(command)
+        if self.pose_started_ns is None:
+            self.pose_started_ns = now
+        elapsed = (now - self.pose_started_ns) * 1e-9
+        settle, window = self.p["calibration_settle_s"], self.p["calibration_average_s"]
+        last = self.pose_index == len(_POSE_AXES) - 1
+        if last:
+            if elapsed >= settle:
+                self.finish_calibration()
+            return
+        self.collecting = settle <= elapsed < settle + window
+        if elapsed >= settle + window:
+            self.collecting = False
+            if self.samples:
+                forces, torques, rotations = zip(*self.samples)
+                self.readings.append((np.mean(forces, axis=0), np.mean(torques, axis=0),
+                                      np.mean(rotations, axis=0)))
+            self.samples = []
+            self.pose_index += 1
+            self.pose_started_ns = now
+
+    def finish_calibration(self) -> None:
+        self.destroy_timer(self.calibration_timer)
+        forces, torques, rotations = (np.array(x) for x in zip(*self.readings))
+        # Averaged rotation matrices drift off SO(3) slightly; project back.
+        rotations = np.array([u @ vt for u, _, vt in (np.linalg.svd(r) for r in rotations)])
+        try:
+            self.calibration = calibrate(forces, torques, rotations)
+        except ValueError as exc:
+            self.get_logger().error(f"calibration failed ({exc}); publishing raw minus first reading")
+            self.calibration = FTCalibration(forces[0], torques[0], 0.0, np.zeros(3), STANDARD_GRAVITY_W)
+            return
+        c = self.calibration
+        self.get_logger().info(
+            "calibrated over {} poses: mass {:.3f} kg, com {} m, residual {:.3f} N / {:.4f} N·m; "
+            "to reuse: calibration: stored, force_bias_n: {}, torque_bias_nm: {}, payload_mass_kg: {:.5f}, "
+            "payload_com_m: {}".format(
+                len(forces), c.mass_kg, np.round(c.com_m, 4).tolist(), c.rms_force_residual_n,
+                c.rms_torque_residual_nm, np.round(c.force_bias_n, 5).tolist(),
+                np.round(c.torque_bias_nm, 6).tolist(), c.mass_kg, np.round(c.com_m, 5).tolist()))
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(FtCompensatorNode, sys.argv[1:] if args is None else args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

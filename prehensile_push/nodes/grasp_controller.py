@@ -1,0 +1,196 @@
+"""grasp_controller (50 Hz): PI on the gripping force, braking the slip (thesis 4.13–4.23).
+
+    in   /wrist_ft/wrench          geometry_msgs/WrenchStamped  compensated, sensor frame (1 kHz)
+         /arm/pose, /surface/pose  geometry_msgs/PoseStamped    to express the wrench in the task frame
+         /object/state             geometry_msgs/PoseWithCovarianceStamped  the estimate (l̂, θ̂)
+         /task/status              std_msgs/String (JSON)       running primitive and its goal
+         /planner/twist_desired, /planner/wrench_desired        ẏ_d [m/s], f_d,y [N] of the primitive
+    out  /gripper/force_command    std_msgs/Float64             grip force N [N]
+         /grasp/reference_force    geometry_msgs/WrenchStamped  force.y = f_r,y, force.x = filtered f_y,
+                                                                torque.z = N (task frame, for plots)
+
+While a primitive runs, the core's GraspController tracks the reference reaction f_r,y of the
+exponential height trajectory (β) with its gains from Table 5.1 (per primitive, overridable as
+parameters ``<primitive>.k_p`` ...). Otherwise — before the task, while estimating, without a
+fresh estimate (> ``estimate_timeout_s``) or wrench, or if the planner is silent — it holds N_max:
+the rigid grasp. When the task is done it keeps the grip it has. The command never leaves
+[N_min, N_max] and the gripper is never told to open.
+"""
+import math
+import sys
+
+import numpy as np
+
+import prehensile_push.ros as ros
+from prehensile_push.core import (
+    GraspController, Primitive, WrenchLowPass, WrenchLowPassParams, default_params, goal_height,
+)
+from prehensile_push.nodes._common import (
+    Param, TaskGeometry, all_finite, declare, parse_status, stamp_ns, wrench_arrays,
+)
+from prehensile_push.ros.runner import run_node
+
+
+def _gain_params() -> list[Param]:
+    specs = []
+    for primitive in Primitive:
+        d = default_params(primitive)
+        key = primitive.value.replace("+", "_")
+        specs += [
+            Param(f"{key}.k_p", d.k_p_n_per_n, f"{primitive.value}: proportional gain K_p [N/N]", 0.0, 1e4),
+            Param(f"{key}.k_i", d.k_i_per_s, f"{primitive.value}: integral gain K_i [1/s]", 0.0, 1e5),
+            Param(f"{key}.n_min_n", d.n_min_n, f"{primitive.value}: minimum grip N_min [N]", 0.0, 200.0),
+            Param(f"{key}.n_max_n", d.n_max_n, f"{primitive.value}: maximum and initial grip N_max [N]", 1.0, 200.0),
+            Param(f"{key}.beta_per_s", d.beta_per_s, f"{primitive.value}: height-trajectory decay β [1/s]", 0.01, 20.0),
+        ]
+    return specs
+
+
+PARAMS = [
+    Param("rate_hz", 50.0, "control rate [Hz]", 1.0, 1000.0),
+    Param("filter_gamma_per_s", 3.0, "low-pass bandwidth γ of the normal force (thesis 5.1) [1/s]", 0.1, 500.0),
+    Param("estimate_timeout_s", 0.1, "hold N_max when the estimate is older than this [s]", 0.01, 10.0),
+    Param("wrench_timeout_s", 0.05, "hold N_max when the wrench is older than this [s]", 0.001, 5.0),
+    Param("status_timeout_s", 1.0, "hold N_max when the planner has been silent this long [s]", 0.05, 60.0),
+    Param("sensor_to_gripping_point_m", [0.0, 0.0, 0.0], "vector from the F/T sensor origin to the gripping point, sensor/tool axes [m]"),
+    *_gain_params(),
+]
+
+
+class GraspControllerNode(ros.Node):
+    def __init__(self, **kwargs) -> None:
+        super().__init__("grasp_controller", **kwargs)
+        self.p = declare(self, PARAMS)
+        for primitive in Primitive:
+            key = primitive.value.replace("+", "_")
+            if self.p[f"{key}.n_min_n"] >= self.p[f"{key}.n_max_n"]:
+                raise ros.ParameterError(
+                    f"node 'grasp_controller', parameter '{key}.n_min_n': must be below {key}.n_max_n")
+        self.geometry = TaskGeometry(np.array(self.p["sensor_to_gripping_point_m"], float))
+        self.filter = WrenchLowPass(WrenchLowPassParams(self.p["filter_gamma_per_s"], size=1))
+        self.last_wrench_ns: int | None = None
+        self.estimate = None
+        self.estimate_ns: int | None = None
+        self.status: dict = {}
+        self.status_ns: int | None = None
+        self.y_dot_d: float | None = None
+        self.f_d: float | None = None
+        self.controller: GraspController | None = None
+        self.controller_key = None
+        self.grip_n = float(default_params(Primitive.P1).n_max_n)
+        self.period_s = 1.0 / self.p["rate_hz"]
+        self.force_pub = self.create_publisher(ros.Float64, "/gripper/force_command", 10)
+        self.reference_pub = self.create_publisher(ros.WrenchStamped, "/grasp/reference_force", 10)
+        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench", self.on_wrench, 50)
+        self.create_subscription(ros.PoseStamped, "/arm/pose", self.geometry.on_arm_pose, 10)
+        self.create_subscription(ros.PoseStamped, "/surface/pose", self.geometry.on_surface,
+                                 ros.qos_profile_latched)
+        self.create_subscription(ros.PoseWithCovarianceStamped, "/object/state", self.on_estimate, 10)
+        self.create_subscription(ros.String, "/task/status", self.on_status, ros.qos_profile_latched)
+        self.create_subscription(ros.TwistStamped, "/planner/twist_desired", self.on_twist, 10)
+        self.create_subscription(ros.WrenchStamped, "/planner/wrench_desired", self.on_wrench_desired, 10)
+        self.create_timer(self.period_s, self.step)
+
+    # -- inputs ------------------------------------------------------------------------------
+    def on_wrench(self, message) -> None:
+        if not self.geometry.ready:
+            return
+        force, torque = wrench_arrays(message.wrench)
+        stamp = stamp_ns(message.header)
+        if not all_finite(force, torque):
+            return
+        dt = 1e-3 if self.last_wrench_ns is None else (stamp - self.last_wrench_ns) * 1e-9
+        if dt <= 0.0:
+            return
+        f_y = self.geometry.planar_wrench(force, torque).f_y_n
+        self.filter.update(dt, np.array([f_y]))
+        self.last_wrench_ns = stamp
+
+    def on_estimate(self, message) -> None:
+        self.estimate = message
+        self.estimate_ns = self.get_clock().now().nanoseconds
+
+    def on_status(self, message) -> None:
+        self.status = parse_status(message.data)
+        self.status_ns = self.get_clock().now().nanoseconds
+
+    def on_twist(self, message) -> None:
+        self.y_dot_d = message.twist.linear.y
+
+    def on_wrench_desired(self, message) -> None:
+        self.f_d = message.wrench.force.y
+
+    # -- control -----------------------------------------------------------------------------
+    def _limits(self, primitive: Primitive) -> tuple[float, float]:
+        key = primitive.value.replace("+", "_")
+        return self.p[f"{key}.n_min_n"], self.p[f"{key}.n_max_n"]
+
+    def _primitive(self) -> Primitive | None:
+        try:
+            return Primitive(self.status.get("primitive"))
+        except ValueError:
+            return None
+
+    def _controller_for(self, primitive: Primitive) -> GraspController:
+        key = (primitive, self.f_d, self.y_dot_d, self.status.get("step"))
+        if self.controller is None or self.controller_key != key:
+            k = primitive.value.replace("+", "_")
+            from dataclasses import replace
+            params = replace(default_params(primitive).grasp_params(),
+                             f_d_y_n=self.f_d, y_dot_d_m_per_s=self.y_dot_d,
+                             k_p_n_per_n=self.p[f"{k}.k_p"], k_i_per_s=self.p[f"{k}.k_i"],
+                             n_min_n=self.p[f"{k}.n_min_n"], n_max_n=self.p[f"{k}.n_max_n"],
+                             beta_per_s=self.p[f"{k}.beta_per_s"],
+                             n_0_n=min(max(self.grip_n, self.p[f"{k}.n_min_n"]), self.p[f"{k}.n_max_n"]))
+            self.controller, self.controller_key = GraspController(params), key
+        return self.controller
+
+    def _publish(self, grip_n: float, reference_n: float | None, f_y: float | None) -> None:
+        self.grip_n = grip_n
+        self.force_pub.publish(ros.Float64(data=float(grip_n)))
+        ref = ros.WrenchStamped()
+        ref.header.stamp = self.get_clock().now().to_msg()
+        ref.header.frame_id = "surface_task"
+        ref.wrench.force.y = float("nan") if reference_n is None else float(reference_n)
+        ref.wrench.force.x = float("nan") if f_y is None else float(f_y)
+        ref.wrench.torque.z = float(grip_n)
+        self.reference_pub.publish(ref)
+
+    def step(self) -> None:
+        now = self.get_clock().now().nanoseconds
+        primitive = self._primitive()
+        n_max = self._limits(primitive)[1] if primitive else float(default_params(Primitive.P1).n_max_n)
+        phase = self.status.get("phase")
+        f_y = None if self.filter.value is None else float(self.filter.value[0])
+        fresh = lambda t, limit: t is not None and (now - t) * 1e-9 <= limit  # noqa: E731
+        if phase in ("done", "failed"):
+            return self._publish(self.grip_n, None, f_y)  # keep the grip the task ended with
+        runnable = (
+            phase == "executing" and primitive is not None
+            and fresh(self.status_ns, self.p["status_timeout_s"])
+            and fresh(self.estimate_ns, self.p["estimate_timeout_s"])
+            and fresh(self.last_wrench_ns, self.p["wrench_timeout_s"])
+            and self.f_d is not None and self.f_d > 0 and self.y_dot_d is not None and self.y_dot_d < 0
+            and f_y is not None)
+        if not runnable:
+            self.controller = None
+            return self._publish(n_max, None, f_y)
+        position = self.estimate.pose.pose.position
+        r_x, r_y = position.x, position.y
+        goal = self.status.get("goal") or {}
+        l_goal, theta_goal = goal.get("l_m"), goal.get("theta_rad")
+        if not all_finite(np.array([r_x, r_y])) or l_goal is None or theta_goal is None:
+            self.controller = None
+            return self._publish(n_max, None, f_y)
+        l_hat, theta_hat = math.hypot(r_x, r_y), math.atan2(r_x, -r_y)
+        target = goal_height(primitive, l_hat, theta_hat, float(l_goal), float(theta_goal))
+        out = self._controller_for(primitive).step(self.period_s, f_y, -r_y, target)
+        self._publish(out.grip_force_n, out.reference_force_n, f_y)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(GraspControllerNode, sys.argv[1:] if args is None else args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,149 @@
+"""state_estimator (100 Hz): Kalman filter on the contact point, giving the rod's l and θ.
+
+    in   /wrist_ft/wrench        geometry_msgs/WrenchStamped  compensated, sensor frame (1 kHz)
+         /arm/pose               geometry_msgs/PoseStamped    gripping point, world
+         /surface/pose           geometry_msgs/PoseStamped    latched surface frame
+         /task/status            std_msgs/String (JSON)       running primitive → process model
+    out  /object/state           geometry_msgs/PoseWithCovarianceStamped  frame grasp_task:
+             position r = (l̂·sin θ̂, −l̂·cos θ̂, 0) [m], orientation θ̂ about ẑ;
+             covariance (6×6, row-major x y z rx ry rz): [0] = σ of r̂_x [m²],
+             [35] = var θ̂ [rad²], [5] = [30] = cov(r_x, θ), [7] (y) = 1e-12 (r_y is known)
+         /object/contact_wrench  geometry_msgs/WrenchStamped  filtered (f_x, f_y) [N] and τ at the
+                                                               gripping point [N·m], task frame
+
+Every wrench sample (1 kHz) goes through the task-frame low-pass (5.1–5.2); the filter runs at
+100 Hz on it, with the process model of the running primitive: static while estimating, sliding
+for S and P2, pivoting for P1 (core.process_model_for). Below the contact threshold, or with a
+NaN or stale wrench, the update is skipped and the estimate only predicted (its σ grows).
+"""
+import math
+import sys
+
+import numpy as np
+
+import prehensile_push.ros as ros
+from prehensile_push.core import (
+    ContactEstimator, EstimatorParams, Primitive, ProcessModel, WrenchLowPass, WrenchLowPassParams,
+    process_model_for,
+)
+from prehensile_push.nodes._common import (
+    Param, TaskGeometry, all_finite, declare, parse_status, quat_from_yaw_about_z, stamp_ns,
+    wrench_arrays,
+)
+from prehensile_push.ros.runner import run_node
+
+_DEFAULTS = EstimatorParams()
+PARAMS = [
+    Param("rate_hz", 100.0, "filter rate [Hz]", 1.0, 1000.0),
+    Param("filter_gamma_per_s", 3.0, "wrench low-pass bandwidth γ (thesis 5.1) [1/s]", 0.1, 500.0),
+    Param("measurement_variance_m2", _DEFAULTS.w_m2, "w: variance of z = r_x at the reference force [m²]", 1e-12, 1.0),
+    Param("process_noise_static_m2_per_s", _DEFAULTS.q_static_m2_per_s, "q with the static model [m²/s]", 0.0, 1.0),
+    Param("process_noise_kinematic_m2_per_s", _DEFAULTS.q_kinematic_m2_per_s, "q with the sliding/pivoting models [m²/s]", 0.0, 1.0),
+    Param("initial_variance_m2", _DEFAULTS.sigma0_m2, "σ₀ [m²]", 1e-12, 10.0),
+    Param("initial_r_x_m", 0.0, "initial guess r̂_x₀ [m]", -1.0, 1.0),
+    Param("initial_r_x_random_m", 0.0, "if > 0: r̂_x₀ drawn uniformly in ±this (thesis: ±0.16 m) [m]", 0.0, 1.0),
+    Param("seed", 0, "seed of the random initial guess", 0, 2**31 - 1),
+    Param("contact_threshold_n", _DEFAULTS.contact_threshold_n, "no update below this normal force [N]", 0.001, 100.0),
+    Param("wrench_timeout_s", 0.05, "skip updates when the wrench is older than this [s]", 0.001, 5.0),
+    Param("sensor_to_gripping_point_m", [0.0, 0.0, 0.0], "vector from the F/T sensor origin to the gripping point, sensor/tool axes [m]"),
+]
+
+
+class StateEstimatorNode(ros.Node):
+    def __init__(self, **kwargs) -> None:
+        super().__init__("state_estimator", **kwargs)
+        self.p = declare(self, PARAMS)
+        r0 = self.p["initial_r_x_m"]
+        if self.p["initial_r_x_random_m"] > 0.0:
+            r0 = float(np.random.default_rng(self.p["seed"]).uniform(
+                -self.p["initial_r_x_random_m"], self.p["initial_r_x_random_m"]))
+        self.estimator = ContactEstimator(EstimatorParams(
+            w_m2=self.p["measurement_variance_m2"],
+            q_static_m2_per_s=self.p["process_noise_static_m2_per_s"],
+            q_kinematic_m2_per_s=self.p["process_noise_kinematic_m2_per_s"],
+            sigma0_m2=self.p["initial_variance_m2"], r_x0_m=r0,
+            contact_threshold_n=self.p["contact_threshold_n"]))
+        self.get_logger().info(f"initial guess r_x = {r0 * 100:.1f} cm")
+        self.geometry = TaskGeometry(np.array(self.p["sensor_to_gripping_point_m"], float))
+        self.filter = WrenchLowPass(WrenchLowPassParams(self.p["filter_gamma_per_s"], size=3))
+        self.last_wrench_ns: int | None = None
+        self.model = ProcessModel.STATIC
+        self.period_s = 1.0 / self.p["rate_hz"]
+        self.state_pub = self.create_publisher(ros.PoseWithCovarianceStamped, "/object/state", 10)
+        self.wrench_pub = self.create_publisher(ros.WrenchStamped, "/object/contact_wrench", 10)
+        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench", self.on_wrench, 50)
+        self.create_subscription(ros.PoseStamped, "/arm/pose", self.geometry.on_arm_pose, 10)
+        self.create_subscription(ros.PoseStamped, "/surface/pose", self.geometry.on_surface,
+                                 ros.qos_profile_latched)
+        self.create_subscription(ros.String, "/task/status", self.on_status, ros.qos_profile_latched)
+        self.create_timer(self.period_s, self.step)
+
+    def on_status(self, message) -> None:
+        status = parse_status(message.data)
+        try:
+            primitive = Primitive(status.get("primitive"))
+        except ValueError:
+            primitive = None
+        if status.get("phase") == "executing" and primitive is not None:
+            self.model = process_model_for(primitive, bool(status.get("p1_phase")))
+        else:
+            self.model = ProcessModel.STATIC
+
+    def on_wrench(self, message) -> None:
+        if not self.geometry.ready:
+            return
+        force, torque = wrench_arrays(message.wrench)
+        stamp = stamp_ns(message.header)
+        if not all_finite(force, torque):
+            return
+        dt = 1e-3 if self.last_wrench_ns is None else (stamp - self.last_wrench_ns) * 1e-9
+        if dt <= 0.0:
+            return
+        self.filter.update(dt, self.geometry.planar_wrench(force, torque).as_array())
+        self.last_wrench_ns = stamp
+
+    def step(self) -> None:
+        if not self.geometry.ready:
+            return
+        now = self.get_clock().now().nanoseconds
+        gripper = self.geometry.gripper_in_task()
+        if gripper[1] <= 0.0:
+            self.get_logger().error("gripping point at or below the surface: no estimate",
+                                    throttle_duration_sec=1.0)
+            return
+        wrench = self.filter.value
+        stale = self.last_wrench_ns is None or (now - self.last_wrench_ns) * 1e-9 > self.p["wrench_timeout_s"]
+        f_x, f_y, tau = (math.nan, math.nan, math.nan) if wrench is None or stale else map(float, wrench)
+        estimate = self.estimator.update(self.period_s, float(gripper[0]), float(gripper[1]),
+                                         f_x, f_y, tau, self.model)
+        stamp = self.get_clock().now().to_msg()
+        out = ros.PoseWithCovarianceStamped()
+        out.header.stamp = stamp
+        out.header.frame_id = "grasp_task"
+        out.pose.pose.position.x = estimate.r_x_m
+        out.pose.pose.position.y = estimate.r_y_m
+        (out.pose.pose.orientation.x, out.pose.pose.orientation.y, out.pose.pose.orientation.z,
+         out.pose.pose.orientation.w) = quat_from_yaw_about_z(estimate.theta_rad)
+        covariance = [0.0] * 36
+        d_theta = math.cos(estimate.theta_rad) / estimate.l_m  # ∂θ/∂r_x
+        covariance[0] = estimate.variance_m2
+        covariance[7] = 1e-12
+        covariance[14] = 1e-12
+        covariance[5] = covariance[30] = d_theta * estimate.variance_m2
+        covariance[35] = estimate.theta_variance_rad2
+        out.pose.covariance = covariance
+        self.state_pub.publish(out)
+        if wrench is not None:
+            w = ros.WrenchStamped()
+            w.header.stamp = stamp
+            w.header.frame_id = "surface_task"
+            w.wrench.force.x, w.wrench.force.y, w.wrench.torque.z = (float(v) for v in wrench)
+            self.wrench_pub.publish(w)
+
+
+def main(args: list[str] | None = None) -> int:
+    return run_node(StateEstimatorNode, sys.argv[1:] if args is None else args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,190 @@
+"""The scenario schema (config/scenarios/*.yaml): load, validate, defaults. This schema is public.
+
+    name: p12_to_minus45
+    object: {length_m: 0.30, material: wood}      # wood | pla | {mu_grip: .., mu_torsion: .., gamma: ..}
+    surface: {mu: 0.21}
+    initial: {l_m: 0.156, theta_deg: 5.0}         # gripping point to the rod's lower tip, and its angle
+    goal: {l_m: null, theta_deg: -45.0}           # null: leave that variable free
+    primitive: P1+2                               # S | P1 | P2 | P1+2 | auto | none
+    perturbations:                                # optional; force on the rod tip, task frame
+      - {t_s: 6.0, duration_s: 0.5, force_n: [1.0, 0.0, 0.0]}
+    tolerances: {l_mm: 2.0, theta_deg: 1.0}       # optional; success bounds
+    seed: 1
+    timeout_s: 40
+
+Degrees only here, at the user's edge; everything inside is SI (radians).
+"""
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+PRIMITIVES = ("S", "P1", "P2", "P1+2", "auto", "none")
+MATERIALS = ("wood", "pla")
+
+
+class ScenarioError(ValueError):
+    """A scenario file that cannot be used; the message names the file and the key."""
+
+
+@dataclass(frozen=True)
+class Material:
+    """A preset name, or custom fingertip friction: mu_grip (translational), mu_torsion (m), gamma."""
+
+    preset: str | None = "wood"
+    mu_grip: float | None = None
+    mu_torsion_m: float | None = None
+    gamma: float | None = None
+
+
+@dataclass(frozen=True)
+class Perturbation:
+    t_s: float
+    duration_s: float
+    force_n: tuple[float, float, float]  # task frame: x̂ along the surface, ŷ its normal, ẑ grasp axis
+
+
+@dataclass(frozen=True)
+class Scenario:
+    name: str
+    length_m: float = 0.30
+    material: Material = field(default_factory=Material)
+    surface_mu: float = 0.21
+    initial_l_m: float = 0.156
+    initial_theta_rad: float = 0.0
+    goal_l_m: float | None = None
+    goal_theta_rad: float | None = None
+    primitive: str = "none"
+    perturbations: tuple[Perturbation, ...] = ()
+    tolerance_l_m: float = 0.002
+    tolerance_theta_rad: float = math.radians(1.0)
+    seed: int = 1
+    timeout_s: float = 40.0
+    source: str = ""
+
+    def to_dict(self) -> dict[str, Any]:
+        """The scenario in the file's own terms (degrees, nulls), for results files."""
+        material: Any = self.material.preset or {
+            "mu_grip": self.material.mu_grip, "mu_torsion": self.material.mu_torsion_m,
+            "gamma": self.material.gamma}
+        return {
+            "name": self.name,
+            "object": {"length_m": self.length_m, "material": material},
+            "surface": {"mu": self.surface_mu},
+            "initial": {"l_m": self.initial_l_m, "theta_deg": math.degrees(self.initial_theta_rad)},
+            "goal": {"l_m": self.goal_l_m,
+                     "theta_deg": None if self.goal_theta_rad is None else math.degrees(self.goal_theta_rad)},
+            "primitive": self.primitive,
+            "perturbations": [{"t_s": p.t_s, "duration_s": p.duration_s, "force_n": list(p.force_n)}
+                              for p in self.perturbations],
+            "tolerances": {"l_mm": self.tolerance_l_m * 1e3,
+                           "theta_deg": math.degrees(self.tolerance_theta_rad)},
+            "seed": self.seed,
+            "timeout_s": self.timeout_s,
+        }
+
+
+def _number(where: str, value: Any, low: float, high: float, unit: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ScenarioError(f"{where}: expected a number in {unit}, got {value!r}")
+    if not low <= value <= high:
+        raise ScenarioError(f"{where}: {value} {unit} is outside [{low}, {high}] {unit}")
+    return float(value)
+
+
+def _mapping(where: str, value: Any, allowed: set[str]) -> dict:
+    if value is None:
+        return {}
+    if not isinstance(value, dict):
+        raise ScenarioError(f"{where}: expected a mapping, got {value!r}")
+    unknown = set(value) - allowed
+    if unknown:
+        raise ScenarioError(f"{where}: unknown key(s) {sorted(unknown)}; allowed: {sorted(allowed)}")
+    return value
+
+
+def parse_scenario(document: Any, source: str = "<scenario>") -> Scenario:
+    top = _mapping(source, document, {"name", "object", "surface", "initial", "goal", "primitive",
+                                      "perturbations", "seed", "timeout_s", "tolerances"})
+    w = lambda key: f"{source}: {key}"  # noqa: E731
+    name = str(top.get("name") or Path(source).stem)
+    obj = _mapping(w("object"), top.get("object"), {"length_m", "material"})
+    length = _number(w("object.length_m"), obj.get("length_m", 0.30), 0.05, 1.0, "m")
+    raw_material = obj.get("material", "wood")
+    if isinstance(raw_material, str):
+        if raw_material.lower() not in MATERIALS:
+            raise ScenarioError(f"{w('object.material')}: '{raw_material}' is not one of {MATERIALS} "
+                                "or a mapping {mu_grip, mu_torsion, gamma}")
+        material = Material(preset=raw_material.lower())
+    else:
+        m = _mapping(w("object.material"), raw_material, {"mu_grip", "mu_torsion", "gamma"})
+        material = Material(
+            preset=None,
+            mu_grip=_number(w("object.material.mu_grip"), m.get("mu_grip", 0.8), 0.05, 3.0, ""),
+            mu_torsion_m=_number(w("object.material.mu_torsion"), m.get("mu_torsion", 0.0005),
+                                 0.0, 0.01, "m"),
+            gamma=_number(w("object.material.gamma"), m.get("gamma", 0.0), 0.0, 1.0 / 3.0, ""))
+    surface = _mapping(w("surface"), top.get("surface"), {"mu"})
+    mu = _number(w("surface.mu"), surface.get("mu", 0.21), 0.0, 2.0, "")
+    initial = _mapping(w("initial"), top.get("initial"), {"l_m", "theta_deg"})
+    l0 = _number(w("initial.l_m"), initial.get("l_m", 0.156), 0.02, length - 0.01, "m")
+    th0 = _number(w("initial.theta_deg"), initial.get("theta_deg", 0.0), -80.0, 80.0, "deg")
+    goal = _mapping(w("goal"), top.get("goal"), {"l_m", "theta_deg"})
+    l_d = goal.get("l_m")
+    th_d = goal.get("theta_deg")
+    l_d = None if l_d is None else _number(w("goal.l_m"), l_d, 0.02, length - 0.01, "m")
+    th_d = None if th_d is None else _number(w("goal.theta_deg"), th_d, -85.0, 85.0, "deg")
+    primitive = str(top.get("primitive", "none"))
+    if primitive not in PRIMITIVES:
+        raise ScenarioError(f"{w('primitive')}: '{primitive}' is not one of {PRIMITIVES}")
+    if primitive not in ("none",) and l_d is None and th_d is None:
+        raise ScenarioError(f"{w('goal')}: primitive {primitive} needs goal.l_m or goal.theta_deg")
+    raw_perturbations = top.get("perturbations") or []
+    if not isinstance(raw_perturbations, list):
+        raise ScenarioError(f"{w('perturbations')}: expected a list")
+    perturbations = []
+    for i, p in enumerate(raw_perturbations):
+        where = w(f"perturbations[{i}]")
+        p = _mapping(where, p, {"t_s", "duration_s", "force_n"})
+        force = p.get("force_n")
+        if not (isinstance(force, list) and len(force) == 3):
+            raise ScenarioError(f"{where}.force_n: expected [fx, fy, fz] in N")
+        perturbations.append(Perturbation(
+            t_s=_number(f"{where}.t_s", p.get("t_s"), 0.0, 3600.0, "s"),
+            duration_s=_number(f"{where}.duration_s", p.get("duration_s"), 0.0, 60.0, "s"),
+            force_n=tuple(_number(f"{where}.force_n", f, -20.0, 20.0, "N") for f in force)))
+    tol = _mapping(w("tolerances"), top.get("tolerances"), {"l_mm", "theta_deg"})
+    seed = top.get("seed", 1)
+    if isinstance(seed, bool) or not isinstance(seed, int):
+        raise ScenarioError(f"{w('seed')}: expected an integer, got {seed!r}")
+    return Scenario(
+        name=name, length_m=length, material=material, surface_mu=mu,
+        initial_l_m=l0, initial_theta_rad=math.radians(th0),
+        goal_l_m=l_d, goal_theta_rad=None if th_d is None else math.radians(th_d),
+        primitive=primitive, perturbations=tuple(perturbations),
+        tolerance_l_m=_number(w("tolerances.l_mm"), tol.get("l_mm", 2.0), 0.01, 100.0, "mm") / 1e3,
+        tolerance_theta_rad=math.radians(
+            _number(w("tolerances.theta_deg"), tol.get("theta_deg", 1.0), 0.01, 45.0, "deg")),
+        seed=seed,
+        timeout_s=_number(w("timeout_s"), top.get("timeout_s", 40.0), 1.0, 3600.0, "s"),
+        source=source)
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except OSError as exc:
+        raise ScenarioError(f"{path}: cannot read the scenario ({exc.strerror})") from None
+    try:
+        document = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ScenarioError(f"{path}: not valid YAML ({exc})") from None
+    return parse_scenario(document, str(path))
+
+
+def with_overrides(scenario: Scenario, **changes: Any) -> Scenario:
+    from dataclasses import replace
+    return replace(scenario, **changes)

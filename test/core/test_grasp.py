@@ -1,0 +1,95 @@
+import math
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from prehensile_push.core import GraspController, GraspParams, height_map, reference_force
+
+P1 = GraspParams()  # Table 5.1, P1
+
+
+def test_starts_rigid_at_n0_equal_n_max():
+    g = GraspController(P1)
+    assert g.grip_force_n == 120.0
+    assert GraspController(GraspParams(n_0_n=30.0)).grip_force_n == 30.0
+
+
+def test_reference_force_clamped_and_equal_to_desired_at_the_goal():
+    # (4.19) f_r = f_d (1 − β(ȳ_d − y)/ẏ_d), clamped to [0, f_d].
+    assert reference_force(0.75, 0.75, -0.02, 0.11, 0.11) == pytest.approx(0.75)
+    assert reference_force(0.75, 0.75, -0.02, 0.11, 0.12) == pytest.approx(0.75 * (1 - 0.75 * -0.01 / -0.02))
+    assert reference_force(0.75, 0.75, -0.02, 0.11, 0.20) == 0.0  # far above: let go
+    assert reference_force(0.75, 0.75, -0.02, 0.11, 0.10) == 0.75  # below the goal: full brake
+
+
+def test_height_map():
+    assert height_map(0.16, math.radians(60)) == pytest.approx(0.08)  # (4.20)
+
+
+def test_pi_direction_and_value():
+    g = GraspController(GraspParams(n_0_n=50.0))
+    # f_y below the reference → the rod yields too easily → grip rises (4.21–4.23).
+    out = g.step(0.02, 0.70, 0.11, 0.11)
+    assert out.force_error_n == pytest.approx(0.05)
+    assert out.grip_force_n == pytest.approx(300 * 0.05 + 50.0 + 750 * 0.05 * 0.02)
+    out = g.step(0.02, 0.75, 0.11, 0.11)  # at the reference: the integral holds the grip
+    assert out.grip_force_n == pytest.approx(50.0 + 750 * 0.05 * 0.02)
+    out = g.step(0.02, 0.80, 0.11, 0.11)  # above it: the grip falls
+    assert out.grip_force_n < 50.0
+
+
+def test_missing_estimate_and_hold_max_give_n_max():
+    g = GraspController(P1)
+    g.step(0.02, 0.75, 0.14, 0.11)
+    out = g.step(0.02, 0.75, 0.14, None)
+    assert out.holding and out.grip_force_n == 120.0
+    g.hold_max()
+    assert g.step(0.02, 0.0, 0.14, 0.11).grip_force_n == 120.0
+    g.release()
+    assert g.step(0.02, 0.75, 0.14, 0.14).grip_force_n == pytest.approx(120.0)  # resumes from N_max
+
+
+def test_anti_windup_recovers_quickly_after_long_saturation():
+    g = GraspController(P1)
+    for _ in range(500):  # 10 s demanding more than N_max
+        g.step(0.02, 0.0, 0.11, 0.11)
+    assert g.grip_force_n == 120.0
+    steps = 0
+    while g.step(0.02, 0.75 + 0.2, 0.11, 0.11).grip_force_n >= 120.0:
+        steps += 1
+        assert steps < 3  # no wound-up integral to unwind
+
+
+@given(
+    st.lists(
+        st.tuples(st.floats(-2.0, 10.0), st.floats(0.01, 0.3), st.one_of(st.none(), st.floats(0.0, 0.3))),
+        min_size=1,
+        max_size=100,
+    ),
+    st.floats(0.0, 1000.0),
+    st.floats(0.0, 3000.0),
+)
+def test_grip_always_within_bounds(samples, kp, ki):
+    g = GraspController(GraspParams(k_p_n_per_n=kp, k_i_per_s=ki))
+    for f_y, y, y_goal in samples:
+        n = g.step(0.02, f_y, y, y_goal).grip_force_n
+        assert 5.0 <= n <= 120.0
+
+
+@pytest.mark.parametrize("bad", [float("nan"), float("inf")])
+def test_non_finite_inputs_rejected(bad):
+    g = GraspController(P1)
+    for args in ((bad, 0.5, 0.1, 0.1), (0.02, bad, 0.1, 0.1), (0.02, 0.5, bad, 0.1), (0.02, 0.5, 0.1, bad)):
+        with pytest.raises(ValueError, match="finite|must be"):
+            g.step(*args)
+    assert g.grip_force_n == 120.0
+
+
+def test_params_validation():
+    with pytest.raises(ValueError, match="n_max_n"):
+        GraspParams(n_min_n=10.0, n_max_n=5.0)
+    with pytest.raises(ValueError, match="y_dot_d_m_per_s"):
+        GraspParams(y_dot_d_m_per_s=0.02)
+    with pytest.raises(ValueError, match="n_0_n"):
+        GraspParams(n_0_n=200.0)

@@ -1,0 +1,143 @@
+import math
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from prehensile_push.core import (
+    P12Switch,
+    Primitive,
+    ProcessModel,
+    Progress,
+    TorsionLimit,
+    check_progress,
+    default_params,
+    goal_height,
+    plan_primitives,
+    process_model_for,
+    sideways_velocity,
+)
+
+D = math.radians
+MU_S = 0.21  # thesis 5.3.3: α ≈ 12°
+
+
+def test_table_5_1_defaults():
+    s, p1, p12, p2 = (default_params(p) for p in (Primitive.S, Primitive.P1, Primitive.P1_2, Primitive.P2))
+    assert (s.x_dot_d_m_per_s, s.y_dot_d_m_per_s, s.f_d_y_n, s.k_p_n_per_n, s.k_i_per_s) == (0.0, -0.04, 4.0, 6.0, 15.0)
+    assert (s.n_min_n, s.n_max_n, math.degrees(s.gripper_to_normal_rad)) == (1.0, 50.0, pytest.approx(45.0))
+    assert (p1.y_dot_d_m_per_s, p1.f_d_y_n, p1.k_p_n_per_n, p1.k_i_per_s, p1.n_min_n, p1.n_max_n) == (-0.02, 0.75, 300.0, 750.0, 5.0, 120.0)
+    assert p12.x_dot_d_m_per_s == 0.005 and p2 == p12
+    assert p1.beta_per_s == 0.75
+    assert Primitive("P1+2") is Primitive.P1_2
+    # The damping-control admittance and grasp parameters derive from the table.
+    assert p1.admittance_params(y_min_m=0.02).damping_ns_per_m == pytest.approx(37.5)
+    assert s.grasp_params().n_max_n == 50.0
+
+
+def test_p12_switch_for_negative_goal_matches_thesis():
+    sw = P12Switch(default_params(Primitive.P1_2), D(-45))
+    assert sw.update(D(10)) == (0.005, ProcessModel.SLIDING)  # +0.5 cm/s from θ > 0 towards θ_d < 0
+    assert sw.update(D(-29))[0] == 0.005
+    assert sw.update(D(-30.5)) == (0.0, ProcessModel.PIVOTING)  # switch at θ = −30°
+    assert sw.update(D(-25))[0] == 0.0  # latched
+
+
+@given(st.floats(0.2, 1.4), st.floats(-0.5, 0.5))
+def test_p12_switch_is_mirror_symmetric(theta_d, theta):
+    a, b = P12Switch(default_params(Primitive.P1_2), theta_d), P12Switch(default_params(Primitive.P1_2), -theta_d)
+    va, vb = a.update(theta)[0], b.update(-theta)[0]
+    assert va == -vb
+
+
+def test_sideways_velocity_sign_from_r_equals_c_minus_g():
+    # Tip stuck: moving the gripper +x̂ decreases θ = atan2(x_c − x_g, y_g).
+    assert sideways_velocity(D(5), D(-5), 0.005) == 0.005
+    assert sideways_velocity(D(-5), D(5), 0.005) == -0.005
+
+
+def test_process_model_and_goal_height():
+    assert process_model_for(Primitive.P1) is ProcessModel.PIVOTING
+    assert process_model_for(Primitive.S) is ProcessModel.SLIDING
+    assert process_model_for(Primitive.P2) is ProcessModel.SLIDING
+    assert process_model_for(Primitive.P1_2, p1_phase=True) is ProcessModel.PIVOTING
+    assert goal_height(Primitive.S, 0.156, 0.0, 0.10, 0.0) == pytest.approx(0.10)
+    assert goal_height(Primitive.P1, 0.156, D(-20), 0.156, D(-60)) == pytest.approx(0.078)
+
+
+def test_progress():
+    start, goal = (0.156, D(-20)), (0.156, D(-45))
+    assert check_progress(Primitive.P1, start, goal, (0.156, D(-30))) is Progress.RUNNING
+    assert check_progress(Primitive.P1, start, goal, (0.156, D(-44.5))) is Progress.REACHED
+    assert check_progress(Primitive.P1, start, goal, (0.156, D(-47))) is Progress.OVERSHOOT
+    assert check_progress(Primitive.S, (0.156, 0), (0.10, 0), (0.097, 0)) is Progress.OVERSHOOT
+
+
+def test_plans_for_the_thesis_experiments():
+    assert plan_primitives((0.156, 0.0), (0.06, 0.0), MU_S).primitives == (Primitive.S,)
+    assert plan_primitives((0.156, D(-20)), (0.156, D(-45)), MU_S).primitives == (Primitive.P1,)
+    assert plan_primitives((0.156, D(5)), (0.156, D(-60)), MU_S).primitives == (Primitive.P1_2,)
+    assert plan_primitives((0.156, D(5)), (0.156, D(-5)), MU_S).primitives == (Primitive.P2,)
+    plan = plan_primitives((0.156, D(2)), (0.10, D(-45)), MU_S)
+    assert plan.primitives == (Primitive.S, Primitive.P1_2)
+    assert plan.steps[0].l_goal_m == 0.10 and plan.steps[1].theta_goal_rad == D(-45)
+    assert plan_primitives((0.156, D(-20)), (0.156, D(-20.5)), MU_S).steps == ()  # already there
+
+
+@pytest.mark.parametrize(
+    "state, goal, words",
+    [
+        ((0.10, 0.0), (0.15, 0.0), "only shortens"),  # (4.1)
+        ((0.156, D(-30)), (0.10, D(-30)), "stick"),  # S outside the cone
+        ((0.156, D(-45)), (0.156, D(-30)), "P1 only raises"),  # (4.2) + (4.3)
+        ((0.156, D(30)), (0.156, D(-45)), "cross 0"),  # P2 needs |θ| < α
+    ],
+)
+def test_unreachable_goals_say_why(state, goal, words):
+    res = plan_primitives(state, goal, MU_S)
+    assert not res.reachable and words in res.reason
+
+
+def test_sharpened_p1_stall_condition_from_measured():
+    # MEASURED.md: μ_t 0.0005 m sphere tips (×1.65), μ_s 0.21, N_min 5 N ⇒ τ_max ≈ 0.004 N·m.
+    torsion = TorsionLimit(mu_t=1.65 * 0.0005)
+    stall = plan_primitives((0.156, D(-13.2)), (0.156, D(-45)), MU_S, torsion=torsion)
+    assert not stall.reachable and "stall" in stall.reason
+    assert plan_primitives((0.156, D(-20)), (0.156, D(-45)), MU_S, torsion=torsion).primitives == (Primitive.P1,)
+    # Without the torsional information only |θ| > α is required: −13.2° passes.
+    assert plan_primitives((0.156, D(-13.2)), (0.156, D(-45)), MU_S).reachable
+
+
+def test_sliding_needs_to_break_the_grasp():
+    res = plan_primitives((0.156, 0.0), (0.10, 0.0), MU_S, mu_g=3.0)  # 2·3·1 N > 4 N
+    assert not res.reachable and "break the grasp" in res.reason
+
+
+def test_min_clearance_and_input_validation():
+    res = plan_primitives((0.156, D(-20)), (0.156, D(-85)), MU_S, min_clearance_m=0.02)
+    assert not res.reachable and "clearance" in res.reason
+    with pytest.raises(ValueError, match="mu_s"):
+        plan_primitives((0.156, 0.0), (0.1, 0.0), float("nan"))
+    with pytest.raises(ValueError, match="goal"):
+        plan_primitives((0.156, 0.0), (0.1, D(95)), MU_S)
+
+
+@given(st.floats(0.05, 0.3), st.floats(-1.4, 1.4), st.floats(0.05, 0.3), st.floats(-1.4, 1.4), st.floats(0.0, 1.0))
+def test_every_plan_respects_the_primitive_conditions(l, th, l_d, th_d, mu):
+    res = plan_primitives((l, th), (l_d, th_d), mu)
+    if not res.reachable:
+        assert res.reason
+        return
+    alpha = math.atan(mu)
+    cur_l, cur_th = l, th
+    for step in res.steps:
+        if step.primitive is Primitive.S:
+            assert step.l_goal_m < cur_l and abs(cur_th) < alpha  # (4.1), tip sticks
+        elif step.primitive is Primitive.P1:
+            assert step.theta_goal_rad * cur_th > 0 and abs(step.theta_goal_rad) > abs(cur_th) > alpha  # (4.2)
+        elif step.primitive is Primitive.P2:
+            assert abs(cur_th) < alpha and abs(step.theta_goal_rad) < alpha  # (4.3)
+        else:
+            assert abs(cur_th) < alpha < abs(step.theta_goal_rad)
+        cur_l, cur_th = step.l_goal_m, step.theta_goal_rad
+    assert cur_l == pytest.approx(l_d, abs=0.002) and cur_th == pytest.approx(th_d, abs=D(1))
