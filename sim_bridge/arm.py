@@ -82,6 +82,8 @@ class Arm:
         self.ref_pos: Optional[np.ndarray] = None  # rate-limited reference actually pursued
         self.ref_quat: Optional[np.ndarray] = None
         self.last_efforts = np.zeros(7)
+        if cfg.servo == "pd":
+            p.setJointMotorControlArray(body, self.joints, p.VELOCITY_CONTROL, forces=[0.0] * 7, physicsClientId=client)
         self.defl = np.zeros(3)  # compliance deflection e and its rate
         self.defl_v = np.zeros(3)
         self.external_force = np.zeros(3)
@@ -176,6 +178,22 @@ class Arm:
         q_new = sol[self.arm_dof_pos]
         v_ff = (q_new - self.q_target) / self.dt
         self.q_target = q_new
+        if self.cfg.servo == "pd":
+            st = p.getJointStates(self.body, self.dofs, physicsClientId=self.c)
+            q_all = [s[0] for s in st]
+            qd_all = [s[1] for s in st]
+            # gravity feed-forward from the model (at the measured posture; velocities are slow here)
+            zeros = [0.0] * len(q_all)
+            tau_ff = np.array(p.calculateInverseDynamics(self.body, q_all, zeros, zeros,
+                                                         physicsClientId=self.c))[self.arm_dof_pos]
+            q = np.array(q_all)[self.arm_dof_pos]
+            qd = np.array(qd_all)[self.arm_dof_pos]
+            tau = tau_ff + np.asarray(self.cfg.kp) * (q_new - q) + np.asarray(self.cfg.kd) * (v_ff - qd)
+            tau = np.clip(tau, -self.effort, self.effort)
+            self.last_efforts = tau
+            p.setJointMotorControlArray(self.body, self.joints, p.TORQUE_CONTROL, forces=list(tau),
+                                        physicsClientId=self.c)
+            return
         p.setJointMotorControlArray(
             self.body, self.joints, p.POSITION_CONTROL, targetPositions=list(q_new), targetVelocities=list(v_ff),
             forces=list(self.effort), positionGains=[self.cfg.position_gain] * 7,

@@ -53,8 +53,12 @@ class RodConfig:
 @dataclass
 class TableConfig:
     mu_s: float = 0.21  # rod–table friction (thesis fig. 5.11)
+    collision: str = "box"  # "box" or "plane" (an infinite plane at the table top)
     friction_anchor: bool = True  # Bullet frictionAnchor on the rod–table contacts (tip sticks; P2 works)
-    contact_stiffness_n_m: Optional[float] = None  # None: rigid table contact
+    # Soft rod–table contact (see world.py): rigid contact chatters (0 / 2f every other step) between the
+    # stiff arm servo and the table; 5000 N/m with 50 N·s/m is smooth (measured; 3000/30 too, 10000/100
+    # and 5000/150 chatter). The rod sinks f/k: 0.15 mm at 0.75 N, 0.8 mm at 4 N.
+    contact_stiffness_n_m: Optional[float] = 5000.0  # None: rigid
     contact_damping_n_s_m: float = 50.0
     height_m: float = 0.45  # table top above the floor (the robot base is on the floor)
     center_xy_m: Tuple[float, float] = (0.65, 0.188)
@@ -71,7 +75,8 @@ class FingertipConfig:
     k_quadratic_n_m2: float = 3.2e7  # f = k·Δx²
     c_damping_n_s_m2: float = 3.0e4  # ξ = c·Δx  (critically damps the rod between the tips at ~70 N)
     spin_viscosity_n_m_s: float = 5e-4  # seed 003's c_t: viscous torque about the grasp axis per tip
-    min_deformation_m: float = 0.0001  # the secant stiffness k·Δx is evaluated at max(Δx, this)
+    stiffness_refresh_tol: float = 0.1  # re-create an anchored tip contact when its stiffness is 10 % off
+    min_force_for_stiffness_n: float = 1.0  # the secant stiffness √(k·N) is evaluated at max(N_cmd, this)
 
 
 @dataclass
@@ -89,8 +94,13 @@ class GripperConfig:
 class ArmConfig:
     ik_iterations: int = 10
     ik_residual_m: float = 1e-6
-    position_gain: float = 0.5  # PyBullet motor positionGain (per-step correction fraction)
+    position_gain: float = 0.5  # PyBullet motor positionGain (servo = "motor" only)
     velocity_gain: float = 1.0
+    # joint servo: "pd" = explicit PD torques + inverse-dynamics feed-forward (a compliant arm, like the
+    # PR2's), "motor" = PyBullet's implicit position motors (rigid; see arm.py for why not the default)
+    servo: str = "motor"
+    kp: Tuple[float, ...] = (1000.0, 1000.0, 200.0, 500.0, 50.0, 100.0, 20.0)  # N·m/rad
+    kd: Tuple[float, ...] = (10.0, 10.0, 1.0, 5.0, 0.3, 1.0, 0.1)  # N·m·s/rad
     max_cartesian_speed_m_s: float = 0.5  # target rate limit (a safety net like the PR2 controller's)
     # translational compliance of the Cartesian controller (the PR2's real-time Cartesian controller is a
     # PD on pose, not a rigid position source): the gripping point yields to external forces as a

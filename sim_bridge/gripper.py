@@ -19,16 +19,24 @@ never below its minimum, so the grip never opens on its own (``command_force``).
 Soft fingertips (seed 003, Yoshida–Arimoto–Tahara): the reproducing force of a hemispherical soft tip
 is f = k·Δx² in the deformation Δx, with a viscous term ξ(Δx)·Δẋ, ξ = c·Δx. PyBullet contacts are
 linear spring-dampers (``contactStiffness``/``contactDamping`` → ERP/CFM of a soft constraint). Every
-step, each tip's contact stiffness is set to the *secant* stiffness of the quadratic law at the tip's
-current deformation (the contact's penetration depth), k_s = k·Δx, so that the next step's contact
-force is k_s·Δx = k·Δx², and its damping to c·Δx. The stiffness follows the deformation, not the
-force: a force-based update (k_s = √(k·N)) is a positive feedback while the tip is still sinking in
-(measured: it ejected the fingers at first contact). A floor Δx ≥ ``min_deformation_m`` gives the tip a
-stiffness before it touches. At a steady grip the tip sinks by √(N/k) (checked in the tests).
+step, each tip's contact stiffness is set to the *secant* stiffness of the quadratic law at the
+commanded grip N_c: k_s = √(k·N_c), so that at the steady grip the tip sinks in by N/k_s = √(N/k), the
+quadratic law's deformation (checked in the tests), and its damping to ξ = c·√(N_c/k). During a grip
+transient the contact is linear around that operating point — that is the approximation. The stiffness
+follows the *commanded* force, an exogenous input: tying it to the measured force (k_s = √(k·N_meas)) is a
+positive feedback while the tip is still sinking in (measured: it ejected the fingers at first contact),
+and tying it to the measured penetration (k_s = k·Δx) made the anchored contacts below refresh constantly.
+
 Trap (measured): with ``frictionAnchor`` on a body, Bullet keeps a sticking contact point for good
 (``replaceContactPoint`` refuses to replace it while inside the friction cone), and with it the
-stiffness, damping and spinning friction combined when the contact was created: per-step changes would
-be silently ignored. So the anchor is put on the table, not on the rod or the tips.
+stiffness, damping and spinning friction combined when the contact was created: per-step changes are
+silently ignored. Without the anchor, though, a held rod creeps out of the grasp under its own weight
+(measured 0.25 mm/s at 120 N, rod at 45°: velocity-level friction has no positional term). So the tips
+carry the anchor, and the gripper *refreshes* a tip's contact when its wanted stiffness has moved more
+than ``stiffness_refresh_tol`` from the one frozen in: for that one step the tip's anchor is off, Bullet
+replaces the contact point with one carrying the current coefficients, and the anchor is back on the next
+step. The spinning coefficient is constant for γ = 0 (the calibrated presets); for γ > 0 it is refreshed
+the same way.
 
 Torsional friction (soft-finger limit, METHOD.md): PyBullet's ``spinningFriction`` makes each contact
 resist spinning about its normal — here the grasp axis — up to s·N_contact. Every step the tips get
@@ -74,7 +82,9 @@ class Gripper:
         self.tip_normal = np.zeros(2)  # per-tip normal force of the last step
         self.applied = np.zeros(2)  # motor force of each finger joint (opening positive)
         self.tip_depth = np.zeros(2)
-        self.set_soft_contact(np.zeros(2))
+        self.frozen = [None, None]  # (stiffness, spin) the anchored contact points carry
+        self.anchors = True  # off while the grasp is being formed (world.py), so no shear is locked in
+        self.set_soft_contact(1.0)
 
     # --- model ---------------------------------------------------------------------------------------
     def spin_coefficient(self, grip_n: float) -> float:
@@ -87,12 +97,20 @@ class Gripper:
     def deformation(self, force_n: float) -> float:
         return float(np.sqrt(max(force_n, 0.0) / self.tip.k_quadratic_n_m2))
 
-    def set_soft_contact(self, depths: np.ndarray) -> None:
-        for link, dx in zip(self.finger_links, depths):
-            dx = max(float(dx), self.tip.min_deformation_m)
-            k_s = self.tip.k_quadratic_n_m2 * dx  # secant stiffness of f = kΔx² at deformation dx
-            d = self.tip.c_damping_n_s_m2 * dx  # ξ = c·Δx
-            p.changeDynamics(self.body, link, contactStiffness=k_s, contactDamping=d, physicsClientId=self.c)
+    def set_soft_contact(self, grip_n: float, spin: float = None) -> None:
+        spin = self.spin_coefficient(10.0) if spin is None else spin
+        tol = self.tip.stiffness_refresh_tol
+        n = max(float(grip_n), self.tip.min_force_for_stiffness_n)
+        for i, link in enumerate(self.finger_links):
+            k_s = float(np.sqrt(self.tip.k_quadratic_n_m2 * n))  # secant stiffness of f = kΔx² at force n
+            d = self.tip.c_damping_n_s_m2 * self.deformation(n)  # ξ = c·Δx
+            fr = self.frozen[i]
+            refresh = (not self.anchors or fr is None or abs(k_s / fr[0] - 1.0) > tol
+                       or abs(spin / fr[1] - 1.0) > tol)
+            if refresh:
+                self.frozen[i] = (k_s, spin)
+            p.changeDynamics(self.body, link, contactStiffness=k_s, contactDamping=d, spinningFriction=spin,
+                             frictionAnchor=0 if refresh else 1, physicsClientId=self.c)
 
     # --- commands ------------------------------------------------------------------------------------
     def command_force(self, force_n: float) -> float:
@@ -129,10 +147,7 @@ class Gripper:
         p.setJointMotorControlArray(self.body, self.joints, p.VELOCITY_CONTROL, targetVelocities=list(v_open),
                                     forces=[self.cfg.max_effort_n] * 2, physicsClientId=self.c)
         self.applied = np.array([s[3] for s in st])
-        s = self.spin_coefficient(max(n_meas, 0.1))
-        for link in self.finger_links:
-            p.changeDynamics(self.body, link, spinningFriction=s, physicsClientId=self.c)
-        self.set_soft_contact(self.tip_depth)
+        self.set_soft_contact(self.n_cmd, self.spin_coefficient(max(n_meas, 0.1)))
 
     def joint_states(self) -> Tuple[List[str], np.ndarray, np.ndarray, np.ndarray]:
         st = p.getJointStates(self.body, self.joints, physicsClientId=self.c)

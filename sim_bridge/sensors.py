@@ -28,7 +28,10 @@ ATI model (this module): raw = true + bias + drift + noise, clipped at the calib
   noise: white Gaussian with σ = the published resolution per axis;
   saturation: clip at the range (±145 N Fxy, ±290 N Fz, ±5 N·m for the SI-145-5 calibration).
 Optoforce model: 3-axis force on each dome in its own frame (z = inward normal, compression positive),
-sampled at 100 Hz (held in between), white noise, clipped at the range.
+sampled at 100 Hz (held in between), white noise, clipped at the range. KNOWN ISSUE: with the tips'
+friction anchors the reported *lateral* (x, y) components carry a locked-in internal shear (±5–20 N in
+opposite directions on the two tips, not in equilibrium with the rod's weight) and the rod settles
+tilted ~2.5° out of the task plane; the normal (z) components are right. Use z only.
 """
 from typing import Tuple
 

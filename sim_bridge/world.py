@@ -9,8 +9,16 @@ Scene (world frame, REP 103: x forward, y left, z up, SI units, quaternions xyzw
   the tip's radius, not by a corner (MEASURED.md). Its lateral friction is 1 and its spinning/rolling
   friction 0, the table carries μ_s, the tips μ_g and the torsional coefficient, so each pair gets the
   coefficient meant for it (Bullet multiplies lateral coefficients per contact). ``frictionAnchor`` is on
-  for the rod, so a tip that should stick on the table sticks (without it the tip creeps along with a
-  sideways-moving gripper, MEASURED.md, and P2 does not happen).
+  the table (so the rod's tip sticks on it: without it the tip creeps along with a sideways-moving
+  gripper, MEASURED.md, and P2 does not happen) and on the fingertips (see gripper.py for why not on the
+  rod, and how the tips' anchored contacts are refreshed).
+- the rod–table contact is soft (``TableConfig.contact_stiffness_n_m`` = 5000 N/m, 50 N·s/m): with a rigid
+  contact between a stiff position-servoed arm and a rigid table the contact force chattered between 0
+  and 2f every other step, and a 1 kHz or 100 Hz force loop on it limit-cycled (measured); 5000/50 is
+  smooth. It stands for the compliance the real system has there (rubber fingertips in shear, the
+  cabinet); the rod sinks f/k into the table (0.15 mm at 0.75 N), and ground truth uses the actual contact
+  point, so the truth includes it while an estimator assuming r_y = −y_g sees it as a bias of that size.
+- the Cartesian controller is compliant (arm.py): 1000 N/m, 20 Hz, critically damped.
 - gravity on (configurable), physics at 1 kHz, ``solver_iterations`` PGS iterations (the stiff grasp
   needs more than the default 50 to converge its friction impulses).
 
@@ -135,7 +143,11 @@ class SimWorld:
         # --- table -------------------------------------------------------------------------------------
         tc = config.table
         half = [tc.size_xy_m[0] / 2, tc.size_xy_m[1] / 2, tc.height_m / 2]
-        col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
+        if tc.collision == "plane":
+            col = p.createCollisionShape(p.GEOM_PLANE, planeNormal=[0, 0, 1],
+                                         collisionFramePosition=[0, 0, half[2]], physicsClientId=c)
+        else:
+            col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
         vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.4, 0.25, 1], physicsClientId=c)
         self.table = p.createMultiBody(0, col, vis, [tc.center_xy_m[0], tc.center_xy_m[1], tc.height_m / 2],
                                        physicsClientId=c)
@@ -213,12 +225,15 @@ class SimWorld:
         p.changeConstraint(weld, maxForce=1000.0, physicsClientId=c)
         self.command_pose(g_pos, self.home_quat)
         n_settle = max(2, int(round(config.settle_s / self.dt_s)))
+        self.gripper.anchors = False
         for i in range(n_settle):
             # grip ramps up over the first quarter while the rod is welded in place; weld off at half time
             ramp = min(1.0, (i + 1) / max(1, n_settle // 4))
             self.command_grip_force(n_first + ramp * (config.initial_grip_n - n_first))
             if i == n_settle // 2:
                 p.removeConstraint(weld, physicsClientId=c)
+            if i == n_settle // 4 + 5:
+                self.gripper.anchors = True
             self.step()
         self.time_s = 0.0
         for o in self.opto:

@@ -56,6 +56,7 @@ class AdmittanceParams:
     y_min_m: minimum clearance [m] — the gripping point's reference height y_r never goes below it.
     y_max_m: maximum reference height [m] (None: no upper limit).
     v_max_m_per_s: limit on |ẏ_r| [m/s].
+    The defaults are P1's damping control (D = 0.75 N / 0.02 m/s); prefer :meth:`damping_control`.
     """
 
     mass_kg: float = 0.0

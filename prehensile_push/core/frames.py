@@ -60,7 +60,7 @@ def torque_at_gripping_point(
     return tau_w - (tx * fy - ty * fx)
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class TaskFrame:
     """Task frame T in the world frame W: ``rotation_wt`` = R_WT = [x̂ ŷ ẑ], ``origin_w`` [m].
 

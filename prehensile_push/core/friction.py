@@ -51,4 +51,5 @@ def fit_friction(
     else:
         mu, b = float(fy @ fx / (fy @ fy)), 0.0
     res = fx - (mu * fy + b)
-    return FrictionFit(float(mu), math.atan(max(float(mu), 0.0)), float(b), float(np.sqrt(np.mean(res**2))), int(fy.size))
+    rms = float(np.sqrt(np.mean(res**2)))
+    return FrictionFit(float(mu), math.atan(max(float(mu), 0.0)), float(b), rms, int(fy.size))

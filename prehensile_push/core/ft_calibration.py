@@ -28,7 +28,7 @@ def _skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)
 class FTCalibration:
     """force_bias_n (3) [N], torque_bias_nm (3) [N·m], mass_kg [kg], com_m (3) [m] in the sensor
     frame, gravity_w (3) [m/s²]; rms residuals [N], [N·m] of the fit."""

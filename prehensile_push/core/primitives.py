@@ -138,7 +138,9 @@ def process_model_for(primitive: Primitive, p1_phase: bool = False) -> ProcessMo
     return ProcessModel.SLIDING
 
 
-def goal_height(primitive: Primitive, l_hat_m: float, theta_hat_rad: float, l_d_m: float, theta_d_rad: float) -> float:
+def goal_height(
+    primitive: Primitive, l_hat_m: float, theta_hat_rad: float, l_d_m: float, theta_d_rad: float
+) -> float:
     """ȳ_d [m] for the grasp controller (4.16, 4.20): S moves l with θ held, ȳ_d = g(l_d, θ̂);
     the pivots move θ with l held, ȳ_d = g(l̂, θ_d)."""
     for name, v, unit in (("l_hat_m", l_hat_m, "m"), ("theta_hat_rad", theta_hat_rad, "rad"),
@@ -261,7 +263,9 @@ def plan_primitives(
     margin = _checks.non_negative("angle_margin_rad", angle_margin_rad, "rad")
     for name, v in (("theta_rad (state)", th), ("theta_d_rad (goal)", th_d)):
         if abs(v) >= math.pi / 2:
-            raise ValueError(f"{name} must lie in (−90°, 90°) (rod above the surface), got {math.degrees(v):.1f}°")
+            raise ValueError(
+                f"{name} must lie in (−90°, 90°) (rod above the surface), got {math.degrees(v):.1f}°"
+            )
     prm = {p: default_params(p) for p in Primitive}
     prm.update(params or {})
     alpha = math.atan(mu)

@@ -91,8 +91,8 @@ class TaskGeometry:
     (it stays parallel to the surface during a task).
     """
 
-    def __init__(self, sensor_to_gripping_point_m: np.ndarray) -> None:
-        self.sensor_to_gripping_point_m = np.asarray(sensor_to_gripping_point_m, dtype=float)
+    def __init__(self, mount: "SensorMount | None" = None) -> None:
+        self.mount = mount or SensorMount()
         self.frame: TaskFrame | None = None
         self._surface: tuple[np.ndarray, np.ndarray] | None = None
         self.gripper_position_w: np.ndarray | None = None
@@ -135,13 +135,54 @@ class TaskGeometry:
         """Gripping point (x, y, z) in the task frame [m]; y is its height above the surface."""
         return self.frame.point_to_task(self.gripper_position_w)
 
+    def sensor_rotation_w(self) -> np.ndarray:
+        """R_WS: the F/T sensor's axes in the world."""
+        return self.gripper_rotation_w @ self.mount.rotation_tool_sensor
+
     def planar_wrench(self, force_s: np.ndarray, torque_s: np.ndarray):
-        """Sensor-frame wrench (the sensor's axes are the tool frame's) → (f_x, f_y, τ at the
-        gripping point) in the task plane (4.6, 4.25)."""
-        rotation = self.gripper_rotation_w
-        sensor_w = self.gripper_position_w - rotation @ self.sensor_to_gripping_point_m
+        """Sensor-frame wrench (torque about the sensor origin) → (f_x, f_y, τ at the gripping
+        point) in the task plane (4.6, 4.25)."""
+        rotation = self.sensor_rotation_w()
+        sensor_w = self.gripper_position_w - rotation @ self.mount.offset_s_m
         return self.frame.planar_wrench_at_gripping_point(
             rotation @ force_s, rotation @ torque_s, sensor_w, self.gripper_position_w)
+
+
+class SensorMount:
+    """Where the wrist F/T sensor sits relative to the gripping point (tool frame).
+
+    offset_s_m: vector from the sensor origin to the gripping point, sensor axes [m];
+    quat_tool_sensor_xyzw: the sensor frame's orientation in the tool frame. Defaults: our PR2-like
+    URDF (l_force_torque_link: z along the approach axis, 0.18 m behind the gripping point)."""
+
+    DEFAULT_OFFSET_M = [0.0, 0.0, 0.18]
+    DEFAULT_QUAT = [0.5, 0.5, 0.5, 0.5]
+
+    def __init__(self, offset_s_m=None, quat_tool_sensor_xyzw=None) -> None:
+        offset = np.asarray(self.DEFAULT_OFFSET_M if offset_s_m is None else offset_s_m, float)
+        quat = np.asarray(self.DEFAULT_QUAT if quat_tool_sensor_xyzw is None else quat_tool_sensor_xyzw, float)
+        if offset.shape != (3,) or quat.shape != (4,) or not all_finite(offset, quat) \
+                or np.linalg.norm(quat) < 0.5:
+            raise ValueError(f"sensor mount: offset must be 3 finite numbers [m] and the quaternion 4 "
+                             f"(x, y, z, w), got {offset.tolist()} and {quat.tolist()}")
+        self.offset_s_m = offset
+        self.rotation_tool_sensor = quat_to_matrix(quat / np.linalg.norm(quat))
+
+
+#: The two parameters every wrench-reading node declares for the sensor mount.
+MOUNT_PARAMS = [
+    Param("sensor_to_gripping_point_m", list(SensorMount.DEFAULT_OFFSET_M),
+          "vector from the F/T sensor origin to the gripping point, in sensor axes [m]"),
+    Param("sensor_orientation_in_tool_xyzw", list(SensorMount.DEFAULT_QUAT),
+          "orientation of the F/T sensor frame in the gripping-point (tool) frame, quaternion x y z w"),
+]
+
+
+def mount_from(node_name: str, values: dict) -> SensorMount:
+    try:
+        return SensorMount(values["sensor_to_gripping_point_m"], values["sensor_orientation_in_tool_xyzw"])
+    except ValueError as exc:
+        raise ros.ParameterError(f"node '{node_name}', parameters 'sensor_*': {exc}") from None
 
 
 def status_text(**fields: Any) -> str:

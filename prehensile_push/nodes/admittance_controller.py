@@ -24,7 +24,7 @@ from prehensile_push.core import (
     AdmittanceController, AdmittanceParams, WrenchLowPass, WrenchLowPassParams,
 )
 from prehensile_push.nodes._common import (
-    Param, TaskGeometry, all_finite, declare, pose_arrays, set_pose, stamp_ns, wrench_arrays,
+    MOUNT_PARAMS, Param, TaskGeometry, mount_from, all_finite, declare, pose_arrays, set_pose, stamp_ns, wrench_arrays,
 )
 from prehensile_push.ros.runner import run_node
 
@@ -36,7 +36,7 @@ PARAMS = [
     Param("virtual_mass_kg", 0.0, "virtual mass M of the admittance (0: pure damping) [kg]", 0.0, 100.0),
     Param("wrench_timeout_s", 0.05, "hold the pose when the wrench is older than this [s]", 0.001, 5.0),
     Param("planner_timeout_s", 0.5, "hold the pose when the planner's set points are older than this [s]", 0.01, 60.0),
-    Param("sensor_to_gripping_point_m", [0.0, 0.0, 0.0], "vector from the F/T sensor origin to the gripping point, sensor/tool axes [m]"),
+    *MOUNT_PARAMS,
 ]
 
 
@@ -44,11 +44,7 @@ class AdmittanceControllerNode(ros.Node):
     def __init__(self, **kwargs) -> None:
         super().__init__("admittance_controller", **kwargs)
         self.p = declare(self, PARAMS)
-        offset = self.p["sensor_to_gripping_point_m"]
-        if len(offset) != 3:
-            raise ros.ParameterError("node 'admittance_controller', parameter "
-                                     f"'sensor_to_gripping_point_m': expected 3 numbers, got {offset}")
-        self.geometry = TaskGeometry(np.array(offset, float))
+        self.geometry = TaskGeometry(mount_from(self.get_name(), self.p))
         self.filter = WrenchLowPass(WrenchLowPassParams(self.p["filter_gamma_per_s"], size=3))
         self.controller: AdmittanceController | None = None
         self.last_wrench_ns: int | None = None

@@ -21,7 +21,9 @@ import numpy as np
 import prehensile_push.ros as ros
 from prehensile_push.core import FTCalibration, calibrate, quat_from_axis_angle, quat_multiply, quat_to_matrix
 from prehensile_push.core.ft_calibration import STANDARD_GRAVITY_W
-from prehensile_push.nodes._common import Param, all_finite, declare, pose_arrays, set_pose, wrench_arrays
+from prehensile_push.nodes._common import (
+    MOUNT_PARAMS, Param, all_finite, declare, mount_from, pose_arrays, set_pose, wrench_arrays,
+)
 from prehensile_push.ros.runner import run_node
 
 PARAMS = [
@@ -30,14 +32,29 @@ PARAMS = [
     Param("torque_bias_nm", [0.0, 0.0, 0.0], "stored calibration: torque bias, sensor frame [N·m]"),
     Param("payload_mass_kg", 0.0, "stored calibration: mass beyond the sensor [kg]", 0.0, 20.0),
     Param("payload_com_m", [0.0, 0.0, 0.0], "stored calibration: centre of mass, sensor frame [m]"),
-    Param("calibration_tilt_deg", 25.0, "start-up: tilt of the wrist per calibration pose [deg]", 5.0, 45.0),
-    Param("calibration_settle_s", 0.8, "start-up: wait after each pose change [s]", 0.1, 10.0),
-    Param("calibration_average_s", 0.4, "start-up: averaging window per pose [s]", 0.05, 10.0),
+    Param("calibration_tilt_deg", 20.0, "start-up: tilt of the wrist per calibration pose [deg]", 5.0, 45.0),
+    Param("calibration_move_s", 0.6, "start-up: time to turn smoothly to each pose [s]", 0.05, 10.0),
+    Param("calibration_settle_s", 0.4, "start-up: wait after each move before averaging [s]", 0.0, 10.0),
+    Param("calibration_average_s", 0.3, "start-up: averaging window per pose [s]", 0.05, 10.0),
+    *MOUNT_PARAMS,
 ]
 
 #: Start-up poses: rotations about the tool's own axes (y = grasp axis, z) so that gravity takes
 #: three non-coplanar directions in the sensor frame; the last entry returns to the start.
-_POSE_AXES = [None, (0.0, 1.0, 0.0), (0.0, -1.0, 0.0), (0.0, 0.0, 1.0), (0.0, 0.0, -1.0), None]
+_POSE_AXES = [None, (0.0, 1.0, 0.0), (0.0, 0.0, 1.0), None]
+
+
+def _slerp(q0: np.ndarray, q1: np.ndarray, fraction: float) -> np.ndarray:
+    """Unit-quaternion interpolation (xyzw); a minimum-jerk fraction keeps the wrist smooth."""
+    dot = float(np.dot(q0, q1))
+    if dot < 0.0:
+        q1, dot = -q1, -dot
+    s = fraction * fraction * (3.0 - 2.0 * fraction)
+    if dot > 0.9995:
+        q = q0 + s * (q1 - q0)
+        return q / np.linalg.norm(q)
+    angle = math.acos(dot)
+    return (math.sin((1 - s) * angle) * q0 + math.sin(s * angle) * q1) / math.sin(angle)
 
 
 class FtCompensatorNode(ros.Node):
@@ -48,9 +65,11 @@ class FtCompensatorNode(ros.Node):
             raise ros.ParameterError(
                 f"node 'ft_compensator', parameter 'calibration': must be 'startup' or 'stored', "
                 f"got {self.p['calibration']!r}")
+        self.mount = mount_from(self.get_name(), self.p)
         self.pub = self.create_publisher(ros.WrenchStamped, "/wrist_ft/wrench", 10)
         self.pose_pub = self.create_publisher(ros.PoseStamped, "/arm/pose_command", 10)
-        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench_raw", self.on_raw, 50)
+        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench_raw", self.on_raw, ros.QoSProfile(
+            depth=50, reliability=ros.ReliabilityPolicy.BEST_EFFORT))  # sensor data, as the bridge offers it
         self.create_subscription(ros.PoseStamped, "/arm/pose", self.on_pose, 10)
         self.rotation_ws: np.ndarray | None = None
         self.start_pose: tuple[np.ndarray, np.ndarray] | None = None
@@ -72,7 +91,7 @@ class FtCompensatorNode(ros.Node):
     def on_pose(self, message) -> None:
         position, quat = pose_arrays(message.pose)
         if all_finite(position, quat) and np.linalg.norm(quat) > 0.5:
-            self.rotation_ws = quat_to_matrix(quat / np.linalg.norm(quat))
+            self.rotation_ws = quat_to_matrix(quat / np.linalg.norm(quat)) @ self.mount.rotation_tool_sensor
             if self.start_pose is None:
                 self.start_pose = (position, quat / np.linalg.norm(quat))
 
@@ -100,18 +119,18 @@ class FtCompensatorNode(ros.Node):
             return
         now = self.get_clock().now().nanoseconds
         position, quat = self.start_pose
-        axis = _POSE_AXES[self.pose_index]
-        target = quat if axis is None else quat_multiply(
-            quat, quat_from_axis_angle(np.array(axis), math.radians(self.p["calibration_tilt_deg"])))
-        command = ros.PoseStamped()
-        command.header.stamp = self.get_clock().now().to_msg()
-        command.header.frame_id = "world"
-        set_pose(command.pose, position, target)
-        self.pose_pub.publish(command)
         if self.pose_started_ns is None:
             self.pose_started_ns = now
         elapsed = (now - self.pose_started_ns) * 1e-9
-        settle, window = self.p["calibration_settle_s"], self.p["calibration_average_s"]
+        move = self.p["calibration_move_s"]
+        previous = self._orientation(self.pose_index - 1) if self.pose_index > 0 else quat
+        command = ros.PoseStamped()
+        command.header.stamp = self.get_clock().now().to_msg()
+        command.header.frame_id = "world"
+        set_pose(command.pose, position,
+                 _slerp(previous, self._orientation(self.pose_index), min(1.0, elapsed / move)))
+        self.pose_pub.publish(command)
+        settle, window = move + self.p["calibration_settle_s"], self.p["calibration_average_s"]
         last = self.pose_index == len(_POSE_AXES) - 1
         if last:
             if elapsed >= settle:
@@ -128,8 +147,22 @@ class FtCompensatorNode(ros.Node):
             self.pose_index += 1
             self.pose_started_ns = now
 
+    def _orientation(self, index: int) -> np.ndarray:
+        quat = self.start_pose[1]
+        axis = _POSE_AXES[index]
+        if axis is None:
+            return quat
+        return quat_multiply(quat, quat_from_axis_angle(np.array(axis), math.radians(self.p["calibration_tilt_deg"])))
+
     def finish_calibration(self) -> None:
         self.destroy_timer(self.calibration_timer)
+        if len(self.readings) < 3:
+            self.get_logger().error(
+                f"calibration got {len(self.readings)} of 3 poses (no raw wrench on /wrist_ft/wrench_raw?); "
+                "restarting it")
+            self.pose_index, self.pose_started_ns, self.readings = 0, None, []
+            self.calibration_timer = self.create_timer(0.01, self.calibration_step)
+            return
         forces, torques, rotations = (np.array(x) for x in zip(*self.readings))
         # Averaged rotation matrices drift off SO(3) slightly; project back.
         rotations = np.array([u @ vt for u, _, vt in (np.linalg.svd(r) for r in rotations)])

@@ -26,7 +26,7 @@ from prehensile_push.core import (
     GraspController, Primitive, WrenchLowPass, WrenchLowPassParams, default_params, goal_height,
 )
 from prehensile_push.nodes._common import (
-    Param, TaskGeometry, all_finite, declare, parse_status, stamp_ns, wrench_arrays,
+    MOUNT_PARAMS, Param, TaskGeometry, mount_from, all_finite, declare, parse_status, stamp_ns, wrench_arrays,
 )
 from prehensile_push.ros.runner import run_node
 
@@ -51,8 +51,8 @@ PARAMS = [
     Param("filter_gamma_per_s", 3.0, "low-pass bandwidth γ of the normal force (thesis 5.1) [1/s]", 0.1, 500.0),
     Param("estimate_timeout_s", 0.1, "hold N_max when the estimate is older than this [s]", 0.01, 10.0),
     Param("wrench_timeout_s", 0.05, "hold N_max when the wrench is older than this [s]", 0.001, 5.0),
-    Param("status_timeout_s", 1.0, "hold N_max when the planner has been silent this long [s]", 0.05, 60.0),
-    Param("sensor_to_gripping_point_m", [0.0, 0.0, 0.0], "vector from the F/T sensor origin to the gripping point, sensor/tool axes [m]"),
+    Param("planner_timeout_s", 0.5, "hold N_max when the planner's set points are older than this [s]", 0.05, 60.0),
+    *MOUNT_PARAMS,
     *_gain_params(),
 ]
 
@@ -66,13 +66,14 @@ class GraspControllerNode(ros.Node):
             if self.p[f"{key}.n_min_n"] >= self.p[f"{key}.n_max_n"]:
                 raise ros.ParameterError(
                     f"node 'grasp_controller', parameter '{key}.n_min_n': must be below {key}.n_max_n")
-        self.geometry = TaskGeometry(np.array(self.p["sensor_to_gripping_point_m"], float))
+        self.geometry = TaskGeometry(mount_from(self.get_name(), self.p))
         self.filter = WrenchLowPass(WrenchLowPassParams(self.p["filter_gamma_per_s"], size=1))
         self.last_wrench_ns: int | None = None
         self.estimate = None
         self.estimate_ns: int | None = None
         self.status: dict = {}
         self.status_ns: int | None = None
+        self.planner_ns: int | None = None
         self.y_dot_d: float | None = None
         self.f_d: float | None = None
         self.controller: GraspController | None = None
@@ -116,6 +117,7 @@ class GraspControllerNode(ros.Node):
 
     def on_twist(self, message) -> None:
         self.y_dot_d = message.twist.linear.y
+        self.planner_ns = self.get_clock().now().nanoseconds
 
     def on_wrench_desired(self, message) -> None:
         self.f_d = message.wrench.force.y
@@ -167,7 +169,7 @@ class GraspControllerNode(ros.Node):
             return self._publish(self.grip_n, None, f_y)  # keep the grip the task ended with
         runnable = (
             phase == "executing" and primitive is not None
-            and fresh(self.status_ns, self.p["status_timeout_s"])
+            and fresh(self.planner_ns, self.p["planner_timeout_s"])
             and fresh(self.estimate_ns, self.p["estimate_timeout_s"])
             and fresh(self.last_wrench_ns, self.p["wrench_timeout_s"])
             and self.f_d is not None and self.f_d > 0 and self.y_dot_d is not None and self.y_dot_d < 0

@@ -27,7 +27,7 @@ from prehensile_push.core import (
     process_model_for,
 )
 from prehensile_push.nodes._common import (
-    Param, TaskGeometry, all_finite, declare, parse_status, quat_from_yaw_about_z, stamp_ns,
+    MOUNT_PARAMS, Param, TaskGeometry, mount_from, all_finite, declare, parse_status, quat_from_yaw_about_z, stamp_ns,
     wrench_arrays,
 )
 from prehensile_push.ros.runner import run_node
@@ -45,7 +45,7 @@ PARAMS = [
     Param("seed", 0, "seed of the random initial guess", 0, 2**31 - 1),
     Param("contact_threshold_n", _DEFAULTS.contact_threshold_n, "no update below this normal force [N]", 0.001, 100.0),
     Param("wrench_timeout_s", 0.05, "skip updates when the wrench is older than this [s]", 0.001, 5.0),
-    Param("sensor_to_gripping_point_m", [0.0, 0.0, 0.0], "vector from the F/T sensor origin to the gripping point, sensor/tool axes [m]"),
+    *MOUNT_PARAMS,
 ]
 
 
@@ -64,7 +64,7 @@ class StateEstimatorNode(ros.Node):
             sigma0_m2=self.p["initial_variance_m2"], r_x0_m=r0,
             contact_threshold_n=self.p["contact_threshold_n"]))
         self.get_logger().info(f"initial guess r_x = {r0 * 100:.1f} cm")
-        self.geometry = TaskGeometry(np.array(self.p["sensor_to_gripping_point_m"], float))
+        self.geometry = TaskGeometry(mount_from(self.get_name(), self.p))
         self.filter = WrenchLowPass(WrenchLowPassParams(self.p["filter_gamma_per_s"], size=3))
         self.last_wrench_ns: int | None = None
         self.model = ProcessModel.STATIC

@@ -68,7 +68,7 @@ class TrajectoryPlannerNode(ros.Node):
             if self.p[key] not in PRIMITIVE_CHOICES or (key == "estimation_primitive" and self.p[key] in ("auto", "none")):
                 raise ros.ParameterError(f"node 'trajectory_planner', parameter '{key}': "
                                          f"{self.p[key]!r} is not one of {PRIMITIVE_CHOICES}")
-        self.geometry = TaskGeometry(np.zeros(3))
+        self.geometry = TaskGeometry()
         self.estimate = None
         self.estimate_ns: int | None = None
         self.goal: tuple[float | None, float | None] | None = None

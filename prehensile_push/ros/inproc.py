@@ -3,9 +3,10 @@
 A discrete-event executor. Wall time is virtual: it jumps straight to the next due wall-clock
 timer (the simulator bridge's 1 ms step timer), so a run goes as fast as the CPU allows and never
 depends on the host's load. Nodes with ``use_sim_time`` follow ``/clock`` as on a real system.
-Messages go through the same CDR bytes as on the wire (serialised at publish, deserialised per
-subscriber), so a publisher may reuse its message object as it can under rclpy, and a subscriber
-gets its own copy. QoS semantics that matter are kept: KEEP_LAST depth per subscription,
+Messages go through the same CDR bytes as on the wire: serialised at publish, so a publisher may
+reuse its message object as it can under rclpy, and deserialised once for all the subscribers that
+take it (subscribers must treat received messages as read-only; copying per subscriber cost a
+third of a closed-loop run's time). QoS semantics that matter are kept: KEEP_LAST depth per subscription,
 reliability/durability matching, and transient-local latching for late subscribers.
 
 Same inputs and the same seed give bit-identical outputs: delivery is FIFO in publish order and
@@ -32,12 +33,12 @@ class _Publisher:
         self.history: deque | None = deque(maxlen=qos.depth) if latched else None
 
     def publish(self, message) -> None:
-        data = message.serialize()
+        sample = _Sample(message.serialize(), self.topic.msg_type)
         if self.history is not None:
-            self.history.append(data)
+            self.history.append(sample)
         for sub in self.topic.subscriptions:
             if compatible(self.qos, sub.subscription.qos_profile):
-                sub.push(data)
+                sub.push(sample)
 
     def subscription_count(self) -> int:
         return sum(compatible(self.qos, s.subscription.qos_profile) for s in self.topic.subscriptions)
@@ -47,6 +48,20 @@ class _Publisher:
             self.topic.publishers.remove(self)
 
 
+class _Sample:
+    """One published message: its CDR bytes, decoded at most once (lazily, on first delivery)."""
+
+    __slots__ = ("data", "msg_type", "_decoded")
+
+    def __init__(self, data: bytes, msg_type: type) -> None:
+        self.data, self.msg_type, self._decoded = data, msg_type, None
+
+    def message(self):
+        if self._decoded is None:
+            self._decoded = self.msg_type.deserialize(self.data)
+        return self._decoded
+
+
 class _Subscription:
     def __init__(self, context: "InprocContext", topic: _Topic, subscription) -> None:
         self.context, self.topic, self.subscription = context, topic, subscription
@@ -54,20 +69,20 @@ class _Subscription:
         depth = None if qos.history == HistoryPolicy.KEEP_ALL else qos.depth
         self.queue: deque = deque(maxlen=depth)
 
-    def push(self, data: bytes) -> None:
-        self.queue.append(data)
+    def push(self, sample: "_Sample | bytes") -> None:
+        self.queue.append(sample if isinstance(sample, _Sample) else _Sample(sample, self.topic.msg_type))
         self.context._pending.append(self)
 
     def deliver_one(self) -> None:
         if not self.queue:
             return  # its message was pushed out of a full KEEP_LAST queue
-        data = self.queue.popleft()
+        sample = self.queue.popleft()
         sub = self.subscription
         if sub.raw:
-            sub.callback(data)
+            sub.callback(sample.data)
             return
         try:
-            message = sub.msg_type.deserialize(data)
+            message = sample.message()
         except Exception as exc:  # a malformed message never kills the subscriber
             sub.malformed_count += 1
             sub.node.get_logger().warning(
@@ -113,8 +128,8 @@ class InprocContext(Context):
         if subscription.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL:
             for publisher in topic.publishers:
                 if publisher.history and compatible(publisher.qos, subscription.qos_profile):
-                    for data in publisher.history:
-                        impl.push(data)
+                    for sample in publisher.history:
+                        impl.push(sample)
         return impl
 
     # -- executor ------------------------------------------------------------------------------

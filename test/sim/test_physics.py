@@ -16,21 +16,24 @@ def make(rigid_arm: bool = False, **kw) -> SimWorld:
     return SimWorld(cfg)
 
 
-def push_to_force(w: SimWorld, f_d: float, y_dot: float = -0.01, dx: float = 0.0, max_s: float = 3.0,
-                  settle_s: float = 0.0, hold_band: float = 0.0):
-    """A minimal damping-control descent on the true contact force (equilibrium law ẏ = ẏ_d(1 − f_y/f_d)),
-    for physics tests only; stops when f_y is within the band (or runs max_s)."""
+def push_to_force(w: SimWorld, f_d: float, y_dot: float = -0.02, x_dot: float = 0.0, seconds: float = 1.5,
+                  gamma: float = 20.0, log=None):
+    """A minimal 100 Hz damping-control loop on the (pre-filtered) true contact force, equilibrium law
+    ẏ = ẏ_d(1 − f_y/f_d) (METHOD.md), plus a constant sideways rate — for physics tests only."""
     g, q = w.gripping_point_pose()
     T = w.task_frame()
     cmd = g.copy()
-    for i in range(int(max_s / w.dt_s)):
-        f_y = max(w.ground_truth().contact_force[1], 0.0)
-        s = np.clip(1.0 - f_y / f_d, -1.0, 1.0)
-        cmd = cmd + (y_dot * s * T[:, 1] + dx * T[:, 0]) * w.dt_s
+    f_hat, v = 0.0, 0.0
+    for i in range(int(seconds / w.dt_s)):
+        f_y = w.ground_truth().contact_force[1]
+        f_hat += gamma * (f_y - f_hat) * w.dt_s
+        if i % 10 == 0:
+            v = y_dot * float(np.clip(1.0 - f_hat / f_d, -1.0, 1.0))
+        cmd = cmd + (v * T[:, 1] + x_dot * T[:, 0]) * w.dt_s
         w.command_pose(cmd, q)
         w.step()
-        if hold_band and abs(f_y - f_d) < hold_band and i * w.dt_s > settle_s:
-            break
+        if log is not None:
+            log.append(w.ground_truth())
     return cmd, q
 
 
@@ -92,8 +95,8 @@ def test_translational_breakaway_is_2_mu_N(N):
 
 # 3 ---------------------------------------------------------------------------------------------------
 def test_static_push_wrench_matches_contact_and_eq_4_24():
-    w = make(initial_theta_rad=np.radians(-20.0), initial_grip_n=120.0)
-    cmd, q = push_to_force(w, 2.0, y_dot=-0.02, max_s=2.0)
+    w = make(initial_theta_rad=np.radians(-10.0), initial_grip_n=120.0)
+    cmd, q = push_to_force(w, 2.0, y_dot=-0.02, seconds=1.5)
     hold(w, cmd, q, 0.3)
     acc = []
     for _ in range(300):
@@ -122,3 +125,91 @@ def test_static_push_wrench_matches_contact_and_eq_4_24():
     assert a[3] > 1.0
     assert np.hypot(a[0] - a[2], a[1] - a[3]) < 0.05 * np.hypot(a[2], a[3])
     assert abs(a[4] - a[5]) < 0.05 * abs(a[5])
+
+
+# 4 ---------------------------------------------------------------------------------------------------
+def test_rod_held_at_n_max_under_p1_force_and_in_free_space():
+    w = make(initial_theta_rad=np.radians(-45.0), initial_grip_n=120.0)
+    gt0 = w.ground_truth()
+    # free space, 2 s (gravity on): no drift in the grasp
+    hold(w, *w.gripping_point_pose(), 2.0)
+    gt1 = w.ground_truth()
+    free_ang = np.degrees(abs(gt1.grasp_angle_rad - gt0.grasp_angle_rad))
+    free_slide = 1000 * abs(gt1.grasp_slide_m - gt0.grasp_slide_m)
+    # P1 contact force (f_y = 0.75 N) held for 5 s at N_max
+    log = []
+    push_to_force(w, 0.75, y_dot=-0.02, seconds=1.0)
+    gt2 = w.ground_truth()
+    push_to_force(w, 0.75, y_dot=-0.02, seconds=5.0, log=log)
+    gt3 = w.ground_truth()
+    fy = np.mean([g.contact_force[1] for g in log[-1000:]])
+    ang = np.degrees(abs(gt3.grasp_angle_rad - gt2.grasp_angle_rad))
+    slide = 1000 * abs(gt3.grasp_slide_m - gt2.grasp_slide_m)
+    depth = w.gripper.tip_depth.mean()
+    w.close()
+    print(f"\nfree space 2 s at 120 N: {free_ang:.4f}°, {free_slide:.4f} mm; P1 push (f_y = {fy:.3f} N, θ = "
+          f"{np.degrees(gt3.theta_rad):.2f}°) 5 s at 120 N: {ang:.4f}°, {slide:.4f} mm; tip deformation "
+          f"{depth * 1000:.3f} mm vs √(N/k) = {np.sqrt(120 / 3.2e7) * 1000:.3f} mm")
+    assert abs(fy - 0.75) < 0.05
+    assert ang < 0.2 and slide < 0.5
+    assert free_ang < 0.2 and free_slide < 0.5
+    assert abs(depth / np.sqrt(120 / 3.2e7) - 1) < 0.05  # soft tip: f = k·Δx²
+
+
+def test_free_space_no_drift_at_light_grip():
+    w = make(initial_theta_rad=0.0, initial_grip_n=5.0)
+    gt0 = w.ground_truth()
+    hold(w, *w.gripping_point_pose(), 3.0)
+    gt1 = w.ground_truth()
+    w.close()
+    slide = 1000 * abs(gt1.grasp_slide_m - gt0.grasp_slide_m)
+    ang = np.degrees(abs(gt1.grasp_angle_rad - gt0.grasp_angle_rad))
+    print(f"\nfree space 3 s at 5 N, rod vertical: {ang:.4f}°, {slide:.4f} mm")
+    assert ang < 0.2 and slide < 0.5
+
+
+# 5 ---------------------------------------------------------------------------------------------------
+def test_cartesian_controller_tracks_2cm_s_ramp():
+    w = make()
+    g, q = w.gripping_point_pose()
+    n = w.task_frame()[:, 1]
+    errs = []
+    for i in range(2000):
+        cmd = g + n * 0.02 * (i + 1) * w.dt_s  # 2 cm/s along +ŷ, free space
+        w.command_pose(cmd, q)
+        w.step()
+        errs.append(w.tracking_error_m())
+    w.close()
+    errs = np.array(errs)
+    print(f"\nramp 2 cm/s along ŷ: max tracking error {errs[50:].max() * 1000:.4f} mm, mean {errs[50:].mean() * 1000:.4f} mm")
+    assert errs[50:].max() < 0.001
+
+
+# 6 ---------------------------------------------------------------------------------------------------
+def test_p1_pivots_toward_larger_theta_with_light_grip():
+    w = make(initial_theta_rad=np.radians(25.0), initial_grip_n=5.0)
+    th0 = w.ground_truth().theta_rad
+    push_to_force(w, 0.75, y_dot=-0.02, seconds=2.5)
+    gt = w.ground_truth()
+    w.close()
+    print(f"\nP1 physics: θ {np.degrees(th0):.2f}° → {np.degrees(gt.theta_rad):.2f}° (axis {np.degrees(gt.axis_theta_rad):.2f}°),"
+          f" f_y = {gt.contact_force[1]:.3f} N, grip 5 N")
+    assert gt.in_contact
+    assert np.degrees(gt.theta_rad - th0) > 5.0
+
+
+def test_p2_pivots_through_zero_inside_friction_cone():
+    w = make(initial_theta_rad=np.radians(5.0), initial_grip_n=5.0)
+    alpha = np.degrees(np.arctan(w.cfg.table.mu_s))
+    push_to_force(w, 0.75, y_dot=-0.02, seconds=1.6)  # touch down (2 cm clearance)
+    gt0 = w.ground_truth()
+    log = []
+    push_to_force(w, 0.75, y_dot=-0.02, x_dot=0.01, seconds=2.5, log=log)
+    gt = w.ground_truth()
+    w.close()
+    th = np.degrees([g.theta_rad for g in log])
+    tip_slip = 1000 * abs(np.dot(gt.contact_point_world - gt0.contact_point_world, [1.0, 0.0, 0.0]))
+    print(f"\nP2 physics: θ {np.degrees(gt0.theta_rad):.2f}° → {th[-1]:.2f}° (α = {alpha:.1f}°), tip slip on the table"
+          f" {tip_slip:.2f} mm over a 25 mm sideways motion")
+    assert np.degrees(gt0.theta_rad) > 2.0 and th[-1] < -2.0 and np.max(np.abs(th)) < alpha
+    assert tip_slip < 3.0

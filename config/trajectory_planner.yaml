@@ -1,0 +1,13 @@
+trajectory_planner:
+  ros__parameters:
+    rate_hz: 100.0
+    primitive: auto               # S | P1 | P2 | P1+2 | auto | none
+    sigma_threshold_m2: 2.0e-06   # [m²]
+    min_estimation_s: 1.0         # [s]
+    min_clearance_m: 0.02         # [m]
+    surface_mu: 0.21
+    tolerance_l_m: 0.002          # [m]
+    tolerance_theta_deg: 1.0      # [deg]
+    stop_lead_deg: 0.0            # [deg]
+    stall_timeout_s: 8.0          # [s]
+    timeout_s: 120.0              # [s]

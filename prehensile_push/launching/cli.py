@@ -1,0 +1,66 @@
+"""`prehensile-push launch`: the whole system on a scenario, with results, plot and summary."""
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from prehensile_push.paths import scenario_file
+from prehensile_push.scenarios import ScenarioError, load_scenario
+
+
+def launch_main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(
+        prog="prehensile-push launch",
+        description="Run the simulated system on a scenario (config/scenarios/*.yaml or your own).")
+    parser.add_argument("--scenario", required=True, help="scenario file, or a name in config/scenarios")
+    parser.add_argument("--backend", choices=["dds", "inproc"], default="dds",
+                        help="dds: one OS process per node over Cyclone DDS; inproc: lockstep in one process")
+    parser.add_argument("--results", help="write the results JSON here")
+    parser.add_argument("--plot", help="write the thesis-style plot (PNG) here")
+    parser.add_argument("--seed", type=int, help="override the scenario's seed")
+    parser.add_argument("--gui", action="store_true", help="open the PyBullet window (needs a display)")
+    parser.add_argument("--camera-dir", default="", help="save PNG frames of the scene here")
+    parser.add_argument("--record", help="record every topic to this rosbag2 MCAP bag directory")
+    args = parser.parse_args(argv)
+    from prehensile_push.ros.runner import configure_logging
+    configure_logging()
+    path = scenario_file(args.scenario)
+    try:
+        scenario = load_scenario(path)
+    except ScenarioError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    from .run import RunOptions, run_dds, run_inproc
+    options = RunOptions(backend=args.backend, seed=args.seed, gui=args.gui, camera_dir=args.camera_dir,
+                         record=args.record,
+                         log_dir=str(Path(args.results).with_suffix("")) + "_logs" if args.results else None)
+    print(f"running '{scenario.name}' on the {args.backend} backend "
+          f"(timeout {scenario.timeout_s:.0f} s simulated)…", flush=True)
+    if args.backend == "inproc":
+        result, monitor = run_inproc(scenario, str(path), options)
+    else:
+        result, monitor = run_dds(scenario, str(path), options, progress=_progress_printer())
+        print()
+    from .results import summary
+    if args.results:
+        Path(args.results).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.results).write_text(json.dumps(result, indent=2))
+    if args.plot:
+        from prehensile_push.plots import plot_run
+        plot_run(monitor, result, args.plot)
+    print(summary(result))
+    for label, value in (("results", args.results), ("plot", args.plot), ("bag", args.record)):
+        if value:
+            print(f"  {label}: {value}")
+    return 0 if result["success"] else 1
+
+
+def _progress_printer():
+    last = {"t": -1.0}
+
+    def show(sim_s: float, status: dict) -> None:
+        if sim_s - last["t"] >= 0.5:
+            last["t"] = sim_s
+            print(f"\r  t = {sim_s:5.1f} s  {status.get('phase', 'starting'):<10} "
+                  f"{status.get('primitive') or '':<5}", end="", flush=True)
+    return show

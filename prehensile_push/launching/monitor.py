@@ -1,0 +1,162 @@
+"""The run monitor: publishes the goal, records what a run did, decides when it is over.
+
+A node like the others (sim time, the same transports). It records time series for the plot and
+the results file — ground truth, estimate, forces, grip, phases — and the stamps of each node's
+periodic output to report achieved loop rates. It never commands anything but /task/goal.
+"""
+import json
+import math
+import struct
+import time
+from collections import defaultdict
+
+import numpy as np
+
+import prehensile_push.ros as ros
+from prehensile_push.nodes._common import parse_status, stamp_ns, yaw_from_quat_about_z
+from prehensile_push.scenarios import Scenario
+
+#: Each node's periodic output, whose stamps give its achieved loop rate.
+RATE_TOPICS = {
+    "sim_bridge": ("/clock", ros.ClockMsg),
+    "ft_compensator": ("/wrist_ft/wrench", ros.WrenchStamped),
+    "state_estimator": ("/object/state", ros.PoseWithCovarianceStamped),
+    "trajectory_planner": ("/planner/twist_desired", ros.TwistStamped),
+    "grasp_controller": ("/grasp/reference_force", ros.WrenchStamped),
+    "admittance_controller": ("/arm/pose_command", ros.PoseStamped),
+}
+
+
+def goal_message(scenario: Scenario) -> "ros.PoseStamped":
+    """/task/goal in the grasp_task convention; NaN marks a free variable."""
+    message = ros.PoseStamped()
+    message.header.frame_id = "grasp_task"
+    l_d, theta_d = scenario.goal_l_m, scenario.goal_theta_rad
+    if l_d is None:
+        message.pose.position.x = message.pose.position.y = math.nan
+    else:
+        angle = theta_d or 0.0
+        message.pose.position.x, message.pose.position.y = l_d * math.sin(angle), -l_d * math.cos(angle)
+    if theta_d is None:
+        q = message.pose.orientation
+        q.x = q.y = q.z = q.w = math.nan
+    else:
+        message.pose.orientation.z, message.pose.orientation.w = math.sin(theta_d / 2), math.cos(theta_d / 2)
+    return message
+
+
+class RunMonitor(ros.Node):
+    def __init__(self, scenario: Scenario, settle_after_end_s: float = 0.5, **kwargs) -> None:
+        super().__init__("run_monitor", cli_args=["--ros-args", "-p", "use_sim_time:=true"], **kwargs)
+        self.scenario = scenario
+        self.settle_after_end_s = settle_after_end_s
+        self.series: dict[str, list] = defaultdict(list)
+        self.status: dict = {}
+        self.phases: list[tuple[float, str, str | None]] = []
+        self.end_time_s: float | None = None
+        self.dropped = False
+        self.stamps: dict[str, list[int]] = defaultdict(list)
+        self.arrivals: dict[str, list[float]] = defaultdict(list)
+        self.goal_pub = self.create_publisher(ros.PoseStamped, "/task/goal", ros.qos_profile_latched)
+        goal = goal_message(scenario)
+        self.goal_pub.publish(goal)
+        sub = self.create_subscription
+        sub(ros.PoseStamped, "/sim/object_state_true", lambda m: self._pose("true", m), 10)
+        sub(ros.PoseStamped, "/sim/rod_axis_true", lambda m: self._pose("axis", m), 10)
+        sub(ros.PoseWithCovarianceStamped, "/object/state", self.on_estimate, 10)
+        sub(ros.WrenchStamped, "/grasp/reference_force", self.on_reference, 10)
+        sub(ros.WrenchStamped, "/object/contact_wrench", self.on_contact_wrench, 10)
+        sub(ros.WrenchStamped, "/sim/contact_force_true", self.on_true_force, 10)
+        sub(ros.Bool, "/sim/object_dropped", self.on_dropped, 10)
+        sub(ros.String, "/task/status", self.on_status, ros.qos_profile_latched)
+        sub(ros.Float64, "/gripper/force_command", self.on_grip, 10)
+        for node, (topic, msg_type) in RATE_TOPICS.items():
+            if node in ("grasp_controller", "state_estimator"):
+                continue  # recorded by their own callbacks below
+            qos = ros.QoSProfile(depth=50, reliability=ros.ReliabilityPolicy.BEST_EFFORT)
+            # Raw CDR: only the stamp is needed, and decoding every 1 kHz sample is not free.
+            sub(msg_type, topic, lambda data, n=node: self._raw_stamp(n, data), qos, raw=True)
+
+    # -- recording ---------------------------------------------------------------------------
+    def now_s(self) -> float:
+        return self.get_clock().now().nanoseconds * 1e-9
+
+    def _raw_stamp(self, node: str, data: bytes) -> None:
+        # Every stamped message (and Clock) starts with builtin_interfaces/Time after the
+        # 4-byte CDR encapsulation header: int32 sec, uint32 nanosec, little endian.
+        sec, nanosec = struct.unpack_from("<iI", data, 4)
+        self.stamps[node].append(sec * 1_000_000_000 + nanosec)
+        self.arrivals[node].append(time.monotonic())
+
+    def _stamp(self, node: str, message) -> None:
+        if hasattr(message, "header"):
+            self.stamps[node].append(stamp_ns(message.header))
+        else:
+            self.stamps[node].append(message.clock.sec * 1_000_000_000 + message.clock.nanosec)
+        self.arrivals[node].append(time.monotonic())
+
+    def _pose(self, key: str, message) -> None:
+        p = message.pose.position
+        self.series[key].append((stamp_ns(message.header) * 1e-9, math.hypot(p.x, p.y),
+                                 yaw_from_quat_about_z(message.pose.orientation)))
+
+    def on_estimate(self, message) -> None:
+        self._stamp("state_estimator", message)
+        p = message.pose.pose.position
+        self.series["estimate"].append((stamp_ns(message.header) * 1e-9, math.hypot(p.x, p.y),
+                                        math.atan2(p.x, -p.y), message.pose.covariance[0]))
+
+    def on_reference(self, message) -> None:
+        self._stamp("grasp_controller", message)
+        w = message.wrench
+        self.series["grasp"].append((stamp_ns(message.header) * 1e-9, w.force.y, w.force.x, w.torque.z))
+
+    def on_contact_wrench(self, message) -> None:
+        w = message.wrench
+        self.series["contact_wrench"].append((stamp_ns(message.header) * 1e-9, w.force.x, w.force.y, w.torque.z))
+
+    def on_true_force(self, message) -> None:
+        w = message.wrench
+        self.series["true_force"].append((stamp_ns(message.header) * 1e-9, w.force.x, w.force.y))
+
+    def on_grip(self, message) -> None:
+        self.series["grip"].append((self.now_s(), message.data))
+
+    def on_dropped(self, message) -> None:
+        self.dropped = self.dropped or bool(message.data)
+
+    def on_status(self, message) -> None:
+        status = parse_status(message.data)
+        if status.get("phase") != self.status.get("phase") or status.get("primitive") != self.status.get("primitive") \
+                or status.get("step") != self.status.get("step"):
+            self.phases.append((self.now_s(), status.get("phase"), status.get("primitive")))
+        self.status = status
+        if status.get("phase") in ("done", "failed") and self.end_time_s is None:
+            self.end_time_s = self.now_s()
+
+    # -- the end -----------------------------------------------------------------------------
+    def finished(self) -> bool:
+        now = self.now_s()
+        if self.dropped:
+            return True
+        if self.end_time_s is not None and now - self.end_time_s >= self.settle_after_end_s:
+            return True
+        return now >= self.scenario.timeout_s
+
+    def rates(self) -> tuple[dict, dict, dict]:
+        """Per node: achieved rate [Hz] over sim time, p99 period [ms] of stamps and of wall arrivals."""
+        rate, p99, wall_p99 = {}, {}, {}
+        for node, stamps in self.stamps.items():
+            if len(stamps) < 3:
+                continue
+            s = np.array(stamps, dtype=np.int64)
+            span = (s[-1] - s[0]) * 1e-9
+            periods = np.diff(s) * 1e-6
+            rate[node] = round((len(s) - 1) / span, 2) if span > 0 else 0.0
+            p99[node] = round(float(np.percentile(periods, 99)), 3)
+            wall = np.diff(np.array(self.arrivals[node])) * 1e3
+            wall_p99[node] = round(float(np.percentile(wall, 99)), 3)
+        return rate, p99, wall_p99
+
+    def summary_json(self) -> str:
+        return json.dumps({"status": self.status, "phases": self.phases})

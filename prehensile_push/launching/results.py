@@ -1,0 +1,114 @@
+"""The results file (public keys) and the one-screen summary of a run."""
+import math
+
+import numpy as np
+
+from prehensile_push.scenarios import Scenario
+
+
+def _last(series: list, default=None):
+    return series[-1] if series else default
+
+
+def _at_or_before(series: list, t: float):
+    """The last sample of a time series at or before t (series rows start with the time)."""
+    chosen = None
+    for row in series:
+        if row[0] <= t + 1e-9:
+            chosen = row
+        else:
+            break
+    return chosen
+
+
+def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) -> dict:
+    status = monitor.status
+    end_s = monitor.end_time_s if monitor.end_time_s is not None else monitor.now_s()
+    truth = _last(monitor.series["true"])
+    axis = _last(monitor.series["axis"])
+    estimate = _last(monitor.series["estimate"])
+    grips = [g for _, g in monitor.series["grip"]]
+    grip_at_end = _at_or_before(monitor.series["grip"], end_s)
+    result: dict = {
+        "scenario": scenario.name,
+        "backend": backend,
+        "seed": scenario.seed,
+        "primitive": scenario.primitive,
+        "plan": status.get("plan", []),
+        "phase": status.get("phase"),
+        "reason": status.get("reason"),
+        "goal": {"l_m": scenario.goal_l_m,
+                 "theta_deg": None if scenario.goal_theta_rad is None else math.degrees(scenario.goal_theta_rad)},
+        "final_true": None if truth is None else {"l_m": truth[1], "theta_deg": math.degrees(truth[2])},
+        "final_true_axis_theta_deg": None if axis is None else math.degrees(axis[2]),
+        "final_estimate": None if estimate is None else {
+            "l_m": estimate[1], "theta_deg": math.degrees(estimate[2]), "variance_m2": estimate[3]},
+        "duration_s": round(end_s, 3),
+        "wall_time_s": round(wall_s, 2),
+        "real_time_factor": round(monitor.now_s() / wall_s, 2) if wall_s > 0 else None,
+        "object_dropped": bool(monitor.dropped),
+        "max_grip_n": max(grips) if grips else None,
+        "final_grip_n": None if grip_at_end is None else grip_at_end[1],
+        "phases": [{"t_s": round(t, 3), "phase": ph, "primitive": pr} for t, ph, pr in monitor.phases],
+    }
+    rate, p99, wall_p99 = monitor.rates()
+    result["loop_rate_hz"], result["period_p99_ms"] = rate, p99
+    if backend == "dds":
+        result["wall_period_p99_ms"] = wall_p99
+    error, estimate_error = {}, {}
+    if truth is not None:
+        if scenario.goal_l_m is not None:
+            error["l_mm"] = abs(truth[1] - scenario.goal_l_m) * 1e3
+        if scenario.goal_theta_rad is not None:
+            error["theta_deg"] = abs(math.degrees(truth[2] - scenario.goal_theta_rad))
+        if estimate is not None:
+            estimate_error = {"l_mm": abs(estimate[1] - truth[1]) * 1e3,
+                              "theta_deg": abs(math.degrees(estimate[2] - truth[2]))}
+    result["error"], result["estimate_error"] = error, estimate_error
+    tol_l_mm, tol_th = scenario.tolerance_l_m * 1e3, math.degrees(scenario.tolerance_theta_rad)
+    estimate_ok = bool(estimate_error) and estimate_error["l_mm"] <= tol_l_mm \
+        and estimate_error["theta_deg"] <= tol_th
+    held = not monitor.dropped
+    if scenario.primitive == "none":
+        success = status.get("phase") == "done" and estimate_ok and held
+    else:
+        goal_ok = bool(error) and error.get("l_mm", 0.0) <= tol_l_mm and error.get("theta_deg", 0.0) <= tol_th
+        success = status.get("phase") == "done" and goal_ok and estimate_ok and held \
+            and end_s <= scenario.timeout_s
+    result["success"] = bool(success)
+    result["tolerances"] = {"l_mm": tol_l_mm, "theta_deg": tol_th}
+    return result
+
+
+def summary(result: dict) -> str:
+    def fmt_state(state):
+        if not state:
+            return "—"
+        return f"l = {state['l_m'] * 100:6.2f} cm, θ = {state['theta_deg']:7.2f}°"
+
+    goal = result["goal"]
+    parts = []
+    if goal["l_m"] is not None:
+        parts.append(f"l_d = {goal['l_m'] * 100:.2f} cm")
+    if goal["theta_deg"] is not None:
+        parts.append(f"θ_d = {goal['theta_deg']:.2f}°")
+    goal_text = ", ".join(parts) or "estimate only"
+    lines = [
+        f"scenario {result['scenario']}  ({result['backend']}, seed {result['seed']}): "
+        + ("SUCCESS" if result["success"] else "FAILED"),
+        f"  primitive {result['primitive']}  plan {'→'.join(result['plan']) or '—'}  "
+        f"ended '{result['phase']}': {result['reason']}",
+        f"  goal        {goal_text}",
+        f"  final true  {fmt_state(result['final_true'])}   (rod axis θ = "
+        + (f"{result['final_true_axis_theta_deg']:.2f}°)" if result["final_true_axis_theta_deg"] is not None else "—)"),
+        f"  estimate    {fmt_state(result['final_estimate'])}",
+        "  error vs goal  " + (", ".join(f"{k} {v:.3f}" for k, v in result["error"].items()) or "—")
+        + "   estimate error  " + (", ".join(f"{k} {v:.3f}" for k, v in result["estimate_error"].items()) or "—"),
+        f"  grip  final {result['final_grip_n'] or float('nan'):.1f} N, max {result['max_grip_n'] or float('nan'):.1f} N"
+        f"   dropped: {'yes' if result['object_dropped'] else 'no'}",
+        f"  time  {result['duration_s']:.2f} s simulated, {result['wall_time_s']:.1f} s wall "
+        f"(×{result['real_time_factor']} real time)",
+        "  loop rates  " + ", ".join(f"{k} {v:.0f} Hz (p99 {result['period_p99_ms'].get(k, float('nan')):.1f} ms)"
+                                     for k, v in result["loop_rate_hz"].items()),
+    ]
+    return "\n".join(lines)

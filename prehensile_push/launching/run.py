@@ -1,0 +1,157 @@
+"""Start the system described in prehensile_push.system on one of our backends and run a scenario.
+
+inproc: every node in this process on an InprocContext, lockstep on the bridge's clock.
+dds:    every node its own OS process (`prehensile-push run <node>`), this process runs the monitor.
+"""
+import importlib
+import os
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import prehensile_push.ros as ros
+from prehensile_push.scenarios import Scenario
+from prehensile_push.system import SYSTEM, NodeSpec
+
+from .monitor import RunMonitor
+from .results import compute_results
+
+
+@dataclass
+class RunOptions:
+    backend: str = "inproc"
+    seed: int | None = None
+    gui: bool = False
+    camera_dir: str = ""
+    node_parameters: dict[str, dict] = field(default_factory=dict)  # executable -> {name: value}
+    kill_at_s: dict[str, float] = field(default_factory=dict)       # executable -> sim time it dies
+    record: str | None = None                                       # bag directory
+    log_dir: str | None = None                                      # dds: node logs
+
+
+def scenario_parameters(scenario: Scenario, scenario_path: str, options: RunOptions) -> dict[str, dict]:
+    """What the scenario sets on each node, on top of config/<node>.yaml."""
+    import math
+    seed = scenario.seed if options.seed is None else options.seed
+    params = {
+        "sim_bridge": {"scenario": scenario_path, "seed": seed, "gui": options.gui,
+                       "camera_dir": options.camera_dir},
+        "trajectory_planner": {"primitive": scenario.primitive, "surface_mu": scenario.surface_mu,
+                               "tolerance_l_m": scenario.tolerance_l_m,
+                               "tolerance_theta_deg": math.degrees(scenario.tolerance_theta_rad),
+                               "timeout_s": scenario.timeout_s},
+        "state_estimator": {"seed": seed},
+    }
+    if scenario.primitive == "S" or (scenario.primitive == "auto" and scenario.goal_theta_rad is None
+                                     and scenario.goal_l_m is not None):
+        params["trajectory_planner"]["estimation_primitive"] = "S"
+    for executable, extra in options.node_parameters.items():
+        params.setdefault(executable, {}).update(extra)
+    return params
+
+
+def _load_class(spec: NodeSpec):
+    module, _, name = spec.node_class.partition(":")
+    return getattr(importlib.import_module(module), name)
+
+
+def run_inproc(scenario: Scenario, scenario_path: str, options: RunOptions) -> tuple[dict, RunMonitor]:
+    scenario = replace(scenario, seed=scenario.seed if options.seed is None else options.seed)
+    params = scenario_parameters(scenario, scenario_path, options)
+    context = ros.init([], backend="inproc")
+    started = time.monotonic()
+    nodes = {}
+    recorder = None
+    try:
+        for spec in SYSTEM:
+            cls = _load_class(spec)
+            nodes[spec.executable] = cls(context=context, use_global_arguments=False,
+                                         cli_args=spec.ros_arguments(params.get(spec.executable)))
+        monitor = RunMonitor(scenario, context=context, use_global_arguments=False)
+        if options.record:
+            from prehensile_push.bags.record import Recorder
+            recorder = Recorder(options.record, context=context)
+        pending_kills = dict(options.kill_at_s)
+
+        def until() -> bool:
+            now = monitor.now_s()
+            for executable, t in list(pending_kills.items()):
+                if now >= t and executable in nodes:
+                    nodes.pop(executable).destroy_node()
+                    del pending_kills[executable]
+            return monitor.finished()
+        context.spin(until=until)
+        wall = time.monotonic() - started
+        result = compute_results(scenario, monitor, wall, "inproc")
+        return result, monitor
+    finally:
+        if recorder is not None:
+            recorder.close()
+        for node in list(context.nodes):
+            node.destroy_node()
+        ros.shutdown(context)
+
+
+def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
+            progress=None) -> tuple[dict, RunMonitor]:
+    scenario = replace(scenario, seed=scenario.seed if options.seed is None else options.seed)
+    params = scenario_parameters(scenario, scenario_path, options)
+    log_dir = Path(options.log_dir or "results/logs")
+    log_dir.mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ, PREHENSILE_PUSH_BACKEND="dds", PYTHONUNBUFFERED="1")
+    children: dict[str, subprocess.Popen] = {}
+    context = ros.init([], backend="dds")
+    monitor = RunMonitor(scenario, context=context, use_global_arguments=False)
+    recorder = None
+    if options.record:
+        from prehensile_push.bags.record import Recorder
+        recorder = Recorder(options.record, context=context)
+    started = time.monotonic()
+    try:
+        for spec in SYSTEM:
+            log = open(log_dir / f"{spec.executable}.log", "w")
+            children[spec.executable] = subprocess.Popen(
+                [sys.executable, "-m", "prehensile_push.cli", "run", spec.executable,
+                 *spec.ros_arguments(params.get(spec.executable))],
+                stdout=log, stderr=subprocess.STDOUT, env=env)
+        pending_kills = dict(options.kill_at_s)
+        wall_limit = 60.0 + 4.0 * scenario.timeout_s
+        died: list[str] = []
+
+        def until() -> bool:
+            now = monitor.now_s()
+            for executable, t in list(pending_kills.items()):
+                if now >= t:
+                    children[executable].kill()
+                    del pending_kills[executable]
+            for executable, child in children.items():
+                if child.poll() is not None and executable not in options.kill_at_s and executable not in died:
+                    died.append(executable)
+                    monitor.get_logger().error(
+                        f"{executable} exited with code {child.returncode}; see {log_dir / (executable + '.log')}")
+            if progress is not None:
+                progress(now, monitor.status)
+            return monitor.finished() or time.monotonic() - started > wall_limit or "sim_bridge" in died
+        context.spin(until=until)
+        wall = time.monotonic() - started
+        result = compute_results(scenario, monitor, wall, "dds")
+        result["nodes_exited"] = died
+        result["logs"] = str(log_dir)
+        return result, monitor
+    finally:
+        if recorder is not None:
+            recorder.close()
+        for child in children.values():
+            if child.poll() is None:
+                child.send_signal(signal.SIGINT)
+        deadline = time.monotonic() + 5.0
+        for child in children.values():
+            try:
+                child.wait(timeout=max(0.1, deadline - time.monotonic()))
+            except subprocess.TimeoutExpired:
+                child.kill()
+                child.wait()
+        ros.shutdown(context)

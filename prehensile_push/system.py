@@ -1,0 +1,65 @@
+"""The one description of the running system: which nodes, which parameter files, which overrides.
+
+Read by ``launch/prehensile_push.launch.py`` (launch_ros, on a real Jazzy machine) and by
+``prehensile-push launch`` (our DDS and in-process backends), so both start the same system.
+"""
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from .paths import config_file
+
+
+@dataclass(frozen=True)
+class NodeSpec:
+    executable: str                 # console_scripts name (ros2 run prehensile_push <executable>)
+    node_class: str                 # "module:Class", for the in-process backend
+    params_file: str | None = None  # config/<file>
+    parameters: dict = field(default_factory=dict)
+    remappings: tuple[tuple[str, str], ...] = ()
+
+    def params_path(self) -> Path | None:
+        return config_file(self.params_file) if self.params_file else None
+
+    def ros_arguments(self, extra: dict | None = None) -> list[str]:
+        """The --ros-args list that starts this node as the system wants it."""
+        args = ["--ros-args"]
+        if self.params_file:
+            args += ["--params-file", str(self.params_path())]
+        for name, value in {**self.parameters, **(extra or {})}.items():
+            args += ["-p", f"{name}:={_yaml_value(value)}"]
+        for src, dst in self.remappings:
+            args += ["-r", f"{src}:={dst}"]
+        return args
+
+
+def _yaml_value(value) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, str):
+        return value if value else "''"
+    return repr(value)
+
+
+SIM_TIME = {"use_sim_time": True}
+
+#: Order matters for the in-process backend only (deterministic start-up order).
+SYSTEM: tuple[NodeSpec, ...] = (
+    NodeSpec("sim_bridge", "sim_bridge.node:SimBridgeNode", "sim_bridge.yaml"),
+    NodeSpec("ft_compensator", "prehensile_push.nodes.ft_compensator:FtCompensatorNode",
+             "ft_compensator.yaml", SIM_TIME),
+    NodeSpec("state_estimator", "prehensile_push.nodes.state_estimator:StateEstimatorNode",
+             "state_estimator.yaml", SIM_TIME),
+    NodeSpec("trajectory_planner", "prehensile_push.nodes.trajectory_planner:TrajectoryPlannerNode",
+             "trajectory_planner.yaml", SIM_TIME),
+    NodeSpec("grasp_controller", "prehensile_push.nodes.grasp_controller:GraspControllerNode",
+             "grasp_controller.yaml", SIM_TIME),
+    NodeSpec("admittance_controller", "prehensile_push.nodes.admittance_controller:AdmittanceControllerNode",
+             "admittance_controller.yaml", SIM_TIME),
+)
+
+
+def node_spec(executable: str) -> NodeSpec:
+    for spec in SYSTEM:
+        if spec.executable == executable:
+            return spec
+    raise KeyError(executable)

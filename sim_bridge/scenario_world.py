@@ -1,0 +1,44 @@
+"""From the public scenario schema (prehensile_push.scenarios) to the simulator's WorldConfig."""
+import math
+
+import numpy as np
+
+from prehensile_push.scenarios import Scenario
+
+from .config import MATERIALS, Material, Perturbation, RodConfig, TableConfig, WorldConfig
+from .world import task_axes
+
+#: Table 5.1: the gripper is tilted 45° from the normal for sliding, upright for the pivots.
+S_GRIPPER_VS_NORMAL_RAD = math.radians(45.0)
+
+
+def uses_sliding(scenario: Scenario) -> bool:
+    """S, or an `auto` goal that changes only l, runs with the 45° gripper."""
+    return scenario.primitive == "S" or (
+        scenario.primitive == "auto" and scenario.goal_l_m is not None and scenario.goal_theta_rad is None)
+
+
+def world_config(scenario: Scenario) -> WorldConfig:
+    material = scenario.material
+    if material.preset is not None:
+        material_name = material.preset
+    else:
+        material_name = "custom"
+        MATERIALS[material_name] = Material(
+            "custom", density_kg_m3=MATERIALS["wood"].density_kg_m3, tip_mu_g=material.mu_grip,
+            torsion_coeff=material.mu_torsion_m, torsion_gamma=material.gamma)
+    config = WorldConfig(
+        rod=RodConfig(length_m=scenario.length_m),
+        material=material_name,
+        table=TableConfig(mu_s=scenario.surface_mu),
+        initial_l_m=scenario.initial_l_m,
+        initial_theta_rad=scenario.initial_theta_rad,
+        gripper_vs_normal_rad=S_GRIPPER_VS_NORMAL_RAD if uses_sliding(scenario) else 0.0,
+        seed=scenario.seed,
+    )
+    # Perturbations are given in the task frame; the world applies them in world coordinates.
+    axes = task_axes(np.array([0.0, 0.0, 0.0, 1.0]), config.grasp_yaw_rad)
+    config.perturbations = [
+        Perturbation(p.t_s, p.duration_s, tuple(float(v) for v in axes @ np.array(p.force_n)))
+        for p in scenario.perturbations]
+    return config
