@@ -1,7 +1,7 @@
 admittance_controller:
   ros__parameters:
     rate_hz: 100.0
-    filter_gamma_per_s: 3.0       # [1/s]
+    filter_gamma_per_s: 30.0      # [1/s] (the thesis used 3; with the admittance loop that lags into a limit cycle)
     min_clearance_m: 0.02         # [m]
     max_speed_m_per_s: 0.1        # [m/s]
     virtual_mass_kg: 0.0          # [kg]

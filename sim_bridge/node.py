@@ -33,7 +33,7 @@ from prehensile_push.paths import scenario_file
 from prehensile_push.ros.runner import run_node
 from prehensile_push.scenarios import ScenarioError, load_scenario, parse_scenario
 
-DEFAULT_SCENARIO = {"name": "default", "object": {"length_m": 0.22, "material": "wood"},
+DEFAULT_SCENARIO = {"name": "default", "object": {"length_m": 0.30, "material": "wood"},
                     "initial": {"l_m": 0.16, "theta_deg": 0.0}, "primitive": "none"}
 
 PARAMS = [
@@ -42,7 +42,47 @@ PARAMS = [
     Param("camera_dir", "", "if set, save PNG frames here (start, every camera_period_s, end)"),
     Param("camera_period_s", 5.0, "period of saved camera frames [s]", 0.1, 3600.0),
     Param("seed", -1, "noise seed (-1: the scenario's)", -1, 2**31 - 1),
+    Param("ati_noise_scale", 1.0, "ATI Mini45 white noise, × its published resolution (1σ)", 0.0, 100.0),
+    Param("ati_drift_force_n", 0.01, "ATI slow drift, stationary σ of the force [N]", 0.0, 10.0),
+    Param("ati_drift_torque_nm", 0.0005, "ATI slow drift, stationary σ of the torque [N·m]", 0.0, 1.0),
+    Param("ati_drift_tau_s", 60.0, "ATI drift correlation time [s]", 0.1, 1e5),
 ]
+
+
+class SetpointInterpolator:
+    """Linear interpolation of pose commands between their arrivals, as a real-time Cartesian
+    controller does with set points that come slower than it runs (100 Hz → 1 kHz).
+
+    Measured in this simulator: feeding the 100 Hz steps straight to the 1 kHz arm shook the
+    gripper so hard that the wrist sensor saw inertial forces of 10–80 N (std) against 0.1–0.8 N
+    with interpolation — far above the 0.75 N the pivoting primitives regulate. The cost is one
+    command period of delay (10 ms at 100 Hz)."""
+
+    def __init__(self, min_period_s: float = 0.001, max_period_s: float = 0.05) -> None:
+        self.min_period_s, self.max_period_s = min_period_s, max_period_s
+        self.start = self.goal = None
+        self.t0 = self.last_arrival = None
+        self.period_s = 0.01
+
+    def command(self, now_s: float, position: np.ndarray, quat: np.ndarray) -> None:
+        current = self.sample(now_s)
+        if self.last_arrival is not None:
+            gap = now_s - self.last_arrival
+            if gap > 0:  # arrival period, smoothed; bounded so a stall doesn't freeze the arm
+                self.period_s = min(self.max_period_s, max(self.min_period_s, 0.8 * self.period_s + 0.2 * gap))
+        self.last_arrival = now_s
+        self.start = current if current is not None else (position, quat)
+        if np.dot(self.start[1], quat) < 0.0:
+            quat = -quat
+        self.goal, self.t0 = (position, quat), now_s
+
+    def sample(self, now_s: float):
+        if self.goal is None:
+            return None
+        a = min(1.0, max(0.0, (now_s - self.t0) / self.period_s))
+        position = self.start[0] + a * (self.goal[0] - self.start[0])
+        quat = self.start[1] + a * (self.goal[1] - self.start[1])
+        return position, quat / np.linalg.norm(quat)
 
 
 def _wrench(message, force, torque) -> None:
@@ -70,6 +110,12 @@ class SimBridgeNode(ros.Node):
         config = world_config(self.scenario)
         if self.p["seed"] >= 0:
             config.seed = self.p["seed"]
+        ati = config.ati
+        ati.noise_force_n = tuple(v * self.p["ati_noise_scale"] for v in ati.noise_force_n)
+        ati.noise_torque_nm = tuple(v * self.p["ati_noise_scale"] for v in ati.noise_torque_nm)
+        ati.drift_sigma_force_n = self.p["ati_drift_force_n"]
+        ati.drift_sigma_torque_nm = self.p["ati_drift_torque_nm"]
+        ati.drift_tau_s = self.p["ati_drift_tau_s"]
         self.world = SimWorld(config, gui=self.p["gui"])
         self.step_count = 0
         self.clock_msg = ros.ClockMsg()
@@ -93,6 +139,7 @@ class SimBridgeNode(ros.Node):
         self.create_subscription(ros.PoseStamped, "/arm/pose_command", self.on_pose_command, 10)
         self.create_subscription(ros.Float64, "/gripper/force_command", self.on_grip_command, 10)
         self.bad_commands = 0
+        self.setpoint = SetpointInterpolator()
         self.wall_start = time.monotonic()
         self.next_rtf_report = 5.0
         self.next_camera = 0.0
@@ -111,7 +158,7 @@ class SimBridgeNode(ros.Node):
             self.bad_commands += 1
             self.get_logger().warning("ignored a non-finite pose command", throttle_duration_sec=1.0)
             return
-        self.world.command_pose(position, quat / np.linalg.norm(quat))
+        self.setpoint.command(self.world.time_s, position, quat / np.linalg.norm(quat))
 
     def on_grip_command(self, message) -> None:
         if not math.isfinite(message.data):
@@ -132,6 +179,9 @@ class SimBridgeNode(ros.Node):
 
     def step(self) -> None:
         world = self.world
+        target = self.setpoint.sample(world.time_s)
+        if target is not None:
+            world.command_pose(*target)
         world.step()
         self.step_count += 1
         stamp = self._stamp()

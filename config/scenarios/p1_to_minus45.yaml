@@ -1,6 +1,6 @@
 # Thesis 5.3.2: pivoting P1 to −45° (wood rod, f_y = 0.75 N, N in 5–120 N).
 name: p1_to_minus45
-object: {length_m: 0.22, material: wood}
+object: {length_m: 0.30, material: wood}
 surface: {mu: 0.21}
 initial: {l_m: 0.156, theta_deg: -20.0}
 goal: {l_m: null, theta_deg: -45.0}

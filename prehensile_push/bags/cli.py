@@ -1,10 +1,28 @@
-"""Command-line entry points of the bag layer that need no ROS transport."""
+"""Command-line entry points of the bag layer.
+
+``prehensile-push bag info|record|play ...`` (:func:`bag_main`) and ``prehensile-push replay``
+(:func:`replay_main`).  ``info`` needs no ROS transport; record, play and replay import theirs
+lazily, so ``prehensile_push.bags`` stays importable without one.
+"""
 from __future__ import annotations
 
 import argparse
+import shutil
 import sys
+from pathlib import Path
 
 from .reader import BagError, bag_info
+
+BAG_USAGE = """usage: prehensile-push bag COMMAND ...
+
+commands:
+  info BAG                                        summary: duration, topics, types, counts, QoS
+  record -o OUT [TOPIC ... | -a] [--use-sim-time] [--duration S]
+                                                  record topics over DDS
+  play BAG [--rate R] [--topics T ...] [--loop] [--clock [HZ]]
+                                                  publish a bag over DDS with its timing and QoS
+
+`prehensile-push bag COMMAND --help` for the options of one."""
 
 
 def info_main(argv: list[str] | None = None) -> int:
@@ -26,4 +44,98 @@ def info_main(argv: list[str] | None = None) -> int:
         print(f"error: {args.bag}: {exc.strerror or exc}", file=sys.stderr)
         return 2
     print(info)
+    return 0
+
+
+def bag_main(argv: list[str] | None = None) -> int:
+    """``prehensile-push bag info|record|play ...``."""
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if not argv or argv[0] in ("-h", "--help"):
+        print(BAG_USAGE)
+        return 0 if argv else 2
+    command, rest = argv[0], argv[1:]
+    if command == "info":
+        return info_main(rest)
+    if command == "record":
+        from .record import record_main
+        return record_main(rest)
+    if command == "play":
+        from .play import play_main
+        return play_main(rest)
+    print(f"error: unknown bag command '{command}'\n{BAG_USAGE}", file=sys.stderr)
+    return 2
+
+
+def _looks_like_bag_dir(path: Path) -> bool:
+    """Only a directory holding nothing but bag files may be overwritten."""
+    return path.is_dir() and all(
+        p.is_file() and (p.suffix == ".mcap" or p.name in ("metadata.yaml", "metadata.yaml.tmp"))
+        for p in path.iterdir())
+
+
+def replay_main(argv: list[str] | None = None) -> int:
+    """``prehensile-push replay BAG --node NODE [--params FILE] [-p NAME:=VALUE ...] [-o OUT]``.
+
+    0 on success (also for a truncated bag, replayed up to the cut, with a warning); 2 with a
+    one-line ``error: ...`` on stderr when the bag cannot be read or the arguments are wrong.
+    """
+    from .replay import REPLAYABLE, ReplayError, default_output, replay
+
+    parser = argparse.ArgumentParser(
+        prog="prehensile-push replay",
+        description="Feed a bag's recorded inputs of a node into it offline (in-process, as fast "
+                    "as possible), record its outputs into a new bag and, for the estimator on a "
+                    "bag with /sim/object_state_true, print its errors against ground truth.")
+    parser.add_argument("bag", help="bag directory or .mcap file")
+    parser.add_argument("--node", required=True, choices=REPLAYABLE, help="the node to run")
+    parser.add_argument("--params", metavar="FILE",
+                        help="ROS 2 params file applied on top of config/<node>.yaml")
+    parser.add_argument("-p", "--param", action="append", default=[], metavar="NAME:=VALUE",
+                        help="a parameter override, applied last (repeatable), e.g. "
+                             "-p initial_variance_m2:=0.02")
+    parser.add_argument("-o", "--output", metavar="OUT",
+                        help="output bag directory (default <BAG>_replay_<node>)")
+    parser.add_argument("--overwrite", action="store_true",
+                        help="replace the output bag if it exists")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
+    out = Path(args.output) if args.output else default_output(args.bag, args.node)
+    try:
+        info = bag_info(args.bag)
+    except BagError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"error: {args.bag}: {exc.strerror or exc}", file=sys.stderr)
+        return 2
+    if args.overwrite and out.exists():
+        if not _looks_like_bag_dir(out):
+            print(f"error: {out} exists and is not a bag directory; not overwriting it",
+                  file=sys.stderr)
+            return 2
+        shutil.rmtree(out)
+    if info.truncated:
+        print(f"warning: {info.path}: file is truncated ({info.truncation_note}); replaying the "
+              f"{info.message_count} messages before the cut", file=sys.stderr, flush=True)
+    try:
+        result = replay(args.bag, args.node, params_file=args.params, parameters=args.param,
+                        out=out, progress=not args.quiet)
+    except (BagError, ReplayError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"replayed {result.fed} messages of {result.bag} into {result.node} in "
+          f"{result.wall_s:.2f} s ({result.messages_per_s:,.0f} msg/s, "
+          f"{result.real_time_factor:.1f}× real time over {result.bag_span_s:.2f} s of bag)"
+          + (" with /clock synthesised from log times" if result.clock_synthesised else ""))
+    for topic, why in result.skipped_topics.items():
+        print(f"  input {topic} not fed: {why}")
+    print(f"outputs: {result.outputs} messages -> {result.out}")
+    if result.stats is not None:
+        print(result.stats.report())
+    if result.truncated:
+        print(f"warning: {result.bag}: file is truncated ({info.truncation_note}); only the part "
+              "before the cut was replayed", file=sys.stderr)
     return 0

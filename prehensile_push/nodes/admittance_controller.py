@@ -30,7 +30,7 @@ from prehensile_push.ros.runner import run_node
 
 PARAMS = [
     Param("rate_hz", 100.0, "control rate [Hz]", 10.0, 1000.0),
-    Param("filter_gamma_per_s", 3.0, "wrench low-pass bandwidth γ (thesis 5.1) [1/s]", 0.1, 500.0),
+    Param("filter_gamma_per_s", 30.0, "wrench low-pass bandwidth γ [1/s] (thesis 5.1: 3, which lags the force loop into a limit cycle)", 0.1, 500.0),
     Param("min_clearance_m", 0.02, "the gripping point is never commanded lower than this above the surface [m]", 0.0, 0.5),
     Param("max_speed_m_per_s", 0.1, "limit on |ẏ_r| [m/s]", 0.001, 1.0),
     Param("virtual_mass_kg", 0.0, "virtual mass M of the admittance (0: pure damping) [kg]", 0.0, 100.0),

@@ -38,13 +38,15 @@ PARAMS = [
     Param("rate_hz", 100.0, "planner rate [Hz]", 1.0, 1000.0),
     Param("primitive", "auto", "S | P1 | P2 | P1+2 | auto (planned from the goal) | none (estimate, then hold)"),
     Param("estimation_primitive", "P1", "whose f_d,y, ẏ_d are used while estimating when primitive is auto/none"),
-    Param("sigma_threshold_m2", 2e-6, "estimation has converged when σ of r̂_x is below this [m²]", 1e-12, 1.0),
+    Param("sigma_threshold_m2", 5e-6, "estimation has converged when σ of r̂_x is below this [m²]", 1e-12, 1.0),
     Param("min_estimation_s", 1.0, "estimate at least this long in contact before moving [s]", 0.0, 60.0),
     Param("min_clearance_m", 0.02, "stop (failed) when the gripping point comes this close to the surface [m]", 0.0, 0.5),
     Param("surface_mu", 0.21, "surface friction μ_s used to plan (thesis 5.3.3) [-]", 0.0, 2.0),
     Param("tolerance_l_m", 0.002, "goal reached when |l̂ − l_d| is below this [m]", 1e-5, 0.1),
     Param("tolerance_theta_deg", 1.0, "goal reached when |θ̂ − θ_d| is below this [deg]", 0.01, 30.0),
-    Param("stop_lead_deg", 0.0, "stop a pivot this far before θ_d (anticipates the braking distance) [deg]", 0.0, 10.0),
+    Param("stop_tolerance_l_m", 0.0005, "stop S when |l̂ − l_d| is below this [m] (tighter than the goal's tolerance: the estimate has noise)", 1e-6, 0.1),
+    Param("stop_tolerance_theta_deg", 0.3, "stop a pivot when |θ̂ − θ_d| is below this [deg]", 0.01, 30.0),
+    Param("settle_s", 1.0, "also stop when within the goal's tolerance and the variable has not moved for this long [s]", 0.1, 60.0),
     Param("stall_timeout_s", 8.0, "failed when the primitive's variable has not moved for this long [s]", 0.5, 600.0),
     Param("timeout_s", 120.0, "failed when the task takes longer than this [s]", 1.0, 3600.0),
     Param("estimate_timeout_s", 0.2, "hold when the estimate is older than this [s]", 0.01, 10.0),
@@ -81,6 +83,7 @@ class TrajectoryPlannerNode(ros.Node):
         self.contact_since_ns: int | None = None
         self.step_start: tuple[float, float] | None = None
         self.progress_ref: tuple[float, int] | None = None
+        self.settle_ref: tuple[float, int] | None = None
         self.x_d = self.z_d = None
         self.orientation = None
         self.x_dot_d = 0.0
@@ -211,9 +214,28 @@ class TrajectoryPlannerNode(ros.Node):
     def _begin_step(self, l_hat: float, theta_hat: float) -> None:
         step = self.plan[self.step_index]
         self.step_start = (l_hat, theta_hat)
-        self.progress_ref = None
+        self.progress_ref = self.settle_ref = None
         self.switch = P12Switch(default_params(step.primitive), step.theta_goal_rad) \
             if step.primitive is Primitive.P1_2 else None
+
+    def _progress(self, step: PlanStep, l_hat: float, theta_hat: float, now: int) -> Progress:
+        """REACHED within the stop tolerance, or within the goal's tolerance once the variable has
+        settled; OVERSHOOT only when past the goal by more than the goal's tolerance."""
+        sliding = step.primitive is Primitive.S
+        tolerance = self.p["tolerance_l_m"] if sliding else math.radians(self.p["tolerance_theta_deg"])
+        stop = self.p["stop_tolerance_l_m"] if sliding else math.radians(self.p["stop_tolerance_theta_deg"])
+        goal, start = (step.l_goal_m, step.theta_goal_rad), self.step_start
+        current = (l_hat, theta_hat)
+        progress = check_progress(step.primitive, start, goal, current, stop, stop)
+        error = abs((l_hat - step.l_goal_m) if sliding else (theta_hat - step.theta_goal_rad))
+        if progress is Progress.OVERSHOOT and error <= tolerance:
+            return Progress.REACHED
+        value = l_hat if sliding else theta_hat
+        if self.settle_ref is None or abs(value - self.settle_ref[0]) > 0.1 * tolerance:
+            self.settle_ref = (value, now)
+        elif error <= tolerance and (now - self.settle_ref[1]) * 1e-9 >= self.p["settle_s"]:
+            return Progress.REACHED
+        return progress
 
     # -- 100 Hz ------------------------------------------------------------------------------
     def tick(self) -> None:
@@ -271,11 +293,7 @@ class TrajectoryPlannerNode(ros.Node):
             return self._publish_status()
         # executing
         step = self.plan[self.step_index]
-        lead = math.radians(self.p["stop_lead_deg"])
-        goal_theta = step.theta_goal_rad - math.copysign(lead, step.theta_goal_rad - self.step_start[1])
-        progress = check_progress(step.primitive, self.step_start, (step.l_goal_m, goal_theta),
-                                  (l_hat, theta_hat), self.p["tolerance_l_m"],
-                                  math.radians(self.p["tolerance_theta_deg"]))
+        progress = self._progress(step, l_hat, theta_hat, now)
         if progress is Progress.REACHED:
             self.step_index += 1
             if self.step_index >= len(self.plan):

@@ -40,6 +40,15 @@ class _Publisher:
             if compatible(self.qos, sub.subscription.qos_profile):
                 sub.push(sample)
 
+    def publish_raw(self, data: bytes) -> None:
+        """Publish already-serialised CDR (bag play/replay): delivered as if published."""
+        sample = _Sample(bytes(data), self.topic.msg_type)
+        if self.history is not None:
+            self.history.append(sample)
+        for sub in self.topic.subscriptions:
+            if compatible(self.qos, sub.subscription.qos_profile):
+                sub.push(sample)
+
     def subscription_count(self) -> int:
         return sum(compatible(self.qos, s.subscription.qos_profile) for s in self.topic.subscriptions)
 
@@ -153,6 +162,20 @@ class InprocContext(Context):
             return False
         self._now_ns = max(self._now_ns, min(next_wall))
         return True
+
+    def run_until_idle(self) -> None:
+        """Deliver everything pending and fire every due timer, without advancing wall time
+        (offline replay: the bag's /clock is the only time source)."""
+        while True:
+            self._drain()
+            ready = self.ready_timers()
+            if not ready:
+                return
+            ready[0].call()
+
+    def topic_names(self) -> dict[str, type]:
+        """Every topic some node of this process publishes or subscribes, with its type."""
+        return {name: topic.msg_type for name, topic in self._topics.items()}
 
     def spin(self, until=None, timeout_s: float | None = None) -> None:
         """Run until ``until()`` is true, ``timeout_s`` of virtual time passed, or shutdown."""

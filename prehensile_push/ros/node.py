@@ -33,6 +33,10 @@ class Publisher:
                 f"{self.topic_name} takes {self.msg_type.__name__}, got {type(message).__name__}")
         self._impl.publish(message)
 
+    def publish_raw(self, data: bytes) -> None:
+        """Publish serialised CDR as received or recorded (our backends only; rclpy has no such call)."""
+        self._impl.publish_raw(data)
+
     def get_subscription_count(self) -> int:
         return self._impl.subscription_count()
 

@@ -144,6 +144,27 @@ class RosArguments:
         )
 
 
+def _numeric(value: Any) -> Any:
+    """rcl's YAML parser reads '1e-06' as a double where PyYAML (YAML 1.1) sees a string."""
+    if isinstance(value, str):
+        for cast in (int, float):
+            try:
+                return cast(value)
+            except ValueError:
+                pass
+        return value
+    if isinstance(value, list):
+        return [_numeric(v) for v in value]
+    if isinstance(value, dict):
+        return {k: _numeric(v) for k, v in value.items()}
+    return value
+
+
+def _quoted(text: str) -> bool:
+    text = text.strip()
+    return len(text) >= 2 and text[0] == text[-1] and text[0] in "'\""
+
+
 def _split_assignment(text: str, flag: str) -> tuple[str, str]:
     if ":=" not in text:
         raise ParameterError(f"'{flag} {text}': expected NAME:=VALUE")
@@ -175,6 +196,8 @@ def parse_ros_arguments(argv: list[str]) -> tuple[RosArguments, list[str]]:
                 name, text = _split_assignment(value, arg)
                 try:
                     parsed = yaml.safe_load(text) if text != "" else ""
+                    if not _quoted(text):
+                        parsed = _numeric(parsed)
                 except yaml.YAMLError as exc:
                     raise ParameterError(f"-p {value}: not a valid YAML value ({exc})") from None
                 ros.parameter_overrides[name] = (parsed, f"-p {value}")
@@ -205,6 +228,12 @@ def _flatten(prefix: str, values: dict, out: dict) -> None:
             _flatten(name, value, out)
         else:
             out[name] = value
+
+
+def _numeric_unquoted(values: dict) -> dict:
+    # Quoting is lost once PyYAML has parsed the file; strings that read as numbers are numbers,
+    # as rcl's parser has them (a string parameter that looks numeric must be declared as such).
+    return {k: (_numeric_unquoted(v) if isinstance(v, dict) else _numeric(v)) for k, v in values.items()}
 
 
 def load_params_file(path: Path, node_name: str, namespace: str) -> dict[str, tuple[Any, str]]:
@@ -241,7 +270,7 @@ def load_params_file(path: Path, node_name: str, namespace: str) -> dict[str, tu
         if not isinstance(params, dict):
             raise ParameterError(f"params file {path}: '{key}.ros__parameters' must be a mapping")
         flat: dict[str, Any] = {}
-        _flatten("", params, flat)
+        _flatten("", _numeric_unquoted(params), flat)
         for name, value in flat.items():
             found[name] = (value, f"params file {path}")
     return found
