@@ -3,7 +3,7 @@ trajectory_planner:
     rate_hz: 100.0
     primitive: auto               # S | P1 | P2 | P1+2 | auto | none
     sigma_threshold_m2: 5.0e-06   # [m²] (σ of r̂_x; 2.2 mm)
-    min_estimation_s: 1.0         # [s]
+    min_estimation_s: 2.0         # [s] (thesis: about 2 s)
     min_clearance_m: 0.02         # [m]
     surface_mu: 0.21
     tolerance_l_m: 0.002          # [m]

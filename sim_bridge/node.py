@@ -43,8 +43,8 @@ PARAMS = [
     Param("camera_period_s", 5.0, "period of saved camera frames [s]", 0.1, 3600.0),
     Param("seed", -1, "noise seed (-1: the scenario's)", -1, 2**31 - 1),
     Param("ati_noise_scale", 1.0, "ATI Mini45 white noise, × its published resolution (1σ)", 0.0, 100.0),
-    Param("ati_drift_force_n", 0.01, "ATI slow drift, stationary σ of the force [N]", 0.0, 10.0),
-    Param("ati_drift_torque_nm", 0.0005, "ATI slow drift, stationary σ of the torque [N·m]", 0.0, 1.0),
+    Param("ati_drift_force_n", 0.005, "ATI slow drift, stationary σ of the force [N]", 0.0, 10.0),
+    Param("ati_drift_torque_nm", 0.0002, "ATI slow drift, stationary σ of the torque [N·m]", 0.0, 1.0),
     Param("ati_drift_tau_s", 60.0, "ATI drift correlation time [s]", 0.1, 1e5),
 ]
 

@@ -128,6 +128,7 @@ class ReplayResult:
     clock_synthesised: bool = False
     stats: ErrorStats | None = None
     skipped_topics: dict[str, str] = field(default_factory=dict)   # topic -> why
+    fed_topics: list[str] = field(default_factory=list)            # bag topics fed to the node
 
     @property
     def truncated(self) -> bool:
@@ -343,4 +344,5 @@ def _run(ctx: InprocContext, target, info: BagInfo, bag, node: str, out_dir: Pat
     return ReplayResult(node=node, bag=info.path, out=out_dir, fed=fed, outputs=outputs_count,
                         wall_s=wall, bag_span_s=((last_ns - first_ns) * 1e-9) if fed else 0.0,
                         info=info, clock_synthesised=synthesise_clock, stats=stats,
-                        skipped_topics=skipped)
+                        skipped_topics=skipped,
+                        fed_topics=[n for n in publishers if n in bag_topics])

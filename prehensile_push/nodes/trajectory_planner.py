@@ -39,7 +39,7 @@ PARAMS = [
     Param("primitive", "auto", "S | P1 | P2 | P1+2 | auto (planned from the goal) | none (estimate, then hold)"),
     Param("estimation_primitive", "P1", "whose f_d,y, ẏ_d are used while estimating when primitive is auto/none"),
     Param("sigma_threshold_m2", 5e-6, "estimation has converged when σ of r̂_x is below this [m²]", 1e-12, 1.0),
-    Param("min_estimation_s", 1.0, "estimate at least this long in contact before moving [s]", 0.0, 60.0),
+    Param("min_estimation_s", 2.0, "estimate at least this long in contact before moving [s]", 0.0, 60.0),
     Param("min_clearance_m", 0.02, "stop (failed) when the gripping point comes this close to the surface [m]", 0.0, 0.5),
     Param("surface_mu", 0.21, "surface friction μ_s used to plan (thesis 5.3.3) [-]", 0.0, 2.0),
     Param("tolerance_l_m", 0.002, "goal reached when |l̂ − l_d| is below this [m]", 1e-5, 0.1),

@@ -95,7 +95,7 @@ def test_speed_ratio_in_unit_interval_and_one_step_is_the_equilibrium_law(f_d, v
     ctl = AdmittanceController(AdmittanceParams.damping_control(f_d, v_d, y_min_m=0.0, v_max_m_per_s=1.0), 0.5)
     out = ctl.step(DT, f_y, v_d, 0.0)
     assert out.y_dot_r_m_per_s == pytest.approx(v_d * (1 - f_y / f_d), rel=1e-9, abs=1e-12)  # (4.11), exact
-    assert 0.0 <= out.speed_ratio <= 1.0 + 1e-12
+    assert 0.0 <= out.speed_ratio <= 1.0 + 1e-9  # ratio of differences of positions: rounding
 
 
 @given(st.lists(st.floats(-5.0, 20.0), min_size=1, max_size=200), st.floats(0.0, 1.0))
