@@ -17,11 +17,24 @@ How it is realised in PyBullet, and why:
   the deflection of a virtual mass-spring-damper (``cartesian_stiffness_n_m``, ~20 Hz, critically
   damped) driven by the external force on the gripper (rod and table contacts, from world.py).
   Rotation stays stiff (the method assumes a constant, known gripper orientation).
-- The commanded pose is rate-limited (``max_cartesian_speed_m_s``) as a safety net against jumps.
+- The commanded pose is rate-limited, as a real Cartesian controller's trajectory interpolator does:
+  the position at ``max_cartesian_speed_m_s``, the orientation by a velocity- *and* acceleration-limited
+  tracker (``max_angular_speed_rad_s`` = 1 rad/s, ``max_angular_accel_rad_s2`` = 20 rad/s², time-optimal
+  braking towards the commanded quaternion). Why (measured): without it a wrist that obeys a 100 Hz
+  stream of orientation commands literally turns in 1–2 ms jerks every 10 ms (≈ 2000 rad/s² peaks at
+  50°/s); the rod's inertia about the grasp axis (≈ 6·10⁻⁵ kg·m² about the gripping point) then needs
+  ≈ 0.1 N·m — the torsional limit at 120 N — and a 20° calibration turn about the grasp axis left the rod
+  13° behind the fingers; an instantaneous 20° step dropped it. With the tracker the rod's inertial
+  torque stays below I·α_max ≈ 1·10⁻³ N·m and a smooth command (a slerp at ≤ 1 rad/s) is followed with
+  a lag of at most ω²/(2α) ≈ 1°, caught up when the command stops.
+- IK is solved only when its target (reference + compliance deflection) has moved by more than
+  ``ik_tolerance_m``/``ik_tolerance_rad`` since the last solve; otherwise the joint targets are held
+  (a still arm costs no IK). The solver call is warm-started from the current joints as before.
 - Tracking error is the distance between the commanded and the actual gripping point.
 - The real PR2 arm is spring-counterbalanced; here the motors' effort limits are raised instead
   (see the URDF generator) so that gravity does not sag the arm.
 """
+import math
 from typing import List, Optional, Tuple
 
 import numpy as np
@@ -82,11 +95,23 @@ class Arm:
         self.ref_pos: Optional[np.ndarray] = None  # rate-limited reference actually pursued
         self.ref_quat: Optional[np.ndarray] = None
         self.last_efforts = np.zeros(7)
+        self.reset_count = 0  # bumped by reset_to_pose (invalidates pose caches held by the world)
         if cfg.servo == "pd":
             p.setJointMotorControlArray(body, self.joints, p.VELOCITY_CONTROL, forces=[0.0] * 7, physicsClientId=client)
-        self.defl = np.zeros(3)  # compliance deflection e and its rate
-        self.defl_v = np.zeros(3)
-        self.external_force = np.zeros(3)
+        self._defl = [0.0, 0.0, 0.0]  # compliance deflection e and its rate
+        self._defl_v = [0.0, 0.0, 0.0]
+        self._comp_m = self._comp_d = None
+        self.external_force = (0.0, 0.0, 0.0)
+        # plain lists for the per-step calls (numpy conversions cost more than the calls themselves)
+        self._lower_l, self._upper_l = [float(v) for v in self.lower], [float(v) for v in self.upper]
+        self._ranges_l = [float(v) for v in self.ranges]
+        self._effort_l = [float(v) for v in self.effort]
+        self._kp_l, self._kv_l = [cfg.position_gain] * 7, [cfg.velocity_gain] * 7
+        self._q_target_list = [float(v) for v in self.q_target]
+        self._ref_q = None  # orientation tracker state: reference quaternion and its angular velocity
+        self._ref_w = (0.0, 0.0, 0.0)
+        self._ik_target = None  # (x, y, z, qx, qy, qz, qw) of the last IK solve
+        self._v_ff_nonzero = False
 
     # --- state -------------------------------------------------------------------------------------
     def joint_positions(self) -> np.ndarray:
@@ -146,38 +171,126 @@ class Arm:
         for j, q in zip(self.joints, best[1]):
             p.resetJointState(self.body, j, q, physicsClientId=self.c)
         self.q_target = best[1].copy()
+        self._q_target_list = [float(v) for v in self.q_target]
         self.cmd_pos, self.cmd_quat = np.array(pos, float), np.array(quat, float)
         self.ref_pos, self.ref_quat = self.cmd_pos.copy(), self.cmd_quat.copy()
+        self._ref_q, self._ref_w = tuple(float(v) for v in self.cmd_quat), (0.0, 0.0, 0.0)
+        self._ik_target = None
+        self.reset_count += 1
         return best[0]
 
     # --- control -------------------------------------------------------------------------------------
     def command(self, pos, quat) -> None:
-        q = np.asarray(quat, float)
+        x, y, z, w = (float(v) for v in quat)
+        n = math.sqrt(x * x + y * y + z * z + w * w)
         self.cmd_pos = np.asarray(pos, float).copy()
-        self.cmd_quat = q / np.linalg.norm(q)
+        self.cmd_quat = np.array([x / n, y / n, z / n, w / n])
 
-    def control_step(self) -> None:
+    def _track_orientation(self) -> None:
+        """Velocity- and acceleration-limited tracking of cmd_quat by ref_quat (world-frame rates)."""
+        cx, cy, cz, cw = self.cmd_quat
+        rx, ry, rz, rw = self._ref_q
+        # error rotation e = cmd ⊗ ref⁻¹ (world frame), shortest way
+        ex = -cw * rx + cx * rw - cy * rz + cz * ry
+        ey = -cw * ry + cy * rw - cz * rx + cx * rz
+        ez = -cw * rz + cz * rw - cx * ry + cy * rx
+        ew = cw * rw + cx * rx + cy * ry + cz * rz
+        if ew < 0.0:
+            ex, ey, ez, ew = -ex, -ey, -ez, -ew
+        s = math.sqrt(ex * ex + ey * ey + ez * ez)
+        angle = 2.0 * math.atan2(s, ew)
+        wx, wy, wz = self._ref_w
+        dt = self.dt
+        amax = self.cfg.max_angular_accel_rad_s2
+        if angle < 1e-9 and wx * wx + wy * wy + wz * wz < (amax * dt) ** 2:
+            self._ref_q = (cx, cy, cz, cw)
+            self._ref_w = (0.0, 0.0, 0.0)
+            return
+        # wanted rate: towards the command, slow enough to stop on it (time-optimal braking)
+        speed = min(self.cfg.max_angular_speed_rad_s, math.sqrt(2.0 * amax * angle), angle / dt)
+        k = speed / s if s > 1e-12 else 0.0
+        dx, dy, dz = ex * k - wx, ey * k - wy, ez * k - wz
+        dn = math.sqrt(dx * dx + dy * dy + dz * dz)
+        lim = amax * dt
+        if dn > lim:
+            dx, dy, dz = dx * lim / dn, dy * lim / dn, dz * lim / dn
+        wx, wy, wz = wx + dx, wy + dy, wz + dz
+        self._ref_w = (wx, wy, wz)
+        # integrate: ref ← exp(ω·dt) ⊗ ref
+        wn = math.sqrt(wx * wx + wy * wy + wz * wz)
+        if wn * dt < 1e-15:
+            return
+        h = 0.5 * wn * dt
+        sh = math.sin(h) / wn
+        ax, ay, az, aw = wx * sh, wy * sh, wz * sh, math.cos(h)
+        qx = aw * rx + ax * rw + ay * rz - az * ry
+        qy = aw * ry - ax * rz + ay * rw + az * rx
+        qz = aw * rz + ax * ry - ay * rx + az * rw
+        qw = aw * rw - ax * rx - ay * ry - az * rz
+        n = math.sqrt(qx * qx + qy * qy + qz * qz + qw * qw)
+        self._ref_q = (qx / n, qy / n, qz / n, qw / n)
+
+    def control_step(self, q_all=None) -> None:
+        """One 1 kHz step. ``q_all``: current positions of all movable DoFs (IK order), if the caller has them."""
         if self.cmd_pos is None:
             return
         if self.ref_pos is None:
             self.ref_pos, self.ref_quat = self.tool_pose()
-        step = self.cmd_pos - self.ref_pos
+        if self._ref_q is None:
+            self._ref_q = tuple(float(v) for v in self.ref_quat)
+            self._ref_w = (0.0, 0.0, 0.0)
+        cp, rp = self.cmd_pos, self.ref_pos
+        sx, sy, sz = cp[0] - rp[0], cp[1] - rp[1], cp[2] - rp[2]
         vmax = self.cfg.max_cartesian_speed_m_s * self.dt
-        n = np.linalg.norm(step)
-        self.ref_pos = self.cmd_pos.copy() if n <= vmax else self.ref_pos + step * (vmax / n)
-        self.ref_quat = self.cmd_quat
+        n = math.sqrt(sx * sx + sy * sy + sz * sz)
+        if n <= vmax:
+            px, py, pz = float(cp[0]), float(cp[1]), float(cp[2])
+        else:
+            f = vmax / n
+            px, py, pz = rp[0] + sx * f, rp[1] + sy * f, rp[2] + sz * f
+        self.ref_pos = np.array([px, py, pz])
+        self._track_orientation()
+        self.ref_quat = np.array(self._ref_q)
         k = self.cfg.cartesian_stiffness_n_m
         if k:
-            wn = 2 * np.pi * self.cfg.compliance_natural_hz
-            m = k / wn ** 2
-            d = 2 * self.cfg.compliance_damping_ratio * np.sqrt(k * m)
-            acc = (self.external_force - d * self.defl_v - k * self.defl) / m
-            self.defl_v = self.defl_v + acc * self.dt
-            self.defl = self.defl + self.defl_v * self.dt
-        sol = self._ik(self.ref_pos + self.defl, self.ref_quat, self.cfg.ik_iterations, self._all_dof_positions())
-        q_new = sol[self.arm_dof_pos]
-        v_ff = (q_new - self.q_target) / self.dt
-        self.q_target = q_new
+            m, d = self._comp_m, self._comp_d
+            if m is None:
+                wn = 2 * math.pi * self.cfg.compliance_natural_hz
+                m = self._comp_m = k / wn ** 2
+                d = self._comp_d = 2 * self.cfg.compliance_damping_ratio * math.sqrt(k * m)
+            fe = self.external_force
+            dv, de = self._defl_v, self._defl
+            dt = self.dt
+            dv = [dv[i] + (float(fe[i]) - d * dv[i] - k * de[i]) / m * dt for i in range(3)]
+            de = [de[i] + dv[i] * dt for i in range(3)]
+            self._defl_v, self._defl = dv, de
+            px, py, pz = px + de[0], py + de[1], pz + de[2]
+        target = (px, py, pz) + self._ref_q
+        last = self._ik_target
+        if last is not None and self.cfg.servo != "pd":
+            moved = math.sqrt((px - last[0]) ** 2 + (py - last[1]) ** 2 + (pz - last[2]) ** 2)
+            dot = abs(sum(target[i] * last[i] for i in range(3, 7)))
+            turned = 2.0 * math.acos(min(1.0, dot))
+            if moved < self.cfg.ik_tolerance_m and turned < self.cfg.ik_tolerance_rad:
+                if self._v_ff_nonzero:  # the target stopped: stop the velocity feed-forward once
+                    self._v_ff_nonzero = False
+                    self._send_motor(self._q_target_list, [0.0] * 7)
+                return
+        self._ik_target = target
+        if q_all is None:
+            q_all = [s[0] for s in p.getJointStates(self.body, self.dofs, physicsClientId=self.c)]
+        sol = p.calculateInverseKinematics(
+            self.body, self.tool_link, [px, py, pz], list(self._ref_q),
+            lowerLimits=self._lower_l, upperLimits=self._upper_l, jointRanges=self._ranges_l,
+            restPoses=list(q_all), maxNumIterations=self.cfg.ik_iterations, residualThreshold=self.cfg.ik_residual_m,
+            physicsClientId=self.c)
+        lo, hi = self._lower_l, self._upper_l
+        q_new = [min(max(sol[i], lo[i]), hi[i]) for i in self.arm_dof_pos]
+        inv_dt = 1.0 / self.dt
+        prev = self._q_target_list
+        v_ff = [(q_new[i] - prev[i]) * inv_dt for i in range(7)]
+        self._q_target_list = q_new
+        self.q_target = np.array(q_new)
         if self.cfg.servo == "pd":
             st = p.getJointStates(self.body, self.dofs, physicsClientId=self.c)
             q_all = [s[0] for s in st]
@@ -188,13 +301,25 @@ class Arm:
                                                          physicsClientId=self.c))[self.arm_dof_pos]
             q = np.array(q_all)[self.arm_dof_pos]
             qd = np.array(qd_all)[self.arm_dof_pos]
-            tau = tau_ff + np.asarray(self.cfg.kp) * (q_new - q) + np.asarray(self.cfg.kd) * (v_ff - qd)
+            tau = tau_ff + np.asarray(self.cfg.kp) * (np.array(q_new) - q) + np.asarray(self.cfg.kd) * (np.array(v_ff) - qd)
             tau = np.clip(tau, -self.effort, self.effort)
             self.last_efforts = tau
             p.setJointMotorControlArray(self.body, self.joints, p.TORQUE_CONTROL, forces=list(tau),
                                         physicsClientId=self.c)
             return
+        self._v_ff_nonzero = True
+        self._send_motor(q_new, v_ff)
+
+    def _send_motor(self, q, v) -> None:
         p.setJointMotorControlArray(
-            self.body, self.joints, p.POSITION_CONTROL, targetPositions=list(q_new), targetVelocities=list(v_ff),
-            forces=list(self.effort), positionGains=[self.cfg.position_gain] * 7,
-            velocityGains=[self.cfg.velocity_gain] * 7, physicsClientId=self.c)
+            self.body, self.joints, p.POSITION_CONTROL, targetPositions=q, targetVelocities=v,
+            forces=self._effort_l, positionGains=self._kp_l, velocityGains=self._kv_l, physicsClientId=self.c)
+
+    # compliance state as numpy (read-only views for inspection)
+    @property
+    def defl(self) -> np.ndarray:
+        return np.array(self._defl)
+
+    @property
+    def defl_v(self) -> np.ndarray:
+        return np.array(self._defl_v)

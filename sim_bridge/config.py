@@ -76,6 +76,8 @@ class FingertipConfig:
     c_damping_n_s_m2: float = 3.0e4  # ξ = c·Δx  (critically damps the rod between the tips at ~70 N)
     spin_viscosity_n_m_s: float = 5e-4  # seed 003's c_t: viscous torque about the grasp axis per tip
     stiffness_refresh_tol: float = 0.1  # re-create an anchored tip contact when its stiffness is 10 % off
+    # ... or when its (frozen, world-fixed) normal is this far from the actual sphere–rod normal (gripper.py)
+    normal_refresh_tol_rad: float = 0.0175  # 1°
     min_force_for_stiffness_n: float = 1.0  # the secant stiffness √(k·N) is evaluated at max(N_cmd, this)
 
 
@@ -102,6 +104,14 @@ class ArmConfig:
     kp: Tuple[float, ...] = (1000.0, 1000.0, 200.0, 500.0, 50.0, 100.0, 20.0)  # N·m/rad
     kd: Tuple[float, ...] = (10.0, 10.0, 1.0, 5.0, 0.3, 1.0, 0.1)  # N·m·s/rad
     max_cartesian_speed_m_s: float = 0.5  # target rate limit (a safety net like the PR2 controller's)
+    # orientation reference: velocity- and acceleration-limited tracking of the commanded quaternion, as a
+    # real Cartesian controller's interpolator (arm.py: a 100 Hz command stream or a step would otherwise
+    # jerk the wrist hard enough to turn the rod in the grasp, or drop it)
+    max_angular_speed_rad_s: float = 1.0
+    max_angular_accel_rad_s2: float = 20.0
+    # IK is re-solved only when its target moved by more than this since the last solve
+    ik_tolerance_m: float = 1e-7
+    ik_tolerance_rad: float = 1e-6
     # translational compliance of the Cartesian controller (the PR2's real-time Cartesian controller is a
     # PD on pose, not a rigid position source): the gripping point yields to external forces as a
     # mass-spring-damper with this stiffness, natural frequency and damping ratio. None: rigid.

@@ -38,6 +38,19 @@ replaces the contact point with one carrying the current coefficients, and the a
 step. The spinning coefficient is constant for γ = 0 (the calibrated presets); for γ > 0 it is refreshed
 the same way.
 
+Second trap (measured): Bullet stores a contact's normal in *world* coordinates and never turns it with the
+bodies (``refreshContactPoints`` updates the points, not the normal). An anchored tip contact therefore
+keeps the normal it had when it was created, and when the wrist turns about an axis across the grasp axis
+(the F/T calibration's turn about the tool z axis) the frozen normals fell 16° behind the real ones after
+a 20° turn: Bullet added a second point per tip, the grip split 60/60 N between them (torsional friction
+acts on one point per manifold, so the torsion limit halved), the rod tilted 4° out of the grasp plane,
+shifted 3 mm along the grasp axis, and then crept 0.6°/s about it. So world.py also checks each tip's
+contact normal against the actual sphere–capsule normal (tip centre minus the closest point of the rod's
+axis) and a tip whose normal is more than ``normal_refresh_tol_rad`` (1°) off is refreshed the same way.
+A turn about the grasp axis itself leaves the normals valid and refreshes nothing.
+
+The per-step ``changeDynamics`` calls are issued only when a value (or the anchor flag) changes.
+
 Torsional friction (soft-finger limit, METHOD.md): PyBullet's ``spinningFriction`` makes each contact
 resist spinning about its normal — here the grasp axis — up to s·N_contact. Every step the tips get
 s = μ_t·N^γ / (2·κ), N the measured grip, so the grasp breaks at τ_max = μ_t·N^(1+γ): Coulomb for
@@ -49,6 +62,7 @@ as an explicit torque pair on the rod and the palm.
 Friction assignment (MEASURED.md): tips carry lateral μ_g and the spinning coefficient; the rod
 carries lateral 1 and spinning 0, so the tip–rod pair gets μ_g and s, not their products.
 """
+import math
 from typing import List, Tuple
 
 import numpy as np
@@ -84,6 +98,14 @@ class Gripper:
         self.tip_depth = np.zeros(2)
         self.frozen = [None, None]  # (stiffness, spin) the anchored contact points carry
         self.anchors = True  # off while the grasp is being formed (world.py), so no shear is locked in
+        self.refreshes = 0  # count of tip-contact refreshes (diagnostics)
+        self._grip = 0.0
+        self._sent = [None, None]  # last (stiffness, damping, spin, anchor) sent per tip
+        self._soft_n = None
+        self._soft_kd = None
+        self._spin10 = self.spin_coefficient(10.0)
+        self._spin_const = material.torsion_gamma == 0.0  # γ = 0: s does not depend on the grip
+        self._effort2 = [float(cfg.max_effort_n)] * 2
         self.set_soft_contact(1.0)
 
     # --- model ---------------------------------------------------------------------------------------
@@ -97,20 +119,28 @@ class Gripper:
     def deformation(self, force_n: float) -> float:
         return float(np.sqrt(max(force_n, 0.0) / self.tip.k_quadratic_n_m2))
 
-    def set_soft_contact(self, grip_n: float, spin: float = None) -> None:
-        spin = self.spin_coefficient(10.0) if spin is None else spin
+    def set_soft_contact(self, grip_n: float, spin: float = None, stale=None) -> None:
+        """Tip contact stiffness/damping/spinning for grip ``grip_n``; ``stale[i]``: tip i's anchored contact
+        carries a wrong normal and must be refreshed (world.py)."""
+        spin = self._spin10 if spin is None else spin
         tol = self.tip.stiffness_refresh_tol
         n = max(float(grip_n), self.tip.min_force_for_stiffness_n)
-        for i, link in enumerate(self.finger_links):
-            k_s = float(np.sqrt(self.tip.k_quadratic_n_m2 * n))  # secant stiffness of f = kΔx² at force n
-            d = self.tip.c_damping_n_s_m2 * self.deformation(n)  # ξ = c·Δx
+        if n != self._soft_n:  # secant stiffness of f = kΔx² at force n, and ξ = c·Δx
+            self._soft_n = n
+            self._soft_kd = (math.sqrt(self.tip.k_quadratic_n_m2 * n), self.tip.c_damping_n_s_m2 * self.deformation(n))
+        k_s, d = self._soft_kd
+        for i in range(2):
             fr = self.frozen[i]
             refresh = (not self.anchors or fr is None or abs(k_s / fr[0] - 1.0) > tol
-                       or abs(spin / fr[1] - 1.0) > tol)
+                       or abs(spin / fr[1] - 1.0) > tol or (stale is not None and stale[i]))
             if refresh:
                 self.frozen[i] = (k_s, spin)
-            p.changeDynamics(self.body, link, contactStiffness=k_s, contactDamping=d, spinningFriction=spin,
-                             frictionAnchor=0 if refresh else 1, physicsClientId=self.c)
+                self.refreshes += 1
+            want = (k_s, d, spin, 0 if refresh else 1)
+            if want != self._sent[i]:
+                self._sent[i] = want
+                p.changeDynamics(self.body, self.finger_links[i], contactStiffness=k_s, contactDamping=d,
+                                 spinningFriction=spin, frictionAnchor=want[3], physicsClientId=self.c)
 
     # --- commands ------------------------------------------------------------------------------------
     def command_force(self, force_n: float) -> float:
@@ -119,35 +149,39 @@ class Gripper:
         return self.n_cmd
 
     def measured_grip(self) -> float:
-        return float(np.mean(self.tip_normal))
+        return self._grip
 
     # --- 1 kHz loop ----------------------------------------------------------------------------------
-    def control_step(self, tip_normal: np.ndarray, tip_depth: np.ndarray) -> None:
-        """tip_normal, tip_depth: the tips' contact normal forces and penetration depths of the last step."""
-        self.tip_normal = np.asarray(tip_normal, float)
-        self.tip_depth = np.asarray(tip_depth, float)
-        n_meas = self.measured_grip()
+    def control_step(self, tip_normal, tip_depth, stale=None, finger_states=None) -> None:
+        """tip_normal, tip_depth: the tips' contact normal forces and penetration depths of the last step;
+        stale: per tip, its contact normal is out of date (refresh it); finger_states: getJointStates of
+        the finger joints if the caller has them."""
+        n0, n1 = float(tip_normal[0]), float(tip_normal[1])
+        self.tip_normal = np.array([n0, n1])
+        self.tip_depth = np.array([float(tip_depth[0]), float(tip_depth[1])])
+        n_meas = self._grip = 0.5 * (n0 + n1)
         err = self.n_cmd - n_meas
         n_ref = max(self.n_cmd, n_meas, 1.0)
-        k_c = 2.0 * np.sqrt(self.tip.k_quadratic_n_m2 * n_ref)  # tangent stiffness of one tip, N/m
+        k_c = 2.0 * math.sqrt(self.tip.k_quadratic_n_m2 * n_ref)  # tangent stiffness of one tip, N/m
         # two tips in series with the rod: the opening changes each tip's deformation by half the motion
         gain = 1.0 / (self.cfg.time_constant_s * k_c)
         if n_meas > 0.05:
-            self.integral = float(np.clip(self.integral + err * self.dt, -self.cfg.integral_limit_n_s,
-                                          self.cfg.integral_limit_n_s))
+            lim = self.cfg.integral_limit_n_s
+            self.integral = min(max(self.integral + err * self.dt, -lim), lim)
         else:
             self.integral = 0.0  # no contact: close at the proportional rate, no wound-up memory
-        v_close = gain * (err + self.cfg.ki * self.integral)
-        v_close = float(np.clip(v_close, -self.cfg.max_speed_m_s, self.cfg.max_speed_m_s))
-        st = p.getJointStates(self.body, self.joints, physicsClientId=self.c)
-        q = np.array([s[0] for s in st])
+        vmax = self.cfg.max_speed_m_s
+        v_close = min(max(gain * (err + self.cfg.ki * self.integral), -vmax), vmax)
+        st = finger_states if finger_states is not None else p.getJointStates(self.body, self.joints,
+                                                                               physicsClientId=self.c)
         # linkage: the more open finger closes faster; zero net motion of the pair
-        d = self.cfg.centering_rate_1_s * (q[0] - q[1]) / 2.0
-        v_open = np.array([-v_close - d, -v_close + d])
-        p.setJointMotorControlArray(self.body, self.joints, p.VELOCITY_CONTROL, targetVelocities=list(v_open),
-                                    forces=[self.cfg.max_effort_n] * 2, physicsClientId=self.c)
-        self.applied = np.array([s[3] for s in st])
-        self.set_soft_contact(self.n_cmd, self.spin_coefficient(max(n_meas, 0.1)))
+        d = self.cfg.centering_rate_1_s * (st[0][0] - st[1][0]) / 2.0
+        p.setJointMotorControlArray(self.body, self.joints, p.VELOCITY_CONTROL,
+                                    targetVelocities=[-v_close - d, -v_close + d],
+                                    forces=self._effort2, physicsClientId=self.c)
+        self.applied = np.array([st[0][3], st[1][3]])
+        spin = self._spin10 if self._spin_const else self.spin_coefficient(max(n_meas, 0.1))
+        self.set_soft_contact(self.n_cmd, spin, stale)
 
     def joint_states(self) -> Tuple[List[str], np.ndarray, np.ndarray, np.ndarray]:
         st = p.getJointStates(self.body, self.joints, physicsClientId=self.c)

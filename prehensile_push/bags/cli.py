@@ -130,6 +130,10 @@ def replay_main(argv: list[str] | None = None) -> int:
           f"{result.wall_s:.2f} s ({result.messages_per_s:,.0f} msg/s, "
           f"{result.real_time_factor:.1f}× real time over {result.bag_span_s:.2f} s of bag)"
           + (" with /clock synthesised from log times" if result.clock_synthesised else ""))
+    print("node started with: " + " ".join(result.ros_arguments))
+    if "seed" in result.parameters and not any(a.startswith("seed:=") for a in args.param):
+        print(f"  (seed = {result.parameters['seed']}; a run launched from a scenario gives the "
+              "node the scenario's seed: pass -p seed:=N to reproduce it)")
     for topic, why in result.skipped_topics.items():
         print(f"  input {topic} not fed: {why}")
     print(f"outputs: {result.outputs} messages -> {result.out}")

@@ -129,6 +129,8 @@ class ReplayResult:
     stats: ErrorStats | None = None
     skipped_topics: dict[str, str] = field(default_factory=dict)   # topic -> why
     fed_topics: list[str] = field(default_factory=list)            # bag topics fed to the node
+    ros_arguments: list[str] = field(default_factory=list)         # what the node was started with
+    parameters: dict = field(default_factory=dict)                  # notable values (seed)
 
     @property
     def truncated(self) -> bool:
@@ -221,6 +223,9 @@ def replay(bag: str | Path, node: str = "state_estimator", *, params_file: str |
         except ParameterError as exc:
             raise ReplayError(str(exc)) from None
         result = _run(ctx, target, info, bag, node, out_dir, progress)
+        result.ros_arguments = cli_args
+        if target.has_parameter("seed"):
+            result.parameters["seed"] = target.get_parameter("seed").value
         return result
     finally:
         for n in list(ctx.nodes):

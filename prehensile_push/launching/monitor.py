@@ -70,6 +70,10 @@ class RunMonitor(ros.Node):
         sub(ros.Bool, "/sim/object_dropped", self.on_dropped, 10)
         sub(ros.String, "/task/status", self.on_status, ros.qos_profile_latched)
         sub(ros.Float64, "/gripper/force_command", self.on_grip, 10)
+        sub(ros.PoseStamped, "/surface/pose", self.on_surface, ros.qos_profile_latched)
+        sub(ros.PoseStamped, "/arm/pose_command", self.on_pose_command, 10)
+        self.surface = None
+        self.min_commanded_clearance_m = math.inf
         for node, (topic, msg_type) in RATE_TOPICS.items():
             if node in ("grasp_controller", "state_estimator"):
                 continue  # recorded by their own callbacks below
@@ -121,6 +125,21 @@ class RunMonitor(ros.Node):
 
     def on_grip(self, message) -> None:
         self.series["grip"].append((self.now_s(), message.data))
+
+    def on_surface(self, message) -> None:
+        self.surface = message
+
+    def on_pose_command(self, message) -> None:
+        if self.surface is None:
+            return
+        from prehensile_push.core import quat_to_matrix
+        from prehensile_push.nodes._common import pose_arrays
+        origin, quat = pose_arrays(self.surface.pose)
+        normal = quat_to_matrix(quat)[:, 2]
+        position, _ = pose_arrays(message.pose)
+        height = float(normal @ (position - origin))
+        self.min_commanded_clearance_m = min(self.min_commanded_clearance_m, height)
+        self.series["command_height"].append((self.now_s(), height))
 
     def on_dropped(self, message) -> None:
         self.dropped = self.dropped or bool(message.data)

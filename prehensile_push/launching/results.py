@@ -48,6 +48,9 @@ def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) ->
         "real_time_factor": round(monitor.now_s() / wall_s, 2) if wall_s > 0 else None,
         "object_dropped": bool(monitor.dropped),
         "max_grip_n": max(grips) if grips else None,
+        "min_grip_n": min(grips) if grips else None,
+        "min_commanded_clearance_m": None if math.isinf(monitor.min_commanded_clearance_m)
+        else monitor.min_commanded_clearance_m,
         "final_grip_n": None if grip_at_end is None else grip_at_end[1],
         "phases": [{"t_s": round(t, 3), "phase": ph, "primitive": pr} for t, ph, pr in monitor.phases],
     }

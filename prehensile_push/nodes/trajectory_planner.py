@@ -37,6 +37,8 @@ PRIMITIVE_CHOICES = ("S", "P1", "P2", "P1+2", "auto", "none")
 PARAMS = [
     Param("rate_hz", 100.0, "planner rate [Hz]", 1.0, 1000.0),
     Param("primitive", "auto", "S | P1 | P2 | P1+2 | auto (planned from the goal) | none (estimate, then hold)"),
+    Param("goal_l_m", math.nan, "goal l_d [m] if no /task/goal is published (NaN: free / wait for the topic)"),
+    Param("goal_theta_deg", math.nan, "goal θ_d [deg] if no /task/goal is published (NaN: free / wait for the topic)"),
     Param("estimation_primitive", "P1", "whose f_d,y, ẏ_d are used while estimating when primitive is auto/none"),
     Param("sigma_threshold_m2", 5e-6, "estimation has converged when σ of r̂_x is below this [m²]", 1e-12, 1.0),
     Param("min_estimation_s", 2.0, "estimate at least this long in contact before moving [s]", 0.0, 60.0),
@@ -99,6 +101,9 @@ class TrajectoryPlannerNode(ros.Node):
                                  ros.qos_profile_latched)
         self.create_subscription(ros.PoseStamped, "/task/goal", self.on_goal, ros.qos_profile_latched)
         self.create_timer(self.period_s, self.tick)
+        if math.isfinite(self.p["goal_l_m"]) or math.isfinite(self.p["goal_theta_deg"]):
+            self.goal = (self.p["goal_l_m"] if math.isfinite(self.p["goal_l_m"]) else None,
+                         math.radians(self.p["goal_theta_deg"]) if math.isfinite(self.p["goal_theta_deg"]) else None)
         self._publish_status()
 
     # -- inputs ------------------------------------------------------------------------------

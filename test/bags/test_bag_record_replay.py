@@ -186,8 +186,9 @@ def test_truncated_bag_info_and_replay_read_what_is_there(short_run, tmp_path, c
     info = bag_info(cut)
     assert info.truncated and 0 < info.message_count < bag_info(bag).message_count
 
-    assert replay_main([str(cut), "--node", "state_estimator", "-q", "-o",
-                        str(tmp_path / "out")]) == 0
+    seed = short_run[1].seed
+    assert replay_main([str(cut), "--node", "state_estimator", "-q", "-p", f"seed:={seed}",
+                        "-o", str(tmp_path / "out")]) == 0
     captured = capsys.readouterr()
     assert "file is truncated" in captured.err and "before the cut" in captured.err
     assert "estimate vs ground truth" in captured.out

@@ -1,0 +1,50 @@
+"""ros2 launch prehensile_push prehensile_push.launch.py [scenario:=NAME|FILE] [sim:=true|false]
+
+The same system as `prehensile-push launch` (prehensile_push/system.py): every node with its
+config/<node>.yaml, the scenario's settings on top. With sim:=false the PyBullet bridge is left
+out and the nodes talk to the real robot's drivers on the same topics (see README).
+The goal comes from the scenario (trajectory_planner's goal_l_m / goal_theta_deg); publish
+/task/goal to change it.
+"""
+import math
+
+from launch import LaunchDescription
+from launch.actions import DeclareLaunchArgument, OpaqueFunction
+from launch.substitutions import LaunchConfiguration
+from launch_ros.actions import Node
+
+from prehensile_push.launching.run import RunOptions, scenario_parameters
+from prehensile_push.paths import scenario_file
+from prehensile_push.scenarios import load_scenario
+from prehensile_push.system import SYSTEM
+
+
+def _nodes(context):
+    scenario_path = scenario_file(LaunchConfiguration("scenario").perform(context))
+    simulated = LaunchConfiguration("sim").perform(context).lower() in ("true", "1", "yes")
+    scenario = load_scenario(scenario_path)
+    per_node = scenario_parameters(scenario, str(scenario_path), RunOptions())
+    per_node["trajectory_planner"].update({
+        "goal_l_m": scenario.goal_l_m if scenario.goal_l_m is not None else math.nan,
+        "goal_theta_deg": math.degrees(scenario.goal_theta_rad) if scenario.goal_theta_rad is not None else math.nan,
+    })
+    nodes = []
+    for spec in SYSTEM:
+        if spec.executable == "sim_bridge" and not simulated:
+            continue
+        overrides = {**spec.parameters, **per_node.get(spec.executable, {})}
+        if not simulated:
+            overrides["use_sim_time"] = False
+        nodes.append(Node(package="prehensile_push", executable=spec.executable, name=spec.executable,
+                          parameters=[str(spec.params_path()), overrides],
+                          remappings=list(spec.remappings), output="screen"))
+    return nodes
+
+
+def generate_launch_description() -> LaunchDescription:
+    return LaunchDescription([
+        DeclareLaunchArgument("scenario", default_value="p12_to_minus45",
+                              description="scenario name in config/scenarios, or a file"),
+        DeclareLaunchArgument("sim", default_value="true", description="start the PyBullet bridge"),
+        OpaqueFunction(function=_nodes),
+    ])
