@@ -49,6 +49,35 @@ class AtiMini45:
         self.range = np.concatenate([cfg.range_force_n, cfg.range_torque_nm]).astype(float)
         self.drift_sigma = np.array([cfg.drift_sigma_force_n] * 3 + [cfg.drift_sigma_torque_nm] * 3)
         self.last = np.zeros(6)
+        # per-step path (update_floats): drift and noise from pre-drawn blocks of standard normals, plain floats
+        self._a = float(np.exp(-dt_s / cfg.drift_tau_s))
+        self._b = float(np.sqrt(1 - self._a * self._a))
+        self._drift_l = [0.0] * 6
+        self._ds = [float(v) for v in self.drift_sigma]
+        self._sg = [float(v) for v in self.sigma]
+        self._bias_l = [float(v) for v in self.bias]
+        self._range_l = [float(v) for v in self.range]
+        self._block, self._k = [], 0
+
+    def update_floats(self, true_force, true_torque) -> Tuple[np.ndarray, np.ndarray]:
+        """Same model as ``update`` for plain 3-sequences (the 1 kHz path: no numpy on 6-vectors). The
+        standard normals come from the same generator, drawn 1024 steps at a time."""
+        w = [true_force[0], true_force[1], true_force[2], true_torque[0], true_torque[1], true_torque[2]]
+        if self.cfg.enabled_noise:
+            if self._k >= len(self._block):
+                self._block, self._k = self.rng.standard_normal((1024, 12)).tolist(), 0
+            z = self._block[self._k]
+            self._k += 1
+            a, b, d, ds, sg = self._a, self._b, self._drift_l, self._ds, self._sg
+            for i in range(6):
+                d[i] = a * d[i] + b * ds[i] * z[i]
+                w[i] += d[i] + sg[i] * z[6 + i]
+        bias, rng_ = self._bias_l, self._range_l
+        for i in range(6):
+            v = w[i] + bias[i]
+            w[i] = -rng_[i] if v < -rng_[i] else (rng_[i] if v > rng_[i] else v)
+        self.last = np.array(w)  # (the drift state of this path lives in _drift_l)
+        return self.last[:3], self.last[3:]
 
     def update(self, true_force: np.ndarray, true_torque: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         w = np.concatenate([true_force, true_torque])

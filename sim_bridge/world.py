@@ -80,6 +80,32 @@ def _rot(q) -> np.ndarray:
     return np.array(p.getMatrixFromQuaternion(q)).reshape(3, 3)
 
 
+def _mat(q):
+    """Rotation matrix (rows, plain floats) of a unit quaternion xyzw: the hot path avoids numpy."""
+    x, y, z, w = q
+    xx, yy, zz, xy, xz, yz, wx, wy, wz = x * x, y * y, z * z, x * y, x * z, y * z, w * x, w * y, w * z
+    return ((1.0 - 2.0 * (yy + zz), 2.0 * (xy - wz), 2.0 * (xz + wy)),
+            (2.0 * (xy + wz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - wx)),
+            (2.0 * (xz - wy), 2.0 * (yz + wx), 1.0 - 2.0 * (xx + yy)))
+
+
+def _mulT(R, v):
+    """Rᵀ·v for R given as rows."""
+    return (R[0][0] * v[0] + R[1][0] * v[1] + R[2][0] * v[2],
+            R[0][1] * v[0] + R[1][1] * v[1] + R[2][1] * v[2],
+            R[0][2] * v[0] + R[1][2] * v[1] + R[2][2] * v[2])
+
+
+def _mul(R, v):
+    return (R[0][0] * v[0] + R[0][1] * v[1] + R[0][2] * v[2],
+            R[1][0] * v[0] + R[1][1] * v[1] + R[1][2] * v[2],
+            R[2][0] * v[0] + R[2][1] * v[1] + R[2][2] * v[2])
+
+
+def _cx(a, b):
+    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
+
+
 def _quat_from_matrix(R: np.ndarray) -> np.ndarray:
     # robust conversion (Shepperd)
     m = R
@@ -169,6 +195,21 @@ class SimWorld:
         # links beyond the F/T sensor: the sensor's own link frame onwards (palm, fingers, tool and tip frames)
         self.beyond_links = [j for j in range(p.getNumJoints(self.robot, physicsClientId=c)) if j >= self.arm.ft_link]
         self.beyond_mass = np.array([p.getDynamicsInfo(self.robot, j, physicsClientId=c)[0] for j in self.beyond_links])
+        self._beyond_m = [float(m) for m in self.beyond_mass]
+        self._beyond_M = float(sum(self._beyond_m))
+        # one batched getLinkStates per step serves every pose the world needs (see _post_step)
+        li = {j: k for k, j in enumerate(self.beyond_links)}
+        self._i_tool, self._i_ft = li[self.arm.tool_link], li[self.arm.ft_link]
+        self._i_palm = li[self.gripper.palm_link]
+        self._i_tipf = [li[j] for j in self.gripper.tip_frames]
+        self._tip_of_link = {j: i for i, j in enumerate(self.gripper.finger_links)}
+        self._finger_dof = [self.arm.dofs.index(j) for j in self.gripper.joints]
+        self._ls = None  # link states of the last step (beyond_links order) and the arm reset they belong to
+        self._ls_reset = -1
+        self._g = (0.0, 0.0, -float(config.gravity_m_s2))
+        self._n_surf = tuple(float(v) for v in _rot(self.surface_quat)[:, 2])
+        self._cos_normal_tol = float(np.cos(config.tip.normal_refresh_tol_rad))
+        self._stale = [False, False]
 
         # --- initial pose -------------------------------------------------------------------------------
         rc = config.rod
@@ -212,9 +253,11 @@ class SimWorld:
         self.applied_torque = np.zeros(3)
         self.user_force = None  # (force_world, point_world) for the next step only (tests, tools)
         self.user_torque = None
-        self.rod_v_prev, self.rod_w_prev = np.zeros(3), np.zeros(3)
-        self.palm_v_prev = np.zeros(3)
-        self._last_tip_normals, self._last_tip_depths = np.zeros(2), np.zeros(2)
+        self.rod_v_prev, self.rod_w_prev = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
+        self.palm_v_prev = (0.0, 0.0, 0.0)
+        self._last_tip_normals, self._last_tip_depths = (0.0, 0.0), (0.0, 0.0)
+        self._rod_state = None  # (pos, quat) after the last step
+        self.rod_inertia = tuple(float(v) for v in self.rod_inertia_diag)
 
         # --- settle the grasp ---------------------------------------------------------------------------
         n_first = max(1.0, 0.1 * config.initial_grip_n)
@@ -308,138 +351,232 @@ class SimWorld:
         self.user_torque = None if torque_world is None else np.asarray(torque_world, float)
 
     # --- stepping -----------------------------------------------------------------------------------------
+    # The hot path (step, _post_step) works on plain floats and tuples: numpy costs microseconds per call on
+    # 3-vectors, more than the arithmetic. Each step it makes one call per kind of query (rod pose and
+    # velocity, all link states beyond the sensor, contact lists, joint states) and reuses the results.
     def _tip_contacts(self):
-        normals, forces, points = np.zeros(2), [np.zeros(3), np.zeros(3)], [None, None]
-        depths = np.zeros(2)
-        for i, link in enumerate(self.gripper.finger_links):
-            cps = p.getContactPoints(self.robot, self.rod, link, -1, physicsClientId=self.c)
-            F = np.zeros(3)
-            P = np.zeros(3)
-            n_sum = 0.0
+        """Per tip: normal force sum, force on the tip (world), force-weighted point, max depth; also flags a
+        tip whose (frozen) contact normal is off the actual sphere–rod normal (gripper.py, second trap)."""
+        normals, depths = [0.0, 0.0], [0.0, 0.0]
+        forces = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+        psum = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+        stale = [False, False]
+        cps = p.getContactPoints(self.robot, self.rod, physicsClientId=self.c)
+        if cps:
+            rod_pos, rod_q = self._rod_state
+            R = _mat(rod_q)
+            u = (R[0][2], R[1][2], R[2][2])
+            seg = self.rod_length / 2 - self.rod_radius
+            ls = self._ls
+            geo = []
+            for k in self._i_tipf:  # actual normal: tip centre minus the closest point of the rod's axis
+                cen = ls[k][4]
+                d = (cen[0] - rod_pos[0], cen[1] - rod_pos[1], cen[2] - rod_pos[2])
+                t = min(max(d[0] * u[0] + d[1] * u[1] + d[2] * u[2], -seg), seg)
+                e = (d[0] - u[0] * t, d[1] - u[1] * t, d[2] - u[2] * t)
+                en = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) ** 0.5 or 1.0
+                geo.append((e[0] / en, e[1] / en, e[2] / en))
+            cos_tol = self._cos_normal_tol
             for cp in cps:
+                i = self._tip_of_link.get(cp[3])
+                if i is None:
+                    continue
                 n = cp[9]
+                nb, d1, f1, d2, f2 = cp[7], cp[11], cp[10], cp[13], cp[12]
                 # force on body A (the tip): normal along contactNormalOnB (B→A); the reported lateral friction
                 # impulses act on A *against* lateralFrictionDir1/2 (checked: a pushed box on a table)
-                f = n * np.array(cp[7]) - cp[10] * np.array(cp[11]) - cp[12] * np.array(cp[13])
-                F += f
-                P += n * np.array(cp[5])
-                n_sum += n
-                depths[i] = max(depths[i], -cp[8])
-            normals[i] = n_sum
-            forces[i] = F
-            points[i] = P / n_sum if n_sum > 0 else None
-        return normals, forces, points, depths
+                F = forces[i]
+                F[0] += n * nb[0] - f1 * d1[0] - f2 * d2[0]
+                F[1] += n * nb[1] - f1 * d1[1] - f2 * d2[1]
+                F[2] += n * nb[2] - f1 * d1[2] - f2 * d2[2]
+                pa, P = cp[5], psum[i]
+                P[0] += n * pa[0]
+                P[1] += n * pa[1]
+                P[2] += n * pa[2]
+                normals[i] += n
+                if -cp[8] > depths[i]:
+                    depths[i] = -cp[8]
+                gn = geo[i]
+                if nb[0] * gn[0] + nb[1] * gn[1] + nb[2] * gn[2] < cos_tol:
+                    stale[i] = True
+        points = [None, None]
+        for i in range(2):
+            if normals[i] > 0:
+                points[i] = np.array(psum[i]) / normals[i]
+        return normals, forces, points, depths, stale
 
     def _table_contacts_of(self, body, link=-2):
         out = []
         kw = {} if link == -2 else {"linkIndexA": link}
         for cp in p.getContactPoints(body, self.table, physicsClientId=self.c, **kw):
-            f = cp[9] * np.array(cp[7]) - cp[10] * np.array(cp[11]) - cp[12] * np.array(cp[13])
-            out.append((np.array(cp[6]), f, cp[3]))  # point on the table, force on `body`, link
+            n, nb, d1, f1, d2, f2 = cp[9], cp[7], cp[11], cp[10], cp[13], cp[12]
+            f = (n * nb[0] - f1 * d1[0] - f2 * d2[0], n * nb[1] - f1 * d1[1] - f2 * d2[1],
+                 n * nb[2] - f1 * d1[2] - f2 * d2[2])
+            out.append((cp[6], f, cp[3]))  # point on the table, force on `body`, link
         return out
+
+    def _cached_links(self):
+        """Link states (beyond_links order) of the current state, from the last step if still valid."""
+        if self._ls is None or self._ls_reset != self.arm.reset_count:
+            self._ls = p.getLinkStates(self.robot, self.beyond_links, computeLinkVelocity=1,
+                                       computeForwardKinematics=1, physicsClientId=self.c)
+            self._ls_reset = self.arm.reset_count
+        return self._ls
 
     def step(self) -> None:
         c = self.c
         # perturbation windows and one-shot user forces on the rod
-        F_ext, P_ext = np.zeros(3), self.rod_tip_point()
+        fx = fy = fz = 0.0
+        t = self.time_s
         for pert in self.cfg.perturbations:
-            if pert.start_s <= self.time_s < pert.start_s + pert.duration_s:
-                F_ext = F_ext + np.asarray(pert.force_world_n, float)
-        tau_ext = np.zeros(3)
-        mom_ext = np.zeros(3)
-        rod_pos, _ = self.rod_pose()
-        if np.any(F_ext):
-            p.applyExternalForce(self.rod, -1, list(F_ext), list(P_ext), p.WORLD_FRAME, physicsClientId=c)
-            mom_ext += _cross(P_ext - rod_pos, F_ext)
-        F_user = np.zeros(3)
+            if pert.start_s <= t < pert.start_s + pert.duration_s:
+                fx, fy, fz = fx + pert.force_world_n[0], fy + pert.force_world_n[1], fz + pert.force_world_n[2]
+        mom = [0.0, 0.0, 0.0]
+        if self._rod_state is None:
+            self._rod_state = p.getBasePositionAndOrientation(self.rod, physicsClientId=c)
+        rod_pos = self._rod_state[0]
+        if fx or fy or fz:
+            P_ext = self.rod_tip_point()
+            p.applyExternalForce(self.rod, -1, [fx, fy, fz], list(P_ext), p.WORLD_FRAME, physicsClientId=c)
+            m = _cx((P_ext[0] - rod_pos[0], P_ext[1] - rod_pos[1], P_ext[2] - rod_pos[2]), (fx, fy, fz))
+            mom = [mom[0] + m[0], mom[1] + m[1], mom[2] + m[2]]
+        F_ext = (fx, fy, fz)
+        F_tot = F_ext
         if self.user_force is not None:
             F_user, P_user = self.user_force
             p.applyExternalForce(self.rod, -1, list(F_user), list(P_user), p.WORLD_FRAME, physicsClientId=c)
-            mom_ext += _cross(P_user - rod_pos, F_user)
+            m = _cx((P_user[0] - rod_pos[0], P_user[1] - rod_pos[1], P_user[2] - rod_pos[2]), F_user)
+            mom = [mom[0] + m[0], mom[1] + m[1], mom[2] + m[2]]
+            F_tot = (fx + float(F_user[0]), fy + float(F_user[1]), fz + float(F_user[2]))
             self.user_force = None
         if self.user_torque is not None:
             tau_ext = self.user_torque
             p.applyExternalTorque(self.rod, -1, list(tau_ext), p.WORLD_FRAME, physicsClientId=c)
-            mom_ext += tau_ext
+            mom = [mom[0] + tau_ext[0], mom[1] + tau_ext[1], mom[2] + tau_ext[2]]
             self.user_torque = None
         # seed 003's viscous spinning damping about the grasp axis (grasp-internal: torque pair rod/palm)
         v_rod, w_rod = p.getBaseVelocity(self.rod, physicsClientId=c)
-        w_rod = np.array(w_rod)
         if self.gripper.measured_grip() > 0.1:
-            palm = p.getLinkState(self.robot, self.gripper.palm_link, computeLinkVelocity=1, physicsClientId=c)
-            zg = self.T[:, 2]
-            w_rel = float(np.dot(w_rod - np.array(palm[7]), zg))
-            tv = -2.0 * self.cfg.tip.spin_viscosity_n_m_s * w_rel * zg
-            p.applyExternalTorque(self.rod, -1, list(tv), p.WORLD_FRAME, physicsClientId=c)
-            p.applyExternalTorque(self.robot, self.gripper.palm_link, list(-tv), p.WORLD_FRAME, physicsClientId=c)
-        self.applied_force = F_ext + F_user
+            ls = self._cached_links()
+            wp = ls[self._i_palm][7]
+            Rg = _mat(ls[self._i_tool][5])
+            zg = (Rg[0][1], Rg[1][1], Rg[2][1])  # the grasp axis (tool y)
+            w_rel = (w_rod[0] - wp[0]) * zg[0] + (w_rod[1] - wp[1]) * zg[1] + (w_rod[2] - wp[2]) * zg[2]
+            k = -2.0 * self.cfg.tip.spin_viscosity_n_m_s * w_rel
+            tv = [k * zg[0], k * zg[1], k * zg[2]]
+            p.applyExternalTorque(self.rod, -1, tv, p.WORLD_FRAME, physicsClientId=c)
+            p.applyExternalTorque(self.robot, self.gripper.palm_link, [-tv[0], -tv[1], -tv[2]], p.WORLD_FRAME,
+                                  physicsClientId=c)
+        self.applied_force = np.array(F_tot)
 
-        # 1 kHz loops
-        self.arm.control_step()
-        self.gripper.control_step(self._last_tip_normals, self._last_tip_depths)
+        # 1 kHz loops (one joint-state query serves both)
+        st = p.getJointStates(self.robot, self.arm.dofs, physicsClientId=c)
+        self.arm.control_step([s_[0] for s_ in st])
+        fd = self._finger_dof
+        self.gripper.control_step(self._last_tip_normals, self._last_tip_depths, self._stale,
+                                  (st[fd[0]], st[fd[1]]))
 
-        self.rod_v_prev, self.rod_w_prev = np.array(v_rod), w_rod
+        self.rod_v_prev, self.rod_w_prev = v_rod, w_rod
         p.stepSimulation(physicsClientId=c)
         self.time_s += self.dt_s
-        self._post_step(F_ext + F_user, mom_ext)
+        self._post_step(F_tot, mom)
 
     def _post_step(self, F_ext, mom_ext) -> None:
         c, dt = self.c, self.dt_s
-        self._update_task_frame()
-        normals, tip_forces, tip_points, depths = self._tip_contacts()
-        self._last_tip_normals = normals
-        self._last_tip_depths = depths
-        self.tip_force_world = tip_forces
+        rod_pos, rod_q = self._rod_state = p.getBasePositionAndOrientation(self.rod, physicsClientId=c)
+        v, w = p.getBaseVelocity(self.rod, physicsClientId=c)
+        ls = self._ls = p.getLinkStates(self.robot, self.beyond_links, computeLinkVelocity=1,
+                                        computeForwardKinematics=1, physicsClientId=c)
+        self._ls_reset = self.arm.reset_count
+        # task frame from the gripper: ẑ = grasp axis projected on the surface plane
+        Rg = _mat(ls[self._i_tool][5])
+        gx, gy, gz = Rg[0][1], Rg[1][1], Rg[2][1]
+        n = self._n_surf
+        dn = gx * n[0] + gy * n[1] + gz * n[2]
+        zx, zy, zz = gx - dn * n[0], gy - dn * n[1], gz - dn * n[2]
+        zn = (zx * zx + zy * zy + zz * zz) ** 0.5
+        zx, zy, zz = zx / zn, zy / zn, zz / zn
+        xx, xy, xz = _cx(n, (zx, zy, zz))
+        self.T = np.array([[xx, n[0], zx], [xy, n[1], zy], [xz, n[2], zz]])
+
+        normals, tip_forces, tip_points, depths, stale = self._tip_contacts()
+        self._last_tip_normals, self._last_tip_depths, self._stale = normals, depths, stale
+        self.tip_force_world = [np.array(tip_forces[0]), np.array(tip_forces[1])]
         self.tip_points = tip_points
-        self.table_contacts = self._table_contacts_of(self.rod)
+        rod_table = self._table_contacts_of(self.rod)
         grip_table = self._table_contacts_of(self.robot)
+        self.table_contacts = [(np.array(pt), np.array(f), lk) for pt, f, lk in rod_table]
 
         # rod Newton–Euler: the grasp's wrench on the rod
-        rod_pos, rod_q = self.rod_pose()
-        v, w = p.getBaseVelocity(self.rod, physicsClientId=c)
-        v, w = np.array(v), np.array(w)
-        R = _rot(rod_q)
-        I_w = R @ np.diag(self.rod_inertia_diag) @ R.T
-        F_tot = self.rod_mass * (v - self.rod_v_prev) / dt
-        tau_tot = I_w @ ((w - self.rod_w_prev) / dt) + _cross(w, I_w @ w)
-        F_tab = np.zeros(3)
-        M_tab = np.zeros(3)
-        for pt, f, _ in self.table_contacts:
-            F_tab += f
-            M_tab += _cross(pt - rod_pos, f)
-        F_grasp = F_tot - self.rod_mass * self.gravity - F_tab - F_ext
-        tau_grasp = tau_tot - M_tab - mom_ext  # about the rod's centre of mass
+        R = _mat(rod_q)
+        I = self.rod_inertia
+        m_rod = self.rod_mass
+        vp, wp = self.rod_v_prev, self.rod_w_prev
+        dw = ((w[0] - wp[0]) / dt, (w[1] - wp[1]) / dt, (w[2] - wp[2]) / dt)
+        a = _mulT(R, dw)
+        Iw_dw = _mul(R, (I[0] * a[0], I[1] * a[1], I[2] * a[2]))
+        b = _mulT(R, w)
+        Iw_w = _mul(R, (I[0] * b[0], I[1] * b[1], I[2] * b[2]))
+        gyro = _cx(w, Iw_w)
+        g = self._g
+        Ft = [0.0, 0.0, 0.0]
+        Mt = [0.0, 0.0, 0.0]
+        for pt, f, _ in rod_table:
+            Ft[0] += f[0]
+            Ft[1] += f[1]
+            Ft[2] += f[2]
+            mm = _cx((pt[0] - rod_pos[0], pt[1] - rod_pos[1], pt[2] - rod_pos[2]), f)
+            Mt[0] += mm[0]
+            Mt[1] += mm[1]
+            Mt[2] += mm[2]
+        # F = −F_grasp→rod, T = −τ_grasp→rod (about the rod's centre of mass)
+        F = [-(m_rod * (v[i] - vp[i]) / dt - m_rod * g[i] - Ft[i] - F_ext[i]) for i in range(3)]
+        Tq = [-(Iw_dw[i] + gyro[i] - Mt[i] - mom_ext[i]) for i in range(3)]
+        s_pos, s_quat = ls[self._i_ft][4], ls[self._i_ft][5]
         # wrench on the gripper (everything beyond the sensor), about the sensor origin, world frame
-        s_pos, s_quat = self.arm.link_pose(self.arm.ft_link)
-        F = -F_grasp
-        T = -tau_grasp + _cross(rod_pos - s_pos, F)
-        F_contacts = F.copy()
+        r = (rod_pos[0] - s_pos[0], rod_pos[1] - s_pos[1], rod_pos[2] - s_pos[2])
+        mm = _cx(r, F)
+        Tq = [Tq[0] + mm[0], Tq[1] + mm[1], Tq[2] + mm[2]]
+        Fc = list(F)
         for pt, f, _ in grip_table:
-            F_contacts = F_contacts + f
-        self.arm.external_force = F_contacts  # drives the Cartesian compliance
-        # weights and inertia of the links beyond the sensor
-        states = p.getLinkStates(self.robot, self.beyond_links, computeLinkVelocity=1, physicsClientId=c)
-        palm_v = np.array(p.getLinkState(self.robot, self.gripper.palm_link, computeLinkVelocity=1,
-                                         physicsClientId=c)[6])
-        a_palm = (palm_v - self.palm_v_prev) / dt if self.time_s > dt else np.zeros(3)
+            Fc[0] += f[0]
+            Fc[1] += f[1]
+            Fc[2] += f[2]
+        self.arm.external_force = (Fc[0], Fc[1], Fc[2])  # drives the Cartesian compliance
+        # weights and inertia of the links beyond the sensor: Σ m_k(g − a) at the mass-weighted centre
+        palm_v = ls[self._i_palm][6]
+        if self.time_s > dt:
+            pv = self.palm_v_prev
+            ga = (g[0] - (palm_v[0] - pv[0]) / dt, g[1] - (palm_v[1] - pv[1]) / dt, g[2] - (palm_v[2] - pv[2]) / dt)
+        else:
+            ga = g
         self.palm_v_prev = palm_v
-        for m, st in zip(self.beyond_mass, states):
-            com = np.array(st[0])
-            fw = m * (self.gravity - a_palm)
-            F = F + fw
-            T = T + _cross(com - s_pos, fw)
+        M = self._beyond_M
+        cx = cy = cz = 0.0
+        for mk, stt in zip(self._beyond_m, ls):
+            com = stt[0]
+            cx += mk * com[0]
+            cy += mk * com[1]
+            cz += mk * com[2]
+        fw = (M * ga[0], M * ga[1], M * ga[2])
+        mm = _cx((cx - M * s_pos[0], cy - M * s_pos[1], cz - M * s_pos[2]), ga)
+        F = [Fc[0] + fw[0], Fc[1] + fw[1], Fc[2] + fw[2]]
+        Tq = [Tq[0] + mm[0], Tq[1] + mm[1], Tq[2] + mm[2]]
         for pt, f, _ in grip_table:
-            F = F + f
-            T = T + _cross(pt - s_pos, f)
-        Rs = _rot(s_quat)
-        self.true_wrench_sensor = (Rs.T @ F, Rs.T @ T)
-        self.raw = self.ati.update(*self.true_wrench_sensor)
+            mm = _cx((pt[0] - s_pos[0], pt[1] - s_pos[1], pt[2] - s_pos[2]), f)
+            Tq = [Tq[0] + mm[0], Tq[1] + mm[1], Tq[2] + mm[2]]
+        Rs = _mat(s_quat)
+        f_s, t_s = _mulT(Rs, F), _mulT(Rs, Tq)
+        self.true_wrench_sensor = (np.array(f_s), np.array(t_s))
+        self.raw = self.ati.update_floats(f_s, t_s)
         # fingertips (100 Hz): force of the object on each dome, in the dome's frame
-        for i, link in enumerate(self.gripper.tip_frames):
-            _, q = self.arm.link_pose(link)
-            self.opto[i].update(self.time_s, _rot(q).T @ (-tip_forces[i]))
+        for i, k in enumerate(self._i_tipf):
+            o = self.opto[i]
+            if self.time_s + 1e-9 >= o.next_t:
+                tf = tip_forces[i]
+                o.update(self.time_s, _mulT(_mat(ls[k][5]), (-tf[0], -tf[1], -tf[2])))
         # dropped: no tip holds the rod for 50 ms
-        self.no_grasp_steps = self.no_grasp_steps + 1 if np.all(normals < 0.05) else 0
+        self.no_grasp_steps = self.no_grasp_steps + 1 if (normals[0] < 0.05 and normals[1] < 0.05) else 0
 
     # --- outputs ------------------------------------------------------------------------------------------
     def wrist_wrench_raw(self) -> Tuple[np.ndarray, np.ndarray]:
@@ -449,8 +586,12 @@ class SimWorld:
         """Noise-, bias- and drift-free wrench in the sensor frame (for validation only)."""
         return self.true_wrench_sensor[0].copy(), self.true_wrench_sensor[1].copy()
 
+    def _link_pose(self, k: int) -> Tuple[np.ndarray, np.ndarray]:
+        st = self._cached_links()[k]
+        return np.array(st[4]), np.array(st[5])
+
     def wrist_sensor_pose(self) -> Tuple[np.ndarray, np.ndarray]:
-        return self.arm.link_pose(self.arm.ft_link)
+        return self._link_pose(self._i_ft)
 
     def payload_wrench(self, include_rod: bool = True) -> Tuple[np.ndarray, np.ndarray]:
         """Static weight wrench of the gripper (and the rod at its current pose) in the sensor frame: what an
@@ -474,10 +615,10 @@ class SimWorld:
         return self.opto[0].stamp
 
     def fingertip_poses(self):
-        return [self.arm.link_pose(l) for l in self.gripper.tip_frames]
+        return [self._link_pose(k) for k in self._i_tipf]
 
     def gripping_point_pose(self) -> Tuple[np.ndarray, np.ndarray]:
-        return self.arm.tool_pose()
+        return self._link_pose(self._i_tool)
 
     def surface_pose(self) -> Tuple[np.ndarray, np.ndarray]:
         return self.surface_pos.copy(), self.surface_quat.copy()
@@ -499,7 +640,7 @@ class SimWorld:
         return self.arm.tracking_error_m()
 
     def ground_truth(self) -> GroundTruth:
-        g, gq = self.arm.tool_pose()
+        g, gq = self.gripping_point_pose()
         Fw = np.zeros(3)
         P = np.zeros(3)
         n_sum = 0.0

@@ -56,11 +56,17 @@ def launch_main(argv: list[str]) -> int:
 
 
 def _progress_printer():
-    last = {"t": -1.0}
+    """One updating line on a terminal; a line per phase change in a log."""
+    last = {"t": -1.0, "phase": None}
+    tty = sys.stdout.isatty()
 
     def show(sim_s: float, status: dict) -> None:
-        if sim_s - last["t"] >= 0.5:
+        phase = (status.get("phase") or "starting", status.get("primitive") or "")
+        text = f"  t = {sim_s:5.1f} s  {phase[0]:<10} {phase[1]:<5}"
+        if tty and sim_s - last["t"] >= 0.2:
             last["t"] = sim_s
-            print(f"\r  t = {sim_s:5.1f} s  {status.get('phase', 'starting'):<10} "
-                  f"{status.get('primitive') or '':<5}", end="", flush=True)
+            print("\r" + text, end="", flush=True)
+        elif not tty and phase != last["phase"]:
+            print(text, flush=True)
+        last["phase"] = phase
     return show
