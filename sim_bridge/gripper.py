@@ -47,7 +47,11 @@ acts on one point per manifold, so the torsion limit halved), the rod tilted 4°
 shifted 3 mm along the grasp axis, and then crept 0.6°/s about it. So world.py also checks each tip's
 contact normal against the actual sphere–capsule normal (tip centre minus the closest point of the rod's
 axis) and a tip whose normal is more than ``normal_refresh_tol_rad`` (1°) off is refreshed the same way.
-A turn about the grasp axis itself leaves the normals valid and refreshes nothing.
+A turn about the grasp axis itself leaves the normals valid and refreshes nothing. OPEN (measured, not
+understood): during a 20° turn across the grasp axis in 0.6 s the rod still moves ≈ 0.35 mm along itself
+and tilts ≈ 0.8° out of the grasp plane (≈ 0.16° about the grasp axis); this does not depend on the solver
+iterations (150–300), the refresh tolerance (0.25–3°), the turn's speed or ``frictionERP``, and does not
+happen in the upright grasp with gravity tilted by the same 20° (test_wrist_turn.py, xfail).
 
 The per-step ``changeDynamics`` calls are issued only when a value (or the anchor flag) changes.
 

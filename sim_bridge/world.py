@@ -350,6 +350,43 @@ class SimWorld:
                            np.asarray(point_world if point_world is not None else self.rod_pose()[0], float))
         self.user_torque = None if torque_world is None else np.asarray(torque_world, float)
 
+    # --- per-step results, turned into numpy arrays only when asked for -----------------------------------
+    @property
+    def T(self) -> np.ndarray:
+        """Columns x̂, ŷ, ẑ (world) of the task frame of the last step."""
+        if self._T_np is None:
+            self._T_np = np.array(self._T_rows)
+        return self._T_np
+
+    @T.setter
+    def T(self, value) -> None:
+        self._T_np = np.asarray(value, float)
+        self._T_rows = None
+
+    @property
+    def true_wrench_sensor(self) -> Tuple[np.ndarray, np.ndarray]:
+        return np.array(self._true_wrench[0], float), np.array(self._true_wrench[1], float)
+
+    @true_wrench_sensor.setter
+    def true_wrench_sensor(self, value) -> None:
+        self._true_wrench = value
+
+    @property
+    def tip_force_world(self) -> List[np.ndarray]:
+        return [np.array(f, float) for f in self._tip_force_world]
+
+    @tip_force_world.setter
+    def tip_force_world(self, value) -> None:
+        self._tip_force_world = value
+
+    @property
+    def applied_force(self) -> np.ndarray:
+        return np.array(self._applied_force, float)
+
+    @applied_force.setter
+    def applied_force(self, value) -> None:
+        self._applied_force = value
+
     # --- stepping -----------------------------------------------------------------------------------------
     # The hot path (step, _post_step) works on plain floats and tuples: numpy costs microseconds per call on
     # 3-vectors, more than the arithmetic. Each step it makes one call per kind of query (rod pose and
@@ -467,7 +504,7 @@ class SimWorld:
             p.applyExternalTorque(self.rod, -1, tv, p.WORLD_FRAME, physicsClientId=c)
             p.applyExternalTorque(self.robot, self.gripper.palm_link, [-tv[0], -tv[1], -tv[2]], p.WORLD_FRAME,
                                   physicsClientId=c)
-        self.applied_force = np.array(F_tot)
+        self._applied_force = F_tot
 
         # 1 kHz loops (one joint-state query serves both)
         st = p.getJointStates(self.robot, self.arm.dofs, physicsClientId=c)
@@ -497,11 +534,11 @@ class SimWorld:
         zn = (zx * zx + zy * zy + zz * zz) ** 0.5
         zx, zy, zz = zx / zn, zy / zn, zz / zn
         xx, xy, xz = _cx(n, (zx, zy, zz))
-        self.T = np.array([[xx, n[0], zx], [xy, n[1], zy], [xz, n[2], zz]])
+        self._T_rows, self._T_np = ((xx, n[0], zx), (xy, n[1], zy), (xz, n[2], zz)), None
 
         normals, tip_forces, tip_points, depths, stale = self._tip_contacts()
         self._last_tip_normals, self._last_tip_depths, self._stale = normals, depths, stale
-        self.tip_force_world = [np.array(tip_forces[0]), np.array(tip_forces[1])]
+        self._tip_force_world = tip_forces
         self.tip_points = tip_points
         rod_table = self._table_contacts_of(self.rod)
         grip_table = self._table_contacts_of(self.robot)
@@ -567,7 +604,7 @@ class SimWorld:
             Tq = [Tq[0] + mm[0], Tq[1] + mm[1], Tq[2] + mm[2]]
         Rs = _mat(s_quat)
         f_s, t_s = _mulT(Rs, F), _mulT(Rs, Tq)
-        self.true_wrench_sensor = (np.array(f_s), np.array(t_s))
+        self._true_wrench = (f_s, t_s)
         self.raw = self.ati.update_floats(f_s, t_s)
         # fingertips (100 Hz): force of the object on each dome, in the dome's frame
         for i, k in enumerate(self._i_tipf):
@@ -584,7 +621,7 @@ class SimWorld:
 
     def wrist_wrench_true(self) -> Tuple[np.ndarray, np.ndarray]:
         """Noise-, bias- and drift-free wrench in the sensor frame (for validation only)."""
-        return self.true_wrench_sensor[0].copy(), self.true_wrench_sensor[1].copy()
+        return self.true_wrench_sensor
 
     def _link_pose(self, k: int) -> Tuple[np.ndarray, np.ndarray]:
         st = self._cached_links()[k]

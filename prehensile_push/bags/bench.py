@@ -9,6 +9,8 @@ nothing.  Each figure is the median of ``REPEATS`` runs.
 """
 from __future__ import annotations
 
+import contextlib
+import os
 import statistics
 import sys
 import tempfile
@@ -28,9 +30,32 @@ def _record_run(tmp: Path) -> Path:
     bag = tmp / "p1_to_minus45"
     print(f"recording a run of {path.name} (in-process) …", file=sys.stderr, flush=True)
     started = time.monotonic()
-    run_inproc(load_scenario(path), str(path), RunOptions(record=str(bag)))
+    with _stdout_to_stderr():         # pybullet writes its warnings to fd 1: keep stdout numbers
+        run_inproc(load_scenario(path), str(path), RunOptions(record=str(bag)))
     print(f"recorded in {time.monotonic() - started:.1f} s", file=sys.stderr, flush=True)
     return bag
+
+
+@contextlib.contextmanager
+def _stdout_to_stderr():
+    sys.stdout.flush()
+    saved = os.dup(1)
+    try:
+        os.dup2(2, 1)
+        yield
+    finally:
+        sys.stdout.flush()
+        os.dup2(saved, 1)
+        os.close(saved)
+
+
+def _our_read(mcap: Path, topics: set[str]) -> tuple[int, float]:
+    """(messages, wall s) of our reader alone, no node: read_messages of the same topics."""
+    from .reader import read_messages
+
+    started = time.perf_counter()
+    n = sum(1 for _ in read_messages(mcap, topics=topics, on_truncated="ignore"))
+    return n, time.perf_counter() - started
 
 
 def _rosbags_read(bag_dir: Path, topics: set[str]) -> tuple[int, float, int, int]:
@@ -78,6 +103,7 @@ def bench_replay(bag: str | None) -> int:
         loop_s = statistics.median(x.wall_s for x, _ in runs)
         total_s = statistics.median(t for _, t in runs)
         reads = [_rosbags_read(bag_dir, topics) for _ in range(REPEATS)]
+        ours_read_s = statistics.median(_our_read(mcap, topics)[1] for _ in range(REPEATS))
         n_rb = reads[0][0]
         rb_s = statistics.median(x[1] for x in reads)
         span_s = r.bag_span_s
@@ -89,6 +115,8 @@ def bench_replay(bag: str | None) -> int:
     print(f"{'replay (feed loop)':34}{ours_rate:12.0f}{span_s / loop_s:13.2f}{loop_s:10.3f}")
     print(f"{'replay (whole call, incl. setup)':34}{r.fed / total_s:12.0f}{span_s / total_s:13.2f}"
           f"{total_s:10.3f}")
+    print(f"{'our reader alone (no node)':34}{r.fed / ours_read_s:12.0f}"
+          f"{span_s / ours_read_s:13.2f}{ours_read_s:10.3f}")
     print(f"{'rosbags read + deserialise':34}{rb_rate:12.0f}{span_s / rb_s:13.2f}{rb_s:10.3f}")
     print(f"{'ratio replay / rosbags':34}{ours_rate / rb_rate:12.3f}")
     if n_rb != r.fed:

@@ -4,8 +4,8 @@ publisher offers.  The one place the bag tools look topics up.
 Why a table: cyclonedds-python 11.0.1 segfaults when taking builtin-topic (DCPSPublication)
 samples, so DDS topic discovery is not available; "all topics" (``bag record -a``) means this
 contract.  The offered QoS is what the publishers in ``prehensile_push/nodes/*.py`` and
-``sim_bridge/node.py`` create (test/bags/test_bag_contract.py checks the table against a live
-in-process system):
+``sim_bridge/node.py`` create (test_contract_matches_the_running_system in
+test/bags/test_bag_record_replay.py checks the table against a live in-process system):
 
 - sensor streams ``/wrist_ft/wrench_raw`` (KEEP_LAST 20) and ``/fingertips/*`` (KEEP_LAST 5):
   BEST_EFFORT, VOLATILE;

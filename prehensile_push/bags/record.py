@@ -195,9 +195,8 @@ def record_main(argv: list[str] | None = None) -> int:
     finally:
         if recorder is not None:
             recorder.close()
-            print(f"recorded {recorder.message_count} message(s) on "
-                  f"{sum(1 for t in recorder.writer._summary.topics if t.count)} topic(s) "
-                  f"into {recorder.bag_dir}", file=sys.stderr, flush=True)
+            print(f"recorded {recorder.message_count} message(s) into {recorder.bag_dir}",
+                  file=sys.stderr, flush=True)
         if context is not None:
             try:
                 ros.shutdown(context)

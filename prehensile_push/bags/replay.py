@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from prehensile_push.ros.inproc import InprocContext
-from prehensile_push.ros.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from prehensile_push.ros.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from . import contract
 from .reader import BagInfo, bag_info, read_messages
@@ -220,8 +220,8 @@ def replay(bag: str | Path, node: str = "state_estimator", *, params_file: str |
         try:
             target = _load_class(spec.node_class)(context=ctx, use_global_arguments=False,
                                                   cli_args=cli_args)
-        except ParameterError as exc:
-            raise ReplayError(str(exc)) from None
+        except (ParameterError, ValueError, FileNotFoundError) as exc:
+            raise ReplayError(f"{node}: {exc}" if node not in str(exc) else str(exc)) from None
         result = _run(ctx, target, info, bag, node, out_dir, progress)
         result.ros_arguments = cli_args
         if target.has_parameter("seed"):
@@ -245,7 +245,9 @@ def _run(ctx: InprocContext, target, info: BagInfo, bag, node: str, out_dir: Pat
     inputs: dict[str, tuple[type, int]] = {}          # topic -> (class, smallest queue depth)
     for sub in target.subscriptions:
         cls, depth = inputs.get(sub.topic_name, (sub.msg_type, 1 << 30))
-        inputs[sub.topic_name] = (cls, min(depth, sub.qos_profile.depth))
+        q = sub.qos_profile
+        inputs[sub.topic_name] = (cls, min(depth, 1 << 30 if q.history == HistoryPolicy.KEEP_ALL
+                                           else q.depth))
     outputs = {p.topic_name: p for p in target.publishers}
     skipped: dict[str, str] = {}
 

@@ -1,7 +1,7 @@
 """`replay` of a whole recorded closed-loop run reproduces the estimator's recorded outputs.
 
-The run (config/scenarios/p1_to_minus45.yaml, in-process, ``--record``) takes 15-30 s of wall
-time; the test stays under a minute.  The estimator's parameters in the run were
+The run (config/scenarios/p1_to_minus45.yaml, in-process, ``--record``, at most MAX_SIM_S
+simulated) takes 15-30 s of wall time; the test stays under a minute.  The estimator's parameters in the run were
 config/state_estimator.yaml plus the scenario's ``seed``; the replay gets the same.
 """
 from __future__ import annotations
@@ -18,6 +18,8 @@ from prehensile_push.ros.messages import PoseWithCovarianceStamped, WrenchStampe
 from bag_runs import ESTIMATOR_INPUTS, estimator_params_file, record_run
 
 pytestmark = pytest.mark.slow
+#: The scenario ends at about 13 s simulated; capped so that a slower run stays under a minute.
+MAX_SIM_S = 20.0
 
 
 def _values(bag, topic, cls):
@@ -38,10 +40,9 @@ def _values(bag, topic, cls):
 
 def test_replay_reproduces_recorded_run(tmp_path):
     bag = tmp_path / "p1_run"
-    result, scenario = record_run(bag)
-    assert result["phase"] in ("done", "failed")             # the run ran to its end
+    result, scenario = record_run(bag, timeout_s=MAX_SIM_S)
     info = bag_info(bag)
-    assert not info.truncated and info.duration_ns > 5e9
+    assert not info.truncated and info.duration_ns > 10e9    # estimation and then pivoting
 
     params = estimator_params_file(tmp_path / "seed.yaml", scenario.seed)
     r = replay(bag, "state_estimator", params_file=params, out=tmp_path / "replayed")
