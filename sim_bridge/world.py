@@ -20,7 +20,19 @@ Scene (world frame, REP 103: x forward, y left, z up, SI units, quaternions xyzw
   point, so the truth includes it while an estimator assuming r_y = −y_g sees it as a bias of that size.
 - the Cartesian controller is compliant (arm.py): 1000 N/m, 20 Hz, critically damped.
 - gravity on (configurable), physics at 1 kHz, ``solver_iterations`` PGS iterations (the stiff grasp
-  needs more than the default 50 to converge its friction impulses).
+  needs more than the default 50 to converge its friction impulses). 150 stays: Bullet does not warm-start
+  the spinning-friction rows, so the torsion the grasp can hold in one step grows with the iterations, and
+  lower counts failed measured tests (measured: 50 → break-away torque 0.043 instead of 0.10 N·m at
+  120 N; 75 and 125 → the rod crept 0.9° and 3.3° in 2 s of free-space hold at 45°; 100 → a 20° turn about
+  the grasp axis moved the rod 0.22°). stepSimulation is then ≈ 0.15 ms of the ≈ 0.23 ms a step costs.
+
+Cost of a step (measured, 2-core machine, bridge call pattern): 0.44 ms before (numpy on 3-vectors,
+~20 PyBullet queries, IK every step, a changeDynamics per tip per step), 0.23 ms now: the hot path
+(step/_post_step) uses plain floats, one batched getLinkStates (all frames beyond the sensor, with
+velocities) serves the task frame, the wrench, the fingertip frames and the 100 Hz pose outputs, one
+getJointStates serves the arm and the gripper, one getContactPoints the two tips, the IK is skipped while
+its target is still (arm.py), changeDynamics is sent only on change (gripper.py), the Optoforce frames are
+computed only when a sample is due, and per-step results become numpy arrays only when read.
 
 Task frame (METHOD.md): ŷ = surface normal, ẑ = grasp axis (the tool frame's y, towards the left finger,
 projected on the surface plane), x̂ = ŷ × ẑ; origin on the surface. r = contact point − gripping point,
@@ -32,6 +44,9 @@ otherwise (the capsule's lower cap centre minus its radius along the normal — 
 The axis angle is reported beside it.
 
 Wrist wrench: see sensors.py (from the rod's Newton–Euler balance, contacts and known masses).
+
+Seed 003's viscous spin torque (rod/palm pair) acts about the actual grasp axis (the tool's y); it used the
+task ẑ (the grasp axis projected on the surface), the same thing while the grasp axis is horizontal.
 
 Perturbation: ``Perturbation`` windows apply an external force at the rod's lower tip
 (``applyExternalForce``, world frame), as the manual push of the thesis's section 5.4.1. It acts on the rod
