@@ -6,7 +6,6 @@
     prehensile-push replay BAG --node NODE ...     feed a bag into a node offline
     prehensile-push bench transport|replay         print measured numbers
 """
-import argparse
 import sys
 from importlib import metadata
 

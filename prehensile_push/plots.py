@@ -1,5 +1,4 @@
 """Thesis-style figures of a run (like figs. 5.7/5.9): l and θ, their errors, forces and grip."""
-import math
 from pathlib import Path
 
 import matplotlib

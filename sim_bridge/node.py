@@ -18,9 +18,7 @@ The physics steps 1 ms per call of a 1 kHz timer on the node's (wall) clock: ove
 it to real time (the achieved real-time factor is logged); in the lockstep backend the clock is
 virtual and the run goes as fast as the CPU allows. Ground truth is for tests and plots only.
 """
-import json
 import math
-import os
 import sys
 import time
 from pathlib import Path
@@ -139,6 +137,7 @@ class SimBridgeNode(ros.Node):
         self.create_subscription(ros.PoseStamped, "/arm/pose_command", self.on_pose_command, 10)
         self.create_subscription(ros.Float64, "/gripper/force_command", self.on_grip_command, 10)
         self.bad_commands = 0
+        self.max_catch_up = 10
         self.setpoint = SetpointInterpolator()
         self.wall_start = time.monotonic()
         self.next_rtf_report = 5.0
@@ -149,7 +148,8 @@ class SimBridgeNode(ros.Node):
             f"scenario '{self.scenario.name}': {self.scenario.material.preset or 'custom'} rod "
             f"{self.scenario.length_m * 100:.0f} cm at l = {self.scenario.initial_l_m * 100:.1f} cm, "
             f"θ = {math.degrees(self.scenario.initial_theta_rad):.1f}°, table μ = {self.scenario.surface_mu}")
-        self.create_timer(self.world.dt_s, self.step)
+        self.create_timer(self.world.dt_s, self.on_timer)
+        self.clock_start_ns: int | None = None
 
     # -- commands ----------------------------------------------------------------------------
     def on_pose_command(self, message) -> None:
@@ -176,6 +176,23 @@ class SimBridgeNode(ros.Node):
         message.header.stamp, message.header.frame_id = self._stamp(), "world"
         set_pose(message.pose, *self.world.surface_pose())
         self.pub["surface"].publish(message)
+
+    def on_timer(self) -> None:
+        """Step the physics until sim time has caught up with the node's clock.
+
+        Over DDS the clock is wall time and a 1 kHz Python timer is late now and then (sleep
+        granularity, the other processes); without catching up, sim time would fall behind wall
+        time. At most ``max_catch_up`` steps per call, so an overloaded machine slows the
+        simulation (the real-time factor in the log drops) instead of freezing it. In lockstep the
+        clock is virtual and this is always exactly one step."""
+        now = self.get_clock().now().nanoseconds
+        if self.clock_start_ns is None:
+            self.clock_start_ns = now - int(self.world.dt_s * 1e9)
+        due = int((now - self.clock_start_ns) // int(self.world.dt_s * 1e9))
+        for _ in range(max(1, min(due - self.step_count, self.max_catch_up))):
+            self.step()
+        if due - self.step_count > self.max_catch_up:  # hopelessly behind: stop trying to catch up
+            self.clock_start_ns = now - int(self.step_count * self.world.dt_s * 1e9)
 
     def step(self) -> None:
         world = self.world

@@ -1,7 +1,6 @@
 """The results file (public keys) and the one-screen summary of a run."""
 import math
 
-import numpy as np
 
 from prehensile_push.scenarios import Scenario
 
@@ -111,7 +110,9 @@ def summary(result: dict) -> str:
         f"   dropped: {'yes' if result['object_dropped'] else 'no'}",
         f"  time  {result['duration_s']:.2f} s simulated, {result['wall_time_s']:.1f} s wall "
         f"(×{result['real_time_factor']} real time)",
+        ("  CPU  " + ", ".join(f"{k} {v:.0f}%" for k, v in result["cpu_percent"].items())
+         + f"  (total {sum(result['cpu_percent'].values()):.0f}% of one core)") if result.get("cpu_percent") else "",
         "  loop rates  " + ", ".join(f"{k} {v:.0f} Hz (p99 {result['period_p99_ms'].get(k, float('nan')):.1f} ms)"
                                      for k, v in result["loop_rate_hz"].items()),
     ]
-    return "\n".join(lines)
+    return "\n".join(line for line in lines if line)

@@ -53,6 +53,15 @@ def scenario_parameters(scenario: Scenario, scenario_path: str, options: RunOpti
     return params
 
 
+def _cpu_seconds(pid: int) -> float | None:
+    """User + system CPU time of a process (Linux /proc), or None where that is not available."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return None
+
+
 def _load_class(spec: NodeSpec):
     module, _, name = spec.node_class.partition(":")
     return getattr(importlib.import_module(module), name)
@@ -138,6 +147,8 @@ def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
         context.spin(until=until)
         wall = time.monotonic() - started
         result = compute_results(scenario, monitor, wall, "dds")
+        cpu = {name: _cpu_seconds(child.pid) for name, child in children.items()}
+        result["cpu_percent"] = {name: round(100.0 * c / wall, 1) for name, c in cpu.items() if c is not None}
         result["nodes_exited"] = died
         result["logs"] = str(log_dir)
         return result, monitor

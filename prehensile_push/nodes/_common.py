@@ -93,6 +93,7 @@ class TaskGeometry:
 
     def __init__(self, mount: "SensorMount | None" = None) -> None:
         self.mount = mount or SensorMount()
+        self._planar_map: np.ndarray | None = None
         self.frame: TaskFrame | None = None
         self._surface: tuple[np.ndarray, np.ndarray] | None = None
         self.gripper_position_w: np.ndarray | None = None
@@ -114,10 +115,12 @@ class TaskGeometry:
         self.gripper_position_w = position
         self.gripper_rotation_w = quat_to_matrix(quat / np.linalg.norm(quat))
         self.arm_stamp_ns = stamp_ns(message.header)
+        self._planar_map = None
         if self.frame is None:
             self._rebuild()
 
     def _rebuild(self) -> None:
+        self._planar_map = None
         if self._surface is None or self.gripper_rotation_w is None:
             return
         try:
@@ -146,6 +149,60 @@ class TaskGeometry:
         sensor_w = self.gripper_position_w - rotation @ self.mount.offset_s_m
         return self.frame.planar_wrench_at_gripping_point(
             rotation @ force_s, rotation @ torque_s, sensor_w, self.gripper_position_w)
+
+
+    def planar_wrench_fast(self, wrench) -> np.ndarray:
+        """(f_x, f_y, τ) of a geometry_msgs/Wrench in the sensor frame, for the 1 kHz paths.
+
+        The map is linear in the six wrench components and changes only with the arm pose
+        (100 Hz), so it is built by probing :meth:`planar_wrench` (the core's 4.6 and 4.25) with
+        unit wrenches once per pose, and applied as a 3×6 product per sample."""
+        if self._planar_map is None:
+            columns = []
+            for i in range(6):
+                unit = np.zeros(6)
+                unit[i] = 1.0
+                columns.append(self.planar_wrench(unit[:3], unit[3:]).as_array())
+            self._planar_map = np.column_stack(columns)
+        f, t = wrench.force, wrench.torque
+        return self._planar_map @ np.array((f.x, f.y, f.z, t.x, t.y, t.z))
+
+
+class FilteredPlanarWrench:
+    """The 1 kHz wrench stream, in the task plane, through the low-pass of 5.1–5.2.
+
+    Shared by the nodes that read /wrist_ft/wrench: samples before the task frame is known, NaN
+    samples and out-of-order stamps are dropped (the value then goes stale, which the nodes treat
+    as "hold"). ``components`` picks what is kept: (f_x, f_y, τ) or a subset."""
+
+    def __init__(self, geometry: TaskGeometry, gamma_per_s: float, components=(0, 1, 2)) -> None:
+        from prehensile_push.core import WrenchLowPass, WrenchLowPassParams
+        self.geometry = geometry
+        self.components = list(components)
+        self.filter = WrenchLowPass(WrenchLowPassParams(gamma_per_s, size=len(self.components)))
+        self.last_ns: int | None = None
+
+    def on_wrench(self, message) -> None:
+        if not self.geometry.ready or not wrench_finite(message.wrench):
+            return
+        stamp = stamp_ns(message.header)
+        dt = 1e-3 if self.last_ns is None else (stamp - self.last_ns) * 1e-9
+        if dt <= 0.0:
+            return
+        self.filter.update(dt, self.geometry.planar_wrench_fast(message.wrench)[self.components])
+        self.last_ns = stamp
+
+    @property
+    def value(self) -> np.ndarray | None:
+        return self.filter.value
+
+    def age_s(self, now_ns: int) -> float:
+        return math.inf if self.last_ns is None else (now_ns - self.last_ns) * 1e-9
+
+
+def wrench_finite(wrench) -> bool:
+    f, t = wrench.force, wrench.torque
+    return all(map(math.isfinite, (f.x, f.y, f.z, t.x, t.y, t.z)))
 
 
 class SensorMount:

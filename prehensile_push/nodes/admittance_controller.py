@@ -14,17 +14,15 @@ Along ŷ the core's damping-control admittance (K = 0, D = −f_d,y/ẏ_d) turns
 than ``wrench_timeout_s`` or NaN, planner set points older than ``planner_timeout_s``, ẏ_d = 0
 (the planner's stop). Nothing is commanded before the first complete set of inputs.
 """
-import math
 import sys
 
 import numpy as np
 
 import prehensile_push.ros as ros
-from prehensile_push.core import (
-    AdmittanceController, AdmittanceParams, WrenchLowPass, WrenchLowPassParams,
-)
+from prehensile_push.core import AdmittanceController, AdmittanceParams
 from prehensile_push.nodes._common import (
-    MOUNT_PARAMS, Param, TaskGeometry, mount_from, all_finite, declare, pose_arrays, set_pose, stamp_ns, wrench_arrays,
+    MOUNT_PARAMS, FilteredPlanarWrench, Param, TaskGeometry, all_finite, declare, mount_from, pose_arrays,
+    set_pose,
 )
 from prehensile_push.ros.runner import run_node
 
@@ -45,9 +43,8 @@ class AdmittanceControllerNode(ros.Node):
         super().__init__("admittance_controller", **kwargs)
         self.p = declare(self, PARAMS)
         self.geometry = TaskGeometry(mount_from(self.get_name(), self.p))
-        self.filter = WrenchLowPass(WrenchLowPassParams(self.p["filter_gamma_per_s"], size=3))
+        self.wrench = FilteredPlanarWrench(self.geometry, self.p["filter_gamma_per_s"], components=(1,))
         self.controller: AdmittanceController | None = None
-        self.last_wrench_ns: int | None = None
         self.desired_pose = None
         self.desired_twist = None
         self.desired_wrench = None
@@ -57,7 +54,7 @@ class AdmittanceControllerNode(ros.Node):
         self.command = ros.PoseStamped()
         self.command.header.frame_id = "world"
         self.pub = self.create_publisher(ros.PoseStamped, "/arm/pose_command", 10)
-        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench", self.on_wrench, 50)
+        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench", self.wrench.on_wrench, 50)
         self.create_subscription(ros.PoseStamped, "/arm/pose", self.geometry.on_arm_pose, 10)
         self.create_subscription(ros.PoseStamped, "/surface/pose", self.geometry.on_surface,
                                  ros.qos_profile_latched)
@@ -73,20 +70,6 @@ class AdmittanceControllerNode(ros.Node):
         setattr(self, f"desired_{kind}", message)
         self.desired_ns[kind] = self.get_clock().now().nanoseconds
 
-    def on_wrench(self, message) -> None:
-        if not self.geometry.ready:
-            return
-        force, torque = wrench_arrays(message.wrench)
-        if not all_finite(force, torque):
-            return  # stays stale: the controller holds after wrench_timeout_s
-        stamp = stamp_ns(message.header)
-        dt = self.period_s if self.last_wrench_ns is None else (stamp - self.last_wrench_ns) * 1e-9
-        if dt <= 0.0:
-            return
-        planar = self.geometry.planar_wrench(force, torque)
-        self.filter.update(dt, planar.as_array())
-        self.last_wrench_ns = stamp
-
     def _hold(self, reason: str) -> None:
         if reason != self.hold_reason:
             self.get_logger().warning(f"holding pose: {reason}")
@@ -100,7 +83,7 @@ class AdmittanceControllerNode(ros.Node):
         if not self.geometry.ready or self.desired_pose is None or self.desired_twist is None \
                 or self.desired_wrench is None:
             return
-        if self.last_wrench_ns is None or (now - self.last_wrench_ns) * 1e-9 > self.p["wrench_timeout_s"]:
+        if self.wrench.age_s(now) > self.p["wrench_timeout_s"]:
             return self._hold("wrench is stale or missing")
         if any((now - t) * 1e-9 > self.p["planner_timeout_s"] for t in self.desired_ns.values()):
             return self._hold("planner set points are stale")
@@ -118,7 +101,7 @@ class AdmittanceControllerNode(ros.Node):
         if not all_finite(position_d, quat_d, np.array([y_dot_d, f_d])):
             return self._hold("planner set points are not finite")
         desired_t = frame.point_to_task(position_d)
-        f_y = float(self.filter.value[1])
+        f_y = float(self.wrench.value[0])
         hold = y_dot_d == 0.0 or f_d <= 0.0
         if not hold:
             self.controller.params = AdmittanceParams.damping_control(

@@ -72,6 +72,7 @@ class FtCompensatorNode(ros.Node):
             depth=50, reliability=ros.ReliabilityPolicy.BEST_EFFORT))  # sensor data, as the bridge offers it
         self.create_subscription(ros.PoseStamped, "/arm/pose", self.on_pose, 10)
         self.rotation_ws: np.ndarray | None = None
+        self.offset: np.ndarray | None = None
         self.start_pose: tuple[np.ndarray, np.ndarray] | None = None
         self.dropped = 0
         self.calibration: FTCalibration | None = None
@@ -92,6 +93,7 @@ class FtCompensatorNode(ros.Node):
         position, quat = pose_arrays(message.pose)
         if all_finite(position, quat) and np.linalg.norm(quat) > 0.5:
             self.rotation_ws = quat_to_matrix(quat / np.linalg.norm(quat)) @ self.mount.rotation_tool_sensor
+            self.offset = None  # the gravity terms change with the orientation only (100 Hz)
             if self.start_pose is None:
                 self.start_pose = (position, quat / np.linalg.norm(quat))
 
@@ -106,7 +108,13 @@ class FtCompensatorNode(ros.Node):
             if getattr(self, "collecting", False):
                 self.samples.append((force, torque, self.rotation_ws))
             return
-        f, t = self.calibration.compensate(force, torque, self.rotation_ws)
+        if self.offset is None:
+            # compensate() is raw minus (bias + payload gravity): affine in the raw reading, so
+            # the 1 kHz path adds a per-pose offset instead of redoing the model per sample.
+            zero = np.zeros(3)
+            self.offset = np.concatenate(self.calibration.compensate(zero, zero, self.rotation_ws))
+        f = force + self.offset[:3]
+        t = torque + self.offset[3:]
         out = self.out
         out.header = message.header
         out.wrench.force.x, out.wrench.force.y, out.wrench.force.z = float(f[0]), float(f[1]), float(f[2])
@@ -173,6 +181,7 @@ class FtCompensatorNode(ros.Node):
             self.calibration = FTCalibration(forces[0], torques[0], 0.0, np.zeros(3), STANDARD_GRAVITY_W)
             return
         c = self.calibration
+        self.offset = None
         self.get_logger().info(
             "calibrated over {} poses: mass {:.3f} kg, com {} m, residual {:.3f} N / {:.4f} N·m; "
             "to reuse: calibration: stored, force_bias_n: {}, torque_bias_nm: {}, payload_mass_kg: {:.5f}, "

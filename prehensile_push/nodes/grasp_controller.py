@@ -23,10 +23,10 @@ import numpy as np
 
 import prehensile_push.ros as ros
 from prehensile_push.core import (
-    GraspController, Primitive, WrenchLowPass, WrenchLowPassParams, default_params, goal_height,
+    GraspController, Primitive, default_params, goal_height,
 )
 from prehensile_push.nodes._common import (
-    MOUNT_PARAMS, Param, TaskGeometry, mount_from, all_finite, declare, parse_status, stamp_ns, wrench_arrays,
+    MOUNT_PARAMS, FilteredPlanarWrench, Param, TaskGeometry, all_finite, declare, mount_from, parse_status,
 )
 from prehensile_push.ros.runner import run_node
 
@@ -67,8 +67,7 @@ class GraspControllerNode(ros.Node):
                 raise ros.ParameterError(
                     f"node 'grasp_controller', parameter '{key}.n_min_n': must be below {key}.n_max_n")
         self.geometry = TaskGeometry(mount_from(self.get_name(), self.p))
-        self.filter = WrenchLowPass(WrenchLowPassParams(self.p["filter_gamma_per_s"], size=1))
-        self.last_wrench_ns: int | None = None
+        self.wrench = FilteredPlanarWrench(self.geometry, self.p["filter_gamma_per_s"], components=(1,))
         self.estimate = None
         self.estimate_ns: int | None = None
         self.status: dict = {}
@@ -82,7 +81,7 @@ class GraspControllerNode(ros.Node):
         self.period_s = 1.0 / self.p["rate_hz"]
         self.force_pub = self.create_publisher(ros.Float64, "/gripper/force_command", 10)
         self.reference_pub = self.create_publisher(ros.WrenchStamped, "/grasp/reference_force", 10)
-        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench", self.on_wrench, 50)
+        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench", self.wrench.on_wrench, 50)
         self.create_subscription(ros.PoseStamped, "/arm/pose", self.geometry.on_arm_pose, 10)
         self.create_subscription(ros.PoseStamped, "/surface/pose", self.geometry.on_surface,
                                  ros.qos_profile_latched)
@@ -93,20 +92,6 @@ class GraspControllerNode(ros.Node):
         self.create_timer(self.period_s, self.step)
 
     # -- inputs ------------------------------------------------------------------------------
-    def on_wrench(self, message) -> None:
-        if not self.geometry.ready:
-            return
-        force, torque = wrench_arrays(message.wrench)
-        stamp = stamp_ns(message.header)
-        if not all_finite(force, torque):
-            return
-        dt = 1e-3 if self.last_wrench_ns is None else (stamp - self.last_wrench_ns) * 1e-9
-        if dt <= 0.0:
-            return
-        f_y = self.geometry.planar_wrench(force, torque).f_y_n
-        self.filter.update(dt, np.array([f_y]))
-        self.last_wrench_ns = stamp
-
     def on_estimate(self, message) -> None:
         self.estimate = message
         self.estimate_ns = self.get_clock().now().nanoseconds
@@ -163,7 +148,7 @@ class GraspControllerNode(ros.Node):
         primitive = self._primitive()
         n_max = self._limits(primitive)[1] if primitive else float(default_params(Primitive.P1).n_max_n)
         phase = self.status.get("phase")
-        f_y = None if self.filter.value is None else float(self.filter.value[0])
+        f_y = None if self.wrench.value is None else float(self.wrench.value[0])
         fresh = lambda t, limit: t is not None and (now - t) * 1e-9 <= limit  # noqa: E731
         if phase in ("done", "failed"):
             return self._publish(self.grip_n, None, f_y)  # keep the grip the task ended with
@@ -171,7 +156,7 @@ class GraspControllerNode(ros.Node):
             phase == "executing" and primitive is not None
             and fresh(self.planner_ns, self.p["planner_timeout_s"])
             and fresh(self.estimate_ns, self.p["estimate_timeout_s"])
-            and fresh(self.last_wrench_ns, self.p["wrench_timeout_s"])
+            and self.wrench.age_s(now) <= self.p["wrench_timeout_s"]
             and self.f_d is not None and self.f_d > 0 and self.y_dot_d is not None and self.y_dot_d < 0
             and f_y is not None)
         if not runnable:

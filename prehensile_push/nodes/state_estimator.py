@@ -23,12 +23,11 @@ import numpy as np
 
 import prehensile_push.ros as ros
 from prehensile_push.core import (
-    ContactEstimator, EstimatorParams, Primitive, ProcessModel, WrenchLowPass, WrenchLowPassParams,
-    process_model_for,
+    ContactEstimator, EstimatorParams, Primitive, ProcessModel, process_model_for,
 )
 from prehensile_push.nodes._common import (
-    MOUNT_PARAMS, Param, TaskGeometry, mount_from, all_finite, declare, parse_status, quat_from_yaw_about_z, stamp_ns,
-    wrench_arrays,
+    MOUNT_PARAMS, FilteredPlanarWrench, Param, TaskGeometry, declare, mount_from, parse_status,
+    quat_from_yaw_about_z,
 )
 from prehensile_push.ros.runner import run_node
 
@@ -65,13 +64,12 @@ class StateEstimatorNode(ros.Node):
             contact_threshold_n=self.p["contact_threshold_n"]))
         self.get_logger().info(f"initial guess r_x = {r0 * 100:.1f} cm")
         self.geometry = TaskGeometry(mount_from(self.get_name(), self.p))
-        self.filter = WrenchLowPass(WrenchLowPassParams(self.p["filter_gamma_per_s"], size=3))
-        self.last_wrench_ns: int | None = None
+        self.wrench = FilteredPlanarWrench(self.geometry, self.p["filter_gamma_per_s"])
         self.model = ProcessModel.STATIC
         self.period_s = 1.0 / self.p["rate_hz"]
         self.state_pub = self.create_publisher(ros.PoseWithCovarianceStamped, "/object/state", 10)
         self.wrench_pub = self.create_publisher(ros.WrenchStamped, "/object/contact_wrench", 10)
-        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench", self.on_wrench, 50)
+        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench", self.wrench.on_wrench, 50)
         self.create_subscription(ros.PoseStamped, "/arm/pose", self.geometry.on_arm_pose, 10)
         self.create_subscription(ros.PoseStamped, "/surface/pose", self.geometry.on_surface,
                                  ros.qos_profile_latched)
@@ -89,19 +87,6 @@ class StateEstimatorNode(ros.Node):
         else:
             self.model = ProcessModel.STATIC
 
-    def on_wrench(self, message) -> None:
-        if not self.geometry.ready:
-            return
-        force, torque = wrench_arrays(message.wrench)
-        stamp = stamp_ns(message.header)
-        if not all_finite(force, torque):
-            return
-        dt = 1e-3 if self.last_wrench_ns is None else (stamp - self.last_wrench_ns) * 1e-9
-        if dt <= 0.0:
-            return
-        self.filter.update(dt, self.geometry.planar_wrench(force, torque).as_array())
-        self.last_wrench_ns = stamp
-
     def step(self) -> None:
         if not self.geometry.ready:
             return
@@ -111,8 +96,8 @@ class StateEstimatorNode(ros.Node):
             self.get_logger().error("gripping point at or below the surface: no estimate",
                                     throttle_duration_sec=1.0)
             return
-        wrench = self.filter.value
-        stale = self.last_wrench_ns is None or (now - self.last_wrench_ns) * 1e-9 > self.p["wrench_timeout_s"]
+        wrench = self.wrench.value
+        stale = self.wrench.age_s(now) > self.p["wrench_timeout_s"]
         f_x, f_y, tau = (math.nan, math.nan, math.nan) if wrench is None or stale else map(float, wrench)
         estimate = self.estimator.update(self.period_s, float(gripper[0]), float(gripper[1]),
                                          f_x, f_y, tau, self.model)

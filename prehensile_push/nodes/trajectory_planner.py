@@ -24,11 +24,11 @@ import numpy as np
 
 import prehensile_push.ros as ros
 from prehensile_push.core import (
-    P12Switch, Plan, PlanStep, Primitive, Progress, Unreachable, check_progress, default_params,
+    P12Switch, PlanStep, Primitive, Progress, Unreachable, check_progress, default_params,
     plan_primitives, sideways_velocity,
 )
 from prehensile_push.nodes._common import (
-    Param, TaskGeometry, all_finite, declare, pose_arrays, set_pose, status_text, yaw_from_quat_about_z,
+    Param, TaskGeometry, all_finite, declare, set_pose, status_text, yaw_from_quat_about_z,
 )
 from prehensile_push.ros.runner import run_node
 

@@ -17,7 +17,7 @@ default 2 ms); timers are not delayed by it.
 import os
 import time
 
-from cyclonedds.core import InstanceState, Listener, ReadCondition, SampleState, ViewState, WaitSet
+from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState, WaitSet
 from cyclonedds.domain import DomainParticipant
 from cyclonedds.pub import DataWriter
 from cyclonedds.qos import Policy, Qos
@@ -27,7 +27,7 @@ from cyclonedds._clayer import ddspy_take, ddspy_write
 
 from . import messages as msg
 from ._context import Context
-from .qos import QoSProfile, DurabilityPolicy, HistoryPolicy, ReliabilityPolicy, to_dds_qos
+from .qos import DurabilityPolicy, HistoryPolicy, QoSProfile, to_dds_qos
 
 #: Keeps DDS on the loopback interface unless the user opens it (README: "Networking").
 LOOPBACK_CONFIG = ("<CycloneDDS><Domain><General><Interfaces>"

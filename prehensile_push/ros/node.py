@@ -12,7 +12,7 @@ from typing import Any, Callable, Iterable
 
 from . import messages as msg
 from .parameters import (
-    Parameter, ParameterDescriptor, ParameterError, RosArguments, check_value, load_params_file,
+    Parameter, ParameterDescriptor, ParameterError, check_value, load_params_file,
     parse_ros_arguments,
 )
 from .qos import QoSProfile, as_profile, qos_profile_clock
