@@ -268,8 +268,7 @@ class SimWorld:
         self.applied_torque = np.zeros(3)
         self.user_force = None  # (force_world, point_world) for the next step only (tests, tools)
         self.user_torque = None
-        self.rod_v_prev, self.rod_w_prev = (0.0, 0.0, 0.0), (0.0, 0.0, 0.0)
-        self.palm_v_prev = (0.0, 0.0, 0.0)
+        self._link_v_prev, self._lv_reset = None, -1  # link velocities of the last step (link inertia)
         self._last_tip_normals, self._last_tip_depths = (0.0, 0.0), (0.0, 0.0)
         self._rod_state = None  # (pos, quat) after the last step
         self.rod_inertia = tuple(float(v) for v in self.rod_inertia_diag)
@@ -477,34 +476,31 @@ class SimWorld:
 
     def step(self) -> None:
         c = self.c
-        # perturbation windows and one-shot user forces on the rod
+        # perturbation windows and one-shot user forces on the rod; kept with their points of application
+        # (and pure torques) for the wrist wrench (_post_step)
         fx = fy = fz = 0.0
         t = self.time_s
         for pert in self.cfg.perturbations:
             if pert.start_s <= t < pert.start_s + pert.duration_s:
                 fx, fy, fz = fx + pert.force_world_n[0], fy + pert.force_world_n[1], fz + pert.force_world_n[2]
-        mom = [0.0, 0.0, 0.0]
+        ext = []  # (point, force) on the rod, world frame
+        tau_ext = (0.0, 0.0, 0.0)
         if self._rod_state is None:
             self._rod_state = p.getBasePositionAndOrientation(self.rod, physicsClientId=c)
-        rod_pos = self._rod_state[0]
         if fx or fy or fz:
-            P_ext = self.rod_tip_point()
+            P_ext = tuple(float(v) for v in self.rod_tip_point())
             p.applyExternalForce(self.rod, -1, [fx, fy, fz], list(P_ext), p.WORLD_FRAME, physicsClientId=c)
-            m = _cx((P_ext[0] - rod_pos[0], P_ext[1] - rod_pos[1], P_ext[2] - rod_pos[2]), (fx, fy, fz))
-            mom = [mom[0] + m[0], mom[1] + m[1], mom[2] + m[2]]
-        F_ext = (fx, fy, fz)
-        F_tot = F_ext
+            ext.append((P_ext, (fx, fy, fz)))
+        F_tot = (fx, fy, fz)
         if self.user_force is not None:
             F_user, P_user = self.user_force
             p.applyExternalForce(self.rod, -1, list(F_user), list(P_user), p.WORLD_FRAME, physicsClientId=c)
-            m = _cx((P_user[0] - rod_pos[0], P_user[1] - rod_pos[1], P_user[2] - rod_pos[2]), F_user)
-            mom = [mom[0] + m[0], mom[1] + m[1], mom[2] + m[2]]
+            ext.append((tuple(float(v) for v in P_user), tuple(float(v) for v in F_user)))
             F_tot = (fx + float(F_user[0]), fy + float(F_user[1]), fz + float(F_user[2]))
             self.user_force = None
         if self.user_torque is not None:
-            tau_ext = self.user_torque
+            tau_ext = tuple(float(v) for v in self.user_torque)
             p.applyExternalTorque(self.rod, -1, list(tau_ext), p.WORLD_FRAME, physicsClientId=c)
-            mom = [mom[0] + tau_ext[0], mom[1] + tau_ext[1], mom[2] + tau_ext[2]]
             self.user_torque = None
         # seed 003's viscous spinning damping about the grasp axis (grasp-internal: torque pair rod/palm)
         v_rod, w_rod = p.getBaseVelocity(self.rod, physicsClientId=c)
@@ -528,12 +524,11 @@ class SimWorld:
         self.gripper.control_step(self._last_tip_normals, self._last_tip_depths, self._stale,
                                   (st[fd[0]], st[fd[1]]))
 
-        self.rod_v_prev, self.rod_w_prev = v_rod, w_rod
         p.stepSimulation(physicsClientId=c)
         self.time_s += self.dt_s
-        self._post_step(F_tot, mom)
+        self._post_step(ext, tau_ext)
 
-    def _post_step(self, F_ext, mom_ext) -> None:
+    def _post_step(self, ext, tau_ext) -> None:
         c, dt = self.c, self.dt_s
         rod_pos, rod_q = self._rod_state = p.getBasePositionAndOrientation(self.rod, physicsClientId=c)
         v, w = p.getBaseVelocity(self.rod, physicsClientId=c)
@@ -559,64 +554,66 @@ class SimWorld:
         grip_table = self._table_contacts_of(self.robot)
         self.table_contacts = [(np.array(pt), np.array(f), lk) for pt, f, lk in rod_table]
 
-        # rod Newton–Euler: the grasp's wrench on the rod
-        R = _mat(rod_q)
-        I = self.rod_inertia
-        m_rod = self.rod_mass
-        vp, wp = self.rod_v_prev, self.rod_w_prev
-        dw = ((w[0] - wp[0]) / dt, (w[1] - wp[1]) / dt, (w[2] - wp[2]) / dt)
-        a = _mulT(R, dw)
-        Iw_dw = _mul(R, (I[0] * a[0], I[1] * a[1], I[2] * a[2]))
-        b = _mulT(R, w)
-        Iw_w = _mul(R, (I[0] * b[0], I[1] * b[1], I[2] * b[2]))
-        gyro = _cx(w, Iw_w)
+        # wrist wrench, quasi-static rod (sensors.py): what the rod exerts on the gripper is the sum of the
+        # other forces on the rod — table contacts, its weight, perturbations — with their moments
         g = self._g
-        Ft = [0.0, 0.0, 0.0]
-        Mt = [0.0, 0.0, 0.0]
-        for pt, f, _ in rod_table:
-            Ft[0] += f[0]
-            Ft[1] += f[1]
-            Ft[2] += f[2]
-            mm = _cx((pt[0] - rod_pos[0], pt[1] - rod_pos[1], pt[2] - rod_pos[2]), f)
-            Mt[0] += mm[0]
-            Mt[1] += mm[1]
-            Mt[2] += mm[2]
-        # F = −F_grasp→rod, T = −τ_grasp→rod (about the rod's centre of mass)
-        F = [-(m_rod * (v[i] - vp[i]) / dt - m_rod * g[i] - Ft[i] - F_ext[i]) for i in range(3)]
-        Tq = [-(Iw_dw[i] + gyro[i] - Mt[i] - mom_ext[i]) for i in range(3)]
         s_pos, s_quat = ls[self._i_ft][4], ls[self._i_ft][5]
-        # wrench on the gripper (everything beyond the sensor), about the sensor origin, world frame
-        r = (rod_pos[0] - s_pos[0], rod_pos[1] - s_pos[1], rod_pos[2] - s_pos[2])
-        mm = _cx(r, F)
-        Tq = [Tq[0] + mm[0], Tq[1] + mm[1], Tq[2] + mm[2]]
-        Fc = list(F)
+        sx, sy, sz = s_pos
+        m_rod = self.rod_mass
+        F = [m_rod * g[0], m_rod * g[1], m_rod * g[2]]
+        Tq = list(_cx((rod_pos[0] - sx, rod_pos[1] - sy, rod_pos[2] - sz), F))
+        for pt, f, _ in rod_table:
+            F[0] += f[0]
+            F[1] += f[1]
+            F[2] += f[2]
+            mm = _cx((pt[0] - sx, pt[1] - sy, pt[2] - sz), f)
+            Tq[0] += mm[0]
+            Tq[1] += mm[1]
+            Tq[2] += mm[2]
+        for pt, f in ext:
+            F[0] += f[0]
+            F[1] += f[1]
+            F[2] += f[2]
+            mm = _cx((pt[0] - sx, pt[1] - sy, pt[2] - sz), f)
+            Tq[0] += mm[0]
+            Tq[1] += mm[1]
+            Tq[2] += mm[2]
+        Tq[0] += tau_ext[0]
+        Tq[1] += tau_ext[1]
+        Tq[2] += tau_ext[2]
+        # gripper links touching the table (normally none)
         for pt, f, _ in grip_table:
-            Fc[0] += f[0]
-            Fc[1] += f[1]
-            Fc[2] += f[2]
-        self.arm.external_force = (Fc[0], Fc[1], Fc[2])  # drives the Cartesian compliance
-        # weights and inertia of the links beyond the sensor: Σ m_k(g − a) at the mass-weighted centre
-        palm_v = ls[self._i_palm][6]
-        if self.time_s > dt:
-            pv = self.palm_v_prev
-            ga = (g[0] - (palm_v[0] - pv[0]) / dt, g[1] - (palm_v[1] - pv[1]) / dt, g[2] - (palm_v[2] - pv[2]) / dt)
-        else:
-            ga = g
-        self.palm_v_prev = palm_v
-        M = self._beyond_M
-        cx = cy = cz = 0.0
-        for mk, stt in zip(self._beyond_m, ls):
-            com = stt[0]
-            cx += mk * com[0]
-            cy += mk * com[1]
-            cz += mk * com[2]
-        fw = (M * ga[0], M * ga[1], M * ga[2])
-        mm = _cx((cx - M * s_pos[0], cy - M * s_pos[1], cz - M * s_pos[2]), ga)
-        F = [Fc[0] + fw[0], Fc[1] + fw[1], Fc[2] + fw[2]]
-        Tq = [Tq[0] + mm[0], Tq[1] + mm[1], Tq[2] + mm[2]]
-        for pt, f, _ in grip_table:
-            mm = _cx((pt[0] - s_pos[0], pt[1] - s_pos[1], pt[2] - s_pos[2]), f)
-            Tq = [Tq[0] + mm[0], Tq[1] + mm[1], Tq[2] + mm[2]]
+            F[0] += f[0]
+            F[1] += f[1]
+            F[2] += f[2]
+            mm = _cx((pt[0] - sx, pt[1] - sy, pt[2] - sz), f)
+            Tq[0] += mm[0]
+            Tq[1] += mm[1]
+            Tq[2] += mm[2]
+        self.arm.external_force = (F[0], F[1], F[2])  # drives the Cartesian compliance
+        # weight and inertia of each link beyond the sensor, m_k·(g − a_k) at its centre of mass (a_k by
+        # differences of the links' own velocities: smooth, the bridge interpolates the commands)
+        lv_prev = self._link_v_prev
+        lv = [st[6] for st in ls]
+        first = lv_prev is None or self._lv_reset != self.arm.reset_count
+        inv_dt = 1.0 / dt
+        for k, (mk, st) in enumerate(zip(self._beyond_m, ls)):
+            if first:
+                ga = g
+            else:
+                v1, v0 = lv[k], lv_prev[k]
+                ga = (g[0] - (v1[0] - v0[0]) * inv_dt, g[1] - (v1[1] - v0[1]) * inv_dt,
+                      g[2] - (v1[2] - v0[2]) * inv_dt)
+            fk = (mk * ga[0], mk * ga[1], mk * ga[2])
+            com = st[0]
+            mm = _cx((com[0] - sx, com[1] - sy, com[2] - sz), fk)
+            F[0] += fk[0]
+            F[1] += fk[1]
+            F[2] += fk[2]
+            Tq[0] += mm[0]
+            Tq[1] += mm[1]
+            Tq[2] += mm[2]
+        self._link_v_prev, self._lv_reset = lv, self.arm.reset_count
         Rs = _mat(s_quat)
         f_s, t_s = _mulT(Rs, F), _mulT(Rs, Tq)
         self._true_wrench = (f_s, t_s)

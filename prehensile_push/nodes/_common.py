@@ -112,10 +112,14 @@ class TaskGeometry:
         position, quat = pose_arrays(message.pose)
         if not all_finite(position, quat) or np.linalg.norm(quat) < 0.5:
             return
+        rotation = quat_to_matrix(quat / np.linalg.norm(quat))
+        # The planar map depends on orientations only (t is fixed in the sensor frame), which
+        # stay put during a task: rebuild it only when the gripper turns.
+        if self.gripper_rotation_w is None or np.abs(rotation - self.gripper_rotation_w).max() > 1e-6:
+            self._planar_map = None
         self.gripper_position_w = position
-        self.gripper_rotation_w = quat_to_matrix(quat / np.linalg.norm(quat))
+        self.gripper_rotation_w = rotation
         self.arm_stamp_ns = stamp_ns(message.header)
-        self._planar_map = None
         if self.frame is None:
             self._rebuild()
 
@@ -154,9 +158,9 @@ class TaskGeometry:
     def planar_wrench_fast(self, wrench) -> np.ndarray:
         """(f_x, f_y, τ) of a geometry_msgs/Wrench in the sensor frame, for the 1 kHz paths.
 
-        The map is linear in the six wrench components and changes only with the arm pose
-        (100 Hz), so it is built by probing :meth:`planar_wrench` (the core's 4.6 and 4.25) with
-        unit wrenches once per pose, and applied as a 3×6 product per sample."""
+        The map is linear in the six wrench components and depends only on the gripper's and the
+        task frame's orientations, so it is built by probing :meth:`planar_wrench` (the core's 4.6
+        and 4.25) with unit wrenches when the gripper turns, and applied as a 3×6 product."""
         if self._planar_map is None:
             columns = []
             for i in range(6):
