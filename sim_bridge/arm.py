@@ -6,8 +6,8 @@ How it is realised in PyBullet, and why:
   multibody so the fingers ride on the wrist without a soft weld.
 - The PR2's real-time Cartesian pose controller is replaced by what it amounts to at 1 kHz: each step
   the commanded gripping-point pose (``l_gripper_tool_frame``) is turned into joint targets by
-  ``calculateInverseKinematics`` (damped least squares, null space pulled towards the current posture,
-  warm-started from the current joint state, so successive solutions are continuous), the targets are
+  ``calculateInverseKinematics`` (damped least squares, null space pulled towards the previous targets,
+  warm-started from them, so successive solutions are continuous: see below), the targets are
   clamped to the PR2 joint limits, and PyBullet's joint position motors track them with a velocity
   feed-forward (the IK solution's finite difference), which removes the lag of a pure position loop.
   The finger joints are not on the chain to the tool frame, so IK never touches them.
@@ -27,9 +27,20 @@ How it is realised in PyBullet, and why:
   13° behind the fingers; an instantaneous 20° step dropped it. With the tracker the rod's inertial
   torque stays below I·α_max ≈ 1·10⁻³ N·m and a smooth command (a slerp at ≤ 1 rad/s) is followed with
   a lag of at most ω²/(2α) ≈ 1°, caught up when the command stops.
+- The IK is warm-started from the *previous joint targets* (``currentPositions``), which are also its
+  null-space rest posture, not from the measured joints (``ik_seed_from_targets``). Why (measured): seeded
+  from the measured joints, the solution inherits the servo's tracking error (within the 1 µm residual
+  the solver stops at), the velocity feed-forward differentiates it, and the arm, pressing the rod on the
+  table, kept itself vibrating at 400–500 Hz (palm 1–2 m/s² rms, ≈ 1 N on the wrist reading). Seeded from
+  the targets, the solution depends on the target alone.
+- The compliance's force input passes a first-order low-pass (``compliance_force_filter_hz`` = 50 Hz):
+  the virtual mass (k/ω² ≈ 63 g) integrated explicitly against a force measured one step late is unstable
+  against a stiff environment — the rod–table damping (50 N·s/m: c·dt/m ≈ 0.8) and the anchored friction
+  in x — and ran a period-2 limit cycle through the table contact at f_y ≈ 0.75 N (contact present every
+  other step). The 20 Hz response below stays as it was (the lag adds ≈ 20° of phase at 20 Hz).
 - IK is solved only when its target (reference + compliance deflection) has moved by more than
   ``ik_tolerance_m``/``ik_tolerance_rad`` since the last solve; otherwise the joint targets are held
-  (a still arm costs no IK). The solver call is warm-started from the current joints as before.
+  (a still arm costs no IK).
 - Tracking error is the distance between the commanded and the actual gripping point.
 - The real PR2 arm is spring-counterbalanced; here the motors' effort limits are raised instead
   (see the URDF generator) so that gravity does not sag the arm.
@@ -102,6 +113,7 @@ class Arm:
         self._defl_v = [0.0, 0.0, 0.0]
         self._comp_m = self._comp_d = None
         self.external_force = (0.0, 0.0, 0.0)
+        self._f_filt = [0.0, 0.0, 0.0]
         # plain lists for the per-step calls (numpy conversions cost more than the calls themselves)
         self._lower_l, self._upper_l = [float(v) for v in self.lower], [float(v) for v in self.upper]
         self._ranges_l = [float(v) for v in self.ranges]
@@ -259,6 +271,11 @@ class Arm:
                 m = self._comp_m = k / wn ** 2
                 d = self._comp_d = 2 * self.cfg.compliance_damping_ratio * math.sqrt(k * m)
             fe = self.external_force
+            if self.cfg.compliance_force_filter_hz:
+                a = 1.0 - math.exp(-2.0 * math.pi * self.cfg.compliance_force_filter_hz * self.dt)
+                ff = self._f_filt
+                ff = self._f_filt = [ff[i] + a * (float(fe[i]) - ff[i]) for i in range(3)]
+                fe = ff
             dv, de = self._defl_v, self._defl
             dt = self.dt
             dv = [dv[i] + (float(fe[i]) - d * dv[i] - k * de[i]) / m * dt for i in range(3)]
@@ -279,15 +296,21 @@ class Arm:
         self._ik_target = target
         if q_all is None:
             q_all = [s[0] for s in p.getJointStates(self.body, self.dofs, physicsClientId=self.c)]
+        # warm start (and null-space rest posture) = the previous joint targets, not the measured joints: the
+        # solution then depends on the target only, never on the servo's tracking error (see the docstring)
+        seed = list(q_all)
+        prev = self._q_target_list
+        if self.cfg.ik_seed_from_targets:
+            for k, i in enumerate(self.arm_dof_pos):
+                seed[i] = prev[k]
         sol = p.calculateInverseKinematics(
             self.body, self.tool_link, [px, py, pz], list(self._ref_q),
             lowerLimits=self._lower_l, upperLimits=self._upper_l, jointRanges=self._ranges_l,
-            restPoses=list(q_all), maxNumIterations=self.cfg.ik_iterations, residualThreshold=self.cfg.ik_residual_m,
-            physicsClientId=self.c)
+            restPoses=seed, currentPositions=seed, maxNumIterations=self.cfg.ik_iterations,
+            residualThreshold=self.cfg.ik_residual_m, physicsClientId=self.c)
         lo, hi = self._lower_l, self._upper_l
         q_new = [min(max(sol[i], lo[i]), hi[i]) for i in self.arm_dof_pos]
         inv_dt = 1.0 / self.dt
-        prev = self._q_target_list
         v_ff = [(q_new[i] - prev[i]) * inv_dt for i in range(7)]
         self._q_target_list = q_new
         self.q_target = np.array(q_new)

@@ -57,7 +57,8 @@ class TableConfig:
     friction_anchor: bool = True  # Bullet frictionAnchor on the rod–table contacts (tip sticks; P2 works)
     # Soft rod–table contact (see world.py): rigid contact chatters (0 / 2f every other step) between the
     # stiff arm servo and the table; 5000 N/m with 50 N·s/m is smooth (measured; 3000/30 too, 10000/100
-    # and 5000/150 chatter). The rod sinks f/k: 0.15 mm at 0.75 N, 0.8 mm at 4 N.
+    # and 5000/150 chatter). The rod sinks f/k: 0.15 mm at 0.75 N, 0.8 mm at 4 N. (The chatter at 0.75 N
+    # that remained was the arm's compliance loop, fixed in arm.py: world.py.)
     contact_stiffness_n_m: Optional[float] = 5000.0  # None: rigid
     contact_damping_n_s_m: float = 50.0
     height_m: float = 0.45  # table top above the floor (the robot base is on the floor)
@@ -118,6 +119,12 @@ class ArmConfig:
     cartesian_stiffness_n_m: Optional[float] = 1000.0
     compliance_natural_hz: float = 20.0
     compliance_damping_ratio: float = 1.0
+    # first-order low-pass on the compliance's force input (arm.py: without it the explicit virtual mass
+    # oscillated through the table contact at low force); None: unfiltered
+    compliance_force_filter_hz: Optional[float] = 50.0
+    # warm-start the IK from the previous joint targets, not the measured joints (arm.py: the latter fed the
+    # servo's tracking error back into the targets and kept the arm vibrating in contact)
+    ik_seed_from_targets: bool = True
 
 
 @dataclass
@@ -137,6 +144,10 @@ class AtiConfig:
     drift_sigma_torque_nm: float = 0.002
     drift_tau_s: float = 60.0
     enabled_noise: bool = True
+    # the links' inertial wrench (−m·a of palm and fingers) passes a first-order low-pass at this cut-off
+    # (sensors.py: keeps the inertia of commanded motion, drops the arm servo's sub-µm 400–500 Hz jitter);
+    # None: unfiltered; 0: no inertia term (weights only)
+    inertia_filter_hz: Optional[float] = 10.0
 
 
 @dataclass

@@ -3,19 +3,37 @@
 The *true* wrench is computed in world.py from the physics, never from PyBullet's joint reaction
 forces (``enableJointForceTorqueSensor`` reports wrong values for multibodies, bullet3 #3204):
 
-    wrench on the sensor = Σ (external forces on everything beyond the sensor)
-                         = weight of palm, fingers and frames (known link masses and centres of mass)
-                         + what the rod exerts on the tips
-                         + any contact of the gripper links with the table (from getContactPoints).
+    wrench on the sensor = Σ (external forces on everything beyond the sensor, rod included)
+                         = the rod's other loads: the table contacts (getContactPoints, each force at its
+                           point), the rod's weight at its centre, perturbations and tool forces at their
+                           points (and pure torques)
+                         + weight of palm, fingers and frames (known link masses, each at its centre of mass)
+                         − their inertia Σ m_k·a_k (low-passed, below)
+                         + any contact of the gripper links with the table (normally none)
+  all moments about the sensor origin. The seed-003 viscous spin torque is a rod/palm pair: internal, it
+  cancels.
 
-What the rod exerts on the tips includes the tips' *spinning-friction torques*, which PyBullet's
-contact queries do not report. It is therefore reconstructed from the rod's own Newton–Euler balance:
-the rod is a single rigid body whose velocity change over the step is exactly the total impulse,
-so  F_grasp→rod = m·Δv/Δt − m·g − F_table − F_perturbation  and likewise for the torque about its centre
-of mass (I·Δω/Δt + ω×Iω minus the moments of table contacts and perturbations). The rod's reaction
-−F_grasp→rod acts on the gripper. Quasi-static consequence, as the method assumes: once the gripper's
-weight and the rod's weight are compensated, the wrist force equals the surface force on the rod.
-The gripper's own inertia (m·a of the palm) is included by finite differences of the palm velocity.
+Quasi-static rod (why, measured): the rod's mass is ~14 g, its inertial force at the speeds of the
+experiments is far below the sensor's resolution, so F_grasp→rod = −(F_table + m·g + F_ext) and the torque
+likewise from the table contact points and the perturbation point. A first model used the rod's full
+Newton–Euler balance instead (m·Δv/Δt, I·Δω/Δt by differences of the rod's velocities, minus the
+contacts). Its pieces come from different moments of the step: getContactPoints reports the impulse the
+solver applied this step next to the contact distance *after* it (−0.028 mm / force 0, +0.032 mm / force
+0.99 N in alternate steps), and any sub-µm vibration of the rod in the grasp becomes m·Δv/Δt. At
+f_y ≈ 0.75 N the rod and the arm ran a period-2 limit cycle (contact present every other step) and the
+per-sample f_y had a std of 20–48 N with the right mean; a γ = 30 1/s low-pass of it was biased (|f_x|/f_y
+outside the friction cone, the virtual measurement z off r_x by centimetres). The same quasi-static
+force also drives the arm's Cartesian compliance (arm.py), where the rod's m·Δv/Δt fed the oscillation.
+
+Link inertia: the links beyond the sensor (palm 0.58 kg, fingers 0.1 kg each) carry −m_k·a_k with a_k by
+differences of each link's velocity, through a first-order low-pass at ``inertia_filter_hz`` (10 Hz by
+default; None: unfiltered, 0: weights only). Unfiltered, the position-servoed arm's 400–500 Hz jitter
+(≈ 0.05 m/s², nanometres) adds ±0.04 N per sample and, through the compliance's 20 Hz response to
+friction events, up to 1 mm of z error after the controllers' filter; at 10 Hz that is < 0.2 mm, while
+the inertia of commanded (rate-limited) motion, e.g. a wrist turn, is kept with a 16 ms lag.
+Quasi-static consequence, as the method assumes: once the gripper's weight and the rod's weight are
+compensated, the wrist force equals the surface force on the rod sample by sample (up to the links'
+inertia), not only on average.
 
 Reading convention: the wrench that the tool side exerts on the sensor, in the sensor frame
 (``l_force_torque_link``: z along the approach axis out of the tool plate, x along the grasp axis

@@ -18,6 +18,13 @@ Scene (world frame, REP 103: x forward, y left, z up, SI units, quaternions xyzw
   smooth. It stands for the compliance the real system has there (rubber fingertips in shear, the
   cabinet); the rod sinks f/k into the table (0.15 mm at 0.75 N), and ground truth uses the actual contact
   point, so the truth includes it while an estimator assuming r_y = −y_g sees it as a bias of that size.
+  At the pivoting primitives' f_y ≈ 0.75 N the contact still chattered (present every other step, per-
+  sample wrench std 20–48 N on f_y) with 5000/50: that was not the contact but the arm's emulated
+  Cartesian compliance oscillating through it — a rigid arm gave a still contact (std 1e-12 N) with the
+  same table. Fixed in arm.py (IK seeded from the previous targets, a 50 Hz low-pass on the compliance's
+  force input) and by the quasi-static wrench (sensors.py); measured after: contact fraction 1.000 at
+  θ = −40…40°, per-sample f_y std 0.001–0.006 N. Lowering the table damping (10 N·s/m) alone, or the force
+  low-pass alone, did not remove the arm's jitter; the table parameters stay.
 - the Cartesian controller is compliant (arm.py): 1000 N/m, 20 Hz, critically damped.
 - gravity on (configurable), physics at 1 kHz, ``solver_iterations`` PGS iterations (the stiff grasp
   needs more than the default 50 to converge its friction impulses). 150 stays: Bullet does not warm-start
@@ -43,7 +50,8 @@ while in contact (force-weighted mean of the rod–table contact points), by the
 otherwise (the capsule's lower cap centre minus its radius along the normal — the point that will touch).
 The axis angle is reported beside it.
 
-Wrist wrench: see sensors.py (from the rod's Newton–Euler balance, contacts and known masses).
+Wrist wrench: see sensors.py (quasi-static rod: its table contacts, weight and perturbations with their
+points; the gripper links' weights and low-passed inertia).
 
 Seed 003's viscous spin torque (rod/palm pair) acts about the actual grasp axis (the tool's y); it used the
 task ẑ (the grasp axis projected on the surface), the same thing while the grasp axis is horizontal.
@@ -269,6 +277,10 @@ class SimWorld:
         self.user_force = None  # (force_world, point_world) for the next step only (tests, tools)
         self.user_torque = None
         self._link_v_prev, self._lv_reset = None, -1  # link velocities of the last step (link inertia)
+        fi = config.ati.inertia_filter_hz
+        self._inertia_on = fi is None or fi > 0.0  # None: unfiltered, 0: no inertia term
+        self._inertia_a = 1.0 if fi is None or fi <= 0.0 else 1.0 - float(np.exp(-2.0 * np.pi * fi * self.dt_s))
+        self._inertia = [0.0] * 6  # filtered inertial wrench of the links beyond the sensor (world, about it)
         self._last_tip_normals, self._last_tip_depths = (0.0, 0.0), (0.0, 0.0)
         self._rod_state = None  # (pos, quat) after the last step
         self.rod_inertia = tuple(float(v) for v in self.rod_inertia_diag)
@@ -531,7 +543,6 @@ class SimWorld:
     def _post_step(self, ext, tau_ext) -> None:
         c, dt = self.c, self.dt_s
         rod_pos, rod_q = self._rod_state = p.getBasePositionAndOrientation(self.rod, physicsClientId=c)
-        v, w = p.getBaseVelocity(self.rod, physicsClientId=c)
         ls = self._ls = p.getLinkStates(self.robot, self.beyond_links, computeLinkVelocity=1,
                                         computeForwardKinematics=1, physicsClientId=c)
         self._ls_reset = self.arm.reset_count
@@ -591,29 +602,52 @@ class SimWorld:
             Tq[1] += mm[1]
             Tq[2] += mm[2]
         self.arm.external_force = (F[0], F[1], F[2])  # drives the Cartesian compliance
-        # weight and inertia of each link beyond the sensor, m_k·(g − a_k) at its centre of mass (a_k by
-        # differences of the links' own velocities: smooth, the bridge interpolates the commands)
+        # weight of each link beyond the sensor at its centre of mass, and its inertia −m_k·a_k (a_k by
+        # differences of the link's own velocity), the inertial part through a first-order low-pass
+        # (``AtiConfig.inertia_filter_hz``): see sensors.py
         lv_prev = self._link_v_prev
-        lv = [st[6] for st in ls]
         first = lv_prev is None or self._lv_reset != self.arm.reset_count
         inv_dt = 1.0 / dt
+        Fi = [0.0, 0.0, 0.0]
+        Ti = [0.0, 0.0, 0.0]
+        lv = []
         for k, (mk, st) in enumerate(zip(self._beyond_m, ls)):
-            if first:
-                ga = g
-            else:
-                v1, v0 = lv[k], lv_prev[k]
-                ga = (g[0] - (v1[0] - v0[0]) * inv_dt, g[1] - (v1[1] - v0[1]) * inv_dt,
-                      g[2] - (v1[2] - v0[2]) * inv_dt)
-            fk = (mk * ga[0], mk * ga[1], mk * ga[2])
-            com = st[0]
-            mm = _cx((com[0] - sx, com[1] - sy, com[2] - sz), fk)
+            com, v1 = st[0], st[6]
+            lv.append(v1)
+            r_k = (com[0] - sx, com[1] - sy, com[2] - sz)
+            fk = (mk * g[0], mk * g[1], mk * g[2])
+            mm = _cx(r_k, fk)
             F[0] += fk[0]
             F[1] += fk[1]
             F[2] += fk[2]
             Tq[0] += mm[0]
             Tq[1] += mm[1]
             Tq[2] += mm[2]
+            if not first:
+                v0 = lv_prev[k]
+                fk = (-mk * (v1[0] - v0[0]) * inv_dt, -mk * (v1[1] - v0[1]) * inv_dt, -mk * (v1[2] - v0[2]) * inv_dt)
+                mm = _cx(r_k, fk)
+                Fi[0] += fk[0]
+                Fi[1] += fk[1]
+                Fi[2] += fk[2]
+                Ti[0] += mm[0]
+                Ti[1] += mm[1]
+                Ti[2] += mm[2]
         self._link_v_prev, self._lv_reset = lv, self.arm.reset_count
+        if self._inertia_on:
+            wi, ai = self._inertia, self._inertia_a
+            if first:
+                wi[:] = [0.0] * 6
+            else:
+                for i in range(3):
+                    wi[i] += ai * (Fi[i] - wi[i])
+                    wi[3 + i] += ai * (Ti[i] - wi[3 + i])
+            F[0] += wi[0]
+            F[1] += wi[1]
+            F[2] += wi[2]
+            Tq[0] += wi[3]
+            Tq[1] += wi[4]
+            Tq[2] += wi[5]
         Rs = _mat(s_quat)
         f_s, t_s = _mulT(Rs, F), _mulT(Rs, Tq)
         self._true_wrench = (f_s, t_s)

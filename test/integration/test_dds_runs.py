@@ -1,0 +1,36 @@
+"""Two of the thesis's experiments with every node in its own OS process over Cyclone DDS.
+
+Same accuracy bounds as in lockstep; timing is looser (the machine's load sets the real-time
+factor, and the nodes run on sim time, so that only slows the run down)."""
+import os
+import random
+
+import pytest
+
+from prehensile_push.launching.run import RunOptions, run_dds
+from prehensile_push.paths import scenario_file
+from prehensile_push.scenarios import load_scenario
+
+
+@pytest.fixture
+def own_domain(monkeypatch, tmp_path):
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(random.Random(os.getpid()).randint(100, 200)))
+    monkeypatch.delenv("CYCLONEDDS_URI", raising=False)
+    return tmp_path
+
+
+@pytest.mark.parametrize("name", ["p1_to_minus45", "estimate_theta_m20"])
+def test_experiment_over_dds(own_domain, name):
+    path = scenario_file(name)
+    result, _monitor = run_dds(load_scenario(path), str(path), RunOptions(log_dir=str(own_domain / "logs")))
+    logs = own_domain / "logs"
+    assert not result["nodes_exited"], {p.name: p.read_text()[-2000:] for p in logs.iterdir()}
+    assert not result["object_dropped"]
+    assert result["phase"] == "done", result["reason"]
+    assert result["estimate_error"]["l_mm"] <= 2.0 and result["estimate_error"]["theta_deg"] <= 1.0
+    for key, bound in (("l_mm", 2.0), ("theta_deg", 1.0)):
+        assert result["error"].get(key, 0.0) <= bound
+    assert result["success"]
+    # Every node ran at its rate in sim time (1 kHz streams may lose a few samples to batching).
+    assert result["loop_rate_hz"]["admittance_controller"] == pytest.approx(100.0, rel=0.05)
+    assert result["loop_rate_hz"]["grasp_controller"] == pytest.approx(50.0, rel=0.05)
