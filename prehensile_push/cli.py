@@ -2,6 +2,7 @@
 
     prehensile-push run NODE [--ros-args ...]      like `ros2 run prehensile_push NODE`
     prehensile-push launch --scenario FILE ...     the whole system (see `launch --help`)
+    prehensile-push batch [SCENARIO ...] --seeds … many runs in lockstep, one table
     prehensile-push bag info|record|play ...       rosbag2-compatible MCAP bags
     prehensile-push replay BAG --node NODE ...     feed a bag into a node offline
     prehensile-push bench transport|replay         print measured numbers
@@ -47,6 +48,9 @@ def main(argv: list[str] | None = None) -> int:
     if command == "launch":
         from .launching.cli import launch_main
         return launch_main(rest)
+    if command == "batch":
+        from .launching.batch import batch_main
+        return batch_main(rest)
     if command == "bag":
         from .bags.cli import bag_main
         return bag_main(rest)

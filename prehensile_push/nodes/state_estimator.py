@@ -83,7 +83,10 @@ class StateEstimatorNode(ros.Node):
         except ValueError:
             primitive = None
         if status.get("phase") == "executing" and primitive is not None:
-            self.model = process_model_for(primitive, bool(status.get("p1_phase")))
+            try:  # the planner's choice, which knows where the friction cone is
+                self.model = ProcessModel(status["model"])
+            except (KeyError, ValueError):
+                self.model = process_model_for(primitive, bool(status.get("p1_phase")))
         else:
             self.model = ProcessModel.STATIC
 

@@ -24,7 +24,7 @@ import numpy as np
 
 import prehensile_push.ros as ros
 from prehensile_push.core import (
-    P12Switch, PlanStep, Primitive, Progress, Unreachable, check_progress, default_params,
+    P12Switch, PlanStep, Primitive, ProcessModel, Progress, Unreachable, check_progress, default_params,
     plan_primitives, sideways_velocity,
 )
 from prehensile_push.nodes._common import (
@@ -90,6 +90,7 @@ class TrajectoryPlannerNode(ros.Node):
         self.orientation = None
         self.x_dot_d = 0.0
         self.last_status = ""
+        self.process_model = ProcessModel.STATIC
         self.period_s = 1.0 / self.p["rate_hz"]
         self.pose_pub = self.create_publisher(ros.PoseStamped, "/planner/pose_desired", 10)
         self.twist_pub = self.create_publisher(ros.TwistStamped, "/planner/twist_desired", 10)
@@ -145,7 +146,8 @@ class TrajectoryPlannerNode(ros.Node):
         primitive = self._active_primitive()
         fields = {"phase": self.phase, "primitive": primitive.value if primitive else None,
                   "reason": self.reason, "plan": [s.primitive.value for s in self.plan],
-                  "step": self.step_index, "p1_phase": bool(self.switch and self.switch.in_p1)}
+                  "step": self.step_index, "p1_phase": bool(self.switch and self.switch.in_p1),
+                  "model": self.process_model.value}
         if self.phase == "executing" and self.step_index < len(self.plan):
             step = self.plan[self.step_index]
             fields["goal"] = {"l_m": step.l_goal_m, "theta_rad": step.theta_goal_rad}
@@ -176,6 +178,7 @@ class TrajectoryPlannerNode(ros.Node):
 
     def _end(self, phase: str, reason: str) -> None:
         self.phase, self.reason = phase, reason
+        self.process_model = ProcessModel.STATIC
         (self.get_logger().info if phase == "done" else self.get_logger().error)(f"task {phase}: {reason}")
 
     # -- the plan ----------------------------------------------------------------------------
@@ -323,9 +326,22 @@ class TrajectoryPlannerNode(ros.Node):
             x_dot_d, _model = self.switch.update(theta_hat)
         elif step.primitive is Primitive.P2:
             x_dot_d = sideways_velocity(theta_hat, step.theta_goal_rad, params.x_dot_d_m_per_s)
+        self.process_model = self._model_for(step.primitive, theta_hat)
         self.x_d += x_dot_d * self.period_s
         self._publish_set_points(x_dot_d, params.y_dot_d_m_per_s, params.f_d_y_n)
         self._publish_status()
+
+    def _model_for(self, primitive: Primitive, theta_hat: float) -> ProcessModel:
+        """The estimator's process model for what the rod is doing now (4.27–4.29).
+
+        Beyond the friction cone (|θ| > α = atan μ_s) the tip cannot stick, so during P2 / the P2
+        phase of P1+2 the rod pivots under the normal force (P1's physics) before the sideways
+        motion is switched off at the thesis's −30°: the pivoting model (l fixed) follows it;
+        the sliding model (tip fixed) would let l̂ run off (measured: 20 mm during the jump)."""
+        pivoting = primitive is Primitive.P1 or (self.switch is not None and self.switch.in_p1)
+        if primitive in (Primitive.P2, Primitive.P1_2) and abs(theta_hat) > math.atan(self.p["surface_mu"]):
+            pivoting = True
+        return ProcessModel.PIVOTING if pivoting else ProcessModel.SLIDING
 
 
 def pose_arrays_from_geometry(geometry: TaskGeometry) -> np.ndarray:
