@@ -11,7 +11,7 @@ import shutil
 import sys
 from pathlib import Path
 
-from .reader import BagError, bag_info
+from .reader import BagError, info_or_report
 
 BAG_USAGE = """usage: prehensile-push bag COMMAND ...
 
@@ -35,13 +35,8 @@ def info_main(argv: list[str] | None = None) -> int:
                                      description="Summarise a rosbag2 MCAP bag.")
     parser.add_argument("bag", help="bag directory or .mcap file")
     args = parser.parse_args(argv)
-    try:
-        info = bag_info(args.bag)
-    except BagError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"error: {args.bag}: {exc.strerror or exc}", file=sys.stderr)
+    info = info_or_report(args.bag)
+    if info is None:
         return 2
     print(info)
     return 0
@@ -100,13 +95,8 @@ def replay_main(argv: list[str] | None = None) -> int:
     parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
     out = Path(args.output) if args.output else default_output(args.bag, args.node)
-    try:
-        info = bag_info(args.bag)
-    except BagError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"error: {args.bag}: {exc.strerror or exc}", file=sys.stderr)
+    info = info_or_report(args.bag)
+    if info is None:
         return 2
     if args.overwrite and out.exists():
         if not _looks_like_bag_dir(out):

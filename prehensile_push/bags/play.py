@@ -17,7 +17,7 @@ import time
 import warnings
 
 from . import contract
-from .reader import BagError, bag_info, read_messages
+from .reader import info_or_report, read_messages
 
 DEFAULT_CLOCK_HZ = 1000.0
 
@@ -44,13 +44,8 @@ def play_main(argv: list[str] | None = None) -> int:
         parser.error("--clock HZ must be > 0")
     if args.delay < 0:
         parser.error("--delay must be >= 0")
-    try:
-        info = bag_info(args.bag)
-    except BagError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
-        print(f"error: {args.bag}: {exc.strerror or exc}", file=sys.stderr)
+    info = info_or_report(args.bag)
+    if info is None:
         return 2
     if info.truncated:
         print(f"warning: {info.path}: file is truncated ({info.truncation_note}); playing the "

@@ -374,3 +374,16 @@ def read_messages(path: str | Path, topics: Iterable[str] | None = None, *,
                 warnings.warn(text, BagTruncatedWarning, stacklevel=2)
     finally:
         bag.close()
+
+
+def info_or_report(path) -> "BagInfo | None":
+    """bag_info for the command-line tools: on an unreadable bag, print one ``error:`` line to
+    stderr (no traceback) and return None; the caller exits with 2."""
+    import sys
+    try:
+        return bag_info(path)
+    except BagError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+    except OSError as exc:
+        print(f"error: {path}: {exc.strerror or exc}", file=sys.stderr)
+    return None
