@@ -50,6 +50,7 @@ class Perturbation:
 class Scenario:
     name: str
     length_m: float = 0.30
+    section: str = "auto"  # auto: square for sliding (S), round for the pivots (see sim_bridge)
     material: Material = field(default_factory=Material)
     surface_mu: float = 0.21
     initial_l_m: float = 0.156
@@ -71,7 +72,7 @@ class Scenario:
             "gamma": self.material.gamma}
         return {
             "name": self.name,
-            "object": {"length_m": self.length_m, "material": material},
+            "object": {"length_m": self.length_m, "material": material, "section": self.section},
             "surface": {"mu": self.surface_mu},
             "initial": {"l_m": self.initial_l_m, "theta_deg": math.degrees(self.initial_theta_rad)},
             "goal": {"l_m": self.goal_l_m,
@@ -110,7 +111,10 @@ def parse_scenario(document: Any, source: str = "<scenario>") -> Scenario:
                                       "perturbations", "seed", "timeout_s", "tolerances"})
     w = lambda key: f"{source}: {key}"  # noqa: E731
     name = str(top.get("name") or Path(source).stem)
-    obj = _mapping(w("object"), top.get("object"), {"length_m", "material"})
+    obj = _mapping(w("object"), top.get("object"), {"length_m", "material", "section"})
+    section = str(obj.get("section", "auto"))
+    if section not in ("auto", "round", "square"):
+        raise ScenarioError(f"{w('object.section')}: '{section}' is not one of auto, round, square")
     length = _number(w("object.length_m"), obj.get("length_m", 0.30), 0.05, 1.0, "m")
     raw_material = obj.get("material", "wood")
     if isinstance(raw_material, str):
@@ -160,7 +164,7 @@ def parse_scenario(document: Any, source: str = "<scenario>") -> Scenario:
     if isinstance(seed, bool) or not isinstance(seed, int):
         raise ScenarioError(f"{w('seed')}: expected an integer, got {seed!r}")
     return Scenario(
-        name=name, length_m=length, material=material, surface_mu=mu,
+        name=name, length_m=length, section=section, material=material, surface_mu=mu,
         initial_l_m=l0, initial_theta_rad=math.radians(th0),
         goal_l_m=l_d, goal_theta_rad=None if th_d is None else math.radians(th_d),
         primitive=primitive, perturbations=tuple(perturbations),

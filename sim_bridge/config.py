@@ -43,10 +43,29 @@ MATERIALS = {
 
 @dataclass
 class RodConfig:
-    """A thin capsule rod (a cylinder with hemispherical ends: the rounded tip removes the corner-contact
-    bias between the contact vector r and the rod axis, MEASURED.md)."""
+    """A thin rod with a rounded (hemispherical) lower tip: the rounded tip removes the corner-contact bias
+    between the contact vector r and the rod axis (MEASURED.md).
+
+    ``section`` is its cross-section where the fingertips hold it:
+    - "square": a 2r × 2r square bar (length L − 2r, centred) with flat faces towards the fingertips and a
+      sphere of radius r at its lower end (a fixed link: the table contact; tip to tip still L). A sphere tip
+      on a flat face pushes along the face normal wherever it touches it, so the pinch is neutral to a
+      sideways shift of the rod. Used for the sliding primitive (scenario_world.py). OPEN (measured, not yet good enough to be the default): at the
+      pivoting primitives' 0.75 N the rod–table wrench is noisier than the capsule's (per-sample f_x std
+      0.06–0.08 N at θ = −40° and 0° against 0.004 N; Bullet reports two contact points for the one sphere),
+      so test_low_force_push's 1 mm bound on z fails at those angles (1.1–1.25 mm), and a 20° wrist turn across
+      the grasp axis leaves it 3.2° out of the grasp plane (capsule: < 1.5°).
+    - "round": a capsule (cylinder with hemispherical ends). Pinched between two spherical tips it is
+      *unstable* sideways while it slides in the grasp (world.py, squeeze-out): each tip pushes along the
+      line of centres, so a sideways offset δ of the rod gives a force 2N·δ/(R_tip + r) that pushes it further
+      out, and while the rod slips along its axis, Coulomb friction resists a sideways motion only with the
+      slip's sideways share, not with a stiffness — the offset grows by e every ≈ μ_g·(R_tip + r) of slide
+      (Coulomb estimate 12 mm for wood; 6–8 mm measured, 3.5 mm for PLA). Sliding S drops the rod after a
+      few centimetres (test_sliding.py). The default, for the pivoting primitives (calibrated with it).
+    """
     length_m: float = 0.22  # overall, tip to tip
-    radius_m: float = 0.005  # 1 cm diameter
+    radius_m: float = 0.005  # half-width of the section (square) / radius (round): 1 cm across
+    section: str = "round"  # "round" (capsule) or "square" (the sliding scenarios)
     mass_kg: Optional[float] = None  # None: from the material's density
 
 
@@ -204,7 +223,10 @@ class WorldConfig:
         if self.rod.mass_kg is not None:
             return self.rod.mass_kg
         r, L = self.rod.radius_m, self.rod.length_m
-        vol = np.pi * r * r * (L - 2 * r) + 4.0 / 3.0 * np.pi * r ** 3
+        if self.rod.section == "square":  # bar of length L − 2r centred on the rod + the tip's lower hemisphere
+            vol = 4.0 * r * r * (L - 2 * r) + 2.0 / 3.0 * np.pi * r ** 3
+        else:
+            vol = np.pi * r * r * (L - 2 * r) + 4.0 / 3.0 * np.pi * r ** 3
         return float(vol * self.material_preset().density_kg_m3)
 
     def noiseless(self) -> "WorldConfig":

@@ -27,13 +27,17 @@ def world_config(scenario: Scenario) -> WorldConfig:
         MATERIALS[material_name] = Material(
             "custom", density_kg_m3=MATERIALS["wood"].density_kg_m3, tip_mu_g=material.mu_grip,
             torsion_coeff=material.mu_torsion_m, torsion_gamma=material.gamma)
+    sliding = uses_sliding(scenario)
     config = WorldConfig(
-        rod=RodConfig(length_m=scenario.length_m),
+        # sliding: a square section where the tips hold it — a round rod squeezes out of the two spherical
+        # tips while it slides in the grasp and drops (config.RodConfig, test_sliding.py)
+        rod=RodConfig(length_m=scenario.length_m, section=(
+            ("square" if sliding else "round") if scenario.section == "auto" else scenario.section)),
         material=material_name,
         table=TableConfig(mu_s=scenario.surface_mu),
         initial_l_m=scenario.initial_l_m,
         initial_theta_rad=scenario.initial_theta_rad,
-        gripper_vs_normal_rad=S_GRIPPER_VS_NORMAL_RAD if uses_sliding(scenario) else 0.0,
+        gripper_vs_normal_rad=S_GRIPPER_VS_NORMAL_RAD if sliding else 0.0,
         seed=scenario.seed,
     )
     # Perturbations are given in the task frame; the world applies them in world coordinates.

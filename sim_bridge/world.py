@@ -12,6 +12,17 @@ Scene (world frame, REP 103: x forward, y left, z up, SI units, quaternions xyzw
   the table (so the rod's tip sticks on it: without it the tip creeps along with a sideways-moving
   gripper, MEASURED.md, and P2 does not happen) and on the fingertips (see gripper.py for why not on the
   rod, and how the tips' anchored contacts are refreshed).
+- squeeze-out (measured, the S failure): a capsule pinched between the two spherical tips is unstable
+  sideways while it slides in the grasp — each tip pushes along the line of centres, so an offset δ of the
+  rod from the tips' line gives 2N·δ/(R_tip + r) outwards, and during the axial slip Coulomb friction
+  resists a sideways motion only with the slip's sideways share. The offset grew by e every 6–8 mm of slide
+  (3.5 mm for PLA; the Coulomb estimate μ_g·(R_tip + r) = 12 mm), independent of N, gripper tilt, gravity
+  and arm compliance; at 1 N the rod tilted and dropped after ≈ 5 cm. Not a solver artefact, but the
+  geometry; the sliding scenarios therefore use a rod of square section where it is held (flat faces to the
+  tips, neutral), with a sphere as its tip (``RodConfig.section``; test_sliding.py). It is a fixed link of
+  the rod, not a child of a compound shape: as a compound child the anchored table contact stick–slipped
+  (f_x ±μ_s·f_y). Set a link's friction in its own changeDynamics call: sent together with the damping
+  arguments it was silently ignored (the tip kept Bullet's 0.5, so the table pair got μ_s/2).
 - the rod–table contact is soft (``TableConfig.contact_stiffness_n_m`` = 5000 N/m, 50 N·s/m): with a rigid
   contact between a stiff position-servoed arm and a rigid table the contact force chattered between 0
   and 2f every other step, and a 1 kHz or 100 Hz force loop on it limit-cycled (measured); 5000/50 is
@@ -247,21 +258,56 @@ class SimWorld:
         g_pos, _ = self.arm.tool_pose()
 
         # --- rod ----------------------------------------------------------------------------------------
-        seg = rc.length_m - 2 * rc.radius_m
-        col = p.createCollisionShape(p.GEOM_CAPSULE, radius=rc.radius_m, height=seg, physicsClientId=c)
-        vis = p.createVisualShape(p.GEOM_CAPSULE, radius=rc.radius_m, length=seg,
-                                  rgbaColor=[0.8, 0.6, 0.3, 1] if config.material == "wood" else [0.2, 0.5, 0.9, 1],
-                                  physicsClientId=c)
-        rod_pos, rod_quat = self._rod_placement(g_pos, l0, th0)
-        self.rod = p.createMultiBody(self.rod_mass, col, vis, list(rod_pos), list(rod_quat), physicsClientId=c)
-        p.changeDynamics(self.rod, -1, lateralFriction=1.0, spinningFriction=0.0, rollingFriction=0.0,
-                         linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
+        rgba = [0.8, 0.6, 0.3, 1] if config.material == "wood" else [0.2, 0.5, 0.9, 1]
+        self.rod_section = rc.section
+        self._tip_link = None  # square section: the link index of the rounded tip
+        self._rod_com_z = 0.0  # centre of mass on the rod axis (rod frame z, from the geometric centre)
+        if rc.section == "square":
+            # a 2r × 2r bar (the base, centred: from the lower sphere's centre to r short of the top end) with
+            # a sphere of radius r as a fixed link at its lower end: the rounded tip. Its faces ±x, ±y (rod
+            # frame) face the tips: _rod_placement puts the rod's y on the grasp axis. Two collision objects,
+            # not a compound shape: with the sphere as an offset child of a compound, the anchored rod–table
+            # contact stick–slipped (f_x ±μ_s·f_y every few steps at θ = −20°, measured), a single shape did not.
+            r, L = rc.radius_m, rc.length_m
+            self._bar_half = (r, r, L / 2.0 - r)
+            self._bar_centre_z = 0.0
+            m_tip = min(self.rod_mass * 0.5, config.material_preset().density_kg_m3 * 2.0 / 3.0 * np.pi * r ** 3)
+            m_bar = self.rod_mass - m_tip
+            self._rod_com_z = -m_tip * (L / 2 - r) / self.rod_mass
+            col = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(self._bar_half), physicsClientId=c)
+            vis = p.createVisualShape(p.GEOM_BOX, halfExtents=list(self._bar_half), rgbaColor=rgba, physicsClientId=c)
+            col_tip = p.createCollisionShape(p.GEOM_SPHERE, radius=r, physicsClientId=c)
+            vis_tip = p.createVisualShape(p.GEOM_SPHERE, radius=r, rgbaColor=rgba, physicsClientId=c)
+            rod_pos, rod_quat = self._rod_placement(g_pos, l0, th0)
+            self.rod = p.createMultiBody(
+                m_bar, col, vis, list(rod_pos), list(rod_quat),
+                linkMasses=[m_tip], linkCollisionShapeIndices=[col_tip], linkVisualShapeIndices=[vis_tip],
+                linkPositions=[[0, 0, -(L / 2 - r)]], linkOrientations=[[0, 0, 0, 1]],
+                linkInertialFramePositions=[[0, 0, 0]], linkInertialFrameOrientations=[[0, 0, 0, 1]],
+                linkParentIndices=[0], linkJointTypes=[p.JOINT_FIXED], linkJointAxis=[[0, 0, 1]],
+                physicsClientId=c)
+            self._tip_link = 0
+        elif rc.section == "round":
+            seg = rc.length_m - 2 * rc.radius_m
+            col = p.createCollisionShape(p.GEOM_CAPSULE, radius=rc.radius_m, height=seg, physicsClientId=c)
+            vis = p.createVisualShape(p.GEOM_CAPSULE, radius=rc.radius_m, length=seg, rgbaColor=rgba,
+                                      physicsClientId=c)
+            rod_pos, rod_quat = self._rod_placement(g_pos, l0, th0)
+            self.rod = p.createMultiBody(self.rod_mass, col, vis, list(rod_pos), list(rod_quat), physicsClientId=c)
+        else:
+            raise ValueError(f"RodConfig.section must be 'square' or 'round', not {rc.section!r}")
+        rod_parts = [-1] if self._tip_link is None else [-1, self._tip_link]
+        p.changeDynamics(self.rod, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
+        for part in rod_parts:  # (a link's friction is ignored when sent together with the damping)
+            p.changeDynamics(self.rod, part, lateralFriction=1.0, spinningFriction=0.0, rollingFriction=0.0,
+                             physicsClientId=c)
         di = p.getDynamicsInfo(self.rod, -1, physicsClientId=c)
         self.rod_inertia_diag = np.array(di[2])
         # only the fingertips and the table touch the rod
         for j in range(-1, p.getNumJoints(self.robot, physicsClientId=c)):
             if j not in self.gripper.finger_links:
-                p.setCollisionFilterPair(self.robot, self.rod, j, -1, 0, physicsClientId=c)
+                for part in rod_parts:
+                    p.setCollisionFilterPair(self.robot, self.rod, j, part, 0, physicsClientId=c)
 
         # --- sensors ------------------------------------------------------------------------------------
         self.ati = AtiMini45(config.ati, self.rng, self.dt_s)
@@ -326,6 +372,13 @@ class SimWorld:
         d = np.linalg.norm(a)
         u = a / d
         centre = g + u * (d - (self.rod_length / 2 - self.rod_radius))
+        if self.rod_section == "square":
+            # rod frame: z along the axis (upwards, away from the tip: the sphere link sits at −z), y on the
+            # grasp axis (the bar shows its flat faces to the fingertips), x = y × z
+            zl = -u
+            yl = self.T[:, 2] - np.dot(self.T[:, 2], zl) * zl
+            yl /= np.linalg.norm(yl)
+            return centre, _quat_from_matrix(np.column_stack([_cross(yl, zl), yl, zl]))
         z = np.array([0.0, 0.0, 1.0])
         axis = _cross(z, u)
         s = np.linalg.norm(axis)
@@ -432,11 +485,20 @@ class SimWorld:
             seg = self.rod_length / 2 - self.rod_radius
             ls = self._ls
             geo = []
-            for k in self._i_tipf:  # actual normal: tip centre minus the closest point of the rod's axis
+            square = self.rod_section == "square"
+            for k in self._i_tipf:
                 cen = ls[k][4]
                 d = (cen[0] - rod_pos[0], cen[1] - rod_pos[1], cen[2] - rod_pos[2])
-                t = min(max(d[0] * u[0] + d[1] * u[1] + d[2] * u[2], -seg), seg)
-                e = (d[0] - u[0] * t, d[1] - u[1] * t, d[2] - u[2] * t)
+                if square:  # actual normal: tip centre minus the closest point of the bar (rod frame)
+                    hx, hy, hz = self._bar_half
+                    dl = _mulT(R, d)
+                    dz = dl[2] - self._bar_centre_z
+                    el = (dl[0] - min(max(dl[0], -hx), hx), dl[1] - min(max(dl[1], -hy), hy),
+                          dz - min(max(dz, -hz), hz))
+                    e = _mul(R, el)
+                else:  # actual normal: tip centre minus the closest point of the rod's axis
+                    t = min(max(d[0] * u[0] + d[1] * u[1] + d[2] * u[2], -seg), seg)
+                    e = (d[0] - u[0] * t, d[1] - u[1] * t, d[2] - u[2] * t)
                 en = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) ** 0.5 or 1.0
                 geo.append((e[0] / en, e[1] / en, e[2] / en))
             cos_tol = self._cos_normal_tol
@@ -572,7 +634,11 @@ class SimWorld:
         sx, sy, sz = s_pos
         m_rod = self.rod_mass
         F = [m_rod * g[0], m_rod * g[1], m_rod * g[2]]
-        Tq = list(_cx((rod_pos[0] - sx, rod_pos[1] - sy, rod_pos[2] - sz), F))
+        rc = rod_pos
+        if self._rod_com_z:
+            Rr, zc = _mat(rod_q), self._rod_com_z
+            rc = (rod_pos[0] + Rr[0][2] * zc, rod_pos[1] + Rr[1][2] * zc, rod_pos[2] + Rr[2][2] * zc)
+        Tq = list(_cx((rc[0] - sx, rc[1] - sy, rc[2] - sz), F))
         for pt, f, _ in rod_table:
             F[0] += f[0]
             F[1] += f[1]
@@ -684,7 +750,8 @@ class SimWorld:
         states = p.getLinkStates(self.robot, self.beyond_links, physicsClientId=self.c)
         items = [(m, np.array(st[0])) for m, st in zip(self.beyond_mass, states)]
         if include_rod:
-            items.append((self.rod_mass, self.rod_pose()[0]))
+            pos, q = self.rod_pose()
+            items.append((self.rod_mass, pos + _rot(q)[:, 2] * self._rod_com_z))
         for m, com in items:
             F += m * self.gravity
             T += _cross(com - s_pos, m * self.gravity)
