@@ -77,7 +77,9 @@ def main():
            '  <material name="white"><color rgba="0.9 0.9 0.9 1"/></material>\n',
            '  <material name="dark"><color rgba="0.2 0.2 0.2 1"/></material>\n',
            '  <material name="orange"><color rgba="1.0 0.55 0.1 1"/></material>\n']
-    out.append('  <link name="base_link">\n' + visual("box", (0.6, 0.6, 0.3), (0, 0, 0.2), "grey") + '  </link>\n')
+    # The base is fixed; an inertial keeps Bullet from warning about it on every load.
+    out.append('  <link name="base_link">\n' + inertial(50.0) + visual("box", (0.6, 0.6, 0.3), (0, 0, 0.2), "grey")
+               + '  </link>\n')
     out.append('  <link name="torso_lift_link">\n' + inertial(10.0) +
                visual("box", (0.3, 0.3, 0.6), (-0.05, 0, -0.3), "white") + '  </link>\n')
     out.append(f'  <joint name="torso_lift_joint" type="fixed"><parent link="base_link"/><child link="torso_lift_link"/>'

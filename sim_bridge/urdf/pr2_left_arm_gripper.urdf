@@ -6,6 +6,7 @@
   <material name="dark"><color rgba="0.2 0.2 0.2 1"/></material>
   <material name="orange"><color rgba="1.0 0.55 0.1 1"/></material>
   <link name="base_link">
+    <inertial><origin xyz="0 0 0"/><mass value="50"/><inertia ixx="0.0208333" ixy="0" ixz="0" iyy="0.0208333" iyz="0" izz="0.0208333"/></inertial>
     <visual><origin xyz="0 0 0.2" rpy="0 0 0"/><geometry><box size="0.6 0.6 0.3"/></geometry><material name="grey"/></visual>
   </link>
   <link name="torso_lift_link">
