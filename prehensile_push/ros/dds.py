@@ -25,7 +25,7 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds._clayer import ddspy_take, ddspy_write
 
-from . import messages as msg
+from . import fast_cdr, messages as msg
 from ._context import Context
 from .qos import DurabilityPolicy, HistoryPolicy, QoSProfile, to_dds_qos
 
@@ -64,9 +64,10 @@ class _Publisher:
         self.context, self.node = context, node
         self.writer = DataWriter(context.participant, context.topic(topic_name, msg_type),
                                  qos=to_dds_qos(qos))
+        self.encode = fast_cdr.encoder(msg_type)
 
     def publish(self, message) -> None:
-        self.writer.write(message)
+        self.publish_raw(self.encode(message))
 
     def publish_raw(self, data: bytes) -> None:
         """Write already-serialised CDR (bag play): no decode/encode round trip."""
@@ -90,6 +91,7 @@ class _Subscription:
                                  context.topic(subscription.topic_name, subscription.msg_type),
                                  qos=to_dds_qos(subscription.qos_profile))
         self.condition = ReadCondition(self.reader, _ANY)
+        self.decode = fast_cdr.decoder(subscription.msg_type)
         context.waitset.attach(self.condition)
 
     def take(self, out: list, max_samples: int) -> None:
@@ -106,7 +108,7 @@ class _Subscription:
             sub.callback(data)
             return
         try:
-            message = sub.msg_type.deserialize(data)
+            message = self.decode(data)
         except Exception as exc:  # a malformed message never kills the subscriber
             sub.malformed_count += 1
             sub.node.get_logger().warning(

@@ -14,6 +14,7 @@ simultaneous timers fire in (due time, node creation, timer creation) order.
 """
 from collections import deque
 
+from . import fast_cdr
 from .qos import DurabilityPolicy, HistoryPolicy, compatible
 from ._context import Context
 
@@ -29,11 +30,12 @@ class _Topic:
 class _Publisher:
     def __init__(self, context: "InprocContext", topic: _Topic, qos) -> None:
         self.context, self.topic, self.qos = context, topic, qos
+        self.encode = fast_cdr.encoder(topic.msg_type)
         latched = qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
         self.history: deque | None = deque(maxlen=qos.depth) if latched else None
 
     def publish(self, message) -> None:
-        sample = _Sample(message.serialize(), self.topic.msg_type)
+        sample = _Sample(self.encode(message), self.topic.msg_type)
         if self.history is not None:
             self.history.append(sample)
         for sub in self.topic.subscriptions:
@@ -67,7 +69,7 @@ class _Sample:
 
     def message(self):
         if self._decoded is None:
-            self._decoded = self.msg_type.deserialize(self.data)
+            self._decoded = fast_cdr.decoder(self.msg_type)(self.data)
         return self._decoded
 
 

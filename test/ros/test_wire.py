@@ -5,7 +5,7 @@ from hypothesis import given, settings, strategies as st
 from rosbags.typesys import Stores, get_typestore
 from rosbags.typesys.base import Nodetype
 
-from prehensile_push.ros import messages as msg
+from prehensile_push.ros import fast_cdr, messages as msg
 
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
@@ -86,7 +86,10 @@ def test_bytes_equal_rosbags_cdr_and_round_trip(typename):
         assert data[:4] == b"\x00\x01\x00\x00"  # plain CDR, little endian
         expected = TYPESTORE.serialize_cdr(to_rosbags(typename, values), typename)
         assert bytes(expected) == data
-        decoded = msg.MESSAGE_TYPES[typename].deserialize(data)
+        cls = msg.MESSAGE_TYPES[typename]
+        assert fast_cdr.encoder(cls)(ours) == data  # the hand-written 1 kHz codecs, and the rest
+        assert fast_cdr.decoder(cls)(data).serialize() == data
+        decoded = cls.deserialize(data)
         # uint8 arrays decode as bytes rather than lists: compare through the wire form.
         assert decoded.serialize() == data
         decoded_values = TYPESTORE.deserialize_cdr(data, typename)
@@ -106,3 +109,9 @@ def test_defaults_match_ros():
     assert len(msg.PoseWithCovariance().covariance) == 36
     assert len(msg.Gid().data) == 16
     assert msg.JointState().name == []
+
+
+def test_fast_codec_rejects_a_truncated_wrench():
+    data = fast_cdr.encode_wrench_stamped(msg.WrenchStamped())
+    with pytest.raises(Exception):
+        fast_cdr.decode_wrench_stamped(data[:20])
