@@ -130,7 +130,7 @@ def bench_main(argv: list[str]) -> int:
     if args.what == "replay":
         from .bags.bench import bench_replay
         return bench_replay(args.bag)
-    batch = os.environ.get("PREHENSILE_PUSH_DDS_BATCH_MS", "2")
+    batch = os.environ.get("PREHENSILE_PUSH_DDS_BATCH_MS", "5")
     print(f"WrenchStamped at {RATE_HZ:.0f} Hz, two processes, {args.duration:.0f} s each, "
           f"batch period {batch} ms")
     result = bench_transport(args.duration)

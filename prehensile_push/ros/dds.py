@@ -12,7 +12,7 @@ executor blocks on a waitset until data or the next timer, takes everything pend
 reader, delivers it in source-timestamp order (each message to its callback, in order, up to the
 queue depth — rclpy's semantics), fires due timers, and then does not wait on data again for
 ``batch_period_s``. The added delivery latency is at most that period (``PREHENSILE_PUSH_DDS_BATCH_MS``,
-default 2 ms); timers are not delayed by it.
+default 5 ms; 2 ms cost 25 % more CPU across the stack); timers are not delayed by it.
 """
 import os
 import time
@@ -130,7 +130,7 @@ class DdsContext(Context):
         super().__init__(global_args)
         configure_network()
         if batch_period_s is None:
-            batch_period_s = float(os.environ.get("PREHENSILE_PUSH_DDS_BATCH_MS", "2")) / 1000.0
+            batch_period_s = self.default_batch_period_s()
         if not 0.0 <= batch_period_s <= 0.1:
             raise ValueError(f"DDS batch period must be 0–100 ms, got {batch_period_s * 1e3} ms")
         self.batch_period_s = batch_period_s
@@ -146,6 +146,11 @@ class DdsContext(Context):
                   qos=to_dds_qos(_DISCOVERY_QOS)),
             qos=to_dds_qos(_DISCOVERY_QOS))
         self.delivered = 0
+
+    @staticmethod
+    def default_batch_period_s() -> float:
+        """PREHENSILE_PUSH_DDS_BATCH_MS (default 5 ms), in seconds."""
+        return float(os.environ.get("PREHENSILE_PUSH_DDS_BATCH_MS", "5")) / 1000.0
 
     def wall_time_ns(self) -> int:
         return time.time_ns()

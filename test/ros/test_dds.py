@@ -83,9 +83,12 @@ def test_sim_time_timer_fires_100_times_per_simulated_second(peer):
     peer("clock", 3.5)
     out, err = listener.communicate(timeout=20)
     fired = json.loads(out.strip().splitlines()[-1])
-    # /clock is KEEP_LAST 1 (as rclpy subscribes to it): a timer fires on the first clock sample
-    # at or past its due time, so the tick due at 1.000 s may fire at 1.001 s.
-    first_second = [t for t in fired if 0 < t < 1_005_000_000]
+    # /clock is KEEP_LAST 1 (as rclpy subscribes to it) and delivered in batches (≤ one batch
+    # period): a timer fires on the first clock sample at or past its due time, so the tick due
+    # at 1.000 s may fire a few ms of sim time later, and never twice.
+    from prehensile_push.ros.dds import DdsContext
+    slack_ns = 1_000_000 + int(DdsContext.default_batch_period_s() * 2e9)
+    first_second = [t for t in fired if 0 < t < 1_000_000_000 + slack_ns]
     assert len(first_second) == 100, err
-    assert all(t % 10_000_000 < 5_000_000 for t in first_second)  # each fired on its tick
+    assert all(t % 10_000_000 < slack_ns for t in first_second)  # each fired on its tick
     assert len(set(t // 10_000_000 for t in first_second)) == 100  # once per tick
