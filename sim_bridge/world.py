@@ -77,6 +77,7 @@ released and left to settle; only then does the clock start (``time_s`` = 0).
 """
 import os
 from dataclasses import dataclass
+from itertools import chain
 from typing import List, Tuple
 
 import numpy as np
@@ -639,15 +640,8 @@ class SimWorld:
             Rr, zc = _mat(rod_q), self._rod_com_z
             rc = (rod_pos[0] + Rr[0][2] * zc, rod_pos[1] + Rr[1][2] * zc, rod_pos[2] + Rr[2][2] * zc)
         Tq = list(_cx((rc[0] - sx, rc[1] - sy, rc[2] - sz), F))
-        for pt, f, _ in rod_table:
-            F[0] += f[0]
-            F[1] += f[1]
-            F[2] += f[2]
-            mm = _cx((pt[0] - sx, pt[1] - sy, pt[2] - sz), f)
-            Tq[0] += mm[0]
-            Tq[1] += mm[1]
-            Tq[2] += mm[2]
-        for pt, f in ext:
+        # table contacts on the rod, external pushes, and gripper links touching the table (normally none)
+        for pt, f in chain(((pt, f) for pt, f, _ in rod_table), ext, ((pt, f) for pt, f, _ in grip_table)):
             F[0] += f[0]
             F[1] += f[1]
             F[2] += f[2]
@@ -658,15 +652,6 @@ class SimWorld:
         Tq[0] += tau_ext[0]
         Tq[1] += tau_ext[1]
         Tq[2] += tau_ext[2]
-        # gripper links touching the table (normally none)
-        for pt, f, _ in grip_table:
-            F[0] += f[0]
-            F[1] += f[1]
-            F[2] += f[2]
-            mm = _cx((pt[0] - sx, pt[1] - sy, pt[2] - sz), f)
-            Tq[0] += mm[0]
-            Tq[1] += mm[1]
-            Tq[2] += mm[2]
         self.arm.external_force = (F[0], F[1], F[2])  # drives the Cartesian compliance
         # weight of each link beyond the sensor at its centre of mass, and its inertia −m_k·a_k (a_k by
         # differences of the link's own velocity), the inertial part through a first-order low-pass
