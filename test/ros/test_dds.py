@@ -85,10 +85,9 @@ def test_sim_time_timer_fires_100_times_per_simulated_second(peer):
     fired = json.loads(out.strip().splitlines()[-1])
     # /clock is KEEP_LAST 1 (as rclpy subscribes to it) and delivered in batches (≤ one batch
     # period): a timer fires on the first clock sample at or past its due time, so the tick due
-    # at 1.000 s may fire a few ms of sim time later, and never twice.
+    # at k·10 ms may fire a few ms of sim time later — but once per tick, and before the next one.
     from prehensile_push.ros.dds import DdsContext
-    slack_ns = 1_000_000 + int(DdsContext.default_batch_period_s() * 2e9)
-    first_second = [t for t in fired if 0 < t < 1_000_000_000 + slack_ns]
-    assert len(first_second) == 100, err
-    assert all(t % 10_000_000 < slack_ns for t in first_second)  # each fired on its tick
-    assert len(set(t // 10_000_000 for t in first_second)) == 100  # once per tick
+    lag_ns = min(9_000_000, 1_000_000 + int(DdsContext.default_batch_period_s() * 1.5e9))
+    ticks = [t // 10_000_000 for t in fired if t > 0]
+    assert ticks[:100] == list(range(1, 101)), err  # 100 firings in the first simulated second
+    assert all(t - (t // 10_000_000) * 10_000_000 < lag_ns for t in fired[:100] if t > 0)
