@@ -111,10 +111,7 @@ def play_main(argv: list[str] | None = None) -> int:
         return 0
     finally:
         if ctx is not None:
-            try:
-                ros.shutdown(ctx)
-            except Exception:
-                pass
+            ros.try_shutdown(ctx)
         for s, handler in previous.items():
             signal.signal(s, handler)
 

@@ -198,10 +198,7 @@ def record_main(argv: list[str] | None = None) -> int:
             print(f"recorded {recorder.message_count} message(s) into {recorder.bag_dir}",
                   file=sys.stderr, flush=True)
         if context is not None:
-            try:
-                ros.shutdown(context)
-            except Exception:
-                pass
+            ros.try_shutdown(context)
         for s, handler in previous.items():
             signal.signal(s, handler)
     return 0
