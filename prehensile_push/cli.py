@@ -10,7 +10,13 @@
 import sys
 from importlib import metadata
 
+from . import backend
+
 DISTRIBUTION = "prehensile_push"
+
+#: Commands that run on our own layer (the lockstep executor or our Cyclone DDS layer) whatever the
+#: shell: in a sourced ROS 2 shell they interoperate with rclpy nodes over DDS, they do not use rclpy.
+OUR_LAYER_COMMANDS = ("launch", "batch", "bag", "replay", "bench")
 
 
 def node_executables() -> dict[str, metadata.EntryPoint]:
@@ -43,6 +49,15 @@ def main(argv: list[str] | None = None) -> int:
         print(__doc__)
         return 0 if argv else 2
     command, rest = argv[0], argv[1:]
+    if command in OUR_LAYER_COMMANDS:
+        try:
+            backend.choose("dds")  # our layer; the in-process executor is picked by init(backend=)
+        except backend.BackendError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
+        if backend.rclpy_available():
+            print(f"note: rclpy found; `prehensile-push {command}` runs on prehensile_push's own "
+                  "DDS/in-process layer (ROS 2 wire-compatible), not on rclpy", file=sys.stderr)
     if command == "run":
         return _run(rest)
     if command == "launch":

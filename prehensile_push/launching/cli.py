@@ -13,8 +13,13 @@ def launch_main(argv: list[str]) -> int:
         prog="prehensile-push launch",
         description="Run the simulated system on a scenario (config/scenarios/*.yaml or your own).")
     parser.add_argument("--scenario", required=True, help="scenario file, or a name in config/scenarios")
-    parser.add_argument("--backend", choices=["dds", "inproc"], default="dds",
-                        help="dds: one OS process per node over Cyclone DDS; inproc: lockstep in one process")
+    parser.add_argument("--backend", choices=["dds", "inproc", "rclpy"], default="dds",
+                        help="dds: one OS process per node over Cyclone DDS; inproc: lockstep in one "
+                             "process; rclpy: one process per node on real rclpy (a sourced ROS 2 "
+                             "shell; this process watches over our DDS layer)")
+    parser.add_argument("--rclpy-nodes", default="",
+                        help="with --backend dds: comma-separated nodes to run on real rclpy instead "
+                             "(a mixed system), e.g. sim_bridge,state_estimator")
     parser.add_argument("--results", help="write the results JSON here")
     parser.add_argument("--plot", help="write the thesis-style plot (PNG) here")
     parser.add_argument("--seed", type=int, help="override the scenario's seed")
@@ -30,11 +35,32 @@ def launch_main(argv: list[str]) -> int:
     except ScenarioError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    from prehensile_push.system import SYSTEM
     from .run import RunOptions, run_dds, run_inproc
+    executables = [spec.executable for spec in SYSTEM]
+    rclpy_nodes = tuple(executables) if args.backend == "rclpy" else tuple(
+        name.strip() for name in args.rclpy_nodes.split(",") if name.strip())
+    unknown = sorted(set(rclpy_nodes) - set(executables))
+    if unknown:
+        print(f"error: --rclpy-nodes: no node {', '.join(unknown)}; nodes: {', '.join(executables)}",
+              file=sys.stderr)
+        return 2
+    if rclpy_nodes:
+        from prehensile_push.backend import rclpy_available
+        if args.backend == "inproc":
+            print("error: --rclpy-nodes needs --backend dds (rclpy nodes are separate processes)",
+                  file=sys.stderr)
+            return 2
+        if not rclpy_available():
+            print("error: --backend rclpy / --rclpy-nodes need rclpy: source a ROS 2 Jazzy "
+                  "setup.bash first", file=sys.stderr)
+            return 2
     options = RunOptions(backend=args.backend, seed=args.seed, gui=args.gui, camera_dir=args.camera_dir,
-                         record=args.record,
+                         record=args.record, rclpy_nodes=rclpy_nodes,
                          log_dir=str(Path(args.results).with_suffix("")) + "_logs" if args.results else None)
-    print(f"running '{scenario.name}' on the {args.backend} backend "
+    where = args.backend + (f" (on rclpy: {', '.join(rclpy_nodes)})" if rclpy_nodes and
+                            args.backend != "rclpy" else "")
+    print(f"running '{scenario.name}' on the {where} backend "
           f"(timeout {scenario.timeout_s:.0f} s simulated)…", flush=True)
     if args.backend == "inproc":
         result, monitor = run_inproc(scenario, str(path), options)

@@ -16,6 +16,8 @@ import prehensile_push.ros as ros
 from prehensile_push.scenarios import Scenario
 from prehensile_push.system import SYSTEM, NodeSpec
 
+from prehensile_push.ros.discovery import discovery_range_in_use
+
 from .monitor import RunMonitor
 from .results import compute_results
 
@@ -30,6 +32,7 @@ class RunOptions:
     kill_at_s: dict[str, float] = field(default_factory=dict)       # executable -> sim time it dies
     record: str | None = None                                       # bag directory
     log_dir: str | None = None                                      # dds: node logs
+    rclpy_nodes: tuple[str, ...] = ()                               # dds: these run on real rclpy
 
 
 def scenario_parameters(scenario: Scenario, scenario_path: str, options: RunOptions) -> dict[str, dict]:
@@ -111,6 +114,9 @@ def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
     log_dir = Path(options.log_dir or "results/logs")
     log_dir.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, PREHENSILE_PUSH_BACKEND="dds", PYTHONUNBUFFERED="1")
+    # Every process of the run discovers the others the same way: rclpy children would otherwise
+    # take ROS's SUBNET default while our processes take LOCALHOST (ros/discovery.py).
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", discovery_range_in_use())
     children: dict[str, subprocess.Popen] = {}
     context = ros.init([], backend="dds")
     monitor = RunMonitor(scenario, context=context, use_global_arguments=False)
@@ -125,7 +131,9 @@ def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
             children[spec.executable] = subprocess.Popen(
                 [sys.executable, "-m", "prehensile_push.cli", "run", spec.executable,
                  *spec.ros_arguments(params.get(spec.executable))],
-                stdout=log, stderr=subprocess.STDOUT, env=env)
+                stdout=log, stderr=subprocess.STDOUT,
+                env=dict(env, PREHENSILE_PUSH_BACKEND="rclpy")
+                if spec.executable in options.rclpy_nodes else env)
         pending_kills = dict(options.kill_at_s)
         wall_limit = 60.0 + 4.0 * scenario.timeout_s
         died: list[str] = []
@@ -146,7 +154,11 @@ def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
             return monitor.finished() or time.monotonic() - started > wall_limit or "sim_bridge" in died
         context.spin(until=until)
         wall = time.monotonic() - started
-        result = compute_results(scenario, monitor, wall, "dds")
+        on_rclpy = [spec.executable for spec in SYSTEM if spec.executable in options.rclpy_nodes]
+        label = "rclpy" if len(on_rclpy) == len(SYSTEM) else ("mixed" if on_rclpy else "dds")
+        result = compute_results(scenario, monitor, wall, label)
+        result["node_backends"] = {spec.executable: "rclpy" if spec.executable in on_rclpy else "dds"
+                                   for spec in SYSTEM}
         cpu = {name: _cpu_seconds(child.pid) for name, child in children.items()}
         result["cpu_percent"] = {name: round(100.0 * c / wall, 1) for name, c in cpu.items() if c is not None}
         result["nodes_exited"] = died

@@ -1,6 +1,7 @@
 """The one module nodes import ROS from: Node, init/spin/shutdown, QoS profiles, message classes.
 
-Backend, chosen once per process by ``PREHENSILE_PUSH_BACKEND`` (``auto`` by default):
+Backend, chosen once per process by ``PREHENSILE_PUSH_BACKEND`` (``auto`` by default; read
+in ``prehensile_push.backend``, the one place):
 
 - ``rclpy``: real ROS 2 (a Jazzy machine). Everything here is rclpy's own and the message classes
   are the ROS packages'. ``auto`` picks it whenever rclpy is importable.
@@ -10,23 +11,9 @@ Backend, chosen once per process by ``PREHENSILE_PUSH_BACKEND`` (``auto`` by def
 ``dds`` and ``inproc`` share the message classes and Node; ``init(backend=...)`` picks between
 them at run time.
 """
-import os
+from prehensile_push.backend import BACKEND_ENV, requested, uses_rclpy  # noqa: F401
 
-BACKEND_ENV = "PREHENSILE_PUSH_BACKEND"
-
-
-def _rclpy_available() -> bool:
-    try:
-        import rclpy  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-_requested = os.environ.get(BACKEND_ENV, "auto")
-if _requested not in ("auto", "rclpy", "dds", "inproc"):
-    raise ImportError(f"{BACKEND_ENV} must be auto, rclpy, dds or inproc, not {_requested!r}")
-USING_RCLPY = _requested == "rclpy" or (_requested == "auto" and _rclpy_available())
+USING_RCLPY = uses_rclpy(requested())
 
 if USING_RCLPY:
     from ._rclpy_backend import *  # noqa: F401,F403

@@ -1,6 +1,7 @@
 """init/spin/shutdown and the exported names for our two backends (dds, inproc)."""
-import os
 import sys
+
+from prehensile_push.backend import requested
 
 from . import _context
 from .messages import (  # noqa: F401  (re-exported for node code)
@@ -21,6 +22,11 @@ from .qos import (  # noqa: F401
 from .time import Clock, Duration, Time  # noqa: F401
 
 BACKEND = "ours"
+PARAMETER_ERRORS = (ParameterError,)
+
+
+class ExternalShutdownException(Exception):
+    """rclpy raises this from spin() on SIGTERM/SIGINT shutdown; our executors return instead."""
 
 
 def init(args: list[str] | None = None, *, backend: str | None = None, context=None):
@@ -29,7 +35,7 @@ def init(args: list[str] | None = None, *, backend: str | None = None, context=N
     backend: 'dds' or 'inproc' (default: $PREHENSILE_PUSH_BACKEND, else 'dds')."""
     if context is None:
         ros_args, _ = parse_ros_arguments(list(sys.argv[1:] if args is None else args))
-        chosen = backend or os.environ.get("PREHENSILE_PUSH_BACKEND", "dds")
+        chosen = backend or requested()
         if chosen in ("auto", "dds"):
             from .dds import DdsContext
             context = DdsContext(ros_args)
@@ -85,7 +91,7 @@ __all__ = [
     "init", "ok", "spin", "spin_once", "shutdown", "try_shutdown", "get_default_context",
     "Node", "Publisher", "Subscription", "Timer", "Time", "Duration", "Clock",
     "Parameter", "ParameterDescriptor", "FloatingPointRange", "IntegerRange", "ParameterType",
-    "ParameterError",
+    "ParameterError", "PARAMETER_ERRORS", "ExternalShutdownException",
     "QoSProfile", "ReliabilityPolicy", "DurabilityPolicy", "HistoryPolicy",
     "qos_profile_sensor_data", "qos_profile_system_default", "qos_profile_latched",
     "Bool", "Float64", "Header", "String", "JointState", "Point", "Pose", "PoseStamped",

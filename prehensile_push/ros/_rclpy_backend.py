@@ -10,7 +10,8 @@ from rcl_interfaces.msg import (  # noqa: F401
 )
 from rclpy.clock import Clock  # noqa: F401
 from rclpy.duration import Duration  # noqa: F401
-from rclpy.exceptions import ParameterException as ParameterError  # noqa: F401
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException  # noqa: F401
 from rclpy.node import Node  # noqa: F401
 from rclpy.parameter import Parameter  # noqa: F401
 from rclpy.publisher import Publisher  # noqa: F401
@@ -27,7 +28,35 @@ from std_msgs.msg import Bool, Float64, Header, String  # noqa: F401
 from tf2_msgs.msg import TFMessage  # noqa: F401
 
 BACKEND = "rclpy"
-init = rclpy.init
+
+#: Every deliberate configuration error, and rclpy's own (range, type, undeclared): what
+#: ``runner.run_node`` turns into a one-line message and exit code 2.
+PARAMETER_ERRORS = (ParameterException,)
+
+
+class ParameterError(ParameterException):
+    """Our one-argument configuration error, as an rclpy ParameterException.
+
+    rclpy's ParameterException takes (error_msg, parameters) and prints ``msg: parameters``;
+    our messages already name the node and parameter, so the second argument is optional.
+    """
+
+    def __init__(self, message: str, parameters=None) -> None:
+        Exception.__init__(self, message if parameters is None else f"{message}: {parameters}")
+
+
+def init(args=None, *, context=None, domain_id=None, backend: str | None = None, **kwargs):
+    """rclpy.init, refusing a request for another backend with the reason (not a TypeError)."""
+    if backend not in (None, "rclpy", "auto"):
+        from prehensile_push.backend import BackendError
+        raise BackendError(
+            f"this process runs on real rclpy (a ROS 2 shell); backend {backend!r} needs "
+            "prehensile_push.backend.choose() before prehensile_push.ros is imported, or "
+            "PREHENSILE_PUSH_BACKEND=dds|inproc")
+    rclpy.init(args=args, context=context, domain_id=domain_id, **kwargs)
+    return context if context is not None else rclpy.get_default_context()
+
+
 ok = rclpy.ok
 spin = rclpy.spin
 spin_once = rclpy.spin_once
@@ -41,7 +70,7 @@ __all__ = [
     "init", "ok", "spin", "spin_once", "shutdown", "try_shutdown", "get_default_context",
     "Node", "Publisher", "Subscription", "Timer", "Time", "Duration", "Clock",
     "Parameter", "ParameterDescriptor", "FloatingPointRange", "IntegerRange", "ParameterType",
-    "ParameterError",
+    "ParameterError", "PARAMETER_ERRORS", "ExternalShutdownException",
     "QoSProfile", "ReliabilityPolicy", "DurabilityPolicy", "HistoryPolicy",
     "qos_profile_sensor_data", "qos_profile_system_default", "qos_profile_latched",
     "Bool", "Float64", "Header", "String", "JointState", "Point", "Pose", "PoseStamped",

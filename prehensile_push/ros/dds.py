@@ -18,7 +18,7 @@ import os
 import time
 
 from cyclonedds.core import InstanceState, ReadCondition, SampleState, ViewState, WaitSet
-from cyclonedds.domain import DomainParticipant
+from cyclonedds.domain import Domain, DomainParticipant
 from cyclonedds.pub import DataWriter
 from cyclonedds.qos import Policy, Qos
 from cyclonedds.sub import DataReader
@@ -26,22 +26,31 @@ from cyclonedds.topic import Topic
 from cyclonedds._clayer import ddspy_take, ddspy_write
 
 from . import fast_cdr, messages as msg
+from .discovery import cyclone_uri
 from ._context import Context
 from .qos import DurabilityPolicy, HistoryPolicy, QoSProfile, to_dds_qos
+from .type_hashes import TYPE_HASHES
 
-#: Keeps DDS on the loopback interface unless the user opens it (README: "Networking").
-LOOPBACK_CONFIG = ("<CycloneDDS><Domain><General><Interfaces>"
-                   "<NetworkInterface address=\"127.0.0.1\"/>"
-                   "</Interfaces></General></Domain></CycloneDDS>")
 _ANY = SampleState.Any | ViewState.Any | InstanceState.Any
 _DISCOVERY_QOS = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 def configure_network() -> None:
-    """Loopback only by default; PREHENSILE_PUSH_DDS_NETWORK=1 (or an explicit CYCLONEDDS_URI) opens it."""
-    if os.environ.get("CYCLONEDDS_URI") or os.environ.get("PREHENSILE_PUSH_DDS_NETWORK") == "1":
+    """Create this process's DDS domain with ROS 2's discovery settings (discovery.py), once.
+
+    As rmw_cyclonedds_cpp does, the domain is created explicitly with our fragment followed by the
+    user's ``CYCLONEDDS_URI``; the environment is left as it was, so child processes compute
+    their own settings from the same variables.
+    """
+    did = domain_id()
+    if did in _domains:
         return
-    os.environ["CYCLONEDDS_URI"] = LOOPBACK_CONFIG
+    uri = cyclone_uri()
+    _domains[did] = Domain(did, uri) if uri else None
+
+
+#: domain id -> the Domain entity holding its configuration (kept alive for the process).
+_domains: dict[int, Domain | None] = {}
 
 
 def domain_id() -> int:
@@ -59,11 +68,21 @@ def _gid(entity) -> msg.Gid:
     return msg.Gid(data=list(entity.guid.bytes))
 
 
+def _endpoint_qos(qos, msg_type: type, user_data: str = ""):
+    """The profile's DDS QoS with rmw's USER_DATA: ``[serviceid=…;|clientid=…;]typehash=RIHS01_…;``."""
+    dds_qos = to_dds_qos(qos)
+    hash_ = TYPE_HASHES.get(msg.ros_type_name(msg_type))
+    user_data += f"typehash={hash_};" if hash_ else ""
+    return Qos(Policy.Userdata(user_data.encode()), base=dds_qos) if user_data else dds_qos
+
+
 class _Publisher:
-    def __init__(self, context: "DdsContext", node, topic_name: str, msg_type: type, qos) -> None:
+    def __init__(self, context: "DdsContext", node, topic_name: str, msg_type: type, qos,
+                 wire_name: str | None = None, user_data: str = "") -> None:
         self.context, self.node = context, node
-        self.writer = DataWriter(context.participant, context.topic(topic_name, msg_type),
-                                 qos=to_dds_qos(qos))
+        self.writer = DataWriter(context.participant,
+                                 context.topic(topic_name, msg_type, wire_name),
+                                 qos=_endpoint_qos(qos, msg_type, user_data))
         self.encode = fast_cdr.encoder(msg_type)
 
     def publish(self, message) -> None:
@@ -84,12 +103,14 @@ class _Publisher:
 
 
 class _Subscription:
-    def __init__(self, context: "DdsContext", subscription) -> None:
+    def __init__(self, context: "DdsContext", subscription, wire_name: str | None = None,
+                 user_data: str = "") -> None:
         self.context, self.subscription = context, subscription
         self.node = subscription.node
-        self.reader = DataReader(context.participant,
-                                 context.topic(subscription.topic_name, subscription.msg_type),
-                                 qos=to_dds_qos(subscription.qos_profile))
+        self.reader = DataReader(
+            context.participant,
+            context.topic(subscription.topic_name, subscription.msg_type, wire_name),
+            qos=_endpoint_qos(subscription.qos_profile, subscription.msg_type, user_data))
         self.condition = ReadCondition(self.reader, _ANY)
         self.decode = fast_cdr.decoder(subscription.msg_type)
         context.waitset.attach(self.condition)
@@ -155,11 +176,12 @@ class DdsContext(Context):
     def wall_time_ns(self) -> int:
         return time.time_ns()
 
-    def topic(self, name: str, msg_type: type) -> Topic:
-        topic = self._topics.get(name)
+    def topic(self, name: str, msg_type: type, wire_name: str | None = None) -> Topic:
+        # ROS topic /a/b is DDS topic rt/a/b; services give their rq/…Request, rr/…Reply names.
+        wire_name = wire_name or "rt" + name
+        topic = self._topics.get(wire_name)
         if topic is None:
-            # ROS topic /a/b is DDS topic rt/a/b.
-            topic = self._topics[name] = Topic(self.participant, "rt" + name, msg_type)
+            topic = self._topics[wire_name] = Topic(self.participant, wire_name, msg_type)
         elif topic.data_type is not msg_type:
             raise TypeError(f"topic {name} already carries {topic.data_type.__name__}")
         return topic
@@ -175,14 +197,16 @@ class DdsContext(Context):
         self._entities.pop(id(node), None)
         self._announce()
 
-    def create_publisher_impl(self, node, topic: str, msg_type: type, qos):
-        impl = _Publisher(self, node, topic, msg_type, qos)
+    def create_publisher_impl(self, node, topic: str, msg_type: type, qos,
+                              wire_name: str | None = None, user_data: str = ""):
+        impl = _Publisher(self, node, topic, msg_type, qos, wire_name, user_data)
         self._entities[id(node)][1].append(impl)
         self._announce()
         return impl
 
-    def create_subscription_impl(self, subscription):
-        impl = _Subscription(self, subscription)
+    def create_subscription_impl(self, subscription, wire_name: str | None = None,
+                                 user_data: str = ""):
+        impl = _Subscription(self, subscription, wire_name, user_data)
         self._subscriptions.append(impl)
         self._entities[id(subscription.node)][0].append(impl)
         self._announce()

@@ -127,13 +127,15 @@ class InprocContext(Context):
                             f"not {msg_type.__name__}")
         return topic
 
-    def create_publisher_impl(self, node, topic: str, msg_type: type, qos):
-        publisher = _Publisher(self, self._topic(topic, msg_type), qos)
+    def create_publisher_impl(self, node, topic: str, msg_type: type, qos,
+                              wire_name: str | None = None, user_data: str = ""):
+        publisher = _Publisher(self, self._topic(wire_name or topic, msg_type), qos)
         publisher.topic.publishers.append(publisher)
         return publisher
 
-    def create_subscription_impl(self, subscription):
-        topic = self._topic(subscription.topic_name, subscription.msg_type)
+    def create_subscription_impl(self, subscription, wire_name: str | None = None,
+                                 user_data: str = ""):
+        topic = self._topic(wire_name or subscription.topic_name, subscription.msg_type)
         impl = _Subscription(self, topic, subscription)
         topic.subscriptions.append(impl)
         if subscription.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL:

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 
 from cyclonedds.idl import IdlStruct
 from cyclonedds.idl.annotations import final
-from cyclonedds.idl.types import array, float64, int32, sequence, uint8, uint32
+from cyclonedds.idl.types import array, float64, int32, int64, sequence, uint8, uint32, uint64
 
 
 def _dds_name(ros_type: str) -> str:
@@ -196,6 +196,131 @@ class Clock(IdlStruct, typename=_dds_name("rosgraph_msgs/msg/Clock")):
 @dataclass
 class TFMessage(IdlStruct, typename=_dds_name("tf2_msgs/msg/TFMessage")):
     transforms: sequence[TransformStamped] = _default(list)
+
+
+# --- rcl_interfaces (parameters, /rosout) and diagnostic_msgs -----------------------------------
+
+
+@final
+@dataclass
+class FloatingPointRangeMsg(IdlStruct, typename=_dds_name("rcl_interfaces/msg/FloatingPointRange")):
+    from_value: float64 = 0.0
+    to_value: float64 = 0.0
+    step: float64 = 0.0
+
+
+@final
+@dataclass
+class IntegerRangeMsg(IdlStruct, typename=_dds_name("rcl_interfaces/msg/IntegerRange")):
+    from_value: int64 = 0
+    to_value: int64 = 0
+    step: uint64 = 0
+
+
+@final
+@dataclass
+class ParameterValue(IdlStruct, typename=_dds_name("rcl_interfaces/msg/ParameterValue")):
+    type: uint8 = 0
+    bool_value: bool = False
+    integer_value: int64 = 0
+    double_value: float64 = 0.0
+    string_value: str = ""
+    byte_array_value: sequence[uint8] = _default(list)
+    bool_array_value: sequence[bool] = _default(list)
+    integer_array_value: sequence[int64] = _default(list)
+    double_array_value: sequence[float64] = _default(list)
+    string_array_value: sequence[str] = _default(list)
+
+
+@final
+@dataclass
+class ParameterMsg(IdlStruct, typename=_dds_name("rcl_interfaces/msg/Parameter")):
+    name: str = ""
+    value: ParameterValue = _default(ParameterValue)
+
+
+@final
+@dataclass
+class ParameterDescriptorMsg(IdlStruct, typename=_dds_name("rcl_interfaces/msg/ParameterDescriptor")):
+    name: str = ""
+    type: uint8 = 0
+    description: str = ""
+    additional_constraints: str = ""
+    read_only: bool = False
+    dynamic_typing: bool = False
+    floating_point_range: sequence[FloatingPointRangeMsg, 1] = _default(list)
+    integer_range: sequence[IntegerRangeMsg, 1] = _default(list)
+
+
+@final
+@dataclass
+class SetParametersResult(IdlStruct, typename=_dds_name("rcl_interfaces/msg/SetParametersResult")):
+    successful: bool = False
+    reason: str = ""
+
+
+@final
+@dataclass
+class ListParametersResult(IdlStruct, typename=_dds_name("rcl_interfaces/msg/ListParametersResult")):
+    names: sequence[str] = _default(list)
+    prefixes: sequence[str] = _default(list)
+
+
+@final
+@dataclass
+class ParameterEvent(IdlStruct, typename=_dds_name("rcl_interfaces/msg/ParameterEvent")):
+    stamp: Time = _default(Time)
+    node: str = ""
+    new_parameters: sequence[ParameterMsg] = _default(list)
+    changed_parameters: sequence[ParameterMsg] = _default(list)
+    deleted_parameters: sequence[ParameterMsg] = _default(list)
+
+
+@final
+@dataclass
+class Log(IdlStruct, typename=_dds_name("rcl_interfaces/msg/Log")):
+    stamp: Time = _default(Time)
+    level: uint8 = 0
+    name: str = ""
+    msg: str = ""
+    file: str = ""
+    function: str = ""
+    line: uint32 = 0
+
+    DEBUG = 10
+    INFO = 20
+    WARN = 30
+    ERROR = 40
+    FATAL = 50
+
+
+@final
+@dataclass
+class KeyValue(IdlStruct, typename=_dds_name("diagnostic_msgs/msg/KeyValue")):
+    key: str = ""
+    value: str = ""
+
+
+@final
+@dataclass
+class DiagnosticStatus(IdlStruct, typename=_dds_name("diagnostic_msgs/msg/DiagnosticStatus")):
+    level: uint8 = 0
+    name: str = ""
+    message: str = ""
+    hardware_id: str = ""
+    values: sequence[KeyValue] = _default(list)
+
+    OK = 0
+    WARN = 1
+    ERROR = 2
+    STALE = 3
+
+
+@final
+@dataclass
+class DiagnosticArray(IdlStruct, typename=_dds_name("diagnostic_msgs/msg/DiagnosticArray")):
+    header: Header = _default(Header)
+    status: sequence[DiagnosticStatus] = _default(list)
 
 
 # --- rmw_dds_common (graph discovery; `ros2 node list` reads these) ------------------------------

@@ -15,7 +15,13 @@ import yaml
 
 
 class ParameterError(Exception):
-    """A parameter, parameter file or argument that cannot be accepted. The message says which."""
+    """A parameter, parameter file or argument that cannot be accepted. The message says which.
+
+    Takes rclpy's ParameterException arguments too: ``(message[, parameters])``.
+    """
+
+    def __init__(self, message: str, parameters=None) -> None:
+        super().__init__(message if parameters is None else f"{message}: {parameters}")
 
 
 class ParameterType(IntEnum):

@@ -1,14 +1,18 @@
 """The body of every node executable's ``main()``: init, build, spin, and clean errors.
 
 A bad parameter or file ends the process with a one-line message naming what was wrong and a
-non-zero exit code, never a traceback; Ctrl-C stops it quietly.
+non-zero exit code, never a traceback; Ctrl-C and SIGTERM (``ros2 launch`` stopping, rclpy's
+``ExternalShutdownException``) stop it quietly with exit code 0.
 """
 import logging
 import os
+import signal
 import sys
 from typing import Callable
 
-from . import ParameterError, init, shutdown, spin
+from prehensile_push.backend import BackendError
+
+from . import PARAMETER_ERRORS, ExternalShutdownException, init, shutdown, spin
 
 EXIT_BAD_CONFIGURATION = 2
 
@@ -22,19 +26,17 @@ def configure_logging() -> None:
 def run_node(make_node: Callable[[], object], args: list[str] | None = None) -> int:
     """Run one node in its own process until Ctrl-C or shutdown. Returns the exit code."""
     configure_logging()
+    _sigterm_as_interrupt()
     node = None
     try:
         init(args=args)
         node = make_node()
         spin(node)
         return 0
-    except ParameterError as exc:
+    except (*PARAMETER_ERRORS, BackendError, ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_CONFIGURATION
-    except (ValueError, FileNotFoundError) as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return EXIT_BAD_CONFIGURATION
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, ExternalShutdownException):
         return 0
     finally:
         try:
@@ -43,3 +45,14 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None) -> 
             shutdown()
         except Exception:  # already shut down (signal) or never initialised
             pass
+
+
+def _sigterm_as_interrupt() -> None:
+    """SIGTERM ends spin like Ctrl-C on our backends (rclpy installs its own handler in init)."""
+    def handler(_signum, _frame):
+        raise KeyboardInterrupt
+    try:
+        if signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None):
+            signal.signal(signal.SIGTERM, handler)
+    except ValueError:  # not the main thread (embedded use): leave signals alone
+        pass

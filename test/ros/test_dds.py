@@ -65,7 +65,9 @@ def test_wire_names_and_ros_discovery_info(peer, dds_context):
     info_reader = DataReader(participant, discovery, qos=to_dds_qos(_DISCOVERY_QOS))
     nodes = {}
     deadline = time.monotonic() + 8.0
-    while time.monotonic() < deadline and "peer_talker" not in nodes:
+    # Each entity the peer creates re-announces its node: wait for the announcement with all three.
+    while time.monotonic() < deadline and len(getattr(nodes.get("peer_talker"), "writer_gid_seq",
+                                                      ())) < 3:
         for sample in info_reader.take(N=100):
             if hasattr(sample, "node_entities_info_seq"):
                 assert len(sample.gid.data) == 16

@@ -10,7 +10,9 @@ from prehensile_push.ros import fast_cdr, messages as msg
 TYPESTORE = get_typestore(Stores.ROS2_JAZZY)
 
 INT_RANGES = {"int32": (-2**31, 2**31 - 1), "uint32": (0, 2**32 - 1), "uint8": (0, 255),
-              "char": (0, 255), "int8": (-128, 127)}
+              "char": (0, 255), "int8": (-128, 127),
+              "byte": (0, 127),  # octet; rosbags packs it signed, so stay where both agree
+              "int64": (-2**63, 2**63 - 1), "uint64": (0, 2**64 - 1)}
 floats = st.floats(allow_nan=False, width=64)
 text = st.text(alphabet=st.characters(min_codepoint=32, max_codepoint=0x7E), max_size=20)
 
@@ -34,8 +36,8 @@ def value_strategy(node):
         inner, length = detail
         return st.lists(value_strategy(inner), min_size=length, max_size=length)
     if kind == Nodetype.SEQUENCE:
-        inner, _bound = detail
-        return st.lists(value_strategy(inner), max_size=4)
+        inner, bound = detail
+        return st.lists(value_strategy(inner), max_size=min(4, bound) if bound else 4)
     raise NotImplementedError(kind)
 
 
@@ -61,7 +63,8 @@ def to_rosbags(typename, values):
         if kind in (Nodetype.ARRAY, Nodetype.SEQUENCE) and detail[0][0] == Nodetype.BASE \
                 and detail[0][1][0] != "string":
             dtype = {"float64": np.float64, "uint8": np.uint8, "char": np.uint8,
-                     "int32": np.int32, "uint32": np.uint32}[detail[0][1][0]]
+                     "byte": np.uint8, "int32": np.int32, "uint32": np.uint32,
+                     "int64": np.int64, "uint64": np.uint64, "bool": np.bool_}[detail[0][1][0]]
             value = np.array(value, dtype=dtype)
         kwargs[name] = value
     return cls(**kwargs)
