@@ -39,6 +39,10 @@ class Context:
     def spin(self, until=None, timeout_s: float | None = None) -> None:
         raise NotImplementedError
 
+    def spin_some(self, timeout_s: float) -> None:
+        """Do the work that is ready, waiting at most ``timeout_s`` for some (service calls)."""
+        self.spin_once()
+
     def shutdown(self) -> None:
         self._shutdown = True
 

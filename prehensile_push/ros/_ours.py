@@ -8,8 +8,9 @@ from .messages import (  # noqa: F401  (re-exported for node code)
     Bool, Clock as ClockMsg, Duration as DurationMsg, Float64, Header, JointState, Point, Pose,
     PoseStamped, PoseWithCovariance, PoseWithCovarianceStamped, Quaternion, String, TFMessage,
     Time as TimeMsg, Transform, TransformStamped, Twist, TwistStamped, Vector3, Wrench,
-    WrenchStamped,
+    WrenchStamped, DiagnosticArray, DiagnosticStatus, KeyValue, Log, SetParametersResult,
 )
+from .srv_types import Trigger  # noqa: F401
 from .node import Node, Publisher, Subscription, Timer  # noqa: F401
 from .parameters import (  # noqa: F401
     FloatingPointRange, IntegerRange, Parameter, ParameterDescriptor, ParameterError,
@@ -74,6 +75,16 @@ def spin_once(node=None, timeout_sec: float = 0.1) -> None:
             context.spin_once()
 
 
+def spin_until_future_complete(node, future, executor=None, timeout_sec: float | None = None):
+    """rclpy.spin_until_future_complete: spin the node's context until the future is done."""
+    import time
+    deadline = None if timeout_sec is None else time.monotonic() + timeout_sec
+    while not future.done() and node.context.ok():
+        if deadline is not None and time.monotonic() >= deadline:
+            return
+        node.context.spin_some(0.01)
+
+
 def shutdown(context=None) -> None:
     context = context or _context.default_context()
     context.shutdown()
@@ -88,7 +99,7 @@ def try_shutdown(context=None) -> None:
 
 
 __all__ = [
-    "init", "ok", "spin", "spin_once", "shutdown", "try_shutdown", "get_default_context",
+    "init", "ok", "spin", "spin_once", "spin_until_future_complete", "shutdown", "try_shutdown", "get_default_context",
     "Node", "Publisher", "Subscription", "Timer", "Time", "Duration", "Clock",
     "Parameter", "ParameterDescriptor", "FloatingPointRange", "IntegerRange", "ParameterType",
     "ParameterError", "PARAMETER_ERRORS", "ExternalShutdownException",
@@ -98,4 +109,5 @@ __all__ = [
     "PoseWithCovariance", "PoseWithCovarianceStamped", "Quaternion", "TFMessage", "Transform",
     "TransformStamped", "Twist", "TwistStamped", "Vector3", "Wrench", "WrenchStamped",
     "ClockMsg", "TimeMsg", "DurationMsg", "BACKEND",
+    "DiagnosticArray", "DiagnosticStatus", "KeyValue", "Log", "SetParametersResult", "Trigger",
 ]

@@ -5,9 +5,11 @@ from geometry_msgs.msg import (  # noqa: F401
     Point, Pose, PoseStamped, PoseWithCovariance, PoseWithCovarianceStamped, Quaternion,
     Transform, TransformStamped, Twist, TwistStamped, Vector3, Wrench, WrenchStamped,
 )
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: F401
 from rcl_interfaces.msg import (  # noqa: F401
-    FloatingPointRange, IntegerRange, ParameterDescriptor, ParameterType,
+    FloatingPointRange, IntegerRange, Log, ParameterDescriptor, ParameterType, SetParametersResult,
 )
+from std_srvs.srv import Trigger  # noqa: F401
 from rclpy.clock import Clock  # noqa: F401
 from rclpy.duration import Duration  # noqa: F401
 from rclpy.exceptions import ParameterException
@@ -60,6 +62,7 @@ def init(args=None, *, context=None, domain_id=None, backend: str | None = None,
 ok = rclpy.ok
 spin = rclpy.spin
 spin_once = rclpy.spin_once
+spin_until_future_complete = rclpy.spin_until_future_complete
 shutdown = rclpy.shutdown
 try_shutdown = rclpy.try_shutdown
 get_default_context = rclpy.get_default_context
@@ -67,7 +70,7 @@ get_default_context = rclpy.get_default_context
 qos_profile_latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 __all__ = [
-    "init", "ok", "spin", "spin_once", "shutdown", "try_shutdown", "get_default_context",
+    "init", "ok", "spin", "spin_once", "spin_until_future_complete", "shutdown", "try_shutdown", "get_default_context",
     "Node", "Publisher", "Subscription", "Timer", "Time", "Duration", "Clock",
     "Parameter", "ParameterDescriptor", "FloatingPointRange", "IntegerRange", "ParameterType",
     "ParameterError", "PARAMETER_ERRORS", "ExternalShutdownException",
@@ -77,4 +80,5 @@ __all__ = [
     "PoseWithCovariance", "PoseWithCovarianceStamped", "Quaternion", "TFMessage", "Transform",
     "TransformStamped", "Twist", "TwistStamped", "Vector3", "Wrench", "WrenchStamped",
     "ClockMsg", "TimeMsg", "DurationMsg", "BACKEND",
+    "DiagnosticArray", "DiagnosticStatus", "KeyValue", "Log", "SetParametersResult", "Trigger",
 ]

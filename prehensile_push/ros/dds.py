@@ -281,6 +281,9 @@ class DdsContext(Context):
             if pause > 0:
                 time.sleep(pause)
 
+    def spin_some(self, timeout_s: float) -> None:
+        self.spin_once(timeout_s)
+
     def spin(self, until=None, timeout_s: float | None = None) -> None:
         deadline = None if timeout_s is None else time.monotonic() + timeout_s
         while self.ok() and self.nodes:

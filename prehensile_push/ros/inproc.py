@@ -179,7 +179,8 @@ class InprocContext(Context):
 
     def topic_names(self) -> dict[str, type]:
         """Every topic some node of this process publishes or subscribes, with its type."""
-        return {name: topic.msg_type for name, topic in self._topics.items()}
+        # Service request/reply names (rq/…, rr/…) are not topics.
+        return {name: topic.msg_type for name, topic in self._topics.items() if name.startswith("/")}
 
     def spin(self, until=None, timeout_s: float | None = None) -> None:
         """Run until ``until()`` is true, ``timeout_s`` of virtual time passed, or shutdown."""

@@ -361,8 +361,8 @@ for _cls in list(globals().values()):
 
 def ros_type_name(msg_type: type) -> str:
     """The ROS type name ('geometry_msgs/msg/WrenchStamped') of a message class."""
-    package, _, rest = msg_type.__idl_typename__.split(".", 2)
-    return f"{package}/msg/{rest.removeprefix('dds_.').removesuffix('_')}"
+    package, kind, rest = msg_type.__idl_typename__.split(".", 2)  # kind: msg, or srv
+    return f"{package}/{kind}/{rest.removeprefix('dds_.').removesuffix('_')}"
 
 
 def dds_type_name(msg_type: type) -> str:

@@ -6,6 +6,7 @@ this API runs unchanged on real rclpy.
 """
 import logging
 import math
+import random
 import sys
 import time as _time
 from typing import Any, Callable, Iterable
@@ -15,7 +16,8 @@ from .parameters import (
     Parameter, ParameterDescriptor, ParameterError, check_value, load_params_file,
     parse_ros_arguments,
 )
-from .qos import QoSProfile, as_profile, qos_profile_clock
+from .qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, as_profile, qos_profile_clock
+from .services import Client, Service
 from .time import Clock, Duration, Time
 
 
@@ -116,9 +118,12 @@ class Logger:
         self._clock = clock
         self._last_emit: dict[tuple, float] = {}
         self._once: set = set()
+        self.sink: Callable | None = None  # the node's /rosout publisher
 
     def get_child(self, suffix: str) -> "Logger":
-        return Logger(f"{self.name}.{suffix}", self._clock)
+        child = Logger(f"{self.name}.{suffix}", self._clock)
+        child.sink = self.sink
+        return child
 
     def _emit(self, level: int, message: str, throttle_duration_sec: float = 0.0,
               once: bool = False, skip_first: bool = False, **_: Any) -> bool:
@@ -138,6 +143,10 @@ class Logger:
             self._last_emit[key] = now
         sec, nsec = divmod(self._clock.now_ns(), 1_000_000_000)
         self._log.log(level, "[%d.%09d] [%s]: %s", sec, nsec, self.name, message)
+        if self.sink is not None:
+            frame = sys._getframe(2)
+            self.sink(level, self.name, message, frame.f_code.co_filename, frame.f_code.co_name,
+                      frame.f_lineno)
         return True
 
     def debug(self, message: str, **kw: Any) -> bool:
@@ -168,7 +177,9 @@ class Node:
     def __init__(self, node_name: str, *, context=None, cli_args: Iterable[str] | None = None,
                  namespace: str | None = None, use_global_arguments: bool = True,
                  parameter_overrides: list[Parameter] | None = None,
-                 automatically_declare_parameters_from_overrides: bool = False, **_: Any) -> None:
+                 automatically_declare_parameters_from_overrides: bool = False,
+                 enable_rosout: bool = True, start_parameter_services: bool = True,
+                 **_: Any) -> None:
         from . import _context  # late: the context module depends on this one
 
         self.context = context or _context.default_context()
@@ -188,12 +199,25 @@ class Node:
         self._descriptors: dict[str, ParameterDescriptor] = {}
         # Overrides: params files in order, then -p, then constructor overrides (most specific last).
         self._overrides: dict[str, tuple[Any, str]] = {}
+        self._on_set_callbacks: list[Callable] = []
+        self.services: list[Service] = []
+        self.clients: list[Client] = []
+        self.context_rng = random.Random()  # service/client ids only; never enters a result
+        self._parameter_events = None
         for path in args.params_files:
             self._overrides.update(load_params_file(path, self._name, self._namespace))
         self._overrides.update(args.parameter_overrides)
         for p in parameter_overrides or []:
             self._overrides[p.name] = (p.value, "parameter_overrides")
         self.context.add_node(self)
+        if enable_rosout:
+            self._rosout = self.create_publisher(msg.Log, "/rosout", ROSOUT_QOS)
+            self._logger.sink = self._publish_rosout
+        self._parameter_events = self.create_publisher(
+            msg.ParameterEvent, "/parameter_events", PARAMETER_EVENTS_QOS)
+        if start_parameter_services:
+            from .parameter_services import ParameterServices
+            self._parameter_services = ParameterServices(self)
         use_sim_time = self.declare_parameter("use_sim_time", False).value
         if use_sim_time:
             self._clock.use_sim_time(True)
@@ -231,12 +255,21 @@ class Node:
                 return dst if dst.startswith("/") else _join(self._namespace, dst)
         return name
 
+    def resolve_service_name(self, service: str) -> str:
+        return self.resolve_topic_name(service)
+
     # --- clock and logging ------------------------------------------------------------------
     def get_clock(self) -> Clock:
         return self._clock
 
     def get_logger(self) -> Logger:
         return self._logger
+
+    def _publish_rosout(self, level: int, name: str, text: str, file: str, function: str,
+                        line: int) -> None:
+        # logging's levels (10..50) are rcl_interfaces/Log's levels.
+        self._rosout.publish(msg.Log(stamp=self._clock.now().to_msg(), level=level, name=name,
+                                     msg=text, file=file, function=function, line=line))
 
     def _on_clock(self, message: msg.Clock) -> None:
         new_ns = message.clock.sec * 1_000_000_000 + message.clock.nanosec
@@ -266,6 +299,40 @@ class Node:
         self.subscriptions.append(subscription)
         return subscription
 
+    def _create_wire_publisher(self, msg_type: type, name: str, wire_name: str, qos: QoSProfile,
+                               user_data: str) -> Publisher:
+        """A writer on a DDS topic name of its own (services' rq/…, rr/…), listed under this node."""
+        return Publisher(self, wire_name, msg_type, qos, self.context.create_publisher_impl(
+            self, name, msg_type, qos, wire_name=wire_name, user_data=user_data))
+
+    def _create_wire_subscription(self, msg_type: type, name: str, wire_name: str,
+                                  callback: Callable, qos: QoSProfile,
+                                  user_data: str) -> Subscription:
+        subscription = Subscription(self, name, msg_type, callback, qos, raw=True)
+        subscription.impl = self.context.create_subscription_impl(
+            subscription, wire_name=wire_name, user_data=user_data)
+        return subscription
+
+    def create_service(self, srv_type, srv_name: str, callback: Callable, **_: Any) -> Service:
+        service = Service(self, srv_type, srv_name, callback)
+        self.services.append(service)
+        return service
+
+    def create_client(self, srv_type, srv_name: str, **_: Any) -> Client:
+        client = Client(self, srv_type, srv_name)
+        self.clients.append(client)
+        return client
+
+    def destroy_service(self, service: Service) -> None:
+        service.destroy()
+        if service in self.services:
+            self.services.remove(service)
+
+    def destroy_client(self, client: Client) -> None:
+        client.destroy()
+        if client in self.clients:
+            self.clients.remove(client)
+
     def create_timer(self, timer_period_sec: float, callback: Callable[[], None],
                      **_: Any) -> Timer:
         if not (isinstance(timer_period_sec, (int, float)) and math.isfinite(timer_period_sec)):
@@ -293,9 +360,11 @@ class Node:
     def destroy_node(self) -> None:
         for timer in self.timers:
             timer.cancel()
-        for entity in [*self.subscriptions, *self.publishers]:
+        for entity in [*self.services, *self.clients, *self.subscriptions, *self.publishers]:
             entity.destroy()
         self.timers, self.subscriptions, self.publishers = [], [], []
+        self.services, self.clients = [], []
+        self._logger.sink = None
         self.context.remove_node(self)
 
     # --- parameters -------------------------------------------------------------------------
@@ -313,6 +382,9 @@ class Node:
         parameter = Parameter(name, chosen)
         self._parameters[name] = parameter
         self._descriptors[name] = descriptor
+        if self._parameter_events is not None:
+            from .parameter_services import parameter_event
+            self._parameter_events.publish(parameter_event(self, new=[parameter]))
         return parameter
 
     def declare_parameters(self, namespace: str, parameters: list[tuple]) -> list[Parameter]:
@@ -333,18 +405,43 @@ class Node:
     def get_parameters(self, names: list[str]) -> list[Parameter]:
         return [self.get_parameter(n) for n in names]
 
-    def set_parameters(self, parameters: list[Parameter]) -> list[bool]:
-        results = []
+    def add_on_set_parameters_callback(self, callback: Callable) -> None:
+        """``callback(list[Parameter]) -> SetParametersResult``, asked before every set (rclpy)."""
+        self._on_set_callbacks.insert(0, callback)  # rclpy calls the newest first
+
+    def remove_on_set_parameters_callback(self, callback: Callable) -> None:
+        self._on_set_callbacks.remove(callback)
+
+    def set_parameters(self, parameters: list[Parameter]) -> list[msg.SetParametersResult]:
+        """Set each parameter on its own (rclpy): one SetParametersResult per parameter."""
+        return [self.set_parameters_atomically([p]) for p in parameters]
+
+    def set_parameters_atomically(self, parameters: list[Parameter]) -> msg.SetParametersResult:
+        """All or none: checked against descriptors, then the node's callbacks, then applied."""
+        from .parameter_services import check_set, parameter_event
         for p in parameters:
-            current = self.get_parameter(p.name)
-            check_value(self._name, p.name, p.value, current.value, self._descriptors[p.name], "set")
-            current.value = p.value
-            results.append(True)
-        return results
+            reason = check_set(self, p)
+            if reason is not None:
+                return msg.SetParametersResult(successful=False, reason=reason)
+        for callback in self._on_set_callbacks:
+            result = callback(list(parameters))
+            if not result.successful:
+                return msg.SetParametersResult(successful=False, reason=result.reason)
+        for p in parameters:
+            self._parameters[p.name].value = p.value
+        if self._parameter_events is not None:
+            self._parameter_events.publish(parameter_event(self, changed=parameters))
+        return msg.SetParametersResult(successful=True)
 
     def undeclared_overrides(self) -> list[str]:
         """Overrides that named no declared parameter: likely typos in a params file."""
         return sorted(n for n in self._overrides if n not in self._parameters)
+
+
+#: rclpy's rosout QoS (rcl_qos_profile_rosout_default): reliable, transient local, keep last 1000.
+ROSOUT_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE,
+                        durability=DurabilityPolicy.TRANSIENT_LOCAL)
+from .parameter_services import PARAMETER_EVENTS_QOS  # noqa: E402  (after ROSOUT_QOS: no cycle)
 
 
 def wall_clock_ns() -> int:

@@ -10,11 +10,13 @@ body's alignment is that of the plain struct: we (de)serialise the plain struct 
 
 An empty request carries rosidl's ``structure_needs_at_least_one_member`` byte, as C++ does.
 """
-from dataclasses import dataclass, field
+import types
+from dataclasses import MISSING, dataclass, field
+from functools import lru_cache
 
 from cyclonedds.idl import IdlStruct
 from cyclonedds.idl.annotations import final
-from cyclonedds.idl.types import sequence, uint8, uint64
+from cyclonedds.idl.types import int64, sequence, uint8, uint64
 
 from .messages import (
     ListParametersResult, ParameterDescriptorMsg, ParameterMsg, ParameterValue,
@@ -29,6 +31,29 @@ def _name(ros_service: str, part: str) -> str:
 
 def _default(factory):
     return field(default_factory=factory)
+
+
+@lru_cache(maxsize=None)
+def wire_type(part: type) -> type:
+    """The DDS topic type of a request/response: the header's two fields, then ``part``'s.
+
+    Cyclone checks written CDR against the topic's type, so the topic must describe the
+    header too; its bytes are exactly ``pack(guid, seq, part().serialize())``.
+    """
+    annotations = {"client_guid": uint64, "sequence_number": int64, **part.__annotations__}
+
+    def body(namespace: dict) -> None:
+        namespace["__annotations__"] = annotations
+        namespace["client_guid"] = 0
+        namespace["sequence_number"] = 0
+        for name in part.__annotations__:
+            original = part.__dataclass_fields__[name]
+            namespace[name] = (field(default=original.default)
+                               if original.default_factory is MISSING
+                               else field(default_factory=original.default_factory))
+    cls = types.new_class(part.__name__ + "Wire", (IdlStruct,),
+                          {"typename": part.__idl_typename__}, body)
+    return final(dataclass(cls))
 
 
 class ServiceType:

@@ -34,3 +34,11 @@ def peer(dds_domain):
         if proc.poll() is None:
             proc.kill()
         proc.wait()
+
+
+@pytest.fixture
+def dds_context(dds_domain):
+    import prehensile_push.ros as ros
+    ctx = ros.init([], backend="dds")
+    yield ctx
+    ros.shutdown(ctx)

@@ -53,5 +53,33 @@ def sim_timer(seconds: float) -> None:
     print(json.dumps(fired))
 
 
+def param_node(seconds: float) -> None:
+    """A node with a ranged gain that takes live updates, and a Trigger service; prints its gain."""
+    ctx = ros.init([], backend="dds")
+    node = ros.Node("peer_params")
+    gain = node.declare_parameter("gain", 1.0, ros.ParameterDescriptor(
+        description="a gain [1/s]",
+        floating_point_range=[ros.FloatingPointRange(from_value=0.0, to_value=10.0)])).value
+    state = {"gain": gain, "triggers": 0}
+
+    def on_set(params):
+        for p in params:
+            if p.name == "gain" and p.value == 7.0:
+                return ros.SetParametersResult(successful=False, reason="7 is unlucky")
+        for p in params:
+            state[p.name] = p.value
+        return ros.SetParametersResult(successful=True)
+    node.add_on_set_parameters_callback(on_set)
+
+    def trigger(_request, response):
+        state["triggers"] += 1
+        response.success, response.message = True, f"triggered {state['triggers']}"
+        return response
+    node.create_service(ros.Trigger, "~/retare", trigger)
+    node.create_timer(0.1, lambda: print(json.dumps(state), flush=True))
+    ctx.spin(timeout_s=seconds)
+
+
 if __name__ == "__main__":
-    {"talker": talker, "clock": clock, "sim_timer": sim_timer}[sys.argv[1]](float(sys.argv[2]))
+    {"talker": talker, "clock": clock, "sim_timer": sim_timer,
+     "param_node": param_node}[sys.argv[1]](float(sys.argv[2]))

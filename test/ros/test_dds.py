@@ -10,13 +10,6 @@ import prehensile_push.ros as ros
 from prehensile_push.ros import messages as msg
 
 
-@pytest.fixture
-def dds_context(dds_domain):
-    ctx = ros.init([], backend="dds")
-    yield ctx
-    ros.shutdown(ctx)
-
-
 def test_default_and_sensor_qos_across_processes(peer, dds_context):
     peer("talker", 6.0)
     node = ros.Node("listener")
@@ -65,9 +58,11 @@ def test_wire_names_and_ros_discovery_info(peer, dds_context):
     info_reader = DataReader(participant, discovery, qos=to_dds_qos(_DISCOVERY_QOS))
     nodes = {}
     deadline = time.monotonic() + 8.0
-    # Each entity the peer creates re-announces its node: wait for the announcement with all three.
+    # Each entity the peer creates re-announces its node: wait for the announcement with all.
+    # Writers: its 3 topics, /rosout, /parameter_events and the 6 parameter services' replies.
+    expected_writers = 3 + 2 + 6
     while time.monotonic() < deadline and len(getattr(nodes.get("peer_talker"), "writer_gid_seq",
-                                                      ())) < 3:
+                                                      ())) < expected_writers:
         for sample in info_reader.take(N=100):
             if hasattr(sample, "node_entities_info_seq"):
                 assert len(sample.gid.data) == 16
@@ -76,7 +71,8 @@ def test_wire_names_and_ros_discovery_info(peer, dds_context):
         time.sleep(0.05)
     talker = nodes["peer_talker"]
     assert talker.node_namespace == "/"
-    assert len(talker.writer_gid_seq) == 3  # /chatter, /wrist_ft/wrench, /surface/pose
+    assert len(talker.writer_gid_seq) == expected_writers
+    assert len(talker.reader_gid_seq) == 6  # the parameter services' requests
     assert participant.get_qos()[Policy.Userdata].data == b"enclave=/;"
 
 

@@ -27,6 +27,19 @@ SERVICE_DEFINITIONS = {
 }
 
 
+#: rosbags' ROS2_JAZZY store still has the pre-Iron 24-byte Gid; Jazzy's is uint8[16]. These three
+#: are read from a Jazzy build's share/rmw_dds_common/msg/*.json (test/jazzy checks every hash
+#: of the table against those files).
+JAZZY_GRAPH_HASHES = {
+    "rmw_dds_common/msg/Gid":
+        "RIHS01_ab6f21cfbb0a6dbb837161e1110c2051a2850ed9f9c53944d7115d9bcebedf71",
+    "rmw_dds_common/msg/NodeEntitiesInfo":
+        "RIHS01_8ffef65ee2d088c63b1e8fcd31e800ba9fc8dbe0ee15ca60d1676de5218087a7",
+    "rmw_dds_common/msg/ParticipantEntitiesInfo":
+        "RIHS01_91a0593bacdcc50ea9bdcf849a938b128412cc1ea821245c663bcd26f83c295e",
+}
+
+
 def computed_hashes() -> dict[str, str]:
     """{ros type name: RIHS01 hash} for every message type and service half we define."""
     store = typestore()
@@ -39,7 +52,7 @@ def computed_hashes() -> dict[str, str]:
                 store.register(types)
     names = sorted(MESSAGE_TYPES) + sorted(f"{s}_{p}" for s in SERVICE_TYPES
                                            for p in ("Request", "Response"))
-    return {name: store.hash_rihs01(name) for name in names}
+    return {name: JAZZY_GRAPH_HASHES.get(name) or store.hash_rihs01(name) for name in names}
 
 
 if __name__ == "__main__":
