@@ -24,7 +24,13 @@
   <exec_depend>python3-tqdm</exec_depend>
   <exec_depend>python3-filterpy-pip</exec_depend>
   <exec_depend>python3-pybullet-pip</exec_depend>
-  <exec_depend>python3-mcap-pip</exec_depend>
+  <!-- rosdep keys from rosdistro's rosdep/python.yaml; cyclonedds (our own DDS layer, optional on
+       a ROS machine) has no key: requirements-ros.txt installs it with the rest. -->
+  <exec_depend>mcap-ros2-support</exec_depend>
+  <exec_depend>python3-rosbags-pip</exec_depend>
+  <exec_depend>diagnostic_msgs</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
 
   <test_depend>python3-pytest</test_depend>
   <test_depend>python3-hypothesis</test_depend>

@@ -96,6 +96,8 @@ TOPICS: dict[str, TopicContract] = {t.name: t for t in (
 #: Ground truth of the simulator, compared against by ``replay``.
 GROUND_TRUTH_TOPIC = "/sim/object_state_true"
 CLOCK_TOPIC = "/clock"
+#: Topics every node publishes (logging, parameter changes), not part of any node's data flow.
+EVERY_NODE_TOPICS = ("/rosout", "/parameter_events")
 
 
 def message_class(type_name: str) -> type:

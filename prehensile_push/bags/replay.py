@@ -280,7 +280,10 @@ def _run(ctx: InprocContext, target, info: BagInfo, bag, node: str, out_dir: Pat
     truth_topic = contract.GROUND_TRUTH_TOPIC
     want_truth = node == "state_estimator" and truth_topic in bag_topics \
         and ESTIMATE_TOPIC in outputs
-    markers = {name for name in outputs if name in bag_topics}
+    # The node's data outputs recorded in the live run mark where its steps happened; every node
+    # publishes /rosout and /parameter_events, so those mark nothing of this node's.
+    markers = {name for name in outputs if name in bag_topics
+               and name not in contract.EVERY_NODE_TOPICS}
     wanted = set(publishers) | markers | ({truth_topic} if want_truth else set())
     total = sum(bag_topics[n].count for n in publishers if n in bag_topics)
     truth: list[bytes] = []

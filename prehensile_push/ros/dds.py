@@ -165,7 +165,7 @@ class DdsContext(Context):
             self.participant,
             Topic(self.participant, "ros_discovery_info", msg.ParticipantEntitiesInfo,
                   qos=to_dds_qos(_DISCOVERY_QOS)),
-            qos=to_dds_qos(_DISCOVERY_QOS))
+            qos=_endpoint_qos(_DISCOVERY_QOS, msg.ParticipantEntitiesInfo))
         self.delivered = 0
 
     @staticmethod
