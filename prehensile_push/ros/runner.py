@@ -39,12 +39,23 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None) -> 
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
     finally:
+        # Under `ros2 launch` a Ctrl-C reaches a node twice (the terminal's, then launch's own
+        # SIGINT); the second must not break the clean-up with a traceback.
+        _ignore_stop_signals()
         try:
             if node is not None:
                 node.destroy_node()
             shutdown()
-        except Exception:  # already shut down (signal) or never initialised
+        except (Exception, KeyboardInterrupt):  # already shut down (signal) or never initialised
             pass
+
+
+def _ignore_stop_signals() -> None:
+    try:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    except ValueError:  # not the main thread
+        pass
 
 
 def _sigterm_as_interrupt() -> None:
