@@ -26,7 +26,10 @@ from pathlib import Path
 import numpy as np
 
 import prehensile_push.ros as ros
-from prehensile_push.nodes._common import Param, all_finite, declare, pose_arrays, quat_from_yaw_about_z, set_pose
+from prehensile_push.core import contact_vector_from_state
+from prehensile_push.interfaces import quat_from_yaw_about_z
+from prehensile_push.ros.convert import all_finite, pose_arrays, set_pose
+from prehensile_push.ros.declare import Param, declare
 from prehensile_push.paths import scenario_file
 from prehensile_push.ros.runner import run_node
 from prehensile_push.scenarios import ScenarioError, load_scenario, parse_scenario
@@ -234,8 +237,8 @@ class SimBridgeNode(ros.Node):
                                    ("axis", truth.axis_theta_rad, truth.l_m)):
             message = ros.PoseStamped()
             message.header.stamp, message.header.frame_id = stamp, "grasp_task"
-            message.pose.position.x = length * math.sin(angle)
-            message.pose.position.y = -length * math.cos(angle)
+            message.pose.position.x, message.pose.position.y = contact_vector_from_state(
+                length, angle)
             (message.pose.orientation.x, message.pose.orientation.y, message.pose.orientation.z,
              message.pose.orientation.w) = quat_from_yaw_about_z(angle)
             self.pub[key].publish(message)

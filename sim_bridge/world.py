@@ -83,6 +83,8 @@ from typing import List, Tuple
 import numpy as np
 import pybullet as p
 
+from prehensile_push.core import contact_vector_from_state, height_map, state_from_contact_vector
+
 from .arm import Arm
 from .config import WorldConfig
 from .gripper import Gripper
@@ -251,7 +253,7 @@ class SimWorld:
         self.rod_radius, self.rod_length = rc.radius_m, rc.length_m
         self.rod_mass = config.rod_mass_kg()
         l0, th0 = config.initial_l_m, config.initial_theta_rad
-        g_height = l0 * np.cos(th0) + config.initial_clearance_m
+        g_height = height_map(l0, th0) + config.initial_clearance_m
         self.home_quat = gripper_quaternion(self.surface_quat, config.gripper_vs_normal_rad, config.grasp_yaw_rad)
         g0 = np.array([config.initial_x_m, tc.center_xy_m[1], tc.height_m + g_height])
         self.ik_residual = self.arm.reset_to_pose(g0, self.home_quat)
@@ -368,7 +370,8 @@ class SimWorld:
         """Rod centre and orientation so that its lowest point sits at r = l(sinθ, −cosθ) from g and its
         axis passes through g (lower cap centre = lowest point + radius·ŷ)."""
         xh, yh = self.T[:, 0], self.T[:, 1]
-        r = l * np.sin(theta) * xh - l * np.cos(theta) * yh
+        r_x, r_y = contact_vector_from_state(l, theta)
+        r = r_x * xh + r_y * yh
         a = r + self.rod_radius * yh
         d = np.linalg.norm(a)
         u = a / d
@@ -795,8 +798,9 @@ class SimWorld:
         ug = Rg.T @ u  # rod axis in the tool frame (x approach, z = x × grasp)
         grasp_angle = float(np.arctan2(ug[2], ug[0]))
         slide = float(np.dot(pos - g, u))
+        l_true, theta_true = state_from_contact_vector(rx, ry)
         return GroundTruth(
-            l_m=float(np.hypot(rx, ry)), theta_rad=float(np.arctan2(rx, -ry)), axis_theta_rad=ax,
+            l_m=l_true, theta_rad=theta_true, axis_theta_rad=ax,
             in_contact=bool(in_contact), contact_force=self.T.T @ Fw,
             object_dropped=bool(self.no_grasp_steps > 50 or np.linalg.norm(pos - g) > self.rod_length),
             contact_point_world=cp, contact_force_world=Fw, r_task=np.array([rx, ry]),

@@ -38,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
+from prehensile_push.core import state_from_contact_vector
 from prehensile_push.ros.inproc import InprocContext
 from prehensile_push.ros.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -158,15 +159,17 @@ def _load_class(node_class: str) -> type:
 
 
 def _pose_lt(cdr_list, msg_type) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """stamps [s], l = hypot(x, y), θ = atan2(x, −y) of PoseStamped / PoseWithCovarianceStamped."""
+    """stamps [s], l and θ [m, rad] of r = (x, y) (core geometry, 4.38–4.39) of PoseStamped /
+    PoseWithCovarianceStamped (the /object/state and /sim/object_state_true convention)."""
     t, l_m, th = [], [], []
     for cdr in cdr_list:
         m = msg_type.deserialize(cdr)
         pose = m.pose.pose if hasattr(m.pose, "pose") else m.pose
         x, y = pose.position.x, pose.position.y
         t.append(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9)
-        l_m.append(math.hypot(x, y))
-        th.append(math.atan2(x, -y))
+        length, angle = state_from_contact_vector(x, y)
+        l_m.append(length)
+        th.append(angle)
     return np.array(t), np.array(l_m), np.array(th)
 
 

@@ -85,7 +85,7 @@ def reference_force(
 class GraspOutput:
     """grip_force_n N [N] to command; reference_force_n f_r,y [N]; force_error_n e_f [N];
     desired_height_rate_m_per_s β·(ȳ_d − y) [m/s] (None while holding); saturated: N at a
-    bound; holding: N_max held because no estimate/goal was given or hold_max() is active."""
+    bound; holding: N_max held because no estimate/goal was given."""
 
     grip_force_n: float
     reference_force_n: float | None
@@ -101,7 +101,6 @@ class GraspController:
     def __init__(self, params: GraspParams) -> None:
         self.params = params
         self._u_i = params.initial_grip_n
-        self._holding = False
         self._last = params.initial_grip_n
 
     @property
@@ -110,19 +109,9 @@ class GraspController:
         return self._last
 
     def reset(self) -> None:
-        """Back to the start: integral term at N_0, not holding."""
+        """Back to the start: integral term at N_0."""
         self._u_i = self.params.initial_grip_n
-        self._holding = False
         self._last = self.params.initial_grip_n
-
-    def hold_max(self) -> GraspOutput:
-        """Rigid grasp: command N_max until :meth:`release`; the integral restarts from N_max."""
-        self._holding = True
-        return self._hold_output()
-
-    def release(self) -> None:
-        """Leave :meth:`hold_max`; control resumes from N_max (bumpless, like the start)."""
-        self._holding = False
 
     def _hold_output(self) -> GraspOutput:
         self._u_i = self.params.n_max_n
@@ -145,7 +134,7 @@ class GraspController:
         dt = _checks.positive("dt_s", dt_s, "s")
         f_y = _checks.finite("f_y_n", f_y_n, "N")
         y = _checks.finite("height_m", height_m, "m")
-        if self._holding or goal_height_m is None:
+        if goal_height_m is None:
             return self._hold_output()
         y_goal = _checks.finite("goal_height_m", goal_height_m, "m")
         p = self.params

@@ -34,6 +34,22 @@ class Primitive(Enum):
     P2 = "P2"
     P1_2 = "P1+2"
 
+    @property
+    def param_key(self) -> str:
+        """The name as a parameter prefix (``P1+2`` → ``P1_2``: ROS names have no '+')."""
+        return self.value.replace("+", "_")
+
+
+def friction_cone_rad(mu_s: float) -> float:
+    """Half-angle α = atan μ_s [rad] of the surface's friction cone (4.3)."""
+    return math.atan(mu_s)
+
+
+def beyond_friction_cone(theta_rad: float, mu_s: float) -> bool:
+    """Whether the rod at θ [rad] lies outside the friction cone, |θ| > α: its tip cannot
+    stick, so a push pivots it under the normal force (P1's physics, 4.2)."""
+    return abs(theta_rad) > friction_cone_rad(mu_s)
+
 
 @dataclass(frozen=True)
 class PrimitiveParams:
@@ -119,21 +135,33 @@ class P12Switch:
             raise ValueError("theta_d_rad must be non-zero for P1+2 (the goal's side sets the direction)")
         self.in_p1 = False
 
-    def update(self, theta_rad: float) -> tuple[float, ProcessModel]:
-        """(ẋ_d [m/s], the estimator's process model) for the current θ̂ [rad]."""
+    def update(self, theta_rad: float) -> float:
+        """ẋ_d [m/s] for the current θ̂ [rad]; afterwards :attr:`in_p1` tells the phase
+        (:func:`process_model_for` turns it into the estimator's model)."""
         side = math.copysign(1.0, self.theta_d_rad)
         if not self.in_p1 and _checks.finite("theta_rad", theta_rad, "rad") * side >= self.params.switch_angle_rad:
             self.in_p1 = True
         if self.in_p1:
-            return 0.0, ProcessModel.PIVOTING
-        return -side * self.params.x_dot_d_m_per_s, ProcessModel.SLIDING
+            return 0.0
+        return -side * self.params.x_dot_d_m_per_s
 
 
-def process_model_for(primitive: Primitive, p1_phase: bool = False) -> ProcessModel:
-    """The estimator's process model while ``primitive`` runs: S and P2 keep the tip stuck on the
-    surface (SLIDING, 4.28), P1 keeps l (PIVOTING, 4.29); P1+2 is SLIDING until it switches."""
+def process_model_for(
+    primitive: Primitive, p1_phase: bool = False, theta_rad: float | None = None,
+    mu_s: float | None = None,
+) -> ProcessModel:
+    """The estimator's process model while ``primitive`` runs (4.27–4.29) — decided here only.
+
+    S and P2 keep the tip stuck on the surface (SLIDING, 4.28), P1 keeps l (PIVOTING, 4.29);
+    P1+2 is SLIDING until it switches (``p1_phase``). Given θ̂ [rad] and μ_s, P2 and P1+2 are
+    PIVOTING beyond the friction cone (|θ| > α = atan μ_s): the tip cannot stick, so the rod
+    pivots under the normal force before P1+2's sideways motion stops at the thesis's −30°; the
+    sliding model would let l̂ run off there (measured: 20 mm during the jump)."""
     p = Primitive(primitive)
     if p is Primitive.P1 or (p is Primitive.P1_2 and p1_phase):
+        return ProcessModel.PIVOTING
+    if p in (Primitive.P2, Primitive.P1_2) and theta_rad is not None and mu_s is not None \
+            and beyond_friction_cone(theta_rad, mu_s):
         return ProcessModel.PIVOTING
     return ProcessModel.SLIDING
 
@@ -268,7 +296,7 @@ def plan_primitives(
             )
     prm = {p: default_params(p) for p in Primitive}
     prm.update(params or {})
-    alpha = math.atan(mu)
+    alpha = friction_cone_rad(mu)
     deg = math.degrees
 
     if min_clearance_m is not None and height_map(l_d, th_d) < min_clearance_m:

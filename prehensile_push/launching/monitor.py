@@ -13,7 +13,11 @@ from collections import defaultdict
 import numpy as np
 
 import prehensile_push.ros as ros
-from prehensile_push.nodes._common import parse_status, stamp_ns, yaw_from_quat_about_z
+from prehensile_push.core import state_from_contact_vector
+from prehensile_push.interfaces import (
+    GraspReference, TaskStatus, decode_object_state, encode_goal, yaw_from_quat_about_z,
+)
+from prehensile_push.ros.convert import pose_arrays, stamp_ns
 from prehensile_push.scenarios import Scenario
 
 #: Each node's periodic output, whose stamps give its achieved loop rate.
@@ -28,21 +32,8 @@ RATE_TOPICS = {
 
 
 def goal_message(scenario: Scenario) -> "ros.PoseStamped":
-    """/task/goal in the grasp_task convention; NaN marks a free variable."""
-    message = ros.PoseStamped()
-    message.header.frame_id = "grasp_task"
-    l_d, theta_d = scenario.goal_l_m, scenario.goal_theta_rad
-    if l_d is None:
-        message.pose.position.x = message.pose.position.y = math.nan
-    else:
-        angle = theta_d or 0.0
-        message.pose.position.x, message.pose.position.y = l_d * math.sin(angle), -l_d * math.cos(angle)
-    if theta_d is None:
-        q = message.pose.orientation
-        q.x = q.y = q.z = q.w = math.nan
-    else:
-        message.pose.orientation.z, message.pose.orientation.w = math.sin(theta_d / 2), math.cos(theta_d / 2)
-    return message
+    """The scenario's goal as /task/goal (prehensile_push.interfaces)."""
+    return encode_goal(scenario.goal_l_m, scenario.goal_theta_rad)
 
 
 class RunMonitor(ros.Node):
@@ -51,7 +42,8 @@ class RunMonitor(ros.Node):
         self.scenario = scenario
         self.settle_after_end_s = settle_after_end_s
         self.series: dict[str, list] = defaultdict(list)
-        self.status: dict = {}
+        self.task = TaskStatus()
+        self.status: dict = {}  # self.task as the JSON object
         self.phases: list[tuple[float, str, str | None]] = []
         self.end_time_s: float | None = None
         self.dropped = False
@@ -101,19 +93,21 @@ class RunMonitor(ros.Node):
 
     def _pose(self, key: str, message) -> None:
         p = message.pose.position
-        self.series[key].append((stamp_ns(message.header) * 1e-9, math.hypot(p.x, p.y),
+        self.series[key].append((stamp_ns(message.header) * 1e-9,
+                                 state_from_contact_vector(p.x, p.y)[0],
                                  yaw_from_quat_about_z(message.pose.orientation)))
 
     def on_estimate(self, message) -> None:
         self._stamp("state_estimator", message)
-        p = message.pose.pose.position
-        self.series["estimate"].append((stamp_ns(message.header) * 1e-9, math.hypot(p.x, p.y),
-                                        math.atan2(p.x, -p.y), message.pose.covariance[0]))
+        estimate = decode_object_state(message)
+        self.series["estimate"].append((stamp_ns(message.header) * 1e-9, estimate.l_m,
+                                        estimate.theta_rad, estimate.variance_m2))
 
     def on_reference(self, message) -> None:
         self._stamp("grasp_controller", message)
-        w = message.wrench
-        self.series["grasp"].append((stamp_ns(message.header) * 1e-9, w.force.y, w.force.x, w.torque.z))
+        ref = GraspReference.from_message(message)
+        self.series["grasp"].append((stamp_ns(message.header) * 1e-9, ref.reference_n, ref.f_y_n,
+                                     ref.grip_n))
 
     def on_contact_wrench(self, message) -> None:
         w = message.wrench
@@ -133,7 +127,6 @@ class RunMonitor(ros.Node):
         if self.surface is None:
             return
         from prehensile_push.core import quat_to_matrix
-        from prehensile_push.nodes._common import pose_arrays
         origin, quat = pose_arrays(self.surface.pose)
         normal = quat_to_matrix(quat)[:, 2]
         position, _ = pose_arrays(message.pose)
@@ -145,12 +138,12 @@ class RunMonitor(ros.Node):
         self.dropped = self.dropped or bool(message.data)
 
     def on_status(self, message) -> None:
-        status = parse_status(message.data)
-        if status.get("phase") != self.status.get("phase") or status.get("primitive") != self.status.get("primitive") \
-                or status.get("step") != self.status.get("step"):
-            self.phases.append((self.now_s(), status.get("phase"), status.get("primitive")))
-        self.status = status
-        if status.get("phase") in ("done", "failed") and self.end_time_s is None:
+        status = TaskStatus.decode(message.data)
+        if (status.phase, status.primitive, status.step) != \
+                (self.task.phase, self.task.primitive, self.task.step):
+            self.phases.append((self.now_s(), status.phase, status.primitive))
+        self.task, self.status = status, status.as_dict()
+        if status.phase in ("done", "failed") and self.end_time_s is None:
             self.end_time_s = self.now_s()
 
     # -- the end -----------------------------------------------------------------------------

@@ -21,7 +21,7 @@ def _at_or_before(series: list, t: float):
 
 
 def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) -> dict:
-    status = monitor.status
+    status = monitor.task
     end_s = monitor.end_time_s if monitor.end_time_s is not None else monitor.now_s()
     truth = _last(monitor.series["true"])
     axis = _last(monitor.series["axis"])
@@ -33,9 +33,9 @@ def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) ->
         "backend": backend,
         "seed": scenario.seed,
         "primitive": scenario.primitive,
-        "plan": status.get("plan", []),
-        "phase": status.get("phase"),
-        "reason": status.get("reason"),
+        "plan": list(status.plan),
+        "phase": status.phase,
+        "reason": status.reason,
         "goal": {"l_m": scenario.goal_l_m,
                  "theta_deg": None if scenario.goal_theta_rad is None else math.degrees(scenario.goal_theta_rad)},
         "final_true": None if truth is None else {"l_m": truth[1], "theta_deg": math.degrees(truth[2])},
@@ -72,10 +72,10 @@ def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) ->
         and estimate_error["theta_deg"] <= tol_th
     held = not monitor.dropped
     if scenario.primitive == "none":
-        success = status.get("phase") == "done" and estimate_ok and held
+        success = status.phase == "done" and estimate_ok and held
     else:
         goal_ok = bool(error) and error.get("l_mm", 0.0) <= tol_l_mm and error.get("theta_deg", 0.0) <= tol_th
-        success = status.get("phase") == "done" and goal_ok and estimate_ok and held \
+        success = status.phase == "done" and goal_ok and estimate_ok and held \
             and end_s <= scenario.timeout_s
     result["success"] = bool(success)
     result["tolerances"] = {"l_mm": tol_l_mm, "theta_deg": tol_th}

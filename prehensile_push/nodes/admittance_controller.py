@@ -20,10 +20,11 @@ import numpy as np
 
 import prehensile_push.ros as ros
 from prehensile_push.core import AdmittanceController, AdmittanceParams
-from prehensile_push.nodes._common import (
-    MOUNT_PARAMS, FilteredPlanarWrench, Param, TaskGeometry, all_finite, declare, mount_from, pose_arrays,
-    set_pose,
+from prehensile_push.nodes.task_geometry import (
+    MOUNT_PARAMS, FilteredPlanarWrench, TaskGeometry, mount_from,
 )
+from prehensile_push.ros.convert import all_finite, pose_arrays, set_pose
+from prehensile_push.ros.declare import Param, declare
 from prehensile_push.ros.runner import run_node
 
 PARAMS = [

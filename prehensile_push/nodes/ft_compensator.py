@@ -21,9 +21,9 @@ import numpy as np
 import prehensile_push.ros as ros
 from prehensile_push.core import FTCalibration, calibrate, quat_from_axis_angle, quat_multiply, quat_to_matrix
 from prehensile_push.core.ft_calibration import STANDARD_GRAVITY_W
-from prehensile_push.nodes._common import (
-    MOUNT_PARAMS, Param, all_finite, declare, mount_from, pose_arrays, set_pose, wrench_arrays,
-)
+from prehensile_push.nodes.task_geometry import MOUNT_PARAMS, mount_from
+from prehensile_push.ros.convert import all_finite, pose_arrays, set_pose, wrench_arrays
+from prehensile_push.ros.declare import Param, declare
 from prehensile_push.ros.runner import run_node
 
 PARAMS = [

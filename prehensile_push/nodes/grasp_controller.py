@@ -19,15 +19,15 @@ the rigid grasp. When the task is done it keeps the grip it has. The command nev
 import math
 import sys
 
-import numpy as np
-
 import prehensile_push.ros as ros
 from prehensile_push.core import (
     GraspController, Primitive, default_params, goal_height,
 )
-from prehensile_push.nodes._common import (
-    MOUNT_PARAMS, FilteredPlanarWrench, Param, TaskGeometry, all_finite, declare, mount_from, parse_status,
+from prehensile_push.interfaces import GraspReference, TaskStatus, decode_object_state
+from prehensile_push.nodes.task_geometry import (
+    MOUNT_PARAMS, FilteredPlanarWrench, TaskGeometry, mount_from,
 )
+from prehensile_push.ros.declare import Param, declare
 from prehensile_push.ros.runner import run_node
 
 
@@ -35,7 +35,7 @@ def _gain_params() -> list[Param]:
     specs = []
     for primitive in Primitive:
         d = default_params(primitive)
-        key = primitive.value.replace("+", "_")
+        key = primitive.param_key
         specs += [
             Param(f"{key}.k_p", d.k_p_n_per_n, f"{primitive.value}: proportional gain K_p [N/N]", 0.0, 1e4),
             Param(f"{key}.k_i", d.k_i_per_s, f"{primitive.value}: integral gain K_i [1/s]", 0.0, 1e5),
@@ -62,7 +62,7 @@ class GraspControllerNode(ros.Node):
         super().__init__("grasp_controller", **kwargs)
         self.p = declare(self, PARAMS)
         for primitive in Primitive:
-            key = primitive.value.replace("+", "_")
+            key = primitive.param_key
             if self.p[f"{key}.n_min_n"] >= self.p[f"{key}.n_max_n"]:
                 raise ros.ParameterError(
                     f"node 'grasp_controller', parameter '{key}.n_min_n': must be below {key}.n_max_n")
@@ -70,7 +70,7 @@ class GraspControllerNode(ros.Node):
         self.wrench = FilteredPlanarWrench(self.geometry, self.p["filter_gamma_per_s"], components=(1,))
         self.estimate = None
         self.estimate_ns: int | None = None
-        self.status: dict = {}
+        self.status = TaskStatus()
         self.status_ns: int | None = None
         self.planner_ns: int | None = None
         self.y_dot_d: float | None = None
@@ -97,7 +97,7 @@ class GraspControllerNode(ros.Node):
         self.estimate_ns = self.get_clock().now().nanoseconds
 
     def on_status(self, message) -> None:
-        self.status = parse_status(message.data)
+        self.status = TaskStatus.decode(message.data)
         self.status_ns = self.get_clock().now().nanoseconds
 
     def on_twist(self, message) -> None:
@@ -109,19 +109,19 @@ class GraspControllerNode(ros.Node):
 
     # -- control -----------------------------------------------------------------------------
     def _limits(self, primitive: Primitive) -> tuple[float, float]:
-        key = primitive.value.replace("+", "_")
+        key = primitive.param_key
         return self.p[f"{key}.n_min_n"], self.p[f"{key}.n_max_n"]
 
     def _primitive(self) -> Primitive | None:
         try:
-            return Primitive(self.status.get("primitive"))
+            return Primitive(self.status.primitive)
         except ValueError:
             return None
 
     def _controller_for(self, primitive: Primitive) -> GraspController:
-        key = (primitive, self.f_d, self.y_dot_d, self.status.get("step"))
+        key = (primitive, self.f_d, self.y_dot_d, self.status.step)
         if self.controller is None or self.controller_key != key:
-            k = primitive.value.replace("+", "_")
+            k = primitive.param_key
             from dataclasses import replace
             params = replace(default_params(primitive).grasp_params(),
                              f_d_y_n=self.f_d, y_dot_d_m_per_s=self.y_dot_d,
@@ -135,19 +135,14 @@ class GraspControllerNode(ros.Node):
     def _publish(self, grip_n: float, reference_n: float | None, f_y: float | None) -> None:
         self.grip_n = grip_n
         self.force_pub.publish(ros.Float64(data=float(grip_n)))
-        ref = ros.WrenchStamped()
-        ref.header.stamp = self.get_clock().now().to_msg()
-        ref.header.frame_id = "surface_task"
-        ref.wrench.force.y = float("nan") if reference_n is None else float(reference_n)
-        ref.wrench.force.x = float("nan") if f_y is None else float(f_y)
-        ref.wrench.torque.z = float(grip_n)
-        self.reference_pub.publish(ref)
+        self.reference_pub.publish(GraspReference(reference_n, f_y, grip_n).to_message(
+            self.get_clock().now().to_msg()))
 
     def step(self) -> None:
         now = self.get_clock().now().nanoseconds
         primitive = self._primitive()
         n_max = self._limits(primitive)[1] if primitive else float(default_params(Primitive.P1).n_max_n)
-        phase = self.status.get("phase")
+        phase = self.status.phase
         f_y = None if self.wrench.value is None else float(self.wrench.value[0])
         fresh = lambda t, limit: t is not None and (now - t) * 1e-9 <= limit  # noqa: E731
         if phase in ("done", "failed"):
@@ -162,16 +157,15 @@ class GraspControllerNode(ros.Node):
         if not runnable:
             self.controller = None
             return self._publish(n_max, None, f_y)
-        position = self.estimate.pose.pose.position
-        r_x, r_y = position.x, position.y
-        goal = self.status.get("goal") or {}
-        l_goal, theta_goal = goal.get("l_m"), goal.get("theta_rad")
-        if not all_finite(np.array([r_x, r_y])) or l_goal is None or theta_goal is None:
+        estimate = decode_object_state(self.estimate)
+        l_goal, theta_goal = self.status.goal_l_m, self.status.goal_theta_rad
+        if not (math.isfinite(estimate.r_x_m) and math.isfinite(estimate.r_y_m)) \
+                or l_goal is None or theta_goal is None:
             self.controller = None
             return self._publish(n_max, None, f_y)
-        l_hat, theta_hat = math.hypot(r_x, r_y), math.atan2(r_x, -r_y)
-        target = goal_height(primitive, l_hat, theta_hat, float(l_goal), float(theta_goal))
-        out = self._controller_for(primitive).step(self.period_s, f_y, -r_y, target)
+        target = goal_height(primitive, estimate.l_m, estimate.theta_rad,
+                             float(l_goal), float(theta_goal))
+        out = self._controller_for(primitive).step(self.period_s, f_y, estimate.height_m, target)
         self._publish(out.grip_force_n, out.reference_force_n, f_y)
 
 

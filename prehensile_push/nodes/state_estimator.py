@@ -25,10 +25,11 @@ import prehensile_push.ros as ros
 from prehensile_push.core import (
     ContactEstimator, EstimatorParams, Primitive, ProcessModel, process_model_for,
 )
-from prehensile_push.nodes._common import (
-    MOUNT_PARAMS, FilteredPlanarWrench, Param, TaskGeometry, declare, mount_from, parse_status,
-    quat_from_yaw_about_z,
+from prehensile_push.interfaces import TaskStatus, encode_object_state
+from prehensile_push.nodes.task_geometry import (
+    MOUNT_PARAMS, FilteredPlanarWrench, TaskGeometry, mount_from,
 )
+from prehensile_push.ros.declare import Param, declare
 from prehensile_push.ros.runner import run_node
 
 _DEFAULTS = EstimatorParams()
@@ -77,16 +78,16 @@ class StateEstimatorNode(ros.Node):
         self.create_timer(self.period_s, self.step)
 
     def on_status(self, message) -> None:
-        status = parse_status(message.data)
+        status = TaskStatus.decode(message.data)
         try:
-            primitive = Primitive(status.get("primitive"))
+            primitive = Primitive(status.primitive)
         except ValueError:
             primitive = None
-        if status.get("phase") == "executing" and primitive is not None:
-            try:  # the planner's choice, which knows where the friction cone is
-                self.model = ProcessModel(status["model"])
-            except (KeyError, ValueError):
-                self.model = process_model_for(primitive, bool(status.get("p1_phase")))
+        if status.phase == "executing" and primitive is not None:
+            try:  # the planner's choice (core.process_model_for, with the friction cone)
+                self.model = ProcessModel(status.model)
+            except ValueError:
+                self.model = process_model_for(primitive, status.p1_phase)
         else:
             self.model = ProcessModel.STATIC
 
@@ -107,19 +108,7 @@ class StateEstimatorNode(ros.Node):
         stamp = self.get_clock().now().to_msg()
         out = ros.PoseWithCovarianceStamped()
         out.header.stamp = stamp
-        out.header.frame_id = "grasp_task"
-        out.pose.pose.position.x = estimate.r_x_m
-        out.pose.pose.position.y = estimate.r_y_m
-        (out.pose.pose.orientation.x, out.pose.pose.orientation.y, out.pose.pose.orientation.z,
-         out.pose.pose.orientation.w) = quat_from_yaw_about_z(estimate.theta_rad)
-        covariance = [0.0] * 36
-        d_theta = math.cos(estimate.theta_rad) / estimate.l_m  # ∂θ/∂r_x
-        covariance[0] = estimate.variance_m2
-        covariance[7] = 1e-12
-        covariance[14] = 1e-12
-        covariance[5] = covariance[30] = d_theta * estimate.variance_m2
-        covariance[35] = estimate.theta_variance_rad2
-        out.pose.covariance = covariance
+        encode_object_state(out, estimate)
         self.state_pub.publish(out)
         if wrench is not None:
             w = ros.WrenchStamped()

@@ -25,11 +25,12 @@ import numpy as np
 import prehensile_push.ros as ros
 from prehensile_push.core import (
     P12Switch, PlanStep, Primitive, ProcessModel, Progress, Unreachable, check_progress, default_params,
-    plan_primitives, sideways_velocity,
+    plan_primitives, process_model_for, sideways_velocity,
 )
-from prehensile_push.nodes._common import (
-    Param, TaskGeometry, all_finite, declare, set_pose, status_text, yaw_from_quat_about_z,
-)
+from prehensile_push.interfaces import TaskStatus, decode_goal, decode_object_state
+from prehensile_push.nodes.task_geometry import TaskGeometry
+from prehensile_push.ros.convert import set_pose
+from prehensile_push.ros.declare import Param, declare
 from prehensile_push.ros.runner import run_node
 
 PRIMITIVE_CHOICES = ("S", "P1", "P2", "P1+2", "auto", "none")
@@ -53,15 +54,6 @@ PARAMS = [
     Param("timeout_s", 120.0, "failed when the task takes longer than this [s]", 1.0, 3600.0),
     Param("estimate_timeout_s", 0.2, "hold when the estimate is older than this [s]", 0.01, 10.0),
 ]
-
-
-def goal_from_message(message) -> tuple[float | None, float | None]:
-    """(l_d [m] or None, θ_d [rad] or None) from the /task/goal convention."""
-    p, q = message.pose.position, message.pose.orientation
-    l_d = math.hypot(p.x, p.y) if all(math.isfinite(v) for v in (p.x, p.y)) else None
-    quat_ok = all(math.isfinite(v) for v in (q.x, q.y, q.z, q.w)) and (q.z * q.z + q.w * q.w) > 0.25
-    theta_d = yaw_from_quat_about_z(q) if quat_ok else None
-    return (l_d if l_d and l_d > 0 else None), theta_d
 
 
 class TrajectoryPlannerNode(ros.Node):
@@ -113,7 +105,7 @@ class TrajectoryPlannerNode(ros.Node):
         self.estimate_ns = self.get_clock().now().nanoseconds
 
     def on_goal(self, message) -> None:
-        goal = goal_from_message(message)
+        goal = decode_goal(message)
         if self.phase in ("waiting", "done", "failed"):
             self.goal = goal
             if self.phase != "waiting":  # a new goal after the end: run again from estimation
@@ -127,11 +119,10 @@ class TrajectoryPlannerNode(ros.Node):
         """(l̂ [m], θ̂ [rad], σ [m²]) from the latest estimate, or None."""
         if self.estimate is None:
             return None
-        p = self.estimate.pose.pose.position
-        variance = self.estimate.pose.covariance[0]
-        if not all_finite(np.array([p.x, p.y, variance])):
+        estimate = decode_object_state(self.estimate)
+        if not estimate.finite:
             return None
-        return math.hypot(p.x, p.y), math.atan2(p.x, -p.y), float(variance)
+        return estimate.l_m, estimate.theta_rad, float(estimate.variance_m2)
 
     # -- outputs -----------------------------------------------------------------------------
     def _active_primitive(self) -> Primitive | None:
@@ -144,15 +135,16 @@ class TrajectoryPlannerNode(ros.Node):
 
     def _publish_status(self, **extra) -> None:
         primitive = self._active_primitive()
-        fields = {"phase": self.phase, "primitive": primitive.value if primitive else None,
-                  "reason": self.reason, "plan": [s.primitive.value for s in self.plan],
-                  "step": self.step_index, "p1_phase": bool(self.switch and self.switch.in_p1),
-                  "model": self.process_model.value}
+        goal = {}
         if self.phase == "executing" and self.step_index < len(self.plan):
             step = self.plan[self.step_index]
-            fields["goal"] = {"l_m": step.l_goal_m, "theta_rad": step.theta_goal_rad}
-        fields.update(extra)
-        text = status_text(**fields)
+            goal = {"goal_l_m": step.l_goal_m, "goal_theta_rad": step.theta_goal_rad,
+                    "has_goal": True}
+        text = TaskStatus(
+            phase=self.phase, primitive=primitive.value if primitive else None,
+            reason=self.reason, plan=tuple(s.primitive.value for s in self.plan),
+            step=self.step_index, p1_phase=bool(self.switch and self.switch.in_p1),
+            model=self.process_model.value, **goal, **extra).encode()
         if text != self.last_status:
             self.status_pub.publish(ros.String(data=text))
             self.last_status = text
@@ -323,25 +315,14 @@ class TrajectoryPlannerNode(ros.Node):
             return self.tick()
         x_dot_d = 0.0
         if self.switch is not None:
-            x_dot_d, _model = self.switch.update(theta_hat)
+            x_dot_d = self.switch.update(theta_hat)
         elif step.primitive is Primitive.P2:
             x_dot_d = sideways_velocity(theta_hat, step.theta_goal_rad, params.x_dot_d_m_per_s)
-        self.process_model = self._model_for(step.primitive, theta_hat)
+        self.process_model = process_model_for(step.primitive, bool(self.switch and self.switch.in_p1),
+                                               theta_hat, self.p["surface_mu"])
         self.x_d += x_dot_d * self.period_s
         self._publish_set_points(x_dot_d, params.y_dot_d_m_per_s, params.f_d_y_n)
         self._publish_status()
-
-    def _model_for(self, primitive: Primitive, theta_hat: float) -> ProcessModel:
-        """The estimator's process model for what the rod is doing now (4.27–4.29).
-
-        Beyond the friction cone (|θ| > α = atan μ_s) the tip cannot stick, so during P2 / the P2
-        phase of P1+2 the rod pivots under the normal force (P1's physics) before the sideways
-        motion is switched off at the thesis's −30°: the pivoting model (l fixed) follows it;
-        the sliding model (tip fixed) would let l̂ run off (measured: 20 mm during the jump)."""
-        pivoting = primitive is Primitive.P1 or (self.switch is not None and self.switch.in_p1)
-        if primitive in (Primitive.P2, Primitive.P1_2) and abs(theta_hat) > math.atan(self.p["surface_mu"]):
-            pivoting = True
-        return ProcessModel.PIVOTING if pivoting else ProcessModel.SLIDING
 
 
 def pose_arrays_from_geometry(geometry: TaskGeometry) -> np.ndarray:

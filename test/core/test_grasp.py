@@ -39,14 +39,11 @@ def test_pi_direction_and_value():
     assert out.grip_force_n < 50.0
 
 
-def test_missing_estimate_and_hold_max_give_n_max():
+def test_missing_estimate_gives_n_max_and_resumes_from_it():
     g = GraspController(P1)
     g.step(0.02, 0.75, 0.14, 0.11)
     out = g.step(0.02, 0.75, 0.14, None)
     assert out.holding and out.grip_force_n == 120.0
-    g.hold_max()
-    assert g.step(0.02, 0.0, 0.14, 0.11).grip_force_n == 120.0
-    g.release()
     assert g.step(0.02, 0.75, 0.14, 0.14).grip_force_n == pytest.approx(120.0)  # resumes from N_max
 
 

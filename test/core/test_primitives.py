@@ -6,6 +6,8 @@ from hypothesis import strategies as st
 
 from prehensile_push.core import (
     P12Switch,
+    beyond_friction_cone,
+    friction_cone_rad,
     Primitive,
     ProcessModel,
     Progress,
@@ -37,16 +39,16 @@ def test_table_5_1_defaults():
 
 def test_p12_switch_for_negative_goal_matches_thesis():
     sw = P12Switch(default_params(Primitive.P1_2), D(-45))
-    assert sw.update(D(10)) == (0.005, ProcessModel.SLIDING)  # +0.5 cm/s from θ > 0 towards θ_d < 0
-    assert sw.update(D(-29))[0] == 0.005
-    assert sw.update(D(-30.5)) == (0.0, ProcessModel.PIVOTING)  # switch at θ = −30°
-    assert sw.update(D(-25))[0] == 0.0  # latched
+    assert sw.update(D(10)) == 0.005 and not sw.in_p1  # +0.5 cm/s from θ > 0 towards θ_d < 0
+    assert sw.update(D(-29)) == 0.005
+    assert sw.update(D(-30.5)) == 0.0 and sw.in_p1  # switch at θ = −30°
+    assert sw.update(D(-25)) == 0.0  # latched
 
 
 @given(st.floats(0.2, 1.4), st.floats(-0.5, 0.5))
 def test_p12_switch_is_mirror_symmetric(theta_d, theta):
     a, b = P12Switch(default_params(Primitive.P1_2), theta_d), P12Switch(default_params(Primitive.P1_2), -theta_d)
-    va, vb = a.update(theta)[0], b.update(-theta)[0]
+    va, vb = a.update(theta), b.update(-theta)
     assert va == -vb
 
 
@@ -61,6 +63,14 @@ def test_process_model_and_goal_height():
     assert process_model_for(Primitive.S) is ProcessModel.SLIDING
     assert process_model_for(Primitive.P2) is ProcessModel.SLIDING
     assert process_model_for(Primitive.P1_2, p1_phase=True) is ProcessModel.PIVOTING
+    # Beyond the friction cone (α = atan 0.21 ≈ 11.9°) P2 and P1+2 pivot; S never does.
+    for primitive in (Primitive.P2, Primitive.P1_2):
+        assert process_model_for(primitive, theta_rad=D(-11), mu_s=0.21) is ProcessModel.SLIDING
+        assert process_model_for(primitive, theta_rad=D(-13), mu_s=0.21) is ProcessModel.PIVOTING
+    assert process_model_for(Primitive.S, theta_rad=D(-13), mu_s=0.21) is ProcessModel.SLIDING
+    assert beyond_friction_cone(D(12), 0.21) and not beyond_friction_cone(D(11.8), 0.21)
+    assert friction_cone_rad(0.21) == pytest.approx(math.atan(0.21))
+    assert Primitive.P1_2.param_key == "P1_2" and Primitive.S.param_key == "S"
     assert goal_height(Primitive.S, 0.156, 0.0, 0.10, 0.0) == pytest.approx(0.10)
     assert goal_height(Primitive.P1, 0.156, D(-20), 0.156, D(-60)) == pytest.approx(0.078)
 

@@ -1,86 +1,21 @@
-"""Plumbing shared by the nodes: declared parameters, message conversions, the task frame.
+"""The task frame as the nodes see it: surface and gripper poses in, planar wrenches out.
 
-Nothing of the method lives here (that is prehensile_push.core); this is what every thin node
-needs to turn messages into the core's plain numbers and back.
+TaskGeometry latches /surface/pose and follows /arm/pose, building the core's TaskFrame
+(4.4–4.6); FilteredPlanarWrench is the 1 kHz wrench stream in that frame through the low-pass
+of 5.1–5.2; SensorMount is where the F/T sensor sits relative to the gripping point.
 """
-import json
 import math
-from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 import prehensile_push.ros as ros
-from prehensile_push.core import TaskFrame, quat_to_matrix
+from prehensile_push.core import TaskFrame, WrenchLowPass, WrenchLowPassParams, quat_to_matrix
+from prehensile_push.ros.convert import all_finite, pose_arrays, stamp_ns, wrench_finite
+from prehensile_push.ros.declare import Param
 
 #: How the gripping-point frame is built (PR2 l_gripper_tool_frame): x along the fingers,
 #: y the fingers' closing direction = the grasp axis (task ẑ).
 GRASP_AXIS_IN_TOOL = np.array([0.0, 1.0, 0.0])
-
-
-@dataclass(frozen=True)
-class Param:
-    """One declared parameter: default (its type fixes the parameter's type), unit, range."""
-
-    name: str
-    default: Any
-    description: str
-    low: float | None = None
-    high: float | None = None
-
-
-def declare(node, specs: list[Param]) -> dict[str, Any]:
-    """Declare each parameter with a descriptor (description with units, range) and return the
-    values by name. Out-of-range or mistyped values raise ParameterError naming node and parameter."""
-    values = {}
-    for spec in specs:
-        descriptor = ros.ParameterDescriptor(description=spec.description)
-        if spec.low is not None and isinstance(spec.default, float):
-            descriptor.floating_point_range = [
-                ros.FloatingPointRange(from_value=spec.low, to_value=spec.high, step=0.0)]
-        elif spec.low is not None and isinstance(spec.default, int) and not isinstance(spec.default, bool):
-            descriptor.integer_range = [
-                ros.IntegerRange(from_value=int(spec.low), to_value=int(spec.high), step=1)]
-        values[spec.name] = node.declare_parameter(spec.name, spec.default, descriptor).value
-    for name in getattr(node, "undeclared_overrides", lambda: [])():
-        if name != "use_sim_time":
-            node.get_logger().warning(f"parameter '{name}' was given but this node has no such "
-                                      "parameter (typo in the params file?)")
-    return values
-
-
-def stamp_ns(header) -> int:
-    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
-
-
-def pose_arrays(pose) -> tuple[np.ndarray, np.ndarray]:
-    """geometry_msgs/Pose → (position [m], quaternion xyzw)."""
-    p, q = pose.position, pose.orientation
-    return np.array([p.x, p.y, p.z]), np.array([q.x, q.y, q.z, q.w])
-
-
-def set_pose(pose, position: np.ndarray, quat_xyzw: np.ndarray) -> None:
-    pose.position.x, pose.position.y, pose.position.z = (float(v) for v in position)
-    (pose.orientation.x, pose.orientation.y, pose.orientation.z,
-     pose.orientation.w) = (float(v) for v in quat_xyzw)
-
-
-def wrench_arrays(wrench) -> tuple[np.ndarray, np.ndarray]:
-    f, t = wrench.force, wrench.torque
-    return np.array([f.x, f.y, f.z]), np.array([t.x, t.y, t.z])
-
-
-def all_finite(*arrays) -> bool:
-    return all(np.all(np.isfinite(a)) for a in arrays)
-
-
-def quat_from_yaw_about_z(theta_rad: float) -> tuple[float, float, float, float]:
-    """Rotation by θ about ẑ (the grasp axis): the object-state orientation convention."""
-    return 0.0, 0.0, math.sin(theta_rad / 2.0), math.cos(theta_rad / 2.0)
-
-
-def yaw_from_quat_about_z(q) -> float:
-    return 2.0 * math.atan2(q.z, q.w)
 
 
 class TaskGeometry:
@@ -180,7 +115,6 @@ class FilteredPlanarWrench:
     as "hold"). ``components`` picks what is kept: (f_x, f_y, τ) or a subset."""
 
     def __init__(self, geometry: TaskGeometry, gamma_per_s: float, components=(0, 1, 2)) -> None:
-        from prehensile_push.core import WrenchLowPass, WrenchLowPassParams
         self.geometry = geometry
         self.components = list(components)
         self.filter = WrenchLowPass(WrenchLowPassParams(gamma_per_s, size=len(self.components)))
@@ -202,11 +136,6 @@ class FilteredPlanarWrench:
 
     def age_s(self, now_ns: int) -> float:
         return math.inf if self.last_ns is None else (now_ns - self.last_ns) * 1e-9
-
-
-def wrench_finite(wrench) -> bool:
-    f, t = wrench.force, wrench.torque
-    return all(map(math.isfinite, (f.x, f.y, f.z, t.x, t.y, t.z)))
 
 
 class SensorMount:
@@ -244,16 +173,3 @@ def mount_from(node_name: str, values: dict) -> SensorMount:
         return SensorMount(values["sensor_to_gripping_point_m"], values["sensor_orientation_in_tool_xyzw"])
     except ValueError as exc:
         raise ros.ParameterError(f"node '{node_name}', parameters 'sensor_*': {exc}") from None
-
-
-def status_text(**fields: Any) -> str:
-    """/task/status payload: one JSON object (phase, primitive, state, reason, ...)."""
-    return json.dumps(fields, sort_keys=True, separators=(",", ":"))
-
-
-def parse_status(text: str) -> dict:
-    try:
-        value = json.loads(text)
-        return value if isinstance(value, dict) else {}
-    except (ValueError, TypeError):
-        return {}
