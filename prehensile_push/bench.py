@@ -36,7 +36,8 @@ def _publisher(kind: str, duration_s: float) -> None:
         import prehensile_push.ros as ros
         ctx = ros.init([], backend="dds")
         node = ros.Node("bench_talker")
-        pub = node.create_publisher(ros.WrenchStamped, "/bench/wrench", ros.qos_profile_sensor_data)
+        pub = node.create_publisher(ros.WrenchStamped, "/bench/wrench",
+                                    ros.qos_profile_sensor_data)
         message = ros.WrenchStamped()
 
         def tick() -> None:
@@ -85,7 +86,8 @@ def _measure(kind: str, duration_s: float) -> dict:
         node = ros.Node("bench_listener")
         node.create_subscription(ros.WrenchStamped, "/bench/wrench",
                                  lambda m: record(m.header.stamp.sec, m.header.stamp.nanosec),
-                                 ros.QoSProfile(depth=50, reliability=ros.ReliabilityPolicy.BEST_EFFORT))
+                                 ros.QoSProfile(depth=50,
+                                                reliability=ros.ReliabilityPolicy.BEST_EFFORT))
         time.sleep(1.5)
         latencies.clear()
         cpu0 = time.process_time()

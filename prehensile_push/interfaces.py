@@ -67,7 +67,7 @@ class TaskStatus:
     extra: dict = field(default_factory=dict, compare=False)
 
     def as_dict(self) -> dict:
-        """The JSON object (keys as on the wire)."""
+        """Return the JSON object (keys as on the wire)."""
         fields = {"phase": self.phase, "primitive": self.primitive, "reason": self.reason,
                   "plan": list(self.plan), "step": self.step, "p1_phase": self.p1_phase,
                   "model": self.model}
@@ -79,7 +79,7 @@ class TaskStatus:
         return fields
 
     def encode(self) -> str:
-        """The /task/status payload: compact JSON with sorted keys."""
+        """Return the /task/status payload: compact JSON with sorted keys."""
         return json.dumps(self.as_dict(), sort_keys=True, separators=(",", ":"))
 
     @classmethod
@@ -194,7 +194,7 @@ def encode_object_state(out, estimate) -> None:
 
 
 def decode_object_state(message) -> ObjectState:
-    """The estimate in a /object/state message (check ``.finite`` before use)."""
+    """Read the estimate in a /object/state message (check ``.finite`` before use)."""
     p = message.pose.pose.position
     return ObjectState(p.x, p.y, message.pose.covariance[0])
 

@@ -50,7 +50,8 @@ class TaskGeometry:
         rotation = quat_to_matrix(quat / np.linalg.norm(quat))
         # The planar map depends on orientations only (t is fixed in the sensor frame), which
         # stay put during a task: rebuild it only when the gripper turns.
-        if self.gripper_rotation_w is None or np.abs(rotation - self.gripper_rotation_w).max() > 1e-6:
+        if self.gripper_rotation_w is None \
+                or np.abs(rotation - self.gripper_rotation_w).max() > 1e-6:
             self._planar_map = None
         self.gripper_position_w = position
         self.gripper_rotation_w = rotation
@@ -82,20 +83,22 @@ class TaskGeometry:
         return self.gripper_rotation_w @ self.mount.rotation_tool_sensor
 
     def planar_wrench(self, force_s: np.ndarray, torque_s: np.ndarray):
-        """Sensor-frame wrench (torque about the sensor origin) → (f_x, f_y, τ at the gripping
-        point) in the task plane (4.6, 4.25)."""
+        """Map a sensor-frame wrench to the task plane (4.6, 4.25).
+
+        The torque is about the sensor origin; the result is (f_x, f_y, τ at the gripping point).
+        """
         rotation = self.sensor_rotation_w()
         sensor_w = self.gripper_position_w - rotation @ self.mount.offset_s_m
         return self.frame.planar_wrench_at_gripping_point(
             rotation @ force_s, rotation @ torque_s, sensor_w, self.gripper_position_w)
-
 
     def planar_wrench_fast(self, wrench) -> np.ndarray:
         """(f_x, f_y, τ) of a geometry_msgs/Wrench in the sensor frame, for the 1 kHz paths.
 
         The map is linear in the six wrench components and depends only on the gripper's and the
         task frame's orientations, so it is built by probing :meth:`planar_wrench` (the core's 4.6
-        and 4.25) with unit wrenches when the gripper turns, and applied as a 3×6 product."""
+        and 4.25) with unit wrenches when the gripper turns, and applied as a 3×6 product.
+        """
         if self._planar_map is None:
             columns = []
             for i in range(6):
@@ -112,7 +115,8 @@ class FilteredPlanarWrench:
 
     Shared by the nodes that read /wrist_ft/wrench: samples before the task frame is known, NaN
     samples and out-of-order stamps are dropped (the value then goes stale, which the nodes treat
-    as "hold"). ``components`` picks what is kept: (f_x, f_y, τ) or a subset."""
+    as "hold"). ``components`` picks what is kept: (f_x, f_y, τ) or a subset.
+    """
 
     def __init__(self, geometry: TaskGeometry, gamma_per_s: float, components=(0, 1, 2)) -> None:
         self.geometry = geometry
@@ -143,18 +147,21 @@ class SensorMount:
 
     offset_s_m: vector from the sensor origin to the gripping point, sensor axes [m];
     quat_tool_sensor_xyzw: the sensor frame's orientation in the tool frame. Defaults: our PR2-like
-    URDF (l_force_torque_link: z along the approach axis, 0.18 m behind the gripping point)."""
+    URDF (l_force_torque_link: z along the approach axis, 0.18 m behind the gripping point).
+    """
 
     DEFAULT_OFFSET_M = [0.0, 0.0, 0.18]
     DEFAULT_QUAT = [0.5, 0.5, 0.5, 0.5]
 
     def __init__(self, offset_s_m=None, quat_tool_sensor_xyzw=None) -> None:
         offset = np.asarray(self.DEFAULT_OFFSET_M if offset_s_m is None else offset_s_m, float)
-        quat = np.asarray(self.DEFAULT_QUAT if quat_tool_sensor_xyzw is None else quat_tool_sensor_xyzw, float)
+        quat = np.asarray(self.DEFAULT_QUAT if quat_tool_sensor_xyzw is None
+                          else quat_tool_sensor_xyzw, float)
         if offset.shape != (3,) or quat.shape != (4,) or not all_finite(offset, quat) \
                 or np.linalg.norm(quat) < 0.5:
-            raise ValueError(f"sensor mount: offset must be 3 finite numbers [m] and the quaternion 4 "
-                             f"(x, y, z, w), got {offset.tolist()} and {quat.tolist()}")
+            raise ValueError(f"sensor mount: offset must be 3 finite numbers [m] and the "
+                             f"quaternion 4 (x, y, z, w), got {offset.tolist()} and "
+                             f"{quat.tolist()}")
         self.offset_s_m = offset
         self.rotation_tool_sensor = quat_to_matrix(quat / np.linalg.norm(quat))
 
@@ -164,12 +171,14 @@ MOUNT_PARAMS = [
     Param("sensor_to_gripping_point_m", list(SensorMount.DEFAULT_OFFSET_M),
           "vector from the F/T sensor origin to the gripping point, in sensor axes [m]"),
     Param("sensor_orientation_in_tool_xyzw", list(SensorMount.DEFAULT_QUAT),
-          "orientation of the F/T sensor frame in the gripping-point (tool) frame, quaternion x y z w"),
+          "orientation of the F/T sensor frame in the gripping-point (tool) frame, "
+          "quaternion x y z w"),
 ]
 
 
 def mount_from(node_name: str, values: dict) -> SensorMount:
     try:
-        return SensorMount(values["sensor_to_gripping_point_m"], values["sensor_orientation_in_tool_xyzw"])
+        return SensorMount(values["sensor_to_gripping_point_m"],
+                           values["sensor_orientation_in_tool_xyzw"])
     except ValueError as exc:
         raise ros.ParameterError(f"node '{node_name}', parameters 'sensor_*': {exc}") from None

@@ -5,7 +5,7 @@ import numpy as np
 
 
 def stamp_ns(header) -> int:
-    """A std_msgs/Header's stamp in nanoseconds."""
+    """Return a std_msgs/Header's stamp in nanoseconds."""
     return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
 
 

@@ -1,0 +1,172 @@
+"""The checks `ros2 pkg create` puts in every ament_python package, run by `make test`.
+
+flake8 with ament_flake8's configuration (ament_lint's ament_flake8.ini: max line length 99,
+extend-ignore C816, D100-D107, D203, D212, D404, I202) and pep257 as ament_pep257 runs it
+(pydocstyle, pep257 convention, ignoring D100-D107, D203, D212, D404).
+
+The files listed under ``*_DEBT`` did not pass when the checks were introduced (mostly lines of
+100-130 characters and one-line docstring style). They are the debt to pay off, not an
+exemption: a listed file that passes fails the test until it is taken off the list, so the list
+only shrinks, and every file not listed (all new files among them) must pass.
+"""
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+FLAKE8_ARGS = ["--max-line-length", "99", "--extend-ignore",
+               "C816,D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404,I202"]
+PEP257_IGNORE = "D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404"
+
+FLAKE8_DEBT = {
+    "launch/prehensile_push.launch.py",
+    "prehensile_push/bags/play.py",
+    "prehensile_push/bags/record.py",
+    "prehensile_push/bags/replay.py",
+    "prehensile_push/cli.py",
+    "prehensile_push/core/__init__.py",
+    "prehensile_push/core/admittance.py",
+    "prehensile_push/core/estimator.py",
+    "prehensile_push/core/frames.py",
+    "prehensile_push/core/ft_calibration.py",
+    "prehensile_push/core/grasp.py",
+    "prehensile_push/core/hand_map.py",
+    "prehensile_push/core/primitives.py",
+    "prehensile_push/core/wrench_filter.py",
+    "prehensile_push/launching/batch.py",
+    "prehensile_push/launching/cli.py",
+    "prehensile_push/launching/monitor.py",
+    "prehensile_push/launching/results.py",
+    "prehensile_push/launching/run.py",
+    "prehensile_push/nodes/admittance_controller.py",
+    "prehensile_push/nodes/ft_compensator.py",
+    "prehensile_push/nodes/grasp_controller.py",
+    "prehensile_push/nodes/state_estimator.py",
+    "prehensile_push/nodes/trajectory_planner.py",
+    "prehensile_push/paths.py",
+    "prehensile_push/plots.py",
+    "prehensile_push/ros/__init__.py",
+    "prehensile_push/ros/dds.py",
+    "prehensile_push/ros/fast_cdr.py",
+    "prehensile_push/ros/inproc.py",
+    "prehensile_push/ros/messages.py",
+    "prehensile_push/ros/node.py",
+    "prehensile_push/ros/parameters.py",
+    "prehensile_push/ros/qos.py",
+    "prehensile_push/scenarios.py",
+    "prehensile_push/system.py",
+    "sim_bridge/arm.py",
+    "sim_bridge/config.py",
+    "sim_bridge/gripper.py",
+    "sim_bridge/node.py",
+    "sim_bridge/scenario_world.py",
+    "sim_bridge/sensors.py",
+    "sim_bridge/urdf/generate.py",
+    "sim_bridge/world.py",
+    "test/bags/bag_runs.py",
+    "test/bags/bag_samples.py",
+    "test/bags/conftest.py",
+    "test/bags/test_bag_closed_loop.py",
+    "test/bags/test_bag_dds.py",
+    "test/bags/test_bag_record_replay.py",
+    "test/core/test_admittance.py",
+    "test/core/test_closed_loop.py",
+    "test/core/test_estimator.py",
+    "test/core/test_friction.py",
+    "test/core/test_ft_calibration.py",
+    "test/core/test_grasp.py",
+    "test/core/test_hand_map.py",
+    "test/core/test_primitives.py",
+    "test/core/test_wrench_filter.py",
+    "test/integration/test_dds_runs.py",
+    "test/nodes/test_bad_input.py",
+    "test/ros/dds_peer.py",
+    "test/ros/test_dds.py",
+    "test/ros/test_parameters_and_inproc.py",
+    "test/sim/test_low_force_push.py",
+    "test/sim/test_physics.py",
+    "test/sim/test_sliding.py",
+    "test/sim/test_wrist_turn.py",
+}
+
+PEP257_DEBT = {
+    "launch/prehensile_push.launch.py",
+    "prehensile_push/bags/contract.py",
+    "prehensile_push/bags/metadata.py",
+    "prehensile_push/bags/qos.py",
+    "prehensile_push/bags/reader.py",
+    "prehensile_push/bags/record.py",
+    "prehensile_push/bags/replay.py",
+    "prehensile_push/bags/schema.py",
+    "prehensile_push/cli.py",
+    "prehensile_push/core/admittance.py",
+    "prehensile_push/core/estimator.py",
+    "prehensile_push/core/frames.py",
+    "prehensile_push/core/friction.py",
+    "prehensile_push/core/ft_calibration.py",
+    "prehensile_push/core/geometry.py",
+    "prehensile_push/core/grasp.py",
+    "prehensile_push/core/primitives.py",
+    "prehensile_push/core/quaternion.py",
+    "prehensile_push/core/wrench_filter.py",
+    "prehensile_push/launching/monitor.py",
+    "prehensile_push/launching/results.py",
+    "prehensile_push/launching/run.py",
+    "prehensile_push/nodes/trajectory_planner.py",
+    "prehensile_push/paths.py",
+    "prehensile_push/ros/_context.py",
+    "prehensile_push/ros/_ours.py",
+    "prehensile_push/ros/inproc.py",
+    "prehensile_push/ros/messages.py",
+    "prehensile_push/ros/node.py",
+    "prehensile_push/ros/parameters.py",
+    "prehensile_push/ros/qos.py",
+    "prehensile_push/scenarios.py",
+    "prehensile_push/system.py",
+    "sim_bridge/config.py",
+    "sim_bridge/gripper.py",
+    "sim_bridge/node.py",
+    "sim_bridge/sensors.py",
+    "sim_bridge/world.py",
+    "test/bags/bag_runs.py",
+    "test/bags/bag_samples.py",
+    "test/bags/conftest.py",
+    "test/core/conftest.py",
+    "test/ros/conftest.py",
+    "test/ros/dds_peer.py",
+}
+
+
+def _python_files() -> list[str]:
+    out = subprocess.run(["git", "ls-files", "*.py"], cwd=ROOT, capture_output=True, text=True)
+    if out.returncode != 0:  # not a git checkout (an installed copy): walk the tree
+        return sorted(str(p.relative_to(ROOT)) for d in ("prehensile_push", "sim_bridge", "test",
+                                                         "launch") for p in (ROOT / d).rglob("*.py"))
+    return sorted(f for f in out.stdout.split() if (ROOT / f).exists())
+
+
+def _failing(command: list[str], files: list[str]) -> dict[str, list[str]]:
+    out = subprocess.run(command + files, cwd=ROOT, capture_output=True, text=True)
+    failing: dict[str, list[str]] = {}
+    for line in out.stdout.splitlines():
+        if ".py:" in line and not line.startswith(" "):
+            failing.setdefault(line.split(":", 1)[0], []).append(line)
+    return failing
+
+
+@pytest.mark.parametrize("tool, debt", [("flake8", FLAKE8_DEBT), ("pep257", PEP257_DEBT)])
+def test_style(tool, debt):
+    pytest.importorskip("flake8" if tool == "flake8" else "pydocstyle")
+    files = _python_files()
+    if tool == "flake8":
+        command = [sys.executable, "-m", "flake8", *FLAKE8_ARGS]
+    else:
+        command = [sys.executable, "-m", "pydocstyle", "--convention=pep257",
+                   f"--add-ignore={PEP257_IGNORE}"]
+    failing = _failing(command, files)
+    new = {f: lines[:3] for f, lines in failing.items() if f not in debt}
+    assert not new, f"{tool}: files outside the debt list must pass: {new}"
+    paid = sorted(f for f in debt if f in files and f not in failing)
+    assert not paid, f"{tool}: these pass now, take them off {tool.upper()}_DEBT: {paid}"
