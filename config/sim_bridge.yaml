@@ -1,6 +1,5 @@
+# Only what this deployment changes. Every parameter, its default, unit and range is the node's
+# PARAMS list (sim_bridge/node.py); `ros2 param describe` shows them.
+# test/nodes/test_config_files.py checks that each key here is declared, in range, not a default.
 sim_bridge:
-  ros__parameters:
-    scenario: ""          # file or name in config/scenarios; "" = default wood rod above the table
-    gui: false
-    camera_dir: ""        # PNG frames here if set
-    camera_period_s: 5.0
+  ros__parameters: {}
