@@ -2,5 +2,4 @@
 # PARAMS list (prehensile_push/nodes/ft_compensator.py); `ros2 param describe` shows them.
 # test/nodes/test_config_files.py checks that each key here is declared, in range, not a default.
 ft_compensator:
-  ros__parameters:
-    calibration_tilt_deg: 10.0    # [deg]
+  ros__parameters: {}

@@ -32,7 +32,7 @@ PARAMS = [
     Param("torque_bias_nm", [0.0, 0.0, 0.0], "stored calibration: torque bias, sensor frame [N·m]"),
     Param("payload_mass_kg", 0.0, "stored calibration: mass beyond the sensor [kg]", 0.0, 20.0),
     Param("payload_com_m", [0.0, 0.0, 0.0], "stored calibration: centre of mass, sensor frame [m]"),
-    Param("calibration_tilt_deg", 20.0, "start-up: tilt of the wrist per calibration pose [deg]", 5.0, 45.0),
+    Param("calibration_tilt_deg", 10.0, "start-up: tilt of the wrist per calibration pose [deg]", 5.0, 45.0),
     Param("calibration_move_s", 0.6, "start-up: time to turn smoothly to each pose [s]", 0.05, 10.0),
     Param("calibration_settle_s", 0.4, "start-up: wait after each move before averaging [s]", 0.0, 10.0),
     Param("calibration_average_s", 0.3, "start-up: averaging window per pose [s]", 0.05, 10.0),
