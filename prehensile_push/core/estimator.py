@@ -33,10 +33,14 @@ Units and tuning (the thesis gives w = 0.01, q = 0.0001, σ₀ = 0.01 without un
     0.002 N·m (torque) per 1 kHz sample. Fed with the 10 ms mean of the raw samples (noise /√10),
     at f_y = 0.75 N and r_y ≈ −0.11 m, std(z) ≈ 4 mm. Fed instead with the γ = 3 s⁻¹ low-pass
     (noise × 0.039, but correlated over 1/γ = 0.33 s) std(z) ≈ 0.5 mm; w is then conservative.
-    The low-pass delays z by ≈ 1/γ while the rod moves (MEASURED.md: 2–3° lag), so the
-    estimator is better fed with the block mean (see the tests for the numbers).
-  * q [m²/s], scaled by the step Δt: q_static_m2_per_s = 2e-5 gives q/w = 0.01 per 10 ms step,
-    the thesis's ratio (steady-state gain ≈ 0.095, time constant ≈ 0.1 s at 100 Hz). The
+    The γ = 3 s⁻¹ low-pass delays z by ≈ 1/γ while the rod moves (MEASURED.md: 2–3° lag); the
+    node (state_estimator) therefore feeds the low-pass at γ = 30 s⁻¹ (lag ≈ 33 ms), and the
+    unit tests compare that kind of input with the 10 ms block mean.
+  * q [m²/s], scaled by the step Δt: q_static_m2_per_s = 2e-7 (q/w = 1e-4 per 10 ms step, a
+    hundredth of the thesis's ratio). Measured in the closed loop (estimate_theta_0/m40/p20,
+    seeds 1, 2): mean |θ̂ − θ| at the end 0.24° (max 0.37°) against 0.33° (max 0.82°) with the
+    thesis's ratio (2e-5): the static model is exact while estimating, so less process noise
+    averages more of the sensor noise. The
     kinematic models (sliding, pivoting) predict the motion, so their model error is small:
     q_kinematic_m2_per_s = 1e-6.
 
@@ -75,7 +79,7 @@ class EstimatorParams:
     units and the noise model behind the defaults."""
 
     w_m2: float = 2e-5
-    q_static_m2_per_s: float = 2e-5
+    q_static_m2_per_s: float = 2e-7
     q_kinematic_m2_per_s: float = 1e-6
     sigma0_m2: float = 0.01
     r_x0_m: float = 0.0

@@ -37,7 +37,7 @@ PARAMS = [
     Param("rate_hz", 100.0, "filter rate [Hz]", 1.0, 1000.0),
     Param("filter_gamma_per_s", 30.0, "wrench low-pass bandwidth γ [1/s] (thesis 5.1: 3, which lags a pivoting rod by degrees)", 0.1, 500.0),
     Param("measurement_variance_m2", _DEFAULTS.w_m2, "w: variance of z = r_x at the reference force [m²]", 1e-12, 1.0),
-    Param("process_noise_static_m2_per_s", 2e-7, "q with the static model [m²/s]", 0.0, 1.0),
+    Param("process_noise_static_m2_per_s", _DEFAULTS.q_static_m2_per_s, "q with the static model [m²/s]", 0.0, 1.0),
     Param("process_noise_kinematic_m2_per_s", _DEFAULTS.q_kinematic_m2_per_s, "q with the sliding/pivoting models [m²/s]", 0.0, 1.0),
     Param("initial_variance_m2", _DEFAULTS.sigma0_m2, "σ₀ [m²]", 1e-12, 10.0),
     Param("initial_r_x_m", 0.0, "initial guess r̂_x₀ [m]", -1.0, 1.0),
