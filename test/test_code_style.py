@@ -142,8 +142,8 @@ PEP257_DEBT = {
 def _python_files() -> list[str]:
     out = subprocess.run(["git", "ls-files", "*.py"], cwd=ROOT, capture_output=True, text=True)
     if out.returncode != 0:  # not a git checkout (an installed copy): walk the tree
-        return sorted(str(p.relative_to(ROOT)) for d in ("prehensile_push", "sim_bridge", "test",
-                                                         "launch") for p in (ROOT / d).rglob("*.py"))
+        folders = ("prehensile_push", "sim_bridge", "test", "launch")
+        return sorted(str(p.relative_to(ROOT)) for d in folders for p in (ROOT / d).rglob("*.py"))
     return sorted(f for f in out.stdout.split() if (ROOT / f).exists())
 
 

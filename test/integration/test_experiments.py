@@ -4,7 +4,12 @@ Ground truth comes from the simulator; tolerances are the thesis's: S ends withi
 the pivots within 1° of θ_d, and the estimate within the same bounds of the truth at the end.
 Each case runs on two seeds (sensor noise, bias and the estimator's random initial guess).
 """
+import math
+
+import numpy as np
 import pytest
+
+from .phases import phase_at
 
 SEEDS = (1, 2)
 
@@ -46,11 +51,15 @@ def test_pivoting_p1_reaches_the_angle(closed_loop, name, seed):
 
 @pytest.mark.parametrize("seed", SEEDS)
 @pytest.mark.parametrize("name", ["p12_to_minus45", "p12_to_minus60"])
-def test_pivoting_p12_crosses_zero_and_reaches_the_angle(closed_loop, name, seed):
+def test_pivoting_p12_crosses_zero_and_reaches_the_angle(closed_loop_run, name, seed):
     """5.3.3: from a positive angle through θ = 0 (P2) to the goal (P1)."""
-    result = closed_loop(name, seed)
+    result, monitor = closed_loop_run(name, seed)
     assert_reached(result)
-    assert result["plan"] == ["P1+2"]
+    start = next(e["t_s"] for e in result["phases"] if e["phase"] == "executing")
+    theta = [(t, th) for t, _l, th in monitor.series["true"] if t >= start]
+    assert theta[0][1] > math.radians(3.0), "the pivot starts on the positive side (θ₀ = 5°)"
+    assert min(th for _t, th in theta) < math.radians(-30.0), "and crosses θ = 0 past the switch"
+    assert monitor.task.p1_phase, "P1+2 handed over from its P2 phase to its P1 phase"
 
 
 def test_more_grip_at_minus_60_than_at_minus_45(closed_loop):
@@ -62,13 +71,34 @@ def test_more_grip_at_minus_60_than_at_minus_45(closed_loop):
         assert 55.0 <= at_45 <= 95.0 and 85.0 <= at_60 <= 120.0
 
 
-def test_pla_needs_more_grip_than_wood(closed_loop):
-    """5.4.2: same accuracy; PLA needs ≈ 120 N where wood needs ≈ 70 N."""
-    pla = closed_loop("p1_pla_to_minus45", 1)
+def _executing_grip(result: dict, monitor) -> np.ndarray:
+    start = next(e["t_s"] for e in result["phases"] if e["phase"] == "executing")
+    end = next(e["t_s"] for e in result["phases"] if e["phase"] in ("done", "failed"))
+    return np.array([g for t, g in monitor.series["grip"] if start <= t <= end])
+
+
+def test_pla_needs_more_grip_than_wood(closed_loop_run):
+    """5.4.2: same accuracy; PLA needs ≈ 120 N where wood needs ≈ 70 N.
+
+    Compared over the whole pivot, not only at its end (PLA's grip may end at N_max = 120 N,
+    where "more" would hold whatever the brake did)."""
+    pla, pla_monitor = closed_loop_run("p1_pla_to_minus45", 1)
+    wood, wood_monitor = closed_loop_run("p1_to_minus45", 1)
     assert_reached(pla)
-    assert pla["final_grip_n"] > closed_loop("p1_to_minus45", 1)["final_grip_n"] + 15.0
+    pla_grip, wood_grip = _executing_grip(pla, pla_monitor), _executing_grip(wood, wood_monitor)
+    assert wood_grip.min() < 119.0, "the brake worked on wood (left N_max)"
+    assert np.mean(pla_grip) > np.mean(wood_grip) + 15.0, (np.mean(pla_grip), np.mean(wood_grip))
 
 
-def test_goal_reached_after_a_perturbation(closed_loop):
+def test_goal_reached_after_a_perturbation(closed_loop_run):
     """5.4.1: the rod tip is pushed back during P1; tracking continues and the goal is reached."""
-    assert_reached(closed_loop("p1_perturbation", 1))
+    result, monitor = closed_loop_run("p1_perturbation", 1)
+    _ref, ref_monitor = closed_loop_run("p1_to_minus45", 1)  # the same run without the push
+    push_s, push_end_s = 8.0, 8.5  # config/scenarios/p1_perturbation.yaml
+    assert phase_at(result, push_s) == ("executing", "P1"), "the push comes during the pivot"
+    reference = dict((round(t, 3), th) for t, _l, th in ref_monitor.series["true"])
+    pushed_back = [th - reference[round(t, 3)] for t, _l, th in monitor.series["true"]
+                   if push_s <= t <= push_end_s + 0.5 and round(t, 3) in reference]
+    assert pushed_back and max(pushed_back) > math.radians(0.5), \
+        "the push (along +x̂, against the pivot) held θ back"
+    assert_reached(result)

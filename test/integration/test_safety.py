@@ -6,6 +6,8 @@ from prehensile_push.launching.run import RunOptions, run_inproc
 from prehensile_push.paths import scenario_file
 from prehensile_push.scenarios import load_scenario, with_overrides
 
+from .phases import phase_at as _phase_at
+
 N_MIN_P1 = 5.0
 MIN_CLEARANCE_M = 0.02
 
@@ -20,6 +22,7 @@ def run_with_kill(node: str, at_s: float, timeout_s: float = 14.0):
 def test_losing_a_node_mid_pivot_holds_the_rod(node):
     # P1 runs from about 8 s (calibration ~5 s, estimation ~2 s); kill during the pivot.
     result, monitor = run_with_kill(node, 8.6)
+    assert _phase_at(result, 8.6) == ("executing", "P1"), "the kill comes during the pivot"
     assert not result["object_dropped"]
     assert result["min_grip_n"] >= N_MIN_P1 - 1e-9
     assert result["min_commanded_clearance_m"] >= MIN_CLEARANCE_M - 1e-6
@@ -32,6 +35,7 @@ def test_losing_a_node_mid_pivot_holds_the_rod(node):
 
 def test_losing_the_admittance_controller_keeps_the_arm_where_it_was():
     result, monitor = run_with_kill("admittance_controller", 8.6)
+    assert _phase_at(result, 8.6) == ("executing", "P1"), "the kill comes during the pivot"
     assert not result["object_dropped"]
     assert result["min_grip_n"] >= N_MIN_P1 - 1e-9
     commands_after = [t for t, _h in monitor.series["command_height"] if t > 8.7]
