@@ -1,86 +1,21 @@
-"""Plumbing shared by the nodes: declared parameters, message conversions, the task frame.
+"""The task frame as the nodes see it: surface and gripper poses in, planar wrenches out.
 
-Nothing of the method lives here (that is prehensile_push.core); this is what every thin node
-needs to turn messages into the core's plain numbers and back.
+TaskGeometry latches /surface/pose and follows /arm/pose, building the core's TaskFrame
+(4.4–4.6); FilteredPlanarWrench is the 1 kHz wrench stream in that frame through the low-pass
+of 5.1–5.2; SensorMount is where the F/T sensor sits relative to the gripping point.
 """
-import json
 import math
-from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 import prehensile_push.ros as ros
-from prehensile_push.core import TaskFrame, quat_to_matrix
+from prehensile_push.core import TaskFrame, WrenchLowPass, WrenchLowPassParams, quat_to_matrix
+from prehensile_push.ros.convert import all_finite, pose_arrays, stamp_ns, wrench_finite
+from prehensile_push.ros.declare import Param
 
 #: How the gripping-point frame is built (PR2 l_gripper_tool_frame): x along the fingers,
 #: y the fingers' closing direction = the grasp axis (task ẑ).
 GRASP_AXIS_IN_TOOL = np.array([0.0, 1.0, 0.0])
-
-
-@dataclass(frozen=True)
-class Param:
-    """One declared parameter: default (its type fixes the parameter's type), unit, range."""
-
-    name: str
-    default: Any
-    description: str
-    low: float | None = None
-    high: float | None = None
-
-
-def declare(node, specs: list[Param]) -> dict[str, Any]:
-    """Declare each parameter with a descriptor (description with units, range) and return the
-    values by name. Out-of-range or mistyped values raise ParameterError naming node and parameter."""
-    values = {}
-    for spec in specs:
-        descriptor = ros.ParameterDescriptor(description=spec.description)
-        if spec.low is not None and isinstance(spec.default, float):
-            descriptor.floating_point_range = [
-                ros.FloatingPointRange(from_value=spec.low, to_value=spec.high, step=0.0)]
-        elif spec.low is not None and isinstance(spec.default, int) and not isinstance(spec.default, bool):
-            descriptor.integer_range = [
-                ros.IntegerRange(from_value=int(spec.low), to_value=int(spec.high), step=1)]
-        values[spec.name] = node.declare_parameter(spec.name, spec.default, descriptor).value
-    for name in getattr(node, "undeclared_overrides", lambda: [])():
-        if name != "use_sim_time":
-            node.get_logger().warning(f"parameter '{name}' was given but this node has no such "
-                                      "parameter (typo in the params file?)")
-    return values
-
-
-def stamp_ns(header) -> int:
-    return header.stamp.sec * 1_000_000_000 + header.stamp.nanosec
-
-
-def pose_arrays(pose) -> tuple[np.ndarray, np.ndarray]:
-    """geometry_msgs/Pose → (position [m], quaternion xyzw)."""
-    p, q = pose.position, pose.orientation
-    return np.array([p.x, p.y, p.z]), np.array([q.x, q.y, q.z, q.w])
-
-
-def set_pose(pose, position: np.ndarray, quat_xyzw: np.ndarray) -> None:
-    pose.position.x, pose.position.y, pose.position.z = (float(v) for v in position)
-    (pose.orientation.x, pose.orientation.y, pose.orientation.z,
-     pose.orientation.w) = (float(v) for v in quat_xyzw)
-
-
-def wrench_arrays(wrench) -> tuple[np.ndarray, np.ndarray]:
-    f, t = wrench.force, wrench.torque
-    return np.array([f.x, f.y, f.z]), np.array([t.x, t.y, t.z])
-
-
-def all_finite(*arrays) -> bool:
-    return all(np.all(np.isfinite(a)) for a in arrays)
-
-
-def quat_from_yaw_about_z(theta_rad: float) -> tuple[float, float, float, float]:
-    """Rotation by θ about ẑ (the grasp axis): the object-state orientation convention."""
-    return 0.0, 0.0, math.sin(theta_rad / 2.0), math.cos(theta_rad / 2.0)
-
-
-def yaw_from_quat_about_z(q) -> float:
-    return 2.0 * math.atan2(q.z, q.w)
 
 
 class TaskGeometry:
@@ -115,7 +50,8 @@ class TaskGeometry:
         rotation = quat_to_matrix(quat / np.linalg.norm(quat))
         # The planar map depends on orientations only (t is fixed in the sensor frame), which
         # stay put during a task: rebuild it only when the gripper turns.
-        if self.gripper_rotation_w is None or np.abs(rotation - self.gripper_rotation_w).max() > 1e-6:
+        if self.gripper_rotation_w is None \
+                or np.abs(rotation - self.gripper_rotation_w).max() > 1e-6:
             self._planar_map = None
         self.gripper_position_w = position
         self.gripper_rotation_w = rotation
@@ -147,20 +83,22 @@ class TaskGeometry:
         return self.gripper_rotation_w @ self.mount.rotation_tool_sensor
 
     def planar_wrench(self, force_s: np.ndarray, torque_s: np.ndarray):
-        """Sensor-frame wrench (torque about the sensor origin) → (f_x, f_y, τ at the gripping
-        point) in the task plane (4.6, 4.25)."""
+        """Map a sensor-frame wrench to the task plane (4.6, 4.25).
+
+        The torque is about the sensor origin; the result is (f_x, f_y, τ at the gripping point).
+        """
         rotation = self.sensor_rotation_w()
         sensor_w = self.gripper_position_w - rotation @ self.mount.offset_s_m
         return self.frame.planar_wrench_at_gripping_point(
             rotation @ force_s, rotation @ torque_s, sensor_w, self.gripper_position_w)
-
 
     def planar_wrench_fast(self, wrench) -> np.ndarray:
         """(f_x, f_y, τ) of a geometry_msgs/Wrench in the sensor frame, for the 1 kHz paths.
 
         The map is linear in the six wrench components and depends only on the gripper's and the
         task frame's orientations, so it is built by probing :meth:`planar_wrench` (the core's 4.6
-        and 4.25) with unit wrenches when the gripper turns, and applied as a 3×6 product."""
+        and 4.25) with unit wrenches when the gripper turns, and applied as a 3×6 product.
+        """
         if self._planar_map is None:
             columns = []
             for i in range(6):
@@ -177,10 +115,10 @@ class FilteredPlanarWrench:
 
     Shared by the nodes that read /wrist_ft/wrench: samples before the task frame is known, NaN
     samples and out-of-order stamps are dropped (the value then goes stale, which the nodes treat
-    as "hold"). ``components`` picks what is kept: (f_x, f_y, τ) or a subset."""
+    as "hold"). ``components`` picks what is kept: (f_x, f_y, τ) or a subset.
+    """
 
     def __init__(self, geometry: TaskGeometry, gamma_per_s: float, components=(0, 1, 2)) -> None:
-        from prehensile_push.core import WrenchLowPass, WrenchLowPassParams
         self.geometry = geometry
         self.components = list(components)
         self.filter = WrenchLowPass(WrenchLowPassParams(gamma_per_s, size=len(self.components)))
@@ -204,28 +142,26 @@ class FilteredPlanarWrench:
         return math.inf if self.last_ns is None else (now_ns - self.last_ns) * 1e-9
 
 
-def wrench_finite(wrench) -> bool:
-    f, t = wrench.force, wrench.torque
-    return all(map(math.isfinite, (f.x, f.y, f.z, t.x, t.y, t.z)))
-
-
 class SensorMount:
     """Where the wrist F/T sensor sits relative to the gripping point (tool frame).
 
     offset_s_m: vector from the sensor origin to the gripping point, sensor axes [m];
     quat_tool_sensor_xyzw: the sensor frame's orientation in the tool frame. Defaults: our PR2-like
-    URDF (l_force_torque_link: z along the approach axis, 0.18 m behind the gripping point)."""
+    URDF (l_force_torque_link: z along the approach axis, 0.18 m behind the gripping point).
+    """
 
     DEFAULT_OFFSET_M = [0.0, 0.0, 0.18]
     DEFAULT_QUAT = [0.5, 0.5, 0.5, 0.5]
 
     def __init__(self, offset_s_m=None, quat_tool_sensor_xyzw=None) -> None:
         offset = np.asarray(self.DEFAULT_OFFSET_M if offset_s_m is None else offset_s_m, float)
-        quat = np.asarray(self.DEFAULT_QUAT if quat_tool_sensor_xyzw is None else quat_tool_sensor_xyzw, float)
+        quat = np.asarray(self.DEFAULT_QUAT if quat_tool_sensor_xyzw is None
+                          else quat_tool_sensor_xyzw, float)
         if offset.shape != (3,) or quat.shape != (4,) or not all_finite(offset, quat) \
                 or np.linalg.norm(quat) < 0.5:
-            raise ValueError(f"sensor mount: offset must be 3 finite numbers [m] and the quaternion 4 "
-                             f"(x, y, z, w), got {offset.tolist()} and {quat.tolist()}")
+            raise ValueError(f"sensor mount: offset must be 3 finite numbers [m] and the "
+                             f"quaternion 4 (x, y, z, w), got {offset.tolist()} and "
+                             f"{quat.tolist()}")
         self.offset_s_m = offset
         self.rotation_tool_sensor = quat_to_matrix(quat / np.linalg.norm(quat))
 
@@ -235,25 +171,14 @@ MOUNT_PARAMS = [
     Param("sensor_to_gripping_point_m", list(SensorMount.DEFAULT_OFFSET_M),
           "vector from the F/T sensor origin to the gripping point, in sensor axes [m]"),
     Param("sensor_orientation_in_tool_xyzw", list(SensorMount.DEFAULT_QUAT),
-          "orientation of the F/T sensor frame in the gripping-point (tool) frame, quaternion x y z w"),
+          "orientation of the F/T sensor frame in the gripping-point (tool) frame, "
+          "quaternion x y z w"),
 ]
 
 
 def mount_from(node_name: str, values: dict) -> SensorMount:
     try:
-        return SensorMount(values["sensor_to_gripping_point_m"], values["sensor_orientation_in_tool_xyzw"])
+        return SensorMount(values["sensor_to_gripping_point_m"],
+                           values["sensor_orientation_in_tool_xyzw"])
     except ValueError as exc:
         raise ros.ParameterError(f"node '{node_name}', parameters 'sensor_*': {exc}") from None
-
-
-def status_text(**fields: Any) -> str:
-    """/task/status payload: one JSON object (phase, primitive, state, reason, ...)."""
-    return json.dumps(fields, sort_keys=True, separators=(",", ":"))
-
-
-def parse_status(text: str) -> dict:
-    try:
-        value = json.loads(text)
-        return value if isinstance(value, dict) else {}
-    except (ValueError, TypeError):
-        return {}
