@@ -24,7 +24,7 @@ class BackendError(RuntimeError):
 
 
 def requested() -> str:
-    """The backend asked for by the environment (validated)."""
+    """Return the backend the environment asks for (validated)."""
     value = os.environ.get(BACKEND_ENV, DEFAULT) or DEFAULT
     if value not in CHOICES:
         raise BackendError(f"{BACKEND_ENV} must be one of {', '.join(CHOICES)}, not {value!r}")

@@ -99,7 +99,8 @@ def try_shutdown(context=None) -> None:
 
 
 __all__ = [
-    "init", "ok", "spin", "spin_once", "spin_until_future_complete", "shutdown", "try_shutdown", "get_default_context",
+    "init", "ok", "spin", "spin_once", "spin_until_future_complete", "shutdown", "try_shutdown",
+    "get_default_context",
     "Node", "Publisher", "Subscription", "Timer", "Time", "Duration", "Clock",
     "Parameter", "ParameterDescriptor", "FloatingPointRange", "IntegerRange", "ParameterType",
     "ParameterError", "PARAMETER_ERRORS", "ExternalShutdownException",

@@ -70,7 +70,8 @@ get_default_context = rclpy.get_default_context
 qos_profile_latched = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 __all__ = [
-    "init", "ok", "spin", "spin_once", "spin_until_future_complete", "shutdown", "try_shutdown", "get_default_context",
+    "init", "ok", "spin", "spin_once", "spin_until_future_complete", "shutdown", "try_shutdown",
+    "get_default_context",
     "Node", "Publisher", "Subscription", "Timer", "Time", "Duration", "Clock",
     "Parameter", "ParameterDescriptor", "FloatingPointRange", "IntegerRange", "ParameterType",
     "ParameterError", "PARAMETER_ERRORS", "ExternalShutdownException",

@@ -69,7 +69,10 @@ def _gid(entity) -> msg.Gid:
 
 
 def _endpoint_qos(qos, msg_type: type, user_data: str = ""):
-    """The profile's DDS QoS with rmw's USER_DATA: ``[serviceid=…;|clientid=…;]typehash=RIHS01_…;``."""
+    """Return the profile's DDS QoS with rmw's endpoint USER_DATA.
+
+    USER_DATA: ``[serviceid=…;|clientid=…;]typehash=RIHS01_…;``.
+    """
     dds_qos = to_dds_qos(qos)
     hash_ = TYPE_HASHES.get(msg.ros_type_name(msg_type))
     user_data += f"typehash={hash_};" if hash_ else ""

@@ -36,7 +36,7 @@ _log = logging.getLogger("prehensile_push.discovery")
 
 
 def discovery_range_in_use(environ=None) -> str:
-    """The discovery range this process uses: the variable, its legacy aliases, else LOCALHOST."""
+    """Return the discovery range in use: the variable, its legacy aliases, else LOCALHOST."""
     env = os.environ if environ is None else environ
     value = env.get(RANGE_ENV, "")
     if value == "":
@@ -54,7 +54,7 @@ def discovery_range_in_use(environ=None) -> str:
 
 
 def static_peers(environ=None) -> list[str]:
-    """ROS_STATIC_PEERS split at ';' (empty entries dropped, over-long ones skipped as rcl does)."""
+    """Split ROS_STATIC_PEERS at ';' (empty entries dropped, over-long ones skipped, as rcl)."""
     env = os.environ if environ is None else environ
     peers = []
     for peer in env.get(PEERS_ENV, "").split(";"):
@@ -71,7 +71,7 @@ def static_peers(environ=None) -> list[str]:
 
 def cyclone_fragment(range_: str, peers: list[str], pid: int | None = None,
                      loopback_only: bool = True) -> str:
-    """The configuration fragment rmw_cyclonedds_cpp would generate (plus our loopback pin)."""
+    """Build the fragment rmw_cyclonedds_cpp would generate (plus our loopback pin)."""
     if range_ not in RANGES:
         raise ValueError(f"discovery range must be one of {', '.join(RANGES)}, not {range_!r}")
     localhost = range_ == "LOCALHOST"
@@ -101,7 +101,7 @@ def cyclone_fragment(range_: str, peers: list[str], pid: int | None = None,
 
 
 def cyclone_uri(environ=None) -> str:
-    """What CYCLONEDDS_URI must hold for this process: our fragment, then the user's own."""
+    """Return the configuration for this process: our fragment, then the user's own."""
     env = os.environ if environ is None else environ
     loopback = env.get("PREHENSILE_PUSH_DDS_LOOPBACK", "1") != "0"
     fragment = cyclone_fragment(discovery_range_in_use(env), static_peers(env),

@@ -10,7 +10,9 @@ then applied and announced on ``/parameter_events``.
 from typing import Any
 
 from . import messages as msg
-from .parameters import Parameter, ParameterDescriptor, ParameterError, ParameterType, parameter_type_of
+from .parameters import (
+    Parameter, ParameterDescriptor, ParameterError, ParameterType, parameter_type_of,
+)
 from .qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from . import srv_types as srv
 
@@ -114,7 +116,8 @@ class ParameterServices:
         return [Parameter(p.name, from_value_msg(p.value)) for p in parameters]
 
     def _set(self, request, response):
-        response.results = [self.node.set_parameters([p])[0] for p in self._incoming(request.parameters)]
+        response.results = [self.node.set_parameters([p])[0]
+                            for p in self._incoming(request.parameters)]
         return response
 
     def _set_atomically(self, request, response):

@@ -1,4 +1,4 @@
-"""Services on our backends (rclpy's create_service / create_client / call_async), rmw's wire format.
+"""Services on our backends (create_service, create_client, call_async) in rmw's wire format.
 
 A service is a request topic ``rq/<name>Request`` and a reply topic ``rr/<name>Reply``; each
 sample is the 4-byte encapsulation, a 16-byte request header (client id: uint64, sequence
@@ -28,19 +28,20 @@ REPLY_MATCH_WAIT_S = 0.1
 
 
 def wire_names(service_name: str) -> tuple[str, str]:
-    """DDS topic names of a service's request and reply (``/a/b`` -> ``rq/a/bRequest``, …)."""
+    """Return the DDS topics of a service's request and reply (``/a/b`` -> ``rq/a/bRequest``)."""
     return "rq" + service_name + "Request", "rr" + service_name + "Reply"
 
 
 def _endpoint_id(rng: random.Random) -> str:
-    """A 16-byte id spelled as rmw's csid_to_string does (hex bytes joined by '.')."""
+    """Draw a 16-byte id, spelled as rmw's csid_to_string does (hex bytes joined by '.')."""
     data = rng.getrandbits(128).to_bytes(16, "little")
     return f"{data[0]:02x}" + "".join(f".{b:x}" for b in data[1:])
 
 
 def pack(guid: int, seq: int, body_cdr: bytes) -> bytes:
     """Insert the request header after the encapsulation of a serialised struct."""
-    return body_cdr[:ENCAPSULATION_BYTES] + _HEADER.pack(guid, seq) + body_cdr[ENCAPSULATION_BYTES:]
+    split = ENCAPSULATION_BYTES
+    return body_cdr[:split] + _HEADER.pack(guid, seq) + body_cdr[split:]
 
 
 def unpack(data: bytes) -> tuple[int, int, bytes]:

@@ -1,7 +1,7 @@
-"""ROS 2 service types our layer serves or calls, as Cyclone DDS structs (rclpy's srv classes' shape).
+"""ROS 2 service types our layer serves or calls, as Cyclone DDS structs (rclpy's shape).
 
 Each service type ``pkg/srv/Name`` is a class with ``Request`` and ``Response`` members, as in
-rclpy (``from std_srvs.srv import Trigger``; ``Trigger.Request()``). On the wire (rmw_cyclonedds_cpp,
+rclpy (``from std_srvs.srv import Trigger``; ``Trigger.Request()``). On the wire (rmw_cyclonedds,
 ``serdata.cpp``/``Serialization.cpp``) a request or reply is the plain CDR of the struct with a
 16-byte header in front of the body — the client's 64-bit id and the request's sequence number —
 on the topics ``rq/<service>Request`` and ``rr/<service>Reply``, with type names
@@ -35,7 +35,7 @@ def _default(factory):
 
 @lru_cache(maxsize=None)
 def wire_type(part: type) -> type:
-    """The DDS topic type of a request/response: the header's two fields, then ``part``'s.
+    """Build the DDS topic type of a request/response: the header's fields, then ``part``'s.
 
     Cyclone checks written CDR against the topic's type, so the topic must describe the
     header too; its bytes are exactly ``pack(guid, seq, part().serialize())``.
@@ -89,7 +89,8 @@ class Trigger(ServiceType):
 
 @final
 @dataclass
-class _ListParametersRequest(IdlStruct, typename=_name("rcl_interfaces/srv/ListParameters", "Request")):
+class _ListParametersRequest(IdlStruct,
+                             typename=_name("rcl_interfaces/srv/ListParameters", "Request")):
     prefixes: sequence[str] = _default(list)
     depth: uint64 = 0
 
@@ -111,13 +112,15 @@ class ListParameters(ServiceType):
 
 @final
 @dataclass
-class _GetParametersRequest(IdlStruct, typename=_name("rcl_interfaces/srv/GetParameters", "Request")):
+class _GetParametersRequest(IdlStruct,
+                            typename=_name("rcl_interfaces/srv/GetParameters", "Request")):
     names: sequence[str] = _default(list)
 
 
 @final
 @dataclass
-class _GetParametersResponse(IdlStruct, typename=_name("rcl_interfaces/srv/GetParameters", "Response")):
+class _GetParametersResponse(IdlStruct,
+                             typename=_name("rcl_interfaces/srv/GetParameters", "Response")):
     values: sequence[ParameterValue] = _default(list)
 
 
@@ -129,13 +132,15 @@ class GetParameters(ServiceType):
 
 @final
 @dataclass
-class _SetParametersRequest(IdlStruct, typename=_name("rcl_interfaces/srv/SetParameters", "Request")):
+class _SetParametersRequest(IdlStruct,
+                            typename=_name("rcl_interfaces/srv/SetParameters", "Request")):
     parameters: sequence[ParameterMsg] = _default(list)
 
 
 @final
 @dataclass
-class _SetParametersResponse(IdlStruct, typename=_name("rcl_interfaces/srv/SetParameters", "Response")):
+class _SetParametersResponse(IdlStruct,
+                             typename=_name("rcl_interfaces/srv/SetParameters", "Response")):
     results: sequence[SetParametersResult] = _default(list)
 
 

@@ -1,4 +1,4 @@
-"""Services, parameter services, live parameter updates, /parameter_events and /rosout on our layer."""
+"""Services, parameter services, live updates, /parameter_events and /rosout on our layer."""
 import json
 import time
 
