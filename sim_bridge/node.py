@@ -30,6 +30,7 @@ from prehensile_push.core import contact_vector_from_state
 from prehensile_push.interfaces import quat_from_yaw_about_z
 from prehensile_push.ros.convert import all_finite, pose_arrays, set_pose
 from prehensile_push.ros.declare import Param, declare
+from prehensile_push.ros.diagnostics import ERROR, OK, NodeDiagnostics
 from prehensile_push.paths import scenario_file
 from prehensile_push.ros.runner import run_node
 from prehensile_push.scenarios import ScenarioError, load_scenario, parse_scenario
@@ -38,15 +39,15 @@ DEFAULT_SCENARIO = {"name": "default", "object": {"length_m": 0.30, "material": 
                     "initial": {"l_m": 0.16, "theta_deg": 0.0}, "primitive": "none"}
 
 PARAMS = [
-    Param("scenario", "", "scenario file or name in config/scenarios ('' = a wood rod held above the table)"),
-    Param("gui", False, "open the PyBullet window (needs a display)"),
-    Param("camera_dir", "", "if set, save PNG frames here (start, every camera_period_s, end)"),
-    Param("camera_period_s", 5.0, "period of saved camera frames [s]", 0.1, 3600.0),
-    Param("seed", -1, "noise seed (-1: the scenario's)", -1, 2**31 - 1),
-    Param("ati_noise_scale", 1.0, "ATI Mini45 white noise, × its published resolution (1σ)", 0.0, 100.0),
-    Param("ati_drift_force_n", 0.005, "ATI slow drift, stationary σ of the force [N]", 0.0, 10.0),
-    Param("ati_drift_torque_nm", 0.0002, "ATI slow drift, stationary σ of the torque [N·m]", 0.0, 1.0),
-    Param("ati_drift_tau_s", 60.0, "ATI drift correlation time [s]", 0.1, 1e5),
+    Param("scenario", "", "scenario file or name in config/scenarios ('' = a wood rod held above the table)", live=False),
+    Param("gui", False, "open the PyBullet window (needs a display)", live=False),
+    Param("camera_dir", "", "if set, save PNG frames here (start, every camera_period_s, end)", live=False),
+    Param("camera_period_s", 5.0, "period of saved camera frames [s]", 0.1, 3600.0, live=False),
+    Param("seed", -1, "noise seed (-1: the scenario's)", -1, 2**31 - 1, live=False),
+    Param("ati_noise_scale", 1.0, "ATI Mini45 white noise, × its published resolution (1σ)", 0.0, 100.0, live=False),
+    Param("ati_drift_force_n", 0.005, "ATI slow drift, stationary σ of the force [N]", 0.0, 10.0, live=False),
+    Param("ati_drift_torque_nm", 0.0002, "ATI slow drift, stationary σ of the torque [N·m]", 0.0, 1.0, live=False),
+    Param("ati_drift_tau_s", 60.0, "ATI drift correlation time [s]", 0.1, 1e5, live=False),
 ]
 
 
@@ -152,6 +153,8 @@ class SimBridgeNode(ros.Node):
             f"{self.scenario.length_m * 100:.0f} cm at l = {self.scenario.initial_l_m * 100:.1f} cm, "
             f"θ = {math.degrees(self.scenario.initial_theta_rad):.1f}°, table μ = {self.scenario.surface_mu}")
         self.create_timer(self.world.dt_s, self.on_timer)
+        self.diagnostics = NodeDiagnostics(self, {"physics step": 1.0 / self.world.dt_s})
+        self.diagnostics.set_state(OK, "simulating")
         self.clock_start_ns: int | None = None
 
     # -- commands ----------------------------------------------------------------------------
@@ -204,6 +207,7 @@ class SimBridgeNode(ros.Node):
             world.command_pose(*target)
         world.step()
         self.step_count += 1
+        self.diagnostics.count("physics step")
         stamp = self._stamp()
         force, torque = world.wrist_wrench_raw()
         self.raw_msg.header.stamp = stamp
@@ -247,6 +251,8 @@ class SimBridgeNode(ros.Node):
         _wrench(contact, truth.contact_force, np.zeros(3))
         self.pub["contact"].publish(contact)
         self.pub["dropped"].publish(ros.Bool(data=bool(truth.object_dropped)))
+        if truth.object_dropped and self.diagnostics.level != ERROR:
+            self.diagnostics.set_state(ERROR, "the rod was dropped")
 
     def _housekeeping(self) -> None:
         sim_s = self.world.time_s

@@ -7,3 +7,7 @@ of the real rclpy path live in test/jazzy/ and start their own processes with th
 from prehensile_push import backend
 
 backend.choose("dds")
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "slow: a closed-loop run (tens of seconds)")

@@ -25,11 +25,12 @@ from prehensile_push.nodes.task_geometry import (
 )
 from prehensile_push.ros.convert import all_finite, pose_arrays, set_pose
 from prehensile_push.ros.declare import Param, declare
+from prehensile_push.ros.diagnostics import OK, WARN, NodeDiagnostics
 from prehensile_push.ros.runner import run_node
 
 PARAMS = [
-    Param("rate_hz", 100.0, "control rate [Hz]", 10.0, 1000.0),
-    Param("filter_gamma_per_s", 30.0, "wrench low-pass bandwidth γ [1/s] (thesis 5.1: 3, which lags the force loop into a limit cycle)", 0.1, 500.0),
+    Param("rate_hz", 100.0, "control rate [Hz]", 10.0, 1000.0, live=False),
+    Param("filter_gamma_per_s", 30.0, "wrench low-pass bandwidth γ [1/s] (thesis 5.1: 3, which lags the force loop into a limit cycle)", 0.1, 500.0, live=False),
     Param("min_clearance_m", 0.02, "the gripping point is never commanded lower than this above the surface [m]", 0.0, 0.5),
     Param("max_speed_m_per_s", 0.1, "limit on |ẏ_r| [m/s]", 0.001, 1.0),
     Param("virtual_mass_kg", 0.0, "virtual mass M of the admittance (0: pure damping) [kg]", 0.0, 100.0),
@@ -66,6 +67,7 @@ class AdmittanceControllerNode(ros.Node):
         self.create_subscription(ros.WrenchStamped, "/planner/wrench_desired",
                                  lambda m: self._desired("wrench", m), 10)
         self.create_timer(self.period_s, self.step)
+        self.diagnostics = NodeDiagnostics(self, {"step": self.p["rate_hz"]})
 
     def _desired(self, kind: str, message) -> None:
         setattr(self, f"desired_{kind}", message)
@@ -75,11 +77,13 @@ class AdmittanceControllerNode(ros.Node):
         if reason != self.hold_reason:
             self.get_logger().warning(f"holding pose: {reason}")
             self.hold_reason = reason
+            self.diagnostics.set_state(WARN, f"holding pose: {reason}")
         if self.controller is not None:
             self.command.header.stamp = self.get_clock().now().to_msg()
             self.pub.publish(self.command)
 
     def step(self) -> None:
+        self.diagnostics.count("step")
         now = self.get_clock().now().nanoseconds
         if not self.geometry.ready or self.desired_pose is None or self.desired_twist is None \
                 or self.desired_wrench is None:
@@ -100,6 +104,7 @@ class AdmittanceControllerNode(ros.Node):
         y_dot_d = self.desired_twist.twist.linear.y
         f_d = self.desired_wrench.wrench.force.y
         if not all_finite(position_d, quat_d, np.array([y_dot_d, f_d])):
+            self.diagnostics.reject("non-finite planner set point")
             return self._hold("planner set points are not finite")
         desired_t = frame.point_to_task(position_d)
         f_y = float(self.wrench.value[0])
@@ -110,6 +115,8 @@ class AdmittanceControllerNode(ros.Node):
                 v_max_m_per_s=self.p["max_speed_m_per_s"], mass_kg=self.p["virtual_mass_kg"])
         out = self.controller.step(self.period_s, f_y, min(y_dot_d, 0.0), float(desired_t[0]), hold=hold)
         target_t = np.array([out.x_r_m, out.y_r_m, desired_t[2]])
+        if self.hold_reason is not None or self.diagnostics.level != OK:
+            self.diagnostics.set_state(OK, "commanding")
         self.hold_reason = None
         self.command.header.stamp = self.get_clock().now().to_msg()
         set_pose(self.command.pose, frame.point_to_world(target_t), quat_d)

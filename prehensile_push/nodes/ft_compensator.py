@@ -4,7 +4,12 @@
          /arm/pose             geometry_msgs/PoseStamped    gripping point (the sensor's orientation)
     out  /wrist_ft/wrench      geometry_msgs/WrenchStamped  external wrench on the tool, sensor frame,
                                                             torque about the sensor origin
-         /arm/pose_command     geometry_msgs/PoseStamped    only during the start-up calibration
+         /arm/pose_command     geometry_msgs/PoseStamped    only during a calibration
+         /diagnostics          diagnostic_msgs/DiagnosticArray  state, output rate, rejects (1 Hz)
+    srv  ~/retare              std_srvs/Trigger   re-estimate the bias at the current pose, keeping the
+                                                  payload fit (before contact, as practitioners do)
+         ~/recalibrate         std_srvs/Trigger   run the start-up calibration again (turns the wrist;
+                                                  refused while a task is estimating or executing)
 
 Calibration (Kubus et al., as the thesis's setup ran before every experiment): with
 ``calibration: startup`` the node turns the wrist through a few static orientations about the
@@ -24,18 +29,22 @@ from prehensile_push.core.ft_calibration import STANDARD_GRAVITY_W
 from prehensile_push.nodes.task_geometry import MOUNT_PARAMS, mount_from
 from prehensile_push.ros.convert import all_finite, pose_arrays, set_pose, wrench_arrays
 from prehensile_push.ros.declare import Param, declare
+from prehensile_push.ros.diagnostics import OK, WARN, NodeDiagnostics
+from prehensile_push.interfaces import TaskStatus
 from prehensile_push.ros.runner import run_node
 
 PARAMS = [
-    Param("calibration", "startup", "startup: fit at start over static poses; stored: use the values below"),
-    Param("force_bias_n", [0.0, 0.0, 0.0], "stored calibration: force bias, sensor frame [N]"),
-    Param("torque_bias_nm", [0.0, 0.0, 0.0], "stored calibration: torque bias, sensor frame [N·m]"),
-    Param("payload_mass_kg", 0.0, "stored calibration: mass beyond the sensor [kg]", 0.0, 20.0),
-    Param("payload_com_m", [0.0, 0.0, 0.0], "stored calibration: centre of mass, sensor frame [m]"),
-    Param("calibration_tilt_deg", 10.0, "start-up: tilt of the wrist per calibration pose [deg]", 5.0, 45.0),
-    Param("calibration_move_s", 0.6, "start-up: time to turn smoothly to each pose [s]", 0.05, 10.0),
-    Param("calibration_settle_s", 0.4, "start-up: wait after each move before averaging [s]", 0.0, 10.0),
-    Param("calibration_average_s", 0.3, "start-up: averaging window per pose [s]", 0.05, 10.0),
+    Param("calibration", "startup", "startup: fit at start over static poses; stored: use the values below", live=False),
+    Param("retare_max_force_n", 3.0, "refuse a re-tare when the compensated force exceeds this "
+          "(the tool is probably in contact) [N]", 0.0, 100.0),
+    Param("force_bias_n", [0.0, 0.0, 0.0], "stored calibration: force bias, sensor frame [N]", live=False),
+    Param("torque_bias_nm", [0.0, 0.0, 0.0], "stored calibration: torque bias, sensor frame [N·m]", live=False),
+    Param("payload_mass_kg", 0.0, "stored calibration: mass beyond the sensor [kg]", 0.0, 20.0, live=False),
+    Param("payload_com_m", [0.0, 0.0, 0.0], "stored calibration: centre of mass, sensor frame [m]", live=False),
+    Param("calibration_tilt_deg", 10.0, "start-up: tilt of the wrist per calibration pose [deg]", 5.0, 45.0, live=False),
+    Param("calibration_move_s", 0.6, "start-up: time to turn smoothly to each pose [s]", 0.05, 10.0, live=False),
+    Param("calibration_settle_s", 0.4, "start-up: wait after each move before averaging [s]", 0.0, 10.0, live=False),
+    Param("calibration_average_s", 0.3, "start-up: averaging window per pose [s]", 0.05, 10.0, live=False),
     *MOUNT_PARAMS,
 ]
 
@@ -71,18 +80,26 @@ class FtCompensatorNode(ros.Node):
         self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench_raw", self.on_raw, ros.QoSProfile(
             depth=50, reliability=ros.ReliabilityPolicy.BEST_EFFORT))  # sensor data, as the bridge offers it
         self.create_subscription(ros.PoseStamped, "/arm/pose", self.on_pose, 10)
+        self.task_phase: str | None = None
+        self.create_subscription(ros.String, "/task/status", self.on_status, ros.qos_profile_latched)
+        self.create_service(ros.Trigger, "~/retare", self.on_retare)
+        self.create_service(ros.Trigger, "~/recalibrate", self.on_recalibrate)
+        self.tare: list | None = None  # compensated samples being averaged for a re-tare
         self.rotation_ws: np.ndarray | None = None
         self.offset: np.ndarray | None = None
         self.start_pose: tuple[np.ndarray, np.ndarray] | None = None
         self.dropped = 0
         self.calibration: FTCalibration | None = None
         self.out = ros.WrenchStamped()
+        self.diagnostics = NodeDiagnostics(self, {"wrench out": 1000.0})
         if self.p["calibration"] == "stored":
             self.calibration = FTCalibration(
                 np.array(self.p["force_bias_n"], float), np.array(self.p["torque_bias_nm"], float),
                 float(self.p["payload_mass_kg"]), np.array(self.p["payload_com_m"], float),
                 STANDARD_GRAVITY_W)
+            self.diagnostics.set_state(OK, "compensating (stored calibration)")
         else:
+            self.diagnostics.set_state(WARN, "calibrating")
             self.pose_index, self.pose_started_ns = 0, None
             self.samples: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
             self.readings: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
@@ -101,6 +118,7 @@ class FtCompensatorNode(ros.Node):
         force, torque = wrench_arrays(message.wrench)
         if self.rotation_ws is None or not all_finite(force, torque):
             self.dropped += 1
+            self.diagnostics.reject("raw sample without arm pose or non-finite")
             self.get_logger().warning(f"dropping raw wrench samples ({self.dropped} so far): "
                                       "no arm pose yet or NaN", throttle_duration_sec=1.0)
             return
@@ -108,6 +126,8 @@ class FtCompensatorNode(ros.Node):
             if getattr(self, "collecting", False):
                 self.samples.append((force, torque, self.rotation_ws))
             return
+        if self.tare is not None:
+            self._collect_tare(force, torque)
         if self.offset is None:
             # compensate() is raw minus (bias + payload gravity): affine in the raw reading, so
             # the 1 kHz path adds a per-pose offset instead of redoing the model per sample.
@@ -120,6 +140,62 @@ class FtCompensatorNode(ros.Node):
         out.wrench.force.x, out.wrench.force.y, out.wrench.force.z = float(f[0]), float(f[1]), float(f[2])
         out.wrench.torque.x, out.wrench.torque.y, out.wrench.torque.z = float(t[0]), float(t[1]), float(t[2])
         self.pub.publish(out)
+        self.diagnostics.count("wrench out")
+
+    # -- operator services ------------------------------------------------------------------------
+    def on_status(self, message) -> None:
+        self.task_phase = TaskStatus.decode(message.data).phase  # malformed reads as no task
+
+    def on_retare(self, _request, response):
+        if self.calibration is None:
+            response.success, response.message = False, "not calibrated yet"
+        elif self.tare is not None:
+            response.success, response.message = False, "a re-tare is already running"
+        else:
+            self.tare = []
+            response.success = True
+            response.message = (f"re-taring over {self.p['calibration_average_s']:g} s at the "
+                                "current pose (result in the log and /diagnostics)")
+        return response
+
+    def _collect_tare(self, force: np.ndarray, torque: np.ndarray) -> None:
+        offset = self.offset if self.offset is not None else np.concatenate(
+            self.calibration.compensate(np.zeros(3), np.zeros(3), self.rotation_ws))
+        self.tare.append(np.concatenate([force, torque]) + offset)
+        rate_hz = 1000.0  # the raw stream's rate; the window is counted in samples
+        if len(self.tare) < max(1, int(self.p["calibration_average_s"] * rate_hz)):
+            return
+        residual = np.mean(self.tare, axis=0)
+        self.tare = None
+        if np.linalg.norm(residual[:3]) > self.p["retare_max_force_n"]:
+            self.diagnostics.reject("re-tare in contact")
+            self.get_logger().error(
+                f"re-tare refused: {np.linalg.norm(residual[:3]):.2f} N on the tool (more than "
+                f"retare_max_force_n = {self.p['retare_max_force_n']:g} N): in contact?")
+            return
+        c = self.calibration
+        self.calibration = FTCalibration(c.force_bias_n + residual[:3], c.torque_bias_nm + residual[3:],
+                                         c.mass_kg, c.com_m, c.gravity_w)
+        self.offset = None
+        self.get_logger().info(f"re-tared: bias changed by {np.round(residual[:3], 4).tolist()} N, "
+                               f"{np.round(residual[3:], 5).tolist()} N·m")
+        self.diagnostics.values["last re-tare change [N]"] = round(float(np.linalg.norm(residual[:3])), 4)
+
+    def on_recalibrate(self, _request, response):
+        if self.task_phase in ("estimating", "executing"):
+            response.success = False
+            response.message = (f"refused: the task is {self.task_phase} (a calibration turns the "
+                                "wrist); recalibrate before or after a task")
+        elif self.calibration is None:
+            response.success, response.message = False, "a calibration is already running"
+        else:
+            self.calibration, self.offset, self.start_pose = None, None, None
+            self.pose_index, self.pose_started_ns = 0, None
+            self.samples, self.readings = [], []
+            self.calibration_timer = self.create_timer(0.01, self.calibration_step)
+            self.diagnostics.set_state(WARN, "calibrating")
+            response.success, response.message = True, "calibrating (the wrist turns for a few seconds)"
+        return response
 
     # -- start-up calibration (100 Hz until done) --------------------------------------------------
     def calibration_step(self) -> None:
@@ -182,6 +258,7 @@ class FtCompensatorNode(ros.Node):
             return
         c = self.calibration
         self.offset = None
+        self.diagnostics.set_state(OK, f"compensating (calibrated: {c.mass_kg:.3f} kg payload)")
         self.get_logger().info(
             "calibrated over {} poses: mass {:.3f} kg, com {} m, residual {:.3f} N / {:.4f} N·m; "
             "to reuse: calibration: stored, force_bias_n: {}, torque_bias_nm: {}, payload_mass_kg: {:.5f}, "

@@ -28,6 +28,7 @@ from prehensile_push.nodes.task_geometry import (
     MOUNT_PARAMS, FilteredPlanarWrench, TaskGeometry, mount_from,
 )
 from prehensile_push.ros.declare import Param, declare
+from prehensile_push.ros.diagnostics import OK, WARN, NodeDiagnostics
 from prehensile_push.ros.runner import run_node
 
 
@@ -47,8 +48,8 @@ def _gain_params() -> list[Param]:
 
 
 PARAMS = [
-    Param("rate_hz", 50.0, "control rate [Hz]", 1.0, 1000.0),
-    Param("filter_gamma_per_s", 3.0, "low-pass bandwidth γ of the normal force (thesis 5.1) [1/s]", 0.1, 500.0),
+    Param("rate_hz", 50.0, "control rate [Hz]", 1.0, 1000.0, live=False),
+    Param("filter_gamma_per_s", 3.0, "low-pass bandwidth γ of the normal force (thesis 5.1) [1/s]", 0.1, 500.0, live=False),
     Param("estimate_timeout_s", 0.1, "hold N_max when the estimate is older than this [s]", 0.01, 10.0),
     Param("wrench_timeout_s", 0.05, "hold N_max when the wrench is older than this [s]", 0.001, 5.0),
     Param("planner_timeout_s", 0.5, "hold N_max when the planner's set points are older than this [s]", 0.05, 60.0),
@@ -57,15 +58,22 @@ PARAMS = [
 ]
 
 
+def _grip_limits_problem(values: dict) -> str | None:
+    for primitive in Primitive:
+        key = primitive.param_key
+        if values[f"{key}.n_min_n"] >= values[f"{key}.n_max_n"]:
+            return f"parameter '{key}.n_min_n': must be below {key}.n_max_n"
+    return None
+
+
 class GraspControllerNode(ros.Node):
     def __init__(self, **kwargs) -> None:
         super().__init__("grasp_controller", **kwargs)
-        self.p = declare(self, PARAMS)
-        for primitive in Primitive:
-            key = primitive.param_key
-            if self.p[f"{key}.n_min_n"] >= self.p[f"{key}.n_max_n"]:
-                raise ros.ParameterError(
-                    f"node 'grasp_controller', parameter '{key}.n_min_n': must be below {key}.n_max_n")
+        self.controller: GraspController | None = None
+        self.p = declare(self, PARAMS, on_change=self._on_parameters)
+        reason = _grip_limits_problem(self.p)
+        if reason:
+            raise ros.ParameterError(f"node 'grasp_controller', {reason}")
         self.geometry = TaskGeometry(mount_from(self.get_name(), self.p))
         self.wrench = FilteredPlanarWrench(self.geometry, self.p["filter_gamma_per_s"], components=(1,))
         self.estimate = None
@@ -75,7 +83,6 @@ class GraspControllerNode(ros.Node):
         self.planner_ns: int | None = None
         self.y_dot_d: float | None = None
         self.f_d: float | None = None
-        self.controller: GraspController | None = None
         self.controller_key = None
         self.grip_n = float(default_params(Primitive.P1).n_max_n)
         self.period_s = 1.0 / self.p["rate_hz"]
@@ -90,6 +97,19 @@ class GraspControllerNode(ros.Node):
         self.create_subscription(ros.TwistStamped, "/planner/twist_desired", self.on_twist, 10)
         self.create_subscription(ros.WrenchStamped, "/planner/wrench_desired", self.on_wrench_desired, 10)
         self.create_timer(self.period_s, self.step)
+        self.diagnostics = NodeDiagnostics(self, {"step": self.p["rate_hz"]})
+
+    def _on_parameters(self, values: dict) -> str | None:
+        """Live gains and limits: refuse N_min ≥ N_max; else the next step uses the new values.
+
+        The running PI is rebuilt at its next step with the grip it has (no jump, no reset
+        of the task); its integral restarts from that grip, as at a change of primitive.
+        """
+        reason = _grip_limits_problem(values)
+        if reason:
+            return reason
+        self.controller_key = None
+        return None
 
     # -- inputs ------------------------------------------------------------------------------
     def on_estimate(self, message) -> None:
@@ -139,6 +159,7 @@ class GraspControllerNode(ros.Node):
             self.get_clock().now().to_msg()))
 
     def step(self) -> None:
+        self.diagnostics.count("step")
         now = self.get_clock().now().nanoseconds
         primitive = self._primitive()
         n_max = self._limits(primitive)[1] if primitive else float(default_params(Primitive.P1).n_max_n)
@@ -156,6 +177,8 @@ class GraspControllerNode(ros.Node):
             and f_y is not None)
         if not runnable:
             self.controller = None
+            self.diagnostics.set_state(OK if phase in ("waiting", "estimating") else WARN,
+                                       f"holding N_max = {n_max:g} N ({phase or 'no task'})")
             return self._publish(n_max, None, f_y)
         estimate = decode_object_state(self.estimate)
         l_goal, theta_goal = self.status.goal_l_m, self.status.goal_theta_rad
@@ -166,6 +189,7 @@ class GraspControllerNode(ros.Node):
         target = goal_height(primitive, estimate.l_m, estimate.theta_rad,
                              float(l_goal), float(theta_goal))
         out = self._controller_for(primitive).step(self.period_s, f_y, estimate.height_m, target)
+        self.diagnostics.set_state(OK, f"controlling the grip ({primitive.value})")
         self._publish(out.grip_force_n, out.reference_force_n, f_y)
 
 

@@ -31,16 +31,17 @@ from prehensile_push.interfaces import TaskStatus, decode_goal, decode_object_st
 from prehensile_push.nodes.task_geometry import TaskGeometry
 from prehensile_push.ros.convert import set_pose
 from prehensile_push.ros.declare import Param, declare
+from prehensile_push.ros.diagnostics import ERROR, OK, WARN, NodeDiagnostics
 from prehensile_push.ros.runner import run_node
 
 PRIMITIVE_CHOICES = ("S", "P1", "P2", "P1+2", "auto", "none")
 
 PARAMS = [
-    Param("rate_hz", 100.0, "planner rate [Hz]", 1.0, 1000.0),
-    Param("primitive", "auto", "S | P1 | P2 | P1+2 | auto (planned from the goal) | none (estimate, then hold)"),
-    Param("goal_l_m", math.nan, "goal l_d [m] if no /task/goal is published (NaN: free / wait for the topic)"),
-    Param("goal_theta_deg", math.nan, "goal θ_d [deg] if no /task/goal is published (NaN: free / wait for the topic)"),
-    Param("estimation_primitive", "P1", "whose f_d,y, ẏ_d are used while estimating when primitive is auto/none"),
+    Param("rate_hz", 100.0, "planner rate [Hz]", 1.0, 1000.0, live=False),
+    Param("primitive", "auto", "S | P1 | P2 | P1+2 | auto (planned from the goal) | none (estimate, then hold)", live=False),
+    Param("goal_l_m", math.nan, "goal l_d [m] if no /task/goal is published (NaN: free / wait for the topic)", live=False),
+    Param("goal_theta_deg", math.nan, "goal θ_d [deg] if no /task/goal is published (NaN: free / wait for the topic)", live=False),
+    Param("estimation_primitive", "P1", "whose f_d,y, ẏ_d are used while estimating when primitive is auto/none", live=False),
     Param("sigma_threshold_m2", 5e-6, "estimation has converged when σ of r̂_x is below this [m²]", 1e-12, 1.0),
     Param("min_estimation_s", 2.0, "estimate at least this long in contact before moving [s]", 0.0, 60.0),
     Param("min_clearance_m", 0.02, "stop (failed) when the gripping point comes this close to the surface [m]", 0.0, 0.5),
@@ -87,6 +88,7 @@ class TrajectoryPlannerNode(ros.Node):
         self.pose_pub = self.create_publisher(ros.PoseStamped, "/planner/pose_desired", 10)
         self.twist_pub = self.create_publisher(ros.TwistStamped, "/planner/twist_desired", 10)
         self.wrench_pub = self.create_publisher(ros.WrenchStamped, "/planner/wrench_desired", 10)
+        self.diagnostics = NodeDiagnostics(self, {"step": self.p["rate_hz"]})
         self.status_pub = self.create_publisher(ros.String, "/task/status", ros.qos_profile_latched)
         self.create_subscription(ros.PoseWithCovarianceStamped, "/object/state", self.on_estimate, 10)
         self.create_subscription(ros.PoseStamped, "/arm/pose", self.geometry.on_arm_pose, 10)
@@ -146,6 +148,9 @@ class TrajectoryPlannerNode(ros.Node):
             step=self.step_index, p1_phase=bool(self.switch and self.switch.in_p1),
             model=self.process_model.value, **goal, **extra).encode()
         if text != self.last_status:
+            level = {"failed": ERROR, "waiting": WARN}.get(self.phase, OK)
+            self.diagnostics.set_state(level, f"{self.phase}" + (f": {self.reason}" if self.reason
+                                                                 else ""))
             self.status_pub.publish(ros.String(data=text))
             self.last_status = text
             self.get_logger().info(f"status: {text}")
@@ -239,6 +244,7 @@ class TrajectoryPlannerNode(ros.Node):
 
     # -- 100 Hz ------------------------------------------------------------------------------
     def tick(self) -> None:
+        self.diagnostics.count("step")
         now = self.get_clock().now().nanoseconds
         state = self._state()
         fresh = self.estimate_ns is not None and (now - self.estimate_ns) * 1e-9 <= self.p["estimate_timeout_s"]

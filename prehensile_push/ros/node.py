@@ -420,6 +420,9 @@ class Node:
         """All or none: checked against descriptors, then the node's callbacks, then applied."""
         from .parameter_services import check_set, parameter_event
         for p in parameters:
+            if p.name == "use_sim_time":  # the clock is chosen at construction on our backends
+                return msg.SetParametersResult(
+                    successful=False, reason="use_sim_time is read at start-up on this backend")
             reason = check_set(self, p)
             if reason is not None:
                 return msg.SetParametersResult(successful=False, reason=reason)
