@@ -169,7 +169,8 @@ class SensorMount:
 #: The two parameters every wrench-reading node declares for the sensor mount.
 MOUNT_PARAMS = [
     Param("sensor_to_gripping_point_m", list(SensorMount.DEFAULT_OFFSET_M),
-          "vector from the F/T sensor origin to the gripping point, in sensor axes [m]", live=False),
+          "vector from the F/T sensor origin to the gripping point, in sensor axes [m]",
+          live=False),
     Param("sensor_orientation_in_tool_xyzw", list(SensorMount.DEFAULT_QUAT),
           "orientation of the F/T sensor frame in the gripping-point (tool) frame, "
           "quaternion x y z w", live=False),

@@ -1,4 +1,4 @@
-"""`ros2 param set` on every node: gains and limits change the running node, the rest is refused."""
+"""`ros2 param set` on each node: gains and limits change the running node, the rest is refused."""
 import pytest
 
 import prehensile_push.ros as ros

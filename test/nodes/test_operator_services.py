@@ -1,4 +1,4 @@
-"""Operator tools in the closed loop: /diagnostics of every node, the F/T re-tare and recalibration."""
+"""Operator tools in the closed loop: every node's /diagnostics, the F/T re-tare, recalibration."""
 import numpy as np
 import pytest
 
@@ -21,7 +21,8 @@ def system():
     nodes = {spec.executable: _load_class(spec)(
         context=context, use_global_arguments=False,
         cli_args=spec.ros_arguments(params.get(spec.executable))) for spec in SYSTEM}
-    nodes["monitor"] = RunMonitor(scenario, context=context, use_global_arguments=False)  # the goal
+    # the run monitor sends the goal, as in a launched run
+    nodes["monitor"] = RunMonitor(scenario, context=context, use_global_arguments=False)
     operator = ros.Node("operator", context=context)
     yield context, nodes, operator
     for node in list(context.nodes):
