@@ -1,5 +1,5 @@
 # Only what this deployment changes. Every parameter, its default, unit and range is the node's
 # PARAMS list (prehensile_push/nodes/admittance_controller.py); `ros2 param describe` shows them.
 # test/nodes/test_config_files.py checks that each key here is declared, in range, not a default.
-admittance_controller:
+/**/admittance_controller:  # any namespace (a stack per arm: /left_arm/admittance_controller)
   ros__parameters: {}

@@ -1,10 +1,13 @@
 """ros2 launch prehensile_push prehensile_push.launch.py [scenario:=NAME|FILE] [sim:=true|false]
+                                                       [arms:=left_arm,right_arm]
 
 The same system as `prehensile-push launch` (prehensile_push/system.py): every node with its
 config/<node>.yaml, the scenario's settings on top. With sim:=false the PyBullet bridge is left
 out and the nodes talk to the real robot's drivers on the same topics (see README).
 The goal comes from the scenario (trajectory_planner's goal_l_m / goal_theta_deg); publish
-/task/goal to change it.
+/task/goal to change it. With arms:=A,B one controller stack runs per arm in namespace /A, /B
+(topics /A/wrist_ft/wrench, …; frames A/surface_task, …) and the bridge simulates every arm with
+one /clock.
 """
 import math
 
@@ -28,6 +31,7 @@ def _nodes(context):
         "goal_l_m": scenario.goal_l_m if scenario.goal_l_m is not None else math.nan,
         "goal_theta_deg": math.degrees(scenario.goal_theta_rad) if scenario.goal_theta_rad is not None else math.nan,
     })
+    arms = [a.strip() for a in LaunchConfiguration("arms").perform(context).split(",") if a.strip()]
     nodes = []
     for spec in SYSTEM:
         if spec.executable == "sim_bridge" and not simulated:
@@ -35,9 +39,13 @@ def _nodes(context):
         overrides = {**spec.parameters, **per_node.get(spec.executable, {})}
         if not simulated:
             overrides["use_sim_time"] = False
-        nodes.append(Node(package="prehensile_push", executable=spec.executable, name=spec.executable,
-                          parameters=[str(spec.params_path()), overrides],
-                          remappings=list(spec.remappings), output="screen"))
+        if spec.executable == "sim_bridge" and arms:
+            overrides["arms"] = ",".join(arms)
+        for namespace in ([""] if spec.executable == "sim_bridge" or not arms else arms):
+            nodes.append(Node(package="prehensile_push", executable=spec.executable,
+                              name=spec.executable, namespace=namespace or None,
+                              parameters=[str(spec.params_path()), overrides],
+                              remappings=list(spec.remappings), output="screen"))
     return nodes
 
 
@@ -46,5 +54,7 @@ def generate_launch_description() -> LaunchDescription:
         DeclareLaunchArgument("scenario", default_value="p12_to_minus45",
                               description="scenario name in config/scenarios, or a file"),
         DeclareLaunchArgument("sim", default_value="true", description="start the PyBullet bridge"),
+        DeclareLaunchArgument("arms", default_value="",
+                              description="comma-separated arm namespaces, a stack per arm"),
         OpaqueFunction(function=_nodes),
     ])

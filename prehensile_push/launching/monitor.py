@@ -23,11 +23,11 @@ from prehensile_push.scenarios import Scenario
 #: Each node's periodic output, whose stamps give its achieved loop rate.
 RATE_TOPICS = {
     "sim_bridge": ("/clock", ros.ClockMsg),
-    "ft_compensator": ("/wrist_ft/wrench", ros.WrenchStamped),
-    "state_estimator": ("/object/state", ros.PoseWithCovarianceStamped),
-    "trajectory_planner": ("/planner/twist_desired", ros.TwistStamped),
-    "grasp_controller": ("/grasp/reference_force", ros.WrenchStamped),
-    "admittance_controller": ("/arm/pose_command", ros.PoseStamped),
+    "ft_compensator": ("wrist_ft/wrench", ros.WrenchStamped),
+    "state_estimator": ("object/state", ros.PoseWithCovarianceStamped),
+    "trajectory_planner": ("planner/twist_desired", ros.TwistStamped),
+    "grasp_controller": ("grasp/reference_force", ros.WrenchStamped),
+    "admittance_controller": ("arm/pose_command", ros.PoseStamped),
 }
 
 
@@ -49,21 +49,21 @@ class RunMonitor(ros.Node):
         self.dropped = False
         self.stamps: dict[str, list[int]] = defaultdict(list)
         self.arrivals: dict[str, list[float]] = defaultdict(list)
-        self.goal_pub = self.create_publisher(ros.PoseStamped, "/task/goal", ros.qos_profile_latched)
+        self.goal_pub = self.create_publisher(ros.PoseStamped, "task/goal", ros.qos_profile_latched)
         goal = goal_message(scenario)
         self.goal_pub.publish(goal)
         sub = self.create_subscription
-        sub(ros.PoseStamped, "/sim/object_state_true", lambda m: self._pose("true", m), 10)
-        sub(ros.PoseStamped, "/sim/rod_axis_true", lambda m: self._pose("axis", m), 10)
-        sub(ros.PoseWithCovarianceStamped, "/object/state", self.on_estimate, 10)
-        sub(ros.WrenchStamped, "/grasp/reference_force", self.on_reference, 10)
-        sub(ros.WrenchStamped, "/object/contact_wrench", self.on_contact_wrench, 10)
-        sub(ros.WrenchStamped, "/sim/contact_force_true", self.on_true_force, 10)
-        sub(ros.Bool, "/sim/object_dropped", self.on_dropped, 10)
-        sub(ros.String, "/task/status", self.on_status, ros.qos_profile_latched)
-        sub(ros.Float64, "/gripper/force_command", self.on_grip, 10)
-        sub(ros.PoseStamped, "/surface/pose", self.on_surface, ros.qos_profile_latched)
-        sub(ros.PoseStamped, "/arm/pose_command", self.on_pose_command, 10)
+        sub(ros.PoseStamped, "sim/object_state_true", lambda m: self._pose("true", m), 10)
+        sub(ros.PoseStamped, "sim/rod_axis_true", lambda m: self._pose("axis", m), 10)
+        sub(ros.PoseWithCovarianceStamped, "object/state", self.on_estimate, 10)
+        sub(ros.WrenchStamped, "grasp/reference_force", self.on_reference, 10)
+        sub(ros.WrenchStamped, "object/contact_wrench", self.on_contact_wrench, 10)
+        sub(ros.WrenchStamped, "sim/contact_force_true", self.on_true_force, 10)
+        sub(ros.Bool, "sim/object_dropped", self.on_dropped, 10)
+        sub(ros.String, "task/status", self.on_status, ros.qos_profile_latched)
+        sub(ros.Float64, "gripper/force_command", self.on_grip, 10)
+        sub(ros.PoseStamped, "surface/pose", self.on_surface, ros.qos_profile_latched)
+        sub(ros.PoseStamped, "arm/pose_command", self.on_pose_command, 10)
         self.surface = None
         self.min_commanded_clearance_m = math.inf
         for node, (topic, msg_type) in RATE_TOPICS.items():

@@ -55,16 +55,16 @@ class AdmittanceControllerNode(ros.Node):
         self.hold_reason: str | None = None
         self.command = ros.PoseStamped()
         self.command.header.frame_id = "world"
-        self.pub = self.create_publisher(ros.PoseStamped, "/arm/pose_command", 10)
-        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench", self.wrench.on_wrench, 50)
-        self.create_subscription(ros.PoseStamped, "/arm/pose", self.geometry.on_arm_pose, 10)
-        self.create_subscription(ros.PoseStamped, "/surface/pose", self.geometry.on_surface,
+        self.pub = self.create_publisher(ros.PoseStamped, "arm/pose_command", 10)
+        self.create_subscription(ros.WrenchStamped, "wrist_ft/wrench", self.wrench.on_wrench, 50)
+        self.create_subscription(ros.PoseStamped, "arm/pose", self.geometry.on_arm_pose, 10)
+        self.create_subscription(ros.PoseStamped, "surface/pose", self.geometry.on_surface,
                                  ros.qos_profile_latched)
-        self.create_subscription(ros.PoseStamped, "/planner/pose_desired",
+        self.create_subscription(ros.PoseStamped, "planner/pose_desired",
                                  lambda m: self._desired("pose", m), 10)
-        self.create_subscription(ros.TwistStamped, "/planner/twist_desired",
+        self.create_subscription(ros.TwistStamped, "planner/twist_desired",
                                  lambda m: self._desired("twist", m), 10)
-        self.create_subscription(ros.WrenchStamped, "/planner/wrench_desired",
+        self.create_subscription(ros.WrenchStamped, "planner/wrench_desired",
                                  lambda m: self._desired("wrench", m), 10)
         self.create_timer(self.period_s, self.step)
         self.diagnostics = NodeDiagnostics(self, {"step": self.p["rate_hz"]})

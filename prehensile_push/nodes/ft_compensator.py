@@ -75,13 +75,13 @@ class FtCompensatorNode(ros.Node):
                 f"node 'ft_compensator', parameter 'calibration': must be 'startup' or 'stored', "
                 f"got {self.p['calibration']!r}")
         self.mount = mount_from(self.get_name(), self.p)
-        self.pub = self.create_publisher(ros.WrenchStamped, "/wrist_ft/wrench", 10)
-        self.pose_pub = self.create_publisher(ros.PoseStamped, "/arm/pose_command", 10)
-        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench_raw", self.on_raw, ros.QoSProfile(
+        self.pub = self.create_publisher(ros.WrenchStamped, "wrist_ft/wrench", 10)
+        self.pose_pub = self.create_publisher(ros.PoseStamped, "arm/pose_command", 10)
+        self.create_subscription(ros.WrenchStamped, "wrist_ft/wrench_raw", self.on_raw, ros.QoSProfile(
             depth=50, reliability=ros.ReliabilityPolicy.BEST_EFFORT))  # sensor data, as the bridge offers it
-        self.create_subscription(ros.PoseStamped, "/arm/pose", self.on_pose, 10)
+        self.create_subscription(ros.PoseStamped, "arm/pose", self.on_pose, 10)
         self.task_phase: str | None = None
-        self.create_subscription(ros.String, "/task/status", self.on_status, ros.qos_profile_latched)
+        self.create_subscription(ros.String, "task/status", self.on_status, ros.qos_profile_latched)
         self.create_service(ros.Trigger, "~/retare", self.on_retare)
         self.create_service(ros.Trigger, "~/recalibrate", self.on_recalibrate)
         self.tare: list | None = None  # compensated samples being averaged for a re-tare

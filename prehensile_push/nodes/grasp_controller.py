@@ -27,6 +27,7 @@ from prehensile_push.interfaces import GraspReference, TaskStatus, decode_object
 from prehensile_push.nodes.task_geometry import (
     MOUNT_PARAMS, FilteredPlanarWrench, TaskGeometry, mount_from,
 )
+from prehensile_push.ros.frame_names import frame_id
 from prehensile_push.ros.declare import Param, declare
 from prehensile_push.ros.diagnostics import OK, WARN, NodeDiagnostics
 from prehensile_push.ros.runner import run_node
@@ -86,16 +87,16 @@ class GraspControllerNode(ros.Node):
         self.controller_key = None
         self.grip_n = float(default_params(Primitive.P1).n_max_n)
         self.period_s = 1.0 / self.p["rate_hz"]
-        self.force_pub = self.create_publisher(ros.Float64, "/gripper/force_command", 10)
-        self.reference_pub = self.create_publisher(ros.WrenchStamped, "/grasp/reference_force", 10)
-        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench", self.wrench.on_wrench, 50)
-        self.create_subscription(ros.PoseStamped, "/arm/pose", self.geometry.on_arm_pose, 10)
-        self.create_subscription(ros.PoseStamped, "/surface/pose", self.geometry.on_surface,
+        self.force_pub = self.create_publisher(ros.Float64, "gripper/force_command", 10)
+        self.reference_pub = self.create_publisher(ros.WrenchStamped, "grasp/reference_force", 10)
+        self.create_subscription(ros.WrenchStamped, "wrist_ft/wrench", self.wrench.on_wrench, 50)
+        self.create_subscription(ros.PoseStamped, "arm/pose", self.geometry.on_arm_pose, 10)
+        self.create_subscription(ros.PoseStamped, "surface/pose", self.geometry.on_surface,
                                  ros.qos_profile_latched)
-        self.create_subscription(ros.PoseWithCovarianceStamped, "/object/state", self.on_estimate, 10)
-        self.create_subscription(ros.String, "/task/status", self.on_status, ros.qos_profile_latched)
-        self.create_subscription(ros.TwistStamped, "/planner/twist_desired", self.on_twist, 10)
-        self.create_subscription(ros.WrenchStamped, "/planner/wrench_desired", self.on_wrench_desired, 10)
+        self.create_subscription(ros.PoseWithCovarianceStamped, "object/state", self.on_estimate, 10)
+        self.create_subscription(ros.String, "task/status", self.on_status, ros.qos_profile_latched)
+        self.create_subscription(ros.TwistStamped, "planner/twist_desired", self.on_twist, 10)
+        self.create_subscription(ros.WrenchStamped, "planner/wrench_desired", self.on_wrench_desired, 10)
         self.create_timer(self.period_s, self.step)
         self.diagnostics = NodeDiagnostics(self, {"step": self.p["rate_hz"]})
 
@@ -155,8 +156,10 @@ class GraspControllerNode(ros.Node):
     def _publish(self, grip_n: float, reference_n: float | None, f_y: float | None) -> None:
         self.grip_n = grip_n
         self.force_pub.publish(ros.Float64(data=float(grip_n)))
-        self.reference_pub.publish(GraspReference(reference_n, f_y, grip_n).to_message(
-            self.get_clock().now().to_msg()))
+        reference = GraspReference(reference_n, f_y, grip_n).to_message(
+            self.get_clock().now().to_msg())
+        reference.header.frame_id = frame_id(self, reference.header.frame_id)
+        self.reference_pub.publish(reference)
 
     def step(self) -> None:
         self.diagnostics.count("step")

@@ -29,6 +29,7 @@ from prehensile_push.interfaces import TaskStatus, encode_object_state
 from prehensile_push.nodes.task_geometry import (
     MOUNT_PARAMS, FilteredPlanarWrench, TaskGeometry, mount_from,
 )
+from prehensile_push.ros.frame_names import frame_id
 from prehensile_push.ros.declare import Param, declare
 from prehensile_push.ros.diagnostics import OK, WARN, NodeDiagnostics
 from prehensile_push.ros.runner import run_node
@@ -69,13 +70,13 @@ class StateEstimatorNode(ros.Node):
         self.wrench = FilteredPlanarWrench(self.geometry, self.p["filter_gamma_per_s"])
         self.model = ProcessModel.STATIC
         self.period_s = 1.0 / self.p["rate_hz"]
-        self.state_pub = self.create_publisher(ros.PoseWithCovarianceStamped, "/object/state", 10)
-        self.wrench_pub = self.create_publisher(ros.WrenchStamped, "/object/contact_wrench", 10)
-        self.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench", self.wrench.on_wrench, 50)
-        self.create_subscription(ros.PoseStamped, "/arm/pose", self.geometry.on_arm_pose, 10)
-        self.create_subscription(ros.PoseStamped, "/surface/pose", self.geometry.on_surface,
+        self.state_pub = self.create_publisher(ros.PoseWithCovarianceStamped, "object/state", 10)
+        self.wrench_pub = self.create_publisher(ros.WrenchStamped, "object/contact_wrench", 10)
+        self.create_subscription(ros.WrenchStamped, "wrist_ft/wrench", self.wrench.on_wrench, 50)
+        self.create_subscription(ros.PoseStamped, "arm/pose", self.geometry.on_arm_pose, 10)
+        self.create_subscription(ros.PoseStamped, "surface/pose", self.geometry.on_surface,
                                  ros.qos_profile_latched)
-        self.create_subscription(ros.String, "/task/status", self.on_status, ros.qos_profile_latched)
+        self.create_subscription(ros.String, "task/status", self.on_status, ros.qos_profile_latched)
         self.create_timer(self.period_s, self.step)
         self.diagnostics = NodeDiagnostics(self, {"step": self.p["rate_hz"]})
 
@@ -115,11 +116,12 @@ class StateEstimatorNode(ros.Node):
         out = ros.PoseWithCovarianceStamped()
         out.header.stamp = stamp
         encode_object_state(out, estimate)
+        out.header.frame_id = frame_id(self, out.header.frame_id)
         self.state_pub.publish(out)
         if wrench is not None:
             w = ros.WrenchStamped()
             w.header.stamp = stamp
-            w.header.frame_id = "surface_task"
+            w.header.frame_id = frame_id(self, "surface_task")
             w.wrench.force.x, w.wrench.force.y, w.wrench.torque.z = (float(v) for v in wrench)
             self.wrench_pub.publish(w)
 

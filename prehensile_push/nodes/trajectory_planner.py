@@ -30,6 +30,7 @@ from prehensile_push.core import (
 from prehensile_push.interfaces import TaskStatus, decode_goal, decode_object_state
 from prehensile_push.nodes.task_geometry import TaskGeometry
 from prehensile_push.ros.convert import set_pose
+from prehensile_push.ros.frame_names import frame_id
 from prehensile_push.ros.declare import Param, declare
 from prehensile_push.ros.diagnostics import ERROR, OK, WARN, NodeDiagnostics
 from prehensile_push.ros.runner import run_node
@@ -85,16 +86,16 @@ class TrajectoryPlannerNode(ros.Node):
         self.last_status = ""
         self.process_model = ProcessModel.STATIC
         self.period_s = 1.0 / self.p["rate_hz"]
-        self.pose_pub = self.create_publisher(ros.PoseStamped, "/planner/pose_desired", 10)
-        self.twist_pub = self.create_publisher(ros.TwistStamped, "/planner/twist_desired", 10)
-        self.wrench_pub = self.create_publisher(ros.WrenchStamped, "/planner/wrench_desired", 10)
+        self.pose_pub = self.create_publisher(ros.PoseStamped, "planner/pose_desired", 10)
+        self.twist_pub = self.create_publisher(ros.TwistStamped, "planner/twist_desired", 10)
+        self.wrench_pub = self.create_publisher(ros.WrenchStamped, "planner/wrench_desired", 10)
         self.diagnostics = NodeDiagnostics(self, {"step": self.p["rate_hz"]})
-        self.status_pub = self.create_publisher(ros.String, "/task/status", ros.qos_profile_latched)
-        self.create_subscription(ros.PoseWithCovarianceStamped, "/object/state", self.on_estimate, 10)
-        self.create_subscription(ros.PoseStamped, "/arm/pose", self.geometry.on_arm_pose, 10)
-        self.create_subscription(ros.PoseStamped, "/surface/pose", self.geometry.on_surface,
+        self.status_pub = self.create_publisher(ros.String, "task/status", ros.qos_profile_latched)
+        self.create_subscription(ros.PoseWithCovarianceStamped, "object/state", self.on_estimate, 10)
+        self.create_subscription(ros.PoseStamped, "arm/pose", self.geometry.on_arm_pose, 10)
+        self.create_subscription(ros.PoseStamped, "surface/pose", self.geometry.on_surface,
                                  ros.qos_profile_latched)
-        self.create_subscription(ros.PoseStamped, "/task/goal", self.on_goal, ros.qos_profile_latched)
+        self.create_subscription(ros.PoseStamped, "task/goal", self.on_goal, ros.qos_profile_latched)
         self.create_timer(self.period_s, self.tick)
         if math.isfinite(self.p["goal_l_m"]) or math.isfinite(self.p["goal_theta_deg"]):
             self.goal = (self.p["goal_l_m"] if math.isfinite(self.p["goal_l_m"]) else None,
@@ -164,10 +165,10 @@ class TrajectoryPlannerNode(ros.Node):
         set_pose(pose.pose, frame.point_to_world(np.array([self.x_d, gripper_t[1], self.z_d])),
                  self.orientation)
         twist = ros.TwistStamped()
-        twist.header.stamp, twist.header.frame_id = stamp, "surface_task"
+        twist.header.stamp, twist.header.frame_id = stamp, frame_id(self, "surface_task")
         twist.twist.linear.x, twist.twist.linear.y = float(x_dot_d), float(y_dot_d)
         wrench = ros.WrenchStamped()
-        wrench.header.stamp, wrench.header.frame_id = stamp, "surface_task"
+        wrench.header.stamp, wrench.header.frame_id = stamp, frame_id(self, "surface_task")
         wrench.wrench.force.y = float(f_d)
         self.pose_pub.publish(pose)
         self.twist_pub.publish(twist)

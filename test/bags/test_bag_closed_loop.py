@@ -63,7 +63,7 @@ def test_replay_reproduces_recorded_run(tmp_path):
 
     # with a random initial guess, another seed gives another start: the parameters matter
     config = yaml.safe_load(config_file("state_estimator.yaml").read_text())
-    if config["state_estimator"]["ros__parameters"].get("initial_r_x_random_m", 0.0) <= 0.0:
+    if config["/**/state_estimator"]["ros__parameters"].get("initial_r_x_random_m", 0.0) <= 0.0:
         return
     other = replay(bag, "state_estimator", parameters=[f"seed:={scenario.seed + 1}"],
                    out=tmp_path / "other_seed")

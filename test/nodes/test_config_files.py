@@ -40,8 +40,9 @@ SPECS = [s for s in SYSTEM if s.params_file]
 @pytest.mark.parametrize("spec", SPECS, ids=[s.executable for s in SPECS])
 def test_every_yaml_key_is_a_declared_parameter_in_range(spec):
     tree = yaml.safe_load(spec.params_path().read_text()) or {}
-    assert list(tree) == [spec.executable], "one section, named after the node"
-    values = _flatten(tree[spec.executable]["ros__parameters"] or {})
+    key = f"/**/{spec.executable}"  # the node in any namespace (a stack per arm)
+    assert list(tree) == [key], "one section, named after the node"
+    values = _flatten(tree[key]["ros__parameters"] or {})
     declared = _node_params(spec)
     for name, value in values.items():
         assert name in declared, \

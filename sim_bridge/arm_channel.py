@@ -1,0 +1,148 @@
+"""One simulated arm's topics: its world's sensors out, its commands in (the bridge's per-arm room).
+
+The bridge runs one channel per arm in ``arms`` (one by default, in the node's own namespace).
+Each channel has its own PyBullet world (an independent physics client: the arms share the
+table's pose and the clock, not contacts), its own topics under ``<arm>/…`` and frame ids
+prefixed ``<namespace>/<arm>/``, and its own set-point interpolation. ``/clock`` is the
+bridge's, published once per step after every arm's data of that instant.
+"""
+import math
+
+import numpy as np
+
+import prehensile_push.ros as ros
+from prehensile_push.core import contact_vector_from_state
+from prehensile_push.interfaces import quat_from_yaw_about_z
+from prehensile_push.ros.convert import all_finite, pose_arrays, set_pose
+
+from .setpoints import SetpointInterpolator
+
+#: Sensor data (best effort) as a real driver offers it; depth matches the 1 kHz consumers.
+RAW_QOS = ros.QoSProfile(depth=20, reliability=ros.ReliabilityPolicy.BEST_EFFORT)
+
+
+def _wrench(message, force, torque) -> None:
+    w = message.wrench
+    w.force.x, w.force.y, w.force.z = (float(v) for v in force)
+    w.torque.x, w.torque.y, w.torque.z = (float(v) for v in torque)
+
+
+class ArmChannel:
+    """The topics of one simulated arm and the world behind them."""
+
+    def __init__(self, node, world, arm: str = "") -> None:
+        self.node, self.world, self.arm = node, world, arm
+        namespace = node.get_namespace().strip("/")
+        self.frame_prefix = "/".join(part for part in (namespace, arm) if part)
+        self.bad_commands = 0
+        self.setpoint = SetpointInterpolator()
+        self.raw_msg = ros.WrenchStamped()
+        self.raw_msg.header.frame_id = self.frame("l_force_torque_link")
+        topic = self.topic
+        self.pub = {
+            "raw": node.create_publisher(ros.WrenchStamped, topic("wrist_ft/wrench_raw"), RAW_QOS),
+            "left": node.create_publisher(ros.WrenchStamped, topic("fingertips/left/wrench"),
+                                          ros.qos_profile_sensor_data),
+            "right": node.create_publisher(ros.WrenchStamped, topic("fingertips/right/wrench"),
+                                           ros.qos_profile_sensor_data),
+            "gripper_joints": node.create_publisher(ros.JointState, topic("gripper/joint_states"),
+                                                    10),
+            "joints": node.create_publisher(ros.JointState, topic("joint_states"), 10),
+            "pose": node.create_publisher(ros.PoseStamped, topic("arm/pose"), 10),
+            "surface": node.create_publisher(ros.PoseStamped, topic("surface/pose"),
+                                             ros.qos_profile_latched),
+            "truth": node.create_publisher(ros.PoseStamped, topic("sim/object_state_true"), 10),
+            "axis": node.create_publisher(ros.PoseStamped, topic("sim/rod_axis_true"), 10),
+            "contact": node.create_publisher(ros.WrenchStamped, topic("sim/contact_force_true"),
+                                             10),
+            "dropped": node.create_publisher(ros.Bool, topic("sim/object_dropped"), 10),
+        }
+        node.create_subscription(ros.PoseStamped, topic("arm/pose_command"),
+                                 self.on_pose_command, 10)
+        node.create_subscription(ros.Float64, topic("gripper/force_command"),
+                                 self.on_grip_command, 10)
+
+    def topic(self, name: str) -> str:
+        """Relative topic of this arm (``<arm>/name``; ``name`` for the node's own arm)."""
+        return f"{self.arm}/{name}" if self.arm else name
+
+    def frame(self, name: str) -> str:
+        """Frame id of this arm (``world`` is shared)."""
+        if name == "world" or not self.frame_prefix:
+            return name
+        return f"{self.frame_prefix}/{name}"
+
+    # -- commands ----------------------------------------------------------------------------
+    def on_pose_command(self, message) -> None:
+        position, quat = pose_arrays(message.pose)
+        if not all_finite(position, quat) or np.linalg.norm(quat) < 0.5:
+            self.bad_commands += 1
+            self.node.get_logger().warning("ignored a non-finite pose command",
+                                           throttle_duration_sec=1.0)
+            return
+        self.setpoint.command(self.world.time_s, position, quat / np.linalg.norm(quat))
+
+    def on_grip_command(self, message) -> None:
+        if not math.isfinite(message.data):
+            self.bad_commands += 1
+            self.node.get_logger().warning("ignored a non-finite grip command",
+                                           throttle_duration_sec=1.0)
+            return
+        self.world.command_grip_force(float(message.data))
+
+    # -- publishing --------------------------------------------------------------------------
+    def publish_surface(self, stamp) -> None:
+        message = ros.PoseStamped()
+        message.header.stamp, message.header.frame_id = stamp, "world"
+        set_pose(message.pose, *self.world.surface_pose())
+        self.pub["surface"].publish(message)
+
+    def step(self, stamp_of) -> None:
+        """Advance this arm's world by one physics step and publish the 1 kHz wrench."""
+        world = self.world
+        target = self.setpoint.sample(world.time_s)
+        if target is not None:
+            world.command_pose(*target)
+        world.step()
+        force, torque = world.wrist_wrench_raw()
+        self.raw_msg.header.stamp = stamp_of(world.time_s)
+        _wrench(self.raw_msg, force, torque)
+        self.pub["raw"].publish(self.raw_msg)
+
+    def publish_100hz(self, stamp) -> bool:
+        """Publish the 100 Hz topics; return whether the rod is dropped."""
+        world = self.world
+        pose = ros.PoseStamped()
+        pose.header.stamp, pose.header.frame_id = stamp, "world"
+        set_pose(pose.pose, *world.gripping_point_pose())
+        self.pub["pose"].publish(pose)
+        for side, force in zip(("left", "right"), world.fingertip_forces()):
+            message = ros.WrenchStamped()
+            message.header.stamp = stamp
+            message.header.frame_id = self.frame(f"l_gripper_{side[0]}_finger_tip")
+            _wrench(message, force, np.zeros(3))
+            self.pub[side].publish(message)
+        for key, (names, position, velocity, effort) in (
+                ("joints", world.arm_joint_states()),
+                ("gripper_joints", world.gripper_joint_states())):
+            js = ros.JointState(name=list(names), position=[float(v) for v in position],
+                                velocity=[float(v) for v in velocity],
+                                effort=[float(v) for v in effort])
+            js.header.stamp = stamp
+            self.pub[key].publish(js)
+        truth = world.ground_truth()
+        for key, angle, length in (("truth", truth.theta_rad, truth.l_m),
+                                   ("axis", truth.axis_theta_rad, truth.l_m)):
+            message = ros.PoseStamped()
+            message.header.stamp, message.header.frame_id = stamp, self.frame("grasp_task")
+            message.pose.position.x, message.pose.position.y = contact_vector_from_state(
+                length, angle)
+            (message.pose.orientation.x, message.pose.orientation.y, message.pose.orientation.z,
+             message.pose.orientation.w) = quat_from_yaw_about_z(angle)
+            self.pub[key].publish(message)
+        contact = ros.WrenchStamped()
+        contact.header.stamp, contact.header.frame_id = stamp, self.frame("surface_task")
+        _wrench(contact, truth.contact_force, np.zeros(3))
+        self.pub["contact"].publish(contact)
+        self.pub["dropped"].publish(ros.Bool(data=bool(truth.object_dropped)))
+        return bool(truth.object_dropped)
