@@ -1,0 +1,48 @@
+"""The system on real rclpy: colcon build, ros2 launch to the goal, our launcher, a mixed system."""
+import json
+import time
+
+import pytest
+
+from conftest import REPO, ros_popen, ros_run, stop
+
+WATCH = REPO / "test" / "jazzy" / "watch_task.py"
+
+
+def _goal(watch: str) -> dict:
+    assert watch.strip(), "the watcher printed nothing"
+    return json.loads(watch.strip().splitlines()[-1])
+
+
+def test_colcon_build_then_ros2_launch_reaches_the_goal(overlay, tmp_path, domain):
+    log = tmp_path / "launch.log"
+    launch = ros_popen(f"bash -c '{overlay} ros2 launch prehensile_push prehensile_push.launch.py "
+                       "scenario:=p1_to_minus45'", log, ROS_DOMAIN_ID=domain)
+    try:
+        watched = ros_run(f"{overlay} python {WATCH} 240", timeout=300, ROS_DOMAIN_ID=domain)
+    finally:
+        stop(launch)
+    out = _goal(watched.stdout)
+    assert out["phase"] == "done" and out["reason"] == "goal reached", (out, log.read_text()[-3000:])
+    assert abs(out["theta_true_deg"] - (-45.0)) < 1.5, out
+    text = log.read_text()
+    assert "Traceback" not in text, text[text.index("Traceback") - 200:][:3000]
+
+
+@pytest.mark.parametrize("how", ["--backend dds", "--backend rclpy",
+                                 "--rclpy-nodes sim_bridge,state_estimator,grasp_controller"])
+def test_our_launcher_in_a_jazzy_shell(overlay, tmp_path, domain, how):
+    results = tmp_path / "run.json"
+    started = time.monotonic()
+    done = ros_run(f"{overlay} ros2 run prehensile_push prehensile-push launch "
+                   f"--scenario p1_to_minus45 {how} "
+                   f"--results {results}", timeout=600, ROS_DOMAIN_ID=domain)
+    assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
+    result = json.loads(results.read_text())
+    assert result["success"] and result["reason"] == "goal reached"
+    backends = set(result["node_backends"].values())
+    assert backends == ({"dds"} if "dds" in how and "rclpy-nodes" not in how
+                        else {"rclpy"} if "rclpy" in how and "nodes" not in how
+                        else {"rclpy", "dds"}), result["node_backends"]
+    print(f"{how}: real-time factor {result['real_time_factor']}, cpu % "
+          f"{result.get('cpu_percent')}, wall {time.monotonic() - started:.0f} s")
