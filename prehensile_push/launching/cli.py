@@ -26,6 +26,9 @@ def launch_main(argv: list[str]) -> int:
     parser.add_argument("--gui", action="store_true", help="open the PyBullet window (needs a display)")
     parser.add_argument("--camera-dir", default="", help="save PNG frames of the scene here")
     parser.add_argument("--record", help="record every topic to this rosbag2 MCAP bag directory")
+    parser.add_argument("--linger", type=float, default=0.0, metavar="S",
+                        help="dds: keep the nodes running S seconds after the task ends (to look "
+                             "at them with ros2 node/topic/param)")
     args = parser.parse_args(argv)
     from prehensile_push.ros.runner import configure_logging
     configure_logging()
@@ -56,7 +59,7 @@ def launch_main(argv: list[str]) -> int:
                   "setup.bash first", file=sys.stderr)
             return 2
     options = RunOptions(backend=args.backend, seed=args.seed, gui=args.gui, camera_dir=args.camera_dir,
-                         record=args.record, rclpy_nodes=rclpy_nodes,
+                         record=args.record, rclpy_nodes=rclpy_nodes, linger_s=args.linger,
                          log_dir=str(Path(args.results).with_suffix("")) + "_logs" if args.results else None)
     where = args.backend + (f" (on rclpy: {', '.join(rclpy_nodes)})" if rclpy_nodes and
                             args.backend != "rclpy" else "")

@@ -33,6 +33,7 @@ class RunOptions:
     record: str | None = None                                       # bag directory
     log_dir: str | None = None                                      # dds: node logs
     rclpy_nodes: tuple[str, ...] = ()                               # dds: these run on real rclpy
+    linger_s: float = 0.0                                           # dds: keep running after the end
 
 
 def scenario_parameters(scenario: Scenario, scenario_path: str, options: RunOptions) -> dict[str, dict]:
@@ -137,6 +138,15 @@ def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
         pending_kills = dict(options.kill_at_s)
         wall_limit = 60.0 + 4.0 * scenario.timeout_s
         died: list[str] = []
+        ended_at: list[float] = []
+
+        def finished() -> bool:
+            """The task's end, then ``linger_s`` of wall time (to inspect it with ros2 tools)."""
+            if not monitor.finished():
+                return False
+            if not ended_at:
+                ended_at.append(time.monotonic())
+            return time.monotonic() - ended_at[0] >= options.linger_s
 
         def until() -> bool:
             now = monitor.now_s()
@@ -151,7 +161,7 @@ def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
                         f"{executable} exited with code {child.returncode}; see {log_dir / (executable + '.log')}")
             if progress is not None:
                 progress(now, monitor.status)
-            return monitor.finished() or time.monotonic() - started > wall_limit or "sim_bridge" in died
+            return finished() or time.monotonic() - started > wall_limit or "sim_bridge" in died
         context.spin(until=until)
         wall = time.monotonic() - started
         on_rclpy = [spec.executable for spec in SYSTEM if spec.executable in options.rclpy_nodes]
