@@ -30,6 +30,8 @@ _DEFAULT = QoSProfile(depth=10)
 _LATCHED = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 _RAW_FT = QoSProfile(depth=20, reliability=ReliabilityPolicy.BEST_EFFORT)
 _SENSOR = QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT)
+_ROSOUT = QoSProfile(depth=1000, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+_PARAMETER_EVENTS = QoSProfile(depth=1000)
 
 #: Depth of the recorder's subscriptions: enough that no message is dropped between two
 #: executor passes (DDS batch period 2 ms; the fastest topics are 1 kHz).
@@ -91,6 +93,11 @@ TOPICS: dict[str, TopicContract] = {t.name: t for t in (
     TopicContract("/sim/rod_axis_true", _P, _DEFAULT, "sim_bridge"),
     TopicContract("/sim/contact_force_true", _W, _DEFAULT, "sim_bridge"),
     TopicContract("/sim/object_dropped", "std_msgs/msg/Bool", _DEFAULT, "sim_bridge"),
+    # what every node publishes, as an rclpy node does (and our operators read)
+    TopicContract("/rosout", "rcl_interfaces/msg/Log", _ROSOUT, "every node"),
+    TopicContract("/parameter_events", "rcl_interfaces/msg/ParameterEvent", _PARAMETER_EVENTS,
+                  "every node"),
+    TopicContract("/diagnostics", "diagnostic_msgs/msg/DiagnosticArray", _DEFAULT, "every node"),
 )}
 
 #: Ground truth of the simulator, compared against by ``replay``.

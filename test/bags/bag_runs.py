@@ -70,7 +70,8 @@ def assert_same_values(expected, got, path="msg"):
     import numpy as np
     if hasattr(expected, "__dataclass_fields__"):
         for f in expected.__dataclass_fields__:
-            if f != "__msgtype__":
+            # rosbags keeps a type's constants (Log.INFO) as fields; ROS spells them in capitals
+            if f != "__msgtype__" and not f.isupper():
                 assert_same_values(getattr(expected, f), getattr(got, f), f"{path}.{f}")
     elif isinstance(expected, (np.ndarray, list, tuple)):
         assert len(expected) == len(got), f"{path}: length {len(expected)} != {len(got)}"

@@ -253,7 +253,9 @@ def test_contract_matches_the_running_system():
         RunMonitor(scenario, context=ctx, use_global_arguments=False)
         names = ctx.topic_names()
         assert set(names) == set(contract.TOPICS)
-        assert {t for t, _cls in RATE_TOPICS.values()} <= set(contract.TOPICS)
+        # the monitor's names are relative (its namespace): in the default one, these
+        assert {t if t.startswith("/") else "/" + t
+                for t, _cls in RATE_TOPICS.values()} <= set(contract.TOPICS)
         for name, cls in names.items():
             assert contract.TOPICS[name].msg_type is cls, name
         for node in ctx.nodes:
