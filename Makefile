@@ -6,7 +6,7 @@ PYTHON  ?= python3
 PY      := $(VENV)/bin/python
 STAMP   := $(VENV)/.installed
 
-.PHONY: demo test bench setup clean
+.PHONY: demo test test-jazzy bench setup clean
 
 $(STAMP): requirements.txt requirements-test.txt setup.py
 	$(PYTHON) -m venv $(VENV)
@@ -22,6 +22,21 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -q
+
+# Tests on real ROS 2 Jazzy (test/jazzy/), then the whole suite again in a sourced Jazzy shell.
+# ROS_SETUP: the setup script to source; skipped, saying why, where none is found.
+ROS_SETUP ?= $(firstword $(wildcard /opt/ros-jazzy-src/env.bash /opt/ros/jazzy/setup.bash))
+test-jazzy: $(STAMP)
+	@if [ -z "$(ROS_SETUP)" ] || [ ! -f "$(ROS_SETUP)" ]; then \
+	  echo "test-jazzy: SKIPPED: no ROS 2 Jazzy found (ROS_SETUP='$(ROS_SETUP)'); build one with"; \
+	  echo "  ../shared/tools/ros2-jazzy/build.sh, or set ROS_SETUP=/opt/ros/jazzy/setup.bash"; \
+	  exit 0; fi
+	bash -c 'source $(ROS_SETUP) >/dev/null && if [ -n "$$VIRTUAL_ENV" ]; then \
+	  python -m pip install -q -r requirements-ros.txt; \
+	  else python3 -c "import filterpy, pybullet, rosbags, cyclonedds" || { echo "install \
+	  requirements-ros.txt into the Python that runs ROS first (README)"; exit 1; }; fi'
+	PREHENSILE_PUSH_JAZZY_TESTS=1 ROS_SETUP=$(ROS_SETUP) $(PY) -m pytest -q -s test/jazzy
+	bash -c 'source $(ROS_SETUP) >/dev/null && $(CURDIR)/$(PY) -m pytest -q -p no:cacheprovider'
 
 bench: $(STAMP)
 	$(VENV)/bin/prehensile-push bench transport

@@ -11,3 +11,10 @@ backend.choose("dds")
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "slow: a closed-loop run (tens of seconds)")
+
+
+# The tests on real ROS 2 Jazzy run under `make test-jazzy` only: `make test` stays ROS-free
+# even on a machine that has a Jazzy build.
+import os  # noqa: E402
+
+collect_ignore = [] if os.environ.get("PREHENSILE_PUSH_JAZZY_TESTS") == "1" else ["jazzy"]
