@@ -20,8 +20,21 @@ def test_colcon_build_then_ros2_launch_reaches_the_goal(overlay, tmp_path, domai
                        "scenario:=p1_to_minus45'", log, ROS_DOMAIN_ID=domain)
     try:
         watched = ros_run(f"{overlay} python {WATCH} 240", timeout=300, ROS_DOMAIN_ID=domain)
+        # then, the task done, the operator's view of rclpy nodes: diagnostics, a live parameter,
+        # a refused one, the Trigger (a recalibration is allowed once the task has ended)
+        echo = ros_run("ros2 topic echo /diagnostics --once", timeout=120, ROS_DOMAIN_ID=domain)
+        live = ros_run("ros2 param set /trajectory_planner tolerance_theta_deg 1.0", timeout=60,
+                       ROS_DOMAIN_ID=domain)
+        refused = ros_run("ros2 param set /state_estimator rate_hz 50.0", timeout=60,
+                          ROS_DOMAIN_ID=domain)
+        trigger = ros_run("ros2 service call /ft_compensator/recalibrate std_srvs/srv/Trigger",
+                          timeout=60, ROS_DOMAIN_ID=domain)
     finally:
         stop(launch)
+    assert "hardware_id: prehensile_push" in echo.stdout, echo.stdout + echo.stderr
+    assert "Set parameter successful" in live.stdout, live.stdout + live.stderr
+    assert "restart" in refused.stdout + refused.stderr, refused.stdout + refused.stderr
+    assert "Trigger_Response(success=True" in trigger.stdout, trigger.stdout + trigger.stderr
     out = _goal(watched.stdout)
     assert out["phase"] == "done" and out["reason"] == "goal reached", (out, log.read_text()[-3000:])
     assert abs(out["theta_true_deg"] - (-45.0)) < 1.5, out
