@@ -1,4 +1,4 @@
-"""One simulated arm's topics: its world's sensors out, its commands in (the bridge's per-arm room).
+"""One simulated arm's topics: its world's sensors out, its commands in (per-arm room).
 
 The bridge runs one channel per arm in ``arms`` (one by default, in the node's own namespace).
 Each channel has its own PyBullet world (an independent physics client: the arms share the

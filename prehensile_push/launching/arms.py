@@ -17,7 +17,7 @@ from .run import RunOptions, _load_class, scenario_parameters
 
 
 def namespaced_arguments(spec, extra: dict | None, arm: str) -> list[str]:
-    """The node's --ros-args in the arm's namespace."""
+    """Return the node's --ros-args in the arm's namespace."""
     return spec.ros_arguments(extra) + ["-r", f"__ns:=/{arm}"]
 
 
@@ -34,7 +34,8 @@ def run_inproc_arms(scenario: Scenario, scenario_path: str, options: RunOptions,
             cls = _load_class(spec)
             if spec.executable == "sim_bridge":
                 extra = {**params.get("sim_bridge", {}), "arms": ",".join(arms)}
-                cls(context=context, use_global_arguments=False, cli_args=spec.ros_arguments(extra))
+                cls(context=context, use_global_arguments=False,
+                    cli_args=spec.ros_arguments(extra))
                 continue
             for arm in arms:
                 cls(context=context, use_global_arguments=False,

@@ -42,7 +42,8 @@ def ros_env(**extra) -> dict:
     env = {k: v for k, v in os.environ.items()
            if k not in ("VIRTUAL_ENV", "PYTHONPATH", "PREHENSILE_PUSH_BACKEND", "CYCLONEDDS_URI")}
     venv_bin = str(Path(sys.executable).parent)
-    env["PATH"] = os.pathsep.join(p for p in env.get("PATH", "").split(os.pathsep) if p != venv_bin)
+    paths = env.get("PATH", "").split(os.pathsep)
+    env["PATH"] = os.pathsep.join(p for p in paths if p != venv_bin)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     env.update({k: str(v) for k, v in extra.items()})
     return env
@@ -75,13 +76,13 @@ def stop(proc: subprocess.Popen, timeout: float = 15.0) -> None:
 
 @pytest.fixture
 def domain() -> int:
-    """A ROS_DOMAIN_ID of this test's own (parallel runs must not cross-talk)."""
+    """Draw a ROS_DOMAIN_ID of this test's own (parallel runs must not cross-talk)."""
     return random.Random(os.getpid() * 31 + id(object())).randint(20, 99)
 
 
 @pytest.fixture(scope="session")
 def workspace(tmp_path_factory) -> Path:
-    """A colcon workspace with this checkout in src/, built once (``colcon build``)."""
+    """Build a colcon workspace with this checkout in src/, once (``colcon build``)."""
     ws = tmp_path_factory.mktemp("ros2_ws")
     src = ws / "src" / "prehensile_push"
     files = subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard"],
@@ -97,5 +98,5 @@ def workspace(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def overlay(workspace) -> str:
-    """The shell prefix that sources the built workspace on top of ROS."""
+    """Give the shell prefix that sources the built workspace on top of ROS."""
     return f"source {workspace}/install/setup.bash &&"

@@ -1,4 +1,4 @@
-"""rosbag2 on Jazzy and our bags: ros2 bag info/play read ours, our replay reads what ros2 records."""
+"""rosbag2 and our bags: ros2 bag info/play read ours; our replay reads what ros2 records."""
 import json
 import re
 import time

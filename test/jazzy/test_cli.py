@@ -1,4 +1,4 @@
-"""The real ros2 CLI against our DDS nodes: node list, topic hz/echo, param get/set that matters."""
+"""The real ros2 CLI against our DDS nodes: node list, topic hz/echo, param get/set, services."""
 import json
 import re
 import time
@@ -19,7 +19,8 @@ def our_system(tmp_path, domain):
     scenario.write_text(re.sub(r"(?m)^timeout_s:.*$", "timeout_s: 200", text))
     log = tmp_path / "launch.log"
     proc = ros_popen(f"{REPO}/.venv/bin/prehensile-push launch --scenario {scenario} "
-                     f"--backend dds --linger 120 --results {tmp_path / 'run.json'}", log, ROS_DOMAIN_ID=domain)
+                     f"--backend dds --linger 120 --results {tmp_path / 'run.json'}", log,
+                     ROS_DOMAIN_ID=domain)
     env = {"ROS_DOMAIN_ID": domain}
     deadline = time.monotonic() + 60.0
     names = set()

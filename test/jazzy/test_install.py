@@ -29,7 +29,7 @@ def test_our_type_hashes_are_jazzys():
 
 
 def test_requirements_ros_install_beside_ros(tmp_path):
-    """The README's PEP 668 advice, on this build: a venv that sees ROS's Python, numpy < 2 kept."""
+    """Follow the README's PEP 668 advice: a venv that sees ROS's Python keeps numpy < 2."""
     venv = tmp_path / "venv"
     done = ros_run(f"python -m venv --system-site-packages {venv} && "
                    f"{venv}/bin/pip install -q -r {REPO}/requirements-ros.txt && "

@@ -1,4 +1,4 @@
-"""The system on real rclpy: colcon build, ros2 launch to the goal, our launcher, a mixed system."""
+"""The system on real rclpy: colcon build, ros2 launch to the goal, our launcher, mixed."""
 import json
 import time
 
@@ -36,7 +36,8 @@ def test_colcon_build_then_ros2_launch_reaches_the_goal(overlay, tmp_path, domai
     assert "restart" in refused.stdout + refused.stderr, refused.stdout + refused.stderr
     assert "Trigger_Response(success=True" in trigger.stdout, trigger.stdout + trigger.stderr
     out = _goal(watched.stdout)
-    assert out["phase"] == "done" and out["reason"] == "goal reached", (out, log.read_text()[-3000:])
+    assert out["phase"] == "done" and out["reason"] == "goal reached", \
+        (out, log.read_text()[-3000:])
     assert abs(out["theta_true_deg"] - (-45.0)) < 1.5, out
     text = log.read_text()
     assert "Traceback" not in text, text[text.index("Traceback") - 200:][:3000]

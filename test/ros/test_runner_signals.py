@@ -10,7 +10,8 @@ import pytest
 
 def _start(dds_domain):
     env = dict(os.environ, PREHENSILE_PUSH_BACKEND="dds", ROS_DOMAIN_ID=str(dds_domain))
-    return subprocess.Popen([sys.executable, "-m", "prehensile_push.cli", "run", "state_estimator"],
+    command = [sys.executable, "-m", "prehensile_push.cli", "run", "state_estimator"]
+    return subprocess.Popen(command,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=env)
 
 
