@@ -25,6 +25,7 @@ test: $(STAMP)
 
 # Tests on real ROS 2 Jazzy (test/jazzy/), then the whole suite again in a sourced Jazzy shell.
 # ROS_SETUP: the setup script to source; skipped, saying why, where none is found.
+JAZZY_WS ?= /tmp/prehensile_push_jazzy_ws
 ROS_SETUP ?= $(firstword $(wildcard /opt/ros-jazzy-src/env.bash /opt/ros/jazzy/setup.bash))
 test-jazzy: $(STAMP)
 	@if [ -z "$(ROS_SETUP)" ] || [ ! -f "$(ROS_SETUP)" ]; then \
@@ -37,6 +38,13 @@ test-jazzy: $(STAMP)
 	  requirements-ros.txt into the Python that runs ROS first (README)"; exit 1; }; fi'
 	PREHENSILE_PUSH_JAZZY_TESTS=1 ROS_SETUP=$(ROS_SETUP) $(PY) -m pytest -q -s test/jazzy
 	bash -c 'source $(ROS_SETUP) >/dev/null && $(CURDIR)/$(PY) -m pytest -q -p no:cacheprovider'
+	# colcon test, as a ROS user runs it: ROS's own Python (numpy 1.26), a clean clone of HEAD
+	rm -rf $(JAZZY_WS) && mkdir -p $(JAZZY_WS)/src && git clone -q . $(JAZZY_WS)/src/prehensile_push
+	bash -c 'source $(ROS_SETUP) >/dev/null && cd $(JAZZY_WS) && \
+	  if [ -n "$$VIRTUAL_ENV" ]; then python -m pip install -q "hypothesis>=6.100" "pytest>=7"; fi && \
+	  colcon build --packages-select prehensile_push && \
+	  colcon test --packages-select prehensile_push --event-handlers console_direct- && \
+	  colcon test-result --verbose'
 
 bench: $(STAMP)
 	$(VENV)/bin/prehensile-push bench transport
