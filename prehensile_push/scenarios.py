@@ -47,14 +47,45 @@ class Perturbation:
 
 
 @dataclass(frozen=True)
+class SensorSettings:
+    """The wrist F/T and fingertip error sources of a scenario (None: the simulator's default).
+
+    drift: stationary σ and time constant of the Gauss–Markov drift; bias: the σ each run's
+    constant bias is drawn from; noise_scale × the ATI's published resolution as white noise.
+    """
+
+    drift_sigma_force_n: float | None = None
+    drift_sigma_torque_nm: float | None = None
+    drift_tau_s: float | None = None
+    bias_sigma_force_n: float | None = None
+    bias_sigma_torque_nm: float | None = None
+    noise_scale: float | None = None
+    optoforce_noise_n: float | None = None
+
+
+@dataclass(frozen=True)
+class SurfaceCalibrationError:
+    """How far the published /surface/pose is from the true surface (the robot's calibration)."""
+
+    height_mm: float = 0.0
+    tilt_deg: float = 0.0
+
+
+@dataclass(frozen=True)
 class Scenario:
     name: str
     length_m: float = 0.30
-    section: str = "auto"  # auto: square for sliding (S), round for the pivots (see sim_bridge)
+    section: str = "round"  # the rod's cross-section, the same whatever primitive runs
     material: Material = field(default_factory=Material)
     surface_mu: float = 0.21
     initial_l_m: float = 0.156
     initial_theta_rad: float = 0.0
+    #: the gripper's approach axis against −(surface normal), about the grasp axis: an initial
+    #: condition of the grasp (Table 5.1: 45° for S), not derived from the plan
+    initial_gripper_vs_normal_rad: float = 0.0
+    sensor: SensorSettings = field(default_factory=SensorSettings)
+    surface_calibration_error: SurfaceCalibrationError = field(
+        default_factory=SurfaceCalibrationError)
     goal_l_m: float | None = None
     goal_theta_rad: float | None = None
     primitive: str = "none"
@@ -73,8 +104,12 @@ class Scenario:
         return {
             "name": self.name,
             "object": {"length_m": self.length_m, "material": material, "section": self.section},
-            "surface": {"mu": self.surface_mu},
-            "initial": {"l_m": self.initial_l_m, "theta_deg": math.degrees(self.initial_theta_rad)},
+            "surface": {"mu": self.surface_mu, "calibration_error": {
+                "height_mm": self.surface_calibration_error.height_mm,
+                "tilt_deg": self.surface_calibration_error.tilt_deg}},
+            "sensor": {k: v for k, v in vars(self.sensor).items() if v is not None},
+            "initial": {"l_m": self.initial_l_m, "theta_deg": math.degrees(self.initial_theta_rad),
+                        "gripper_vs_normal_deg": math.degrees(self.initial_gripper_vs_normal_rad)},
             "goal": {"l_m": self.goal_l_m,
                      "theta_deg": None if self.goal_theta_rad is None else math.degrees(self.goal_theta_rad)},
             "primitive": self.primitive,
@@ -108,13 +143,15 @@ def _mapping(where: str, value: Any, allowed: set[str]) -> dict:
 
 def parse_scenario(document: Any, source: str = "<scenario>") -> Scenario:
     top = _mapping(source, document, {"name", "object", "surface", "initial", "goal", "primitive",
-                                      "perturbations", "seed", "timeout_s", "tolerances"})
+                                      "perturbations", "seed", "timeout_s", "tolerances",
+                                      "sensor"})
     w = lambda key: f"{source}: {key}"  # noqa: E731
     name = str(top.get("name") or Path(source).stem)
     obj = _mapping(w("object"), top.get("object"), {"length_m", "material", "section"})
-    section = str(obj.get("section", "auto"))
-    if section not in ("auto", "round", "square"):
-        raise ScenarioError(f"{w('object.section')}: '{section}' is not one of auto, round, square")
+    section = str(obj.get("section", "round"))
+    if section not in ("round", "square"):
+        raise ScenarioError(f"{w('object.section')}: '{section}' is not one of round, square "
+                            "(one rod per scenario: the primitive does not choose it)")
     length = _number(w("object.length_m"), obj.get("length_m", 0.30), 0.05, 1.0, "m")
     raw_material = obj.get("material", "wood")
     if isinstance(raw_material, str):
@@ -130,9 +167,21 @@ def parse_scenario(document: Any, source: str = "<scenario>") -> Scenario:
             mu_torsion_m=_number(w("object.material.mu_torsion"), m.get("mu_torsion", 0.0005),
                                  0.0, 0.01, "m"),
             gamma=_number(w("object.material.gamma"), m.get("gamma", 0.0), 0.0, 1.0 / 3.0, ""))
-    surface = _mapping(w("surface"), top.get("surface"), {"mu"})
+    surface = _mapping(w("surface"), top.get("surface"), {"mu", "calibration_error"})
     mu = _number(w("surface.mu"), surface.get("mu", 0.21), 0.0, 2.0, "")
-    initial = _mapping(w("initial"), top.get("initial"), {"l_m", "theta_deg"})
+    calibration = _mapping(w("surface.calibration_error"), surface.get("calibration_error"),
+                           {"height_mm", "tilt_deg"})
+    surface_error = SurfaceCalibrationError(
+        height_mm=_number(w("surface.calibration_error.height_mm"),
+                          calibration.get("height_mm", 0.0), -50.0, 50.0, "mm"),
+        tilt_deg=_number(w("surface.calibration_error.tilt_deg"),
+                         calibration.get("tilt_deg", 0.0), -10.0, 10.0, "deg"))
+    sensor = _parse_sensor(w, _mapping(w("sensor"), top.get("sensor"),
+                                       set(SensorSettings.__dataclass_fields__)))
+    initial = _mapping(w("initial"), top.get("initial"),
+                       {"l_m", "theta_deg", "gripper_vs_normal_deg"})
+    gripper_vs_normal = _number(w("initial.gripper_vs_normal_deg"),
+                                initial.get("gripper_vs_normal_deg", 0.0), -60.0, 60.0, "deg")
     l0 = _number(w("initial.l_m"), initial.get("l_m", 0.156), 0.02, length - 0.01, "m")
     th0 = _number(w("initial.theta_deg"), initial.get("theta_deg", 0.0), -80.0, 80.0, "deg")
     goal = _mapping(w("goal"), top.get("goal"), {"l_m", "theta_deg"})
@@ -166,6 +215,8 @@ def parse_scenario(document: Any, source: str = "<scenario>") -> Scenario:
     return Scenario(
         name=name, length_m=length, section=section, material=material, surface_mu=mu,
         initial_l_m=l0, initial_theta_rad=math.radians(th0),
+        initial_gripper_vs_normal_rad=math.radians(gripper_vs_normal), sensor=sensor,
+        surface_calibration_error=surface_error,
         goal_l_m=l_d, goal_theta_rad=None if th_d is None else math.radians(th_d),
         primitive=primitive, perturbations=tuple(perturbations),
         tolerance_l_m=_number(w("tolerances.l_mm"), tol.get("l_mm", 2.0), 0.01, 100.0, "mm") / 1e3,
@@ -174,6 +225,23 @@ def parse_scenario(document: Any, source: str = "<scenario>") -> Scenario:
         seed=seed,
         timeout_s=_number(w("timeout_s"), top.get("timeout_s", 40.0), 1.0, 3600.0, "s"),
         source=source)
+
+
+#: sensor key -> (low, high, unit) accepted in a scenario
+_SENSOR_RANGES = {
+    "drift_sigma_force_n": (0.0, 10.0, "N"), "drift_sigma_torque_nm": (0.0, 1.0, "N·m"),
+    "drift_tau_s": (0.1, 1e5, "s"), "bias_sigma_force_n": (0.0, 50.0, "N"),
+    "bias_sigma_torque_nm": (0.0, 5.0, "N·m"), "noise_scale": (0.0, 100.0, ""),
+    "optoforce_noise_n": (0.0, 10.0, "N"),
+}
+
+
+def _parse_sensor(w, sensor: dict) -> SensorSettings:
+    values = {}
+    for key, value in sensor.items():
+        low, high, unit = _SENSOR_RANGES[key]
+        values[key] = _number(w(f"sensor.{key}"), value, low, high, unit)
+    return SensorSettings(**values)
 
 
 def load_scenario(path: str | Path) -> Scenario:

@@ -11,7 +11,9 @@ import math
 import numpy as np
 
 import prehensile_push.ros as ros
-from prehensile_push.core import contact_vector_from_state
+from prehensile_push.core import (
+    contact_vector_from_state, quat_from_axis_angle, quat_multiply, quat_to_matrix,
+)
 from prehensile_push.interfaces import quat_from_yaw_about_z
 from prehensile_push.ros.convert import all_finite, pose_arrays, set_pose
 
@@ -30,8 +32,10 @@ def _wrench(message, force, torque) -> None:
 class ArmChannel:
     """The topics of one simulated arm and the world behind them."""
 
-    def __init__(self, node, world, arm: str = "") -> None:
+    def __init__(self, node, world, arm: str = "",
+                 surface_error: tuple[float, float] = (0.0, 0.0)) -> None:
         self.node, self.world, self.arm = node, world, arm
+        self.surface_error = surface_error  # (height [m], tilt [rad]) of the published surface
         namespace = node.get_namespace().strip("/")
         self.frame_prefix = "/".join(part for part in (namespace, arm) if part)
         self.bad_commands = 0
@@ -91,10 +95,20 @@ class ArmChannel:
         self.world.command_grip_force(float(message.data))
 
     # -- publishing --------------------------------------------------------------------------
+    def published_surface_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The surface pose as the robot's calibration has it: the truth, off by the scenario's
+        ``surface.calibration_error`` (height along the normal, tilt about the surface's x̂)."""
+        position, quat = self.world.surface_pose()
+        height_m, tilt_rad = self.surface_error
+        rotation = quat_to_matrix(quat)
+        position = position + height_m * rotation[:, 2]
+        quat = quat_multiply(quat, quat_from_axis_angle(np.array([1.0, 0.0, 0.0]), tilt_rad))
+        return position, quat
+
     def publish_surface(self, stamp) -> None:
         message = ros.PoseStamped()
         message.header.stamp, message.header.frame_id = stamp, "world"
-        set_pose(message.pose, *self.world.surface_pose())
+        set_pose(message.pose, *self.published_surface_pose())
         self.pub["surface"].publish(message)
 
     def step(self, stamp_of) -> None:

@@ -37,6 +37,7 @@ from prehensile_push.ros.runner import run_node
 from prehensile_push.scenarios import ScenarioError, load_scenario, parse_scenario
 
 from .arm_channel import ArmChannel
+from .config import AtiConfig
 
 DEFAULT_SCENARIO = {"name": "default", "object": {"length_m": 0.30, "material": "wood"},
                     "initial": {"l_m": 0.16, "theta_deg": 0.0}, "primitive": "none"}
@@ -48,8 +49,11 @@ PARAMS = [
     Param("camera_period_s", 5.0, "period of saved camera frames [s]", 0.1, 3600.0, live=False),
     Param("seed", -1, "noise seed (-1: the scenario's)", -1, 2**31 - 1, live=False),
     Param("ati_noise_scale", 1.0, "ATI Mini45 white noise, × its published resolution (1σ)", 0.0, 100.0, live=False),
-    Param("ati_drift_force_n", 0.005, "ATI slow drift, stationary σ of the force [N]", 0.0, 10.0, live=False),
-    Param("ati_drift_torque_nm", 0.0002, "ATI slow drift, stationary σ of the torque [N·m]", 0.0, 1.0, live=False),
+    # the simulator's own defaults (sim_bridge/config.py AtiConfig; sources in the README)
+    Param("ati_drift_force_n", 0.05, "ATI slow drift, stationary σ of the force [N]", 0.0, 10.0,
+          live=False),
+    Param("ati_drift_torque_nm", 0.002, "ATI slow drift, stationary σ of the torque [N·m]", 0.0,
+          1.0, live=False),
     Param("ati_drift_tau_s", 60.0, "ATI drift correlation time [s]", 0.1, 1e5, live=False),
     Param("arms", "", "comma-separated arm namespaces, each its own world and topics under "
           "<arm>/… (e.g. 'left_arm,right_arm'; '' = one arm in the node's namespace)",
@@ -73,15 +77,14 @@ class SimBridgeNode(ros.Node):
                 self.scenario = parse_scenario(DEFAULT_SCENARIO, "default scenario")
         except ScenarioError as exc:
             raise ros.ParameterError(f"node 'sim_bridge', parameter 'scenario': {exc}") from None
-        config = world_config(self.scenario)
-        if self.p["seed"] >= 0:
-            config.seed = self.p["seed"]
-        ati = config.ati
+        ati = AtiConfig(drift_sigma_force_n=self.p["ati_drift_force_n"],
+                        drift_sigma_torque_nm=self.p["ati_drift_torque_nm"],
+                        drift_tau_s=self.p["ati_drift_tau_s"])
         ati.noise_force_n = tuple(v * self.p["ati_noise_scale"] for v in ati.noise_force_n)
         ati.noise_torque_nm = tuple(v * self.p["ati_noise_scale"] for v in ati.noise_torque_nm)
-        ati.drift_sigma_force_n = self.p["ati_drift_force_n"]
-        ati.drift_sigma_torque_nm = self.p["ati_drift_torque_nm"]
-        ati.drift_tau_s = self.p["ati_drift_tau_s"]
+        config = world_config(self.scenario, ati)  # the scenario's `sensor:` overrides these
+        if self.p["seed"] >= 0:
+            config.seed = self.p["seed"]
         arms = [a.strip() for a in self.p["arms"].split(",") if a.strip()] or [""]
         if len(set(arms)) != len(arms) or any(not a.replace("_", "").isalnum() for a in arms
                                                if a):
@@ -91,7 +94,9 @@ class SimBridgeNode(ros.Node):
         for index, arm in enumerate(arms):
             arm_config = config if index == 0 else replace(config, seed=config.seed + index)
             world = SimWorld(arm_config, gui=self.p["gui"] and index == 0)
-            self.arms.append(ArmChannel(self, world, arm))
+            error = self.scenario.surface_calibration_error
+            self.arms.append(ArmChannel(self, world, arm, surface_error=(
+                error.height_mm * 1e-3, math.radians(error.tilt_deg))))
         self.world = self.arms[0].world  # the first arm's world: camera, clock, GUI
         self.step_count = 0
         self.clock_msg = ros.ClockMsg()

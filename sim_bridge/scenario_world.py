@@ -1,24 +1,14 @@
 """From the public scenario schema (prehensile_push.scenarios) to the simulator's WorldConfig."""
-import math
-
 import numpy as np
 
 from prehensile_push.scenarios import Scenario
 
-from .config import MATERIALS, Material, Perturbation, RodConfig, TableConfig, WorldConfig
+from .config import MATERIALS, AtiConfig, Material, Perturbation, RodConfig, TableConfig, WorldConfig
 from .world import task_axes
 
-#: Table 5.1: the gripper is tilted 45° from the normal for sliding, upright for the pivots.
-S_GRIPPER_VS_NORMAL_RAD = math.radians(45.0)
-
-
-def uses_sliding(scenario: Scenario) -> bool:
-    """S, or an `auto` goal that changes only l, runs with the 45° gripper."""
-    return scenario.primitive == "S" or (
-        scenario.primitive == "auto" and scenario.goal_l_m is not None and scenario.goal_theta_rad is None)
-
-
-def world_config(scenario: Scenario) -> WorldConfig:
+def world_config(scenario: Scenario, ati: AtiConfig | None = None) -> WorldConfig:
+    """The simulator's world for a scenario; ``ati``: the wrist sensor's defaults (the bridge's
+    parameters), which the scenario's ``sensor`` settings override."""
     material = scenario.material
     if material.preset is not None:
         material_name = material.preset
@@ -27,22 +17,46 @@ def world_config(scenario: Scenario) -> WorldConfig:
         MATERIALS[material_name] = Material(
             "custom", density_kg_m3=MATERIALS["wood"].density_kg_m3, tip_mu_g=material.mu_grip,
             torsion_coeff=material.mu_torsion_m, torsion_gamma=material.gamma)
-    sliding = uses_sliding(scenario)
+    # The world is the scenario's, whatever primitive will run: the rod's section and the
+    # gripper's orientation are initial conditions (the S scenarios declare a square rod at 45°:
+    # a round rod squeezes out of the two spherical tips while it slides, test_sliding.py).
     config = WorldConfig(
-        # sliding: a square section where the tips hold it — a round rod squeezes out of the two spherical
-        # tips while it slides in the grasp and drops (config.RodConfig, test_sliding.py)
-        rod=RodConfig(length_m=scenario.length_m, section=(
-            ("square" if sliding else "round") if scenario.section == "auto" else scenario.section)),
+        rod=RodConfig(length_m=scenario.length_m, section=scenario.section),
         material=material_name,
         table=TableConfig(mu_s=scenario.surface_mu),
         initial_l_m=scenario.initial_l_m,
         initial_theta_rad=scenario.initial_theta_rad,
-        gripper_vs_normal_rad=S_GRIPPER_VS_NORMAL_RAD if sliding else 0.0,
+        gripper_vs_normal_rad=scenario.initial_gripper_vs_normal_rad,
         seed=scenario.seed,
     )
     # Perturbations are given in the task frame; the world applies them in world coordinates.
     axes = task_axes(np.array([0.0, 0.0, 0.0, 1.0]), config.grasp_yaw_rad)
+    if ati is not None:
+        config.ati = ati
+    apply_sensor_settings(config, scenario)
     config.perturbations = [
         Perturbation(p.t_s, p.duration_s, tuple(float(v) for v in axes @ np.array(p.force_n)))
         for p in scenario.perturbations]
     return config
+
+
+def apply_sensor_settings(config: WorldConfig, scenario: Scenario) -> None:
+    """The scenario's sensor error sources over the simulator's defaults (None keeps a default)."""
+    s, ati = scenario.sensor, config.ati
+    if s.drift_sigma_force_n is not None:
+        ati.drift_sigma_force_n = s.drift_sigma_force_n
+    if s.drift_sigma_torque_nm is not None:
+        ati.drift_sigma_torque_nm = s.drift_sigma_torque_nm
+    if s.drift_tau_s is not None:
+        ati.drift_tau_s = s.drift_tau_s
+    if s.bias_sigma_force_n is not None:
+        ati.bias_sigma_force_n = s.bias_sigma_force_n
+    if s.bias_sigma_torque_nm is not None:
+        ati.bias_sigma_torque_nm = s.bias_sigma_torque_nm
+    if s.noise_scale is not None:
+        ati.noise_force_n = tuple(v * s.noise_scale for v in ati.noise_force_n)
+        ati.noise_torque_nm = tuple(v * s.noise_scale for v in ati.noise_torque_nm)
+    if s.optoforce_noise_n is not None:
+        lateral, normal = config.optoforce.noise_n[0], config.optoforce.noise_n[2]
+        config.optoforce.noise_n = (s.optoforce_noise_n, s.optoforce_noise_n,
+                                    s.optoforce_noise_n * normal / lateral)
