@@ -6,7 +6,7 @@ import numpy as np
 from prehensile_push.scenarios import Scenario
 
 from .config import MATERIALS, Material, Perturbation, RodConfig, TableConfig, WorldConfig
-from .world import task_axes
+from .task_frame import task_axes
 
 #: Table 5.1: the gripper is tilted 45° from the normal for sliding, upright for the pivots.
 S_GRIPPER_VS_NORMAL_RAD = math.radians(45.0)

@@ -88,7 +88,10 @@ from prehensile_push.core import contact_vector_from_state, height_map, state_fr
 from .arm import Arm
 from .config import WorldConfig
 from .gripper import Gripper
+from .floats import cross as _cross, cx as _cx, mat as _mat, mul as _mul, mul_t as _mulT
+from .floats import quat_from_matrix as _quat_from_matrix, rot as _rot
 from .sensors import AtiMini45, Optoforce
+from .task_frame import gripper_quaternion, task_axes, task_frame_rows  # noqa: F401 (re-exported)
 
 URDF_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "urdf", "pr2_left_arm_gripper.urdf")
 
@@ -106,83 +109,6 @@ class GroundTruth:
     r_task: np.ndarray = None  # (r_x, r_y)
     grasp_angle_rad: float = 0.0  # rod axis angle about the grasp axis relative to the gripper
     grasp_slide_m: float = 0.0  # rod centre's position along its axis relative to the gripping point
-
-
-def _cross(a, b) -> np.ndarray:
-    # np.cross costs ~50 µs per call on 3-vectors; this is ~1 µs
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
-def _rot(q) -> np.ndarray:
-    return np.array(p.getMatrixFromQuaternion(q)).reshape(3, 3)
-
-
-def _mat(q):
-    """Rotation matrix (rows, plain floats) of a unit quaternion xyzw: the hot path avoids numpy."""
-    x, y, z, w = q
-    xx, yy, zz, xy, xz, yz, wx, wy, wz = x * x, y * y, z * z, x * y, x * z, y * z, w * x, w * y, w * z
-    return ((1.0 - 2.0 * (yy + zz), 2.0 * (xy - wz), 2.0 * (xz + wy)),
-            (2.0 * (xy + wz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - wx)),
-            (2.0 * (xz - wy), 2.0 * (yz + wx), 1.0 - 2.0 * (xx + yy)))
-
-
-def _mulT(R, v):
-    """Rᵀ·v for R given as rows."""
-    return (R[0][0] * v[0] + R[1][0] * v[1] + R[2][0] * v[2],
-            R[0][1] * v[0] + R[1][1] * v[1] + R[2][1] * v[2],
-            R[0][2] * v[0] + R[1][2] * v[1] + R[2][2] * v[2])
-
-
-def _mul(R, v):
-    return (R[0][0] * v[0] + R[0][1] * v[1] + R[0][2] * v[2],
-            R[1][0] * v[0] + R[1][1] * v[1] + R[1][2] * v[2],
-            R[2][0] * v[0] + R[2][1] * v[1] + R[2][2] * v[2])
-
-
-def _cx(a, b):
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def _quat_from_matrix(R: np.ndarray) -> np.ndarray:
-    # robust conversion (Shepperd)
-    m = R
-    tr = np.trace(m)
-    if tr > 0:
-        s = np.sqrt(tr + 1.0) * 2
-        q = [(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s]
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
-        q = [0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s, (m[2, 1] - m[1, 2]) / s]
-    elif m[1, 1] > m[2, 2]:
-        s = np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
-        q = [(m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s, (m[0, 2] - m[2, 0]) / s]
-    else:
-        s = np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
-        q = [(m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s, (m[1, 0] - m[0, 1]) / s]
-    q = np.array(q)
-    return q / np.linalg.norm(q)
-
-
-def task_axes(surface_quat, grasp_yaw_rad: float = 0.0) -> np.ndarray:
-    """Columns x̂, ŷ, ẑ of the task frame (world) for a grasp axis at yaw ``grasp_yaw_rad`` in the surface
-    plane (yaw 0: x̂ = surface x, ẑ = −surface y)."""
-    S = _rot(surface_quat)
-    y = S[:, 2]
-    x = np.cos(grasp_yaw_rad) * S[:, 0] + np.sin(grasp_yaw_rad) * S[:, 1]
-    z = _cross(x, y)
-    return np.column_stack([x, y, z])
-
-
-def gripper_quaternion(surface_quat, gripper_vs_normal_rad: float = 0.0, grasp_yaw_rad: float = 0.0) -> np.ndarray:
-    """Tool-frame (gripping point) orientation, xyzw, for a gripper whose approach axis makes the angle
-    ``gripper_vs_normal_rad`` with −(surface normal), tilted about the grasp axis (Table 5.1: 45° for S,
-    0° for P1), grasp axis parallel to the surface. Tool frame (PR2): x = approach, y = grasp axis (task ẑ,
-    towards the left finger), z = x × y. Positive tilt turns the approach axis towards +x̂."""
-    T = task_axes(surface_quat, grasp_yaw_rad)
-    xh, yh, zh = T[:, 0], T[:, 1], T[:, 2]
-    ax = -np.cos(gripper_vs_normal_rad) * yh + np.sin(gripper_vs_normal_rad) * xh
-    R = np.column_stack([ax, zh, _cross(ax, zh)])
-    return _quat_from_matrix(R)
 
 
 class SimWorld:
@@ -222,7 +148,6 @@ class SimWorld:
                              contactDamping=tc.contact_damping_n_s_m, physicsClientId=c)
         self.surface_pos = np.array([tc.surface_origin_xy_m[0], tc.surface_origin_xy_m[1], tc.height_m])
         self.surface_quat = np.array([0.0, 0.0, 0.0, 1.0])
-        self.T = task_axes(self.surface_quat, config.grasp_yaw_rad)  # refreshed from the gripper each step
 
         # --- arm + gripper --------------------------------------------------------------------------------
         self.robot = p.loadURDF(URDF_PATH, [0, 0, 0], useFixedBase=True,
@@ -257,7 +182,7 @@ class SimWorld:
         self.home_quat = gripper_quaternion(self.surface_quat, config.gripper_vs_normal_rad, config.grasp_yaw_rad)
         g0 = np.array([config.initial_x_m, tc.center_xy_m[1], tc.height_m + g_height])
         self.ik_residual = self.arm.reset_to_pose(g0, self.home_quat)
-        self._update_task_frame()
+        self._update_task_frame(tuple(float(v) for v in _rot(self.arm.tool_pose()[1])[:, 1]))
         g_pos, _ = self.arm.tool_pose()
 
         # --- rod ----------------------------------------------------------------------------------------
@@ -358,13 +283,9 @@ class SimWorld:
             o.next_t = 0.0
 
     # --- geometry -----------------------------------------------------------------------------------------
-    def _update_task_frame(self) -> None:
-        _, q = self.arm.tool_pose()
-        grasp = _rot(q)[:, 1]
-        n = _rot(self.surface_quat)[:, 2]
-        z = grasp - np.dot(grasp, n) * n
-        z /= np.linalg.norm(z)
-        self.T = np.column_stack([_cross(n, z), n, z])
+    def _update_task_frame(self, grasp_axis) -> None:
+        """The task frame for the tool's grasp axis (world): ẑ is its projection on the surface."""
+        self._T_rows, self._T_np = task_frame_rows(grasp_axis, self._n_surf), None
 
     def _rod_placement(self, g, l, theta):
         """Rod centre and orientation so that its lowest point sits at r = l(sinθ, −cosθ) from g and its
@@ -440,11 +361,6 @@ class SimWorld:
         if self._T_np is None:
             self._T_np = np.array(self._T_rows)
         return self._T_np
-
-    @T.setter
-    def T(self, value) -> None:
-        self._T_np = np.asarray(value, float)
-        self._T_rows = None
 
     @property
     def true_wrench_sensor(self) -> Tuple[np.ndarray, np.ndarray]:
@@ -614,14 +530,7 @@ class SimWorld:
         self._ls_reset = self.arm.reset_count
         # task frame from the gripper: ẑ = grasp axis projected on the surface plane
         Rg = _mat(ls[self._i_tool][5])
-        gx, gy, gz = Rg[0][1], Rg[1][1], Rg[2][1]
-        n = self._n_surf
-        dn = gx * n[0] + gy * n[1] + gz * n[2]
-        zx, zy, zz = gx - dn * n[0], gy - dn * n[1], gz - dn * n[2]
-        zn = (zx * zx + zy * zy + zz * zz) ** 0.5
-        zx, zy, zz = zx / zn, zy / zn, zz / zn
-        xx, xy, xz = _cx(n, (zx, zy, zz))
-        self._T_rows, self._T_np = ((xx, n[0], zx), (xy, n[1], zy), (xz, n[2], zz)), None
+        self._update_task_frame((Rg[0][1], Rg[1][1], Rg[2][1]))
 
         normals, tip_forces, tip_points, depths, stale = self._tip_contacts()
         self._last_tip_normals, self._last_tip_depths, self._stale = normals, depths, stale
