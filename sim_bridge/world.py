@@ -83,13 +83,13 @@ from typing import List, Tuple
 import numpy as np
 import pybullet as p
 
-from prehensile_push.core import contact_vector_from_state, height_map, state_from_contact_vector
+from prehensile_push.core import height_map, state_from_contact_vector
 
 from .arm import Arm
 from .config import WorldConfig
 from .gripper import Gripper
-from .floats import cross as _cross, cx as _cx, mat as _mat, mul as _mul, mul_t as _mulT
-from .floats import quat_from_matrix as _quat_from_matrix, rot as _rot
+from .rod import Rod
+from .floats import cross as _cross, cx as _cx, mat as _mat, mul_t as _mulT, rot as _rot
 from .sensors import AtiMini45, Optoforce
 from .task_frame import gripper_quaternion, task_axes, task_frame_rows  # noqa: F401 (re-exported)
 
@@ -187,55 +187,13 @@ class SimWorld:
 
         # --- rod ----------------------------------------------------------------------------------------
         rgba = [0.8, 0.6, 0.3, 1] if config.material == "wood" else [0.2, 0.5, 0.9, 1]
-        self.rod_section = rc.section
-        self._tip_link = None  # square section: the link index of the rounded tip
-        self._rod_com_z = 0.0  # centre of mass on the rod axis (rod frame z, from the geometric centre)
-        if rc.section == "square":
-            # a 2r × 2r bar (the base, centred: from the lower sphere's centre to r short of the top end) with
-            # a sphere of radius r as a fixed link at its lower end: the rounded tip. Its faces ±x, ±y (rod
-            # frame) face the tips: _rod_placement puts the rod's y on the grasp axis. Two collision objects,
-            # not a compound shape: with the sphere as an offset child of a compound, the anchored rod–table
-            # contact stick–slipped (f_x ±μ_s·f_y every few steps at θ = −20°, measured), a single shape did not.
-            r, L = rc.radius_m, rc.length_m
-            self._bar_half = (r, r, L / 2.0 - r)
-            self._bar_centre_z = 0.0
-            m_tip = min(self.rod_mass * 0.5, config.material_preset().density_kg_m3 * 2.0 / 3.0 * np.pi * r ** 3)
-            m_bar = self.rod_mass - m_tip
-            self._rod_com_z = -m_tip * (L / 2 - r) / self.rod_mass
-            col = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(self._bar_half), physicsClientId=c)
-            vis = p.createVisualShape(p.GEOM_BOX, halfExtents=list(self._bar_half), rgbaColor=rgba, physicsClientId=c)
-            col_tip = p.createCollisionShape(p.GEOM_SPHERE, radius=r, physicsClientId=c)
-            vis_tip = p.createVisualShape(p.GEOM_SPHERE, radius=r, rgbaColor=rgba, physicsClientId=c)
-            rod_pos, rod_quat = self._rod_placement(g_pos, l0, th0)
-            self.rod = p.createMultiBody(
-                m_bar, col, vis, list(rod_pos), list(rod_quat),
-                linkMasses=[m_tip], linkCollisionShapeIndices=[col_tip], linkVisualShapeIndices=[vis_tip],
-                linkPositions=[[0, 0, -(L / 2 - r)]], linkOrientations=[[0, 0, 0, 1]],
-                linkInertialFramePositions=[[0, 0, 0]], linkInertialFrameOrientations=[[0, 0, 0, 1]],
-                linkParentIndices=[0], linkJointTypes=[p.JOINT_FIXED], linkJointAxis=[[0, 0, 1]],
-                physicsClientId=c)
-            self._tip_link = 0
-        elif rc.section == "round":
-            seg = rc.length_m - 2 * rc.radius_m
-            col = p.createCollisionShape(p.GEOM_CAPSULE, radius=rc.radius_m, height=seg, physicsClientId=c)
-            vis = p.createVisualShape(p.GEOM_CAPSULE, radius=rc.radius_m, length=seg, rgbaColor=rgba,
-                                      physicsClientId=c)
-            rod_pos, rod_quat = self._rod_placement(g_pos, l0, th0)
-            self.rod = p.createMultiBody(self.rod_mass, col, vis, list(rod_pos), list(rod_quat), physicsClientId=c)
-        else:
-            raise ValueError(f"RodConfig.section must be 'square' or 'round', not {rc.section!r}")
-        rod_parts = [-1] if self._tip_link is None else [-1, self._tip_link]
-        p.changeDynamics(self.rod, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
-        for part in rod_parts:  # (a link's friction is ignored when sent together with the damping)
-            p.changeDynamics(self.rod, part, lateralFriction=1.0, spinningFriction=0.0, rollingFriction=0.0,
-                             physicsClientId=c)
-        di = p.getDynamicsInfo(self.rod, -1, physicsClientId=c)
-        self.rod_inertia_diag = np.array(di[2])
-        # only the fingertips and the table touch the rod
-        for j in range(-1, p.getNumJoints(self.robot, physicsClientId=c)):
-            if j not in self.gripper.finger_links:
-                for part in rod_parts:
-                    p.setCollisionFilterPair(self.robot, self.rod, j, part, 0, physicsClientId=c)
+        self.rod_model = Rod(c, rc, self.rod_mass, config.material_preset().density_kg_m3, rgba, g_pos, l0,
+                             th0, self.T)
+        self.rod, self.rod_section = self.rod_model.body, rc.section
+        self._rod_com_z = self.rod_model.com_z
+        rod_pos, rod_quat = self.rod_model.start_pos, self.rod_model.start_quat
+        self.rod_inertia_diag = self.rod_model.inertia_diag
+        self.rod_model.touch_only(self.robot, self.gripper.finger_links)  # and the table
 
         # --- sensors ------------------------------------------------------------------------------------
         self.ati = AtiMini45(config.ati, self.rng, self.dt_s)
@@ -287,51 +245,14 @@ class SimWorld:
         """The task frame for the tool's grasp axis (world): ẑ is its projection on the surface."""
         self._T_rows, self._T_np = task_frame_rows(grasp_axis, self._n_surf), None
 
-    def _rod_placement(self, g, l, theta):
-        """Rod centre and orientation so that its lowest point sits at r = l(sinθ, −cosθ) from g and its
-        axis passes through g (lower cap centre = lowest point + radius·ŷ)."""
-        xh, yh = self.T[:, 0], self.T[:, 1]
-        r_x, r_y = contact_vector_from_state(l, theta)
-        r = r_x * xh + r_y * yh
-        a = r + self.rod_radius * yh
-        d = np.linalg.norm(a)
-        u = a / d
-        centre = g + u * (d - (self.rod_length / 2 - self.rod_radius))
-        if self.rod_section == "square":
-            # rod frame: z along the axis (upwards, away from the tip: the sphere link sits at −z), y on the
-            # grasp axis (the bar shows its flat faces to the fingertips), x = y × z
-            zl = -u
-            yl = self.T[:, 2] - np.dot(self.T[:, 2], zl) * zl
-            yl /= np.linalg.norm(yl)
-            return centre, _quat_from_matrix(np.column_stack([_cross(yl, zl), yl, zl]))
-        z = np.array([0.0, 0.0, 1.0])
-        axis = _cross(z, u)
-        s = np.linalg.norm(axis)
-        if s < 1e-9:
-            quat = np.array([0, 0, 0, 1.0]) if u[2] > 0 else np.array([1.0, 0, 0, 0])
-        else:
-            ang = np.arctan2(s, np.dot(z, u))
-            quat = np.concatenate([axis / s * np.sin(ang / 2), [np.cos(ang / 2)]])
-        return centre, quat
-
     def rod_pose(self) -> Tuple[np.ndarray, np.ndarray]:
-        pos, q = p.getBasePositionAndOrientation(self.rod, physicsClientId=self.c)
-        return np.array(pos), np.array(q)
-
-    def _rod_down_axis(self):
-        pos, q = self.rod_pose()
-        u = _rot(q)[:, 2]
-        if np.dot(u, self.T[:, 1]) > 0:
-            u = -u
-        return pos, u
+        return self.rod_model.pose()
 
     def rod_lowest_point(self) -> np.ndarray:
-        pos, u = self._rod_down_axis()
-        return pos + u * (self.rod_length / 2 - self.rod_radius) - self.rod_radius * self.T[:, 1]
+        return self.rod_model.lowest_point(self.T[:, 1])
 
     def rod_tip_point(self) -> np.ndarray:
-        pos, u = self._rod_down_axis()
-        return pos + u * (self.rod_length / 2)
+        return self.rod_model.tip_point(self.T[:, 1])
 
     # --- commands -----------------------------------------------------------------------------------------
     def command_pose(self, position_m: np.ndarray, quaternion_xyzw: np.ndarray) -> None:
@@ -401,24 +322,11 @@ class SimWorld:
         if cps:
             rod_pos, rod_q = self._rod_state
             R = _mat(rod_q)
-            u = (R[0][2], R[1][2], R[2][2])
-            seg = self.rod_length / 2 - self.rod_radius
             ls = self._ls
             geo = []
-            square = self.rod_section == "square"
-            for k in self._i_tipf:
+            for k in self._i_tipf:  # actual normal: tip centre minus the nearest point of the rod's core
                 cen = ls[k][4]
-                d = (cen[0] - rod_pos[0], cen[1] - rod_pos[1], cen[2] - rod_pos[2])
-                if square:  # actual normal: tip centre minus the closest point of the bar (rod frame)
-                    hx, hy, hz = self._bar_half
-                    dl = _mulT(R, d)
-                    dz = dl[2] - self._bar_centre_z
-                    el = (dl[0] - min(max(dl[0], -hx), hx), dl[1] - min(max(dl[1], -hy), hy),
-                          dz - min(max(dz, -hz), hz))
-                    e = _mul(R, el)
-                else:  # actual normal: tip centre minus the closest point of the rod's axis
-                    t = min(max(d[0] * u[0] + d[1] * u[1] + d[2] * u[2], -seg), seg)
-                    e = (d[0] - u[0] * t, d[1] - u[1] * t, d[2] - u[2] * t)
+                e = self.rod_model.core_offset((cen[0] - rod_pos[0], cen[1] - rod_pos[1], cen[2] - rod_pos[2]), R)
                 en = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) ** 0.5 or 1.0
                 geo.append((e[0] / en, e[1] / en, e[2] / en))
             cos_tol = self._cos_normal_tol
@@ -700,7 +608,7 @@ class SimWorld:
         cp = P / n_sum if in_contact else self.rod_lowest_point()
         r = cp - g
         rx, ry = float(np.dot(r, self.T[:, 0])), float(np.dot(r, self.T[:, 1]))
-        pos, u = self._rod_down_axis()
+        pos, u = self.rod_model.down_axis(self.T[:, 1])
         ax = float(np.arctan2(np.dot(u, self.T[:, 0]), -np.dot(u, self.T[:, 1])))
         # rod relative to the gripper: angle about the grasp axis and slide along the axis
         Rg = _rot(gq)
