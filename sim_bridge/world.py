@@ -76,39 +76,24 @@ welded to the world by a temporary constraint while the fingers close on it and 
 released and left to settle; only then does the clock start (``time_s`` = 0).
 """
 import os
-from dataclasses import dataclass
 from itertools import chain
 from typing import List, Tuple
 
 import numpy as np
 import pybullet as p
 
-from prehensile_push.core import height_map, state_from_contact_vector
+from prehensile_push.core import height_map
 
 from .arm import Arm
 from .config import WorldConfig
 from .gripper import Gripper
+from .truth import GroundTruth, ground_truth
 from .rod import Rod
 from .floats import cross as _cross, cx as _cx, mat as _mat, mul_t as _mulT, rot as _rot
 from .sensors import AtiMini45, Optoforce
 from .task_frame import gripper_quaternion, task_axes, task_frame_rows  # noqa: F401 (re-exported)
 
 URDF_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "urdf", "pr2_left_arm_gripper.urdf")
-
-
-@dataclass
-class GroundTruth:
-    l_m: float
-    theta_rad: float
-    axis_theta_rad: float
-    in_contact: bool
-    contact_force: np.ndarray  # surface force on the rod in the task frame (f_x, f_y, f_z), N
-    object_dropped: bool
-    contact_point_world: np.ndarray = None
-    contact_force_world: np.ndarray = None
-    r_task: np.ndarray = None  # (r_x, r_y)
-    grasp_angle_rad: float = 0.0  # rod axis angle about the grasp axis relative to the gripper
-    grasp_slide_m: float = 0.0  # rod centre's position along its axis relative to the gripping point
 
 
 class SimWorld:
@@ -596,32 +581,7 @@ class SimWorld:
 
     def ground_truth(self) -> GroundTruth:
         g, gq = self.gripping_point_pose()
-        Fw = np.zeros(3)
-        P = np.zeros(3)
-        n_sum = 0.0
-        for pt, f, _ in self.table_contacts:
-            n = max(float(np.dot(f, self.T[:, 1])), 0.0)
-            Fw += f
-            P += n * pt
-            n_sum += n
-        in_contact = n_sum > 1e-4
-        cp = P / n_sum if in_contact else self.rod_lowest_point()
-        r = cp - g
-        rx, ry = float(np.dot(r, self.T[:, 0])), float(np.dot(r, self.T[:, 1]))
-        pos, u = self.rod_model.down_axis(self.T[:, 1])
-        ax = float(np.arctan2(np.dot(u, self.T[:, 0]), -np.dot(u, self.T[:, 1])))
-        # rod relative to the gripper: angle about the grasp axis and slide along the axis
-        Rg = _rot(gq)
-        ug = Rg.T @ u  # rod axis in the tool frame (x approach, z = x × grasp)
-        grasp_angle = float(np.arctan2(ug[2], ug[0]))
-        slide = float(np.dot(pos - g, u))
-        l_true, theta_true = state_from_contact_vector(rx, ry)
-        return GroundTruth(
-            l_m=l_true, theta_rad=theta_true, axis_theta_rad=ax,
-            in_contact=bool(in_contact), contact_force=self.T.T @ Fw,
-            object_dropped=bool(self.no_grasp_steps > 50 or np.linalg.norm(pos - g) > self.rod_length),
-            contact_point_world=cp, contact_force_world=Fw, r_task=np.array([rx, ry]),
-            grasp_angle_rad=grasp_angle, grasp_slide_m=slide)
+        return ground_truth(self.table_contacts, self.T, g, gq, self.rod_model, self.no_grasp_steps)
 
     def save_camera_png(self, path: str, width: int = 640, height: int = 480) -> None:
         """A headless frame (TinyRenderer) looking at the grasp from the side of the task plane."""
