@@ -1,7 +1,7 @@
 """Sensor models: the ATI Mini45 wrist F/T sensor and the Optoforce OMD 3-axis fingertips.
 
-The *true* wrench is computed in world.py from the physics, never from PyBullet's joint reaction
-forces (``enableJointForceTorqueSensor`` reports wrong values for multibodies, bullet3 #3204):
+The *true* wrench (:class:`WristWrench`, called by world.py each step) is computed from the
+physics, never from PyBullet's joint reaction forces (``enableJointForceTorqueSensor`` reports wrong values for multibodies, bullet3 #3204):
 
     wrench on the sensor = Σ (external forces on everything beyond the sensor, rod included)
                          = the rod's other loads: the table contacts (getContactPoints, each force at its
@@ -51,9 +51,137 @@ friction anchors the reported *lateral* (x, y) components carry a locked-in inte
 opposite directions on the two tips, not in equilibrium with the rod's weight) and the rod settles
 tilted ~2.5° out of the task plane; the normal (z) components are right. Use z only.
 """
+from itertools import chain
 from typing import Tuple
 
 import numpy as np
+
+from .floats import cross, cx, mat, mul_t, rot
+
+
+class WristWrench:
+    """The true wrench on the wrist sensor, per step, in plain floats (the model above).
+
+    ``link_masses`` [kg] of the links beyond the sensor in the order of the link states given to
+    :meth:`add_links`; ``gravity`` (world, m/s²); ``inertia_filter_hz``: the links' inertia
+    low-pass (None: unfiltered, 0: weights only); ``dt_s``: the physics step.
+    """
+
+    def __init__(self, link_masses, gravity, inertia_filter_hz, dt_s: float) -> None:
+        self.masses = [float(m) for m in link_masses]
+        self.g = tuple(gravity)
+        self.dt_s = dt_s
+        fi = inertia_filter_hz
+        self.inertia_on = fi is None or fi > 0.0  # None: unfiltered, 0: no inertia term
+        self.inertia_a = 1.0 if fi is None or fi <= 0.0 \
+            else 1.0 - float(np.exp(-2.0 * np.pi * fi * dt_s))
+        self.inertia = [0.0] * 6  # filtered inertial wrench of the links (world, about the sensor)
+        self._v_prev, self._v_reset = None, -1  # link velocities of the last step
+
+    def rod_load(self, s_pos, rod_pos, rod_q, rod_mass: float, rod_com_z: float, rod_table, ext,
+                 grip_table, tau_ext):
+        """Force and torque (world, about the sensor at ``s_pos``) of the quasi-static rod.
+
+        What the rod exerts on the gripper is the sum of the other forces on the rod: its weight
+        at its centre of mass (``rod_com_z`` along its axis from ``rod_pos``), the table contacts
+        ``rod_table`` and pushes ``ext`` [(point, force)], the pure torque ``tau_ext``, and any
+        gripper link touching the table (``grip_table``, normally none). Returns lists [F], [T].
+        """
+        g = self.g
+        sx, sy, sz = s_pos
+        F = [rod_mass * g[0], rod_mass * g[1], rod_mass * g[2]]
+        rc = rod_pos
+        if rod_com_z:
+            Rr, zc = mat(rod_q), rod_com_z
+            rc = (rod_pos[0] + Rr[0][2] * zc, rod_pos[1] + Rr[1][2] * zc,
+                  rod_pos[2] + Rr[2][2] * zc)
+        Tq = list(cx((rc[0] - sx, rc[1] - sy, rc[2] - sz), F))
+        for pt, f in chain(((pt, f) for pt, f, _ in rod_table), ext,
+                           ((pt, f) for pt, f, _ in grip_table)):
+            F[0] += f[0]
+            F[1] += f[1]
+            F[2] += f[2]
+            mm = cx((pt[0] - sx, pt[1] - sy, pt[2] - sz), f)
+            Tq[0] += mm[0]
+            Tq[1] += mm[1]
+            Tq[2] += mm[2]
+        Tq[0] += tau_ext[0]
+        Tq[1] += tau_ext[1]
+        Tq[2] += tau_ext[2]
+        return F, Tq
+
+    def add_links(self, F, Tq, s_pos, link_states, reset_count: int) -> None:
+        """Add the links' weights and their low-passed inertia to ``F``, ``Tq`` (in place).
+
+        Each link's weight acts at its centre of mass, its inertia is −m_k·a_k with a_k by
+        differences of the link's own velocity (``link_states``: PyBullet getLinkStates with
+        velocities); a new ``reset_count`` (the arm was reset) restarts the differences.
+        """
+        g = self.g
+        sx, sy, sz = s_pos
+        lv_prev = self._v_prev
+        first = lv_prev is None or self._v_reset != reset_count
+        inv_dt = 1.0 / self.dt_s
+        Fi = [0.0, 0.0, 0.0]
+        Ti = [0.0, 0.0, 0.0]
+        lv = []
+        for k, (mk, st) in enumerate(zip(self.masses, link_states)):
+            com, v1 = st[0], st[6]
+            lv.append(v1)
+            r_k = (com[0] - sx, com[1] - sy, com[2] - sz)
+            fk = (mk * g[0], mk * g[1], mk * g[2])
+            mm = cx(r_k, fk)
+            F[0] += fk[0]
+            F[1] += fk[1]
+            F[2] += fk[2]
+            Tq[0] += mm[0]
+            Tq[1] += mm[1]
+            Tq[2] += mm[2]
+            if not first:
+                v0 = lv_prev[k]
+                fk = (-mk * (v1[0] - v0[0]) * inv_dt, -mk * (v1[1] - v0[1]) * inv_dt,
+                      -mk * (v1[2] - v0[2]) * inv_dt)
+                mm = cx(r_k, fk)
+                Fi[0] += fk[0]
+                Fi[1] += fk[1]
+                Fi[2] += fk[2]
+                Ti[0] += mm[0]
+                Ti[1] += mm[1]
+                Ti[2] += mm[2]
+        self._v_prev, self._v_reset = lv, reset_count
+        if self.inertia_on:
+            wi, ai = self.inertia, self.inertia_a
+            if first:
+                wi[:] = [0.0] * 6
+            else:
+                for i in range(3):
+                    wi[i] += ai * (Fi[i] - wi[i])
+                    wi[3 + i] += ai * (Ti[i] - wi[3 + i])
+            F[0] += wi[0]
+            F[1] += wi[1]
+            F[2] += wi[2]
+            Tq[0] += wi[3]
+            Tq[1] += wi[4]
+            Tq[2] += wi[5]
+
+    @staticmethod
+    def in_sensor_frame(F, Tq, s_quat):
+        """(force, torque) tuples in the sensor frame of orientation ``s_quat``."""
+        Rs = mat(s_quat)
+        return mul_t(Rs, F), mul_t(Rs, Tq)
+
+
+def payload_wrench(items, s_pos: np.ndarray, s_quat, gravity: np.ndarray):
+    """Static weight wrench in the sensor frame of ``items`` [(mass [kg], centre of mass)].
+
+    What an ideal Kubus-style compensation subtracts (tests; controllers estimate it).
+    """
+    F, T = np.zeros(3), np.zeros(3)
+    for m, com in items:
+        F += m * gravity
+        T += cross(com - s_pos, m * gravity)
+    Rs = rot(s_quat)
+    return Rs.T @ F, Rs.T @ T
 
 
 class AtiMini45:

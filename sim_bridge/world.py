@@ -76,7 +76,6 @@ welded to the world by a temporary constraint while the fingers close on it and 
 released and left to settle; only then does the clock start (``time_s`` = 0).
 """
 import os
-from itertools import chain
 from typing import List, Tuple
 
 import numpy as np
@@ -89,8 +88,8 @@ from .config import WorldConfig
 from .gripper import Gripper
 from .truth import GroundTruth, ground_truth
 from .rod import Rod
-from .floats import cross as _cross, cx as _cx, mat as _mat, mul_t as _mulT, rot as _rot
-from .sensors import AtiMini45, Optoforce
+from .floats import mat as _mat, mul_t as _mulT, rot as _rot
+from .sensors import AtiMini45, Optoforce, WristWrench, payload_wrench
 from .task_frame import gripper_quaternion, task_axes, task_frame_rows  # noqa: F401 (re-exported)
 
 URDF_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "urdf", "pr2_left_arm_gripper.urdf")
@@ -142,8 +141,6 @@ class SimWorld:
         # links beyond the F/T sensor: the sensor's own link frame onwards (palm, fingers, tool and tip frames)
         self.beyond_links = [j for j in range(p.getNumJoints(self.robot, physicsClientId=c)) if j >= self.arm.ft_link]
         self.beyond_mass = np.array([p.getDynamicsInfo(self.robot, j, physicsClientId=c)[0] for j in self.beyond_links])
-        self._beyond_m = [float(m) for m in self.beyond_mass]
-        self._beyond_M = float(sum(self._beyond_m))
         # one batched getLinkStates per step serves every pose the world needs (see _post_step)
         li = {j: k for k, j in enumerate(self.beyond_links)}
         self._i_tool, self._i_ft = li[self.arm.tool_link], li[self.arm.ft_link]
@@ -193,11 +190,7 @@ class SimWorld:
         self.applied_torque = np.zeros(3)
         self.user_force = None  # (force_world, point_world) for the next step only (tests, tools)
         self.user_torque = None
-        self._link_v_prev, self._lv_reset = None, -1  # link velocities of the last step (link inertia)
-        fi = config.ati.inertia_filter_hz
-        self._inertia_on = fi is None or fi > 0.0  # None: unfiltered, 0: no inertia term
-        self._inertia_a = 1.0 if fi is None or fi <= 0.0 else 1.0 - float(np.exp(-2.0 * np.pi * fi * self.dt_s))
-        self._inertia = [0.0] * 6  # filtered inertial wrench of the links beyond the sensor (world, about it)
+        self.wrench = WristWrench(self.beyond_mass, self._g, config.ati.inertia_filter_hz, self.dt_s)
         self._last_tip_normals, self._last_tip_depths = (0.0, 0.0), (0.0, 0.0)
         self._rod_state = None  # (pos, quat) after the last step
         self.rod_inertia = tuple(float(v) for v in self.rod_inertia_diag)
@@ -416,7 +409,7 @@ class SimWorld:
         self._post_step(ext, tau_ext)
 
     def _post_step(self, ext, tau_ext) -> None:
-        c, dt = self.c, self.dt_s
+        c = self.c
         rod_pos, rod_q = self._rod_state = p.getBasePositionAndOrientation(self.rod, physicsClientId=c)
         ls = self._ls = p.getLinkStates(self.robot, self.beyond_links, computeLinkVelocity=1,
                                         computeForwardKinematics=1, physicsClientId=c)
@@ -433,79 +426,14 @@ class SimWorld:
         grip_table = self._table_contacts_of(self.robot)
         self.table_contacts = [(np.array(pt), np.array(f), lk) for pt, f, lk in rod_table]
 
-        # wrist wrench, quasi-static rod (sensors.py): what the rod exerts on the gripper is the sum of the
-        # other forces on the rod — table contacts, its weight, perturbations — with their moments
-        g = self._g
+        # wrist wrench (sensors.py): the quasi-static rod's loads drive the Cartesian compliance, the
+        # links' weights and inertia are added for the sensor
         s_pos, s_quat = ls[self._i_ft][4], ls[self._i_ft][5]
-        sx, sy, sz = s_pos
-        m_rod = self.rod_mass
-        F = [m_rod * g[0], m_rod * g[1], m_rod * g[2]]
-        rc = rod_pos
-        if self._rod_com_z:
-            Rr, zc = _mat(rod_q), self._rod_com_z
-            rc = (rod_pos[0] + Rr[0][2] * zc, rod_pos[1] + Rr[1][2] * zc, rod_pos[2] + Rr[2][2] * zc)
-        Tq = list(_cx((rc[0] - sx, rc[1] - sy, rc[2] - sz), F))
-        # table contacts on the rod, external pushes, and gripper links touching the table (normally none)
-        for pt, f in chain(((pt, f) for pt, f, _ in rod_table), ext, ((pt, f) for pt, f, _ in grip_table)):
-            F[0] += f[0]
-            F[1] += f[1]
-            F[2] += f[2]
-            mm = _cx((pt[0] - sx, pt[1] - sy, pt[2] - sz), f)
-            Tq[0] += mm[0]
-            Tq[1] += mm[1]
-            Tq[2] += mm[2]
-        Tq[0] += tau_ext[0]
-        Tq[1] += tau_ext[1]
-        Tq[2] += tau_ext[2]
-        self.arm.external_force = (F[0], F[1], F[2])  # drives the Cartesian compliance
-        # weight of each link beyond the sensor at its centre of mass, and its inertia −m_k·a_k (a_k by
-        # differences of the link's own velocity), the inertial part through a first-order low-pass
-        # (``AtiConfig.inertia_filter_hz``): see sensors.py
-        lv_prev = self._link_v_prev
-        first = lv_prev is None or self._lv_reset != self.arm.reset_count
-        inv_dt = 1.0 / dt
-        Fi = [0.0, 0.0, 0.0]
-        Ti = [0.0, 0.0, 0.0]
-        lv = []
-        for k, (mk, st) in enumerate(zip(self._beyond_m, ls)):
-            com, v1 = st[0], st[6]
-            lv.append(v1)
-            r_k = (com[0] - sx, com[1] - sy, com[2] - sz)
-            fk = (mk * g[0], mk * g[1], mk * g[2])
-            mm = _cx(r_k, fk)
-            F[0] += fk[0]
-            F[1] += fk[1]
-            F[2] += fk[2]
-            Tq[0] += mm[0]
-            Tq[1] += mm[1]
-            Tq[2] += mm[2]
-            if not first:
-                v0 = lv_prev[k]
-                fk = (-mk * (v1[0] - v0[0]) * inv_dt, -mk * (v1[1] - v0[1]) * inv_dt, -mk * (v1[2] - v0[2]) * inv_dt)
-                mm = _cx(r_k, fk)
-                Fi[0] += fk[0]
-                Fi[1] += fk[1]
-                Fi[2] += fk[2]
-                Ti[0] += mm[0]
-                Ti[1] += mm[1]
-                Ti[2] += mm[2]
-        self._link_v_prev, self._lv_reset = lv, self.arm.reset_count
-        if self._inertia_on:
-            wi, ai = self._inertia, self._inertia_a
-            if first:
-                wi[:] = [0.0] * 6
-            else:
-                for i in range(3):
-                    wi[i] += ai * (Fi[i] - wi[i])
-                    wi[3 + i] += ai * (Ti[i] - wi[3 + i])
-            F[0] += wi[0]
-            F[1] += wi[1]
-            F[2] += wi[2]
-            Tq[0] += wi[3]
-            Tq[1] += wi[4]
-            Tq[2] += wi[5]
-        Rs = _mat(s_quat)
-        f_s, t_s = _mulT(Rs, F), _mulT(Rs, Tq)
+        F, Tq = self.wrench.rod_load(s_pos, rod_pos, rod_q, self.rod_mass, self._rod_com_z, rod_table, ext,
+                                     grip_table, tau_ext)
+        self.arm.external_force = (F[0], F[1], F[2])
+        self.wrench.add_links(F, Tq, s_pos, ls, self.arm.reset_count)
+        f_s, t_s = self.wrench.in_sensor_frame(F, Tq, s_quat)
         self._true_wrench = (f_s, t_s)
         self.raw = self.ati.update_floats(f_s, t_s)
         # fingertips (100 Hz): force of the object on each dome, in the dome's frame
@@ -533,20 +461,18 @@ class SimWorld:
         return self._link_pose(self._i_ft)
 
     def payload_wrench(self, include_rod: bool = True) -> Tuple[np.ndarray, np.ndarray]:
-        """Static weight wrench of the gripper (and the rod at its current pose) in the sensor frame: what an
-        ideal Kubus-style compensation subtracts. For tests; controllers estimate it from static poses."""
+        """Static weight wrench of the gripper (and the rod at its pose) in the sensor frame.
+
+        What an ideal Kubus-style compensation subtracts. For tests; controllers estimate it from
+        static poses.
+        """
         s_pos, s_quat = self.wrist_sensor_pose()
-        F, T = np.zeros(3), np.zeros(3)
         states = p.getLinkStates(self.robot, self.beyond_links, physicsClientId=self.c)
         items = [(m, np.array(st[0])) for m, st in zip(self.beyond_mass, states)]
         if include_rod:
             pos, q = self.rod_pose()
             items.append((self.rod_mass, pos + _rot(q)[:, 2] * self._rod_com_z))
-        for m, com in items:
-            F += m * self.gravity
-            T += _cross(com - s_pos, m * self.gravity)
-        Rs = _rot(s_quat)
-        return Rs.T @ F, Rs.T @ T
+        return payload_wrench(items, s_pos, s_quat, self.gravity)
 
     def fingertip_forces(self) -> Tuple[np.ndarray, np.ndarray]:
         return self.opto[0].last.copy(), self.opto[1].last.copy()
