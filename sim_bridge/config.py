@@ -56,7 +56,7 @@ class RodConfig:
       so test_low_force_push's 1 mm bound on z fails at those angles (1.1–1.25 mm), and a 20° wrist turn across
       the grasp axis leaves it 3.2° out of the grasp plane (capsule: < 1.5°).
     - "round": a capsule (cylinder with hemispherical ends). Pinched between two spherical tips it is
-      *unstable* sideways while it slides in the grasp (world.py, squeeze-out): each tip pushes along the
+      *unstable* sideways while it slides in the grasp (squeeze-out, rod.py): each tip pushes along the
       line of centres, so a sideways offset δ of the rod gives a force 2N·δ/(R_tip + r) that pushes it further
       out, and while the rod slips along its axis, Coulomb friction resists a sideways motion only with the
       slip's sideways share, not with a stiffness — the offset grows by e every ≈ μ_g·(R_tip + r) of slide
@@ -74,10 +74,10 @@ class TableConfig:
     mu_s: float = 0.21  # rod–table friction (thesis fig. 5.11)
     collision: str = "box"  # "box" or "plane" (an infinite plane at the table top)
     friction_anchor: bool = True  # Bullet frictionAnchor on the rod–table contacts (tip sticks; P2 works)
-    # Soft rod–table contact (see world.py): rigid contact chatters (0 / 2f every other step) between the
+    # Soft rod–table contact: rigid contact chatters (0 / 2f every other step) between the
     # stiff arm servo and the table; 5000 N/m with 50 N·s/m is smooth (measured; 3000/30 too, 10000/100
     # and 5000/150 chatter). The rod sinks f/k: 0.15 mm at 0.75 N, 0.8 mm at 4 N. (The chatter at 0.75 N
-    # that remained was the arm's compliance loop, fixed in arm.py: world.py.)
+    # that remained was the arm's compliance loop, fixed in arm.py and sensors.py.)
     contact_stiffness_n_m: Optional[float] = 5000.0  # None: rigid
     contact_damping_n_s_m: float = 50.0
     height_m: float = 0.45  # table top above the floor (the robot base is on the floor)
@@ -213,6 +213,9 @@ class WorldConfig:
     gravity_m_s2: float = 9.81
     dt_s: float = 0.001
     settle_s: float = 0.4  # grasp settling before t = 0 (rod held by a temporary weld for the first half)
+    # PGS iterations. Bullet does not warm-start the spinning-friction rows, so the torsion the grasp
+    # holds in one step grows with them; fewer failed measured tests (50: break-away torque 0.043
+    # instead of 0.10 N·m at 120 N; 75, 125: the rod crept 0.9°, 3.3° in 2 s of hold at 45°).
     solver_iterations: int = 150
     seed: int = 0
 

@@ -1,79 +1,26 @@
-"""The PyBullet world of the prehensile-pushing experiments: the scene, the rod, the table,
-perturbations, the sensors and the ground truth, advanced in 1 ms steps.
+"""The PyBullet world of the prehensile-pushing experiments, advanced in 1 ms steps.
 
-Scene (world frame, REP 103: x forward, y left, z up, SI units, quaternions xyzw):
-- the PR2-like left arm + gripper (``arm.py``, ``gripper.py``), base on the floor at the origin;
-- a rigid table (a fixed box) whose top is the surface; the surface frame lies on the table top with
-  +z the surface normal (task ŷ);
-- a capsule rod (``RodConfig``): the rounded tip means the contact point and the rod axis differ only by
-  the tip's radius, not by a corner (MEASURED.md). Its lateral friction is 1 and its spinning/rolling
-  friction 0, the table carries μ_s, the tips μ_g and the torsional coefficient, so each pair gets the
-  coefficient meant for it (Bullet multiplies lateral coefficients per contact). ``frictionAnchor`` is on
-  the table (so the rod's tip sticks on it: without it the tip creeps along with a sideways-moving
-  gripper, MEASURED.md, and P2 does not happen) and on the fingertips (see gripper.py for why not on the
-  rod, and how the tips' anchored contacts are refreshed).
-- squeeze-out (measured, the S failure): a capsule pinched between the two spherical tips is unstable
-  sideways while it slides in the grasp — each tip pushes along the line of centres, so an offset δ of the
-  rod from the tips' line gives 2N·δ/(R_tip + r) outwards, and during the axial slip Coulomb friction
-  resists a sideways motion only with the slip's sideways share. The offset grew by e every 6–8 mm of slide
-  (3.5 mm for PLA; the Coulomb estimate μ_g·(R_tip + r) = 12 mm), independent of N, gripper tilt, gravity
-  and arm compliance; at 1 N the rod tilted and dropped after ≈ 5 cm. Not a solver artefact, but the
-  geometry; the sliding scenarios therefore use a rod of square section where it is held (flat faces to the
-  tips, neutral), with a sphere as its tip (``RodConfig.section``; test_sliding.py). It is a fixed link of
-  the rod, not a child of a compound shape: as a compound child the anchored table contact stick–slipped
-  (f_x ±μ_s·f_y). Set a link's friction in its own changeDynamics call: sent together with the damping
-  arguments it was silently ignored (the tip kept Bullet's 0.5, so the table pair got μ_s/2).
-- the rod–table contact is soft (``TableConfig.contact_stiffness_n_m`` = 5000 N/m, 50 N·s/m): with a rigid
-  contact between a stiff position-servoed arm and a rigid table the contact force chattered between 0
-  and 2f every other step, and a 1 kHz or 100 Hz force loop on it limit-cycled (measured); 5000/50 is
-  smooth. It stands for the compliance the real system has there (rubber fingertips in shear, the
-  cabinet); the rod sinks f/k into the table (0.15 mm at 0.75 N), and ground truth uses the actual contact
-  point, so the truth includes it while an estimator assuming r_y = −y_g sees it as a bias of that size.
-  At the pivoting primitives' f_y ≈ 0.75 N the contact still chattered (present every other step, per-
-  sample wrench std 20–48 N on f_y) with 5000/50: that was not the contact but the arm's emulated
-  Cartesian compliance oscillating through it — a rigid arm gave a still contact (std 1e-12 N) with the
-  same table. Fixed in arm.py (IK seeded from the previous targets, a 50 Hz low-pass on the compliance's
-  force input) and by the quasi-static wrench (sensors.py); measured after: contact fraction 1.000 at
-  θ = −40…40°, per-sample f_y std 0.001–0.006 N. Lowering the table damping (10 N·s/m) alone, or the force
-  low-pass alone, did not remove the arm's jitter; the table parameters stay.
-- the Cartesian controller is compliant (arm.py): 1000 N/m, 20 Hz, critically damped.
-- gravity on (configurable), physics at 1 kHz, ``solver_iterations`` PGS iterations (the stiff grasp
-  needs more than the default 50 to converge its friction impulses). 150 stays: Bullet does not warm-start
-  the spinning-friction rows, so the torsion the grasp can hold in one step grows with the iterations, and
-  lower counts failed measured tests (measured: 50 → break-away torque 0.043 instead of 0.10 N·m at
-  120 N; 75 and 125 → the rod crept 0.9° and 3.3° in 2 s of free-space hold at 45°; 100 → a 20° turn about
-  the grasp axis moved the rod 0.22°). stepSimulation is then ≈ 0.15 ms of the ≈ 0.23 ms a step costs.
+:class:`SimWorld` builds the scene and steps it; the rooms around it:
 
-Cost of a step (measured, 2-core machine, bridge call pattern): 0.44 ms before (numpy on 3-vectors,
-~20 PyBullet queries, IK every step, a changeDynamics per tip per step), 0.23 ms now: the hot path
-(step/_post_step) uses plain floats, one batched getLinkStates (all frames beyond the sensor, with
-velocities) serves the task frame, the wrench, the fingertip frames and the 100 Hz pose outputs, one
-getJointStates serves the arm and the gripper, one getContactPoints the two tips, the IK is skipped while
-its target is still (arm.py), changeDynamics is sent only on change (gripper.py), the Optoforce frames are
-computed only when a sample is due, and per-step results become numpy arrays only when read.
+- ``arm.py``, ``gripper.py``: the PR2-like left arm (compliant Cartesian control) and the
+  parallel gripper with soft fingertips (seed 003);
+- ``rod.py``: the rod (capsule, or square bar with a sphere tip), its placement in the grasp;
+- ``task_frame.py``: the task frame (METHOD.md), built from the gripper each step;
+- ``sensors.py``: the wrist wrench and link-inertia model, the ATI Mini45 and Optoforce models;
+- ``truth.py``: the ground truth (l, θ) from the actual contact;
+- ``floats.py``: the plain-float helpers of the hot path; ``config.py``: every parameter.
 
-Task frame (METHOD.md): ŷ = surface normal, ẑ = grasp axis (the tool frame's y, towards the left finger,
-projected on the surface plane), x̂ = ŷ × ẑ; origin on the surface. r = contact point − gripping point,
-l = |r|, θ = atan2(r_x, −r_y).
+Scene (world frame, REP 103, SI units, quaternions xyzw): the arm's base on the floor at the
+origin; a fixed box table whose top is the surface (+z the normal, task ŷ) with μ_s, a soft
+contact (``TableConfig``) and frictionAnchor, so the rod's tip sticks on it; the rod held by
+the tips. Gravity on, physics at 1 kHz with ``solver_iterations`` PGS iterations (config.py).
 
-Ground truth is defined as the thesis defines the state: by the actual contact point with the table
-while in contact (force-weighted mean of the rod–table contact points), by the rod's lowest point
-otherwise (the capsule's lower cap centre minus its radius along the normal — the point that will touch).
-The axis angle is reported beside it.
-
-Wrist wrench: see sensors.py (quasi-static rod: its table contacts, weight and perturbations with their
-points; the gripper links' weights and low-passed inertia).
-
-Seed 003's viscous spin torque (rod/palm pair) acts about the actual grasp axis (the tool's y); it used the
-task ẑ (the grasp axis projected on the surface), the same thing while the grasp axis is horizontal.
-
-Perturbation: ``Perturbation`` windows apply an external force at the rod's lower tip
-(``applyExternalForce``, world frame), as the manual push of the thesis's section 5.4.1. It acts on the rod
-directly, so it is not part of what the wrist sensor sees except through the rod's reaction.
-
-Grasp settling: the rod is placed at the requested (l, θ) with its axis through the gripping point,
-welded to the world by a temporary constraint while the fingers close on it and the grip builds up, then
-released and left to settle; only then does the clock start (``time_s`` = 0).
+Each step: perturbation windows and one-shot user forces on the rod (at its lower tip, world
+frame, as the manual push of thesis 5.4.1), seed 003's viscous spin torque as a rod/palm pair
+about the grasp axis, the arm's and gripper's 1 kHz loops, stepSimulation, then one query per
+kind (link states, contacts, joint states) serves the task frame, the wrench, the fingertips
+and the outputs. The set-up welds the rod at the requested (l, θ) while the grip builds up,
+releases it and lets it settle; only then does the clock start (``time_s`` = 0).
 """
 import os
 from typing import List, Tuple
@@ -124,7 +71,8 @@ class SimWorld:
         vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.4, 0.25, 1], physicsClientId=c)
         self.table = p.createMultiBody(0, col, vis, [tc.center_xy_m[0], tc.center_xy_m[1], tc.height_m / 2],
                                        physicsClientId=c)
-        # frictionAnchor on the table (not the rod): see the module docstring
+        # frictionAnchor on the table, not the rod: without it the tip creeps along with a sideways-moving
+        # gripper and P2 does not happen (MEASURED.md); on the rod see gripper.py
         p.changeDynamics(self.table, -1, lateralFriction=tc.mu_s, spinningFriction=0.0, rollingFriction=0.0,
                          frictionAnchor=int(tc.friction_anchor), physicsClientId=c)
         if tc.contact_stiffness_n_m:
