@@ -9,7 +9,7 @@ import pybullet as p
 
 
 def cross(a, b) -> np.ndarray:
-    """a × b as a numpy array (np.cross costs ~50 µs per call on 3-vectors; this ~1 µs)."""
+    """Return a × b as a numpy array (np.cross costs ~50 µs per call on 3-vectors; this ~1 µs)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2],
                      a[0] * b[1] - a[1] * b[0]])
 
@@ -44,12 +44,12 @@ def mul(R, v):
 
 
 def cx(a, b):
-    """a × b as a tuple."""
+    """Return a × b as a tuple."""
     return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
 
 
 def quat_from_matrix(R: np.ndarray) -> np.ndarray:
-    """Unit quaternion xyzw of a rotation matrix (Shepperd's robust conversion)."""
+    """Return the unit quaternion xyzw of a rotation matrix (Shepperd's robust conversion)."""
     m = R
     tr = np.trace(m)
     if tr > 0:

@@ -135,21 +135,21 @@ class Rod:
         return pos, u
 
     def lowest_point(self, normal: np.ndarray) -> np.ndarray:
-        """The point that will touch: the lower cap centre minus the radius along the normal."""
+        """Return the point that will touch: the lower cap centre less the radius along ŷ."""
         pos, u = self.down_axis(normal)
         return pos + u * (self.length / 2 - self.radius) - self.radius * normal
 
     def tip_point(self, normal: np.ndarray) -> np.ndarray:
-        """The end of the axis at the lower tip."""
+        """Return the end of the axis at the lower tip."""
         pos, u = self.down_axis(normal)
         return pos + u * (self.length / 2)
 
     def core_offset(self, d, R):
-        """Offset (world, floats) of a point at ``d`` from the centre, from the core's nearest point.
+        """Return the offset of the point at ``d`` from the centre, from the core's nearest point.
 
-        The core is the bar's box (square) or the axis segment between the caps (round); ``R`` is
-        the rod's rotation as rows (floats.mat). Its direction is the actual contact normal of a
-        sphere centred at the point.
+        World frame, floats. The core is the bar's box (square) or the axis segment between the
+        caps (round); ``R`` is the rod's rotation as rows (floats.mat). The offset's direction is
+        the actual contact normal of a sphere centred at the point.
         """
         if self.section == "square":  # nearest point of the bar, in the rod frame
             hx, hy, hz = self.bar_half

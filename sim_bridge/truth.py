@@ -26,12 +26,12 @@ class GroundTruth:
     contact_force_world: np.ndarray = None
     r_task: np.ndarray = None  # (r_x, r_y)
     grasp_angle_rad: float = 0.0  # rod axis angle about the grasp axis relative to the gripper
-    grasp_slide_m: float = 0.0  # rod centre's position along its axis relative to the gripping point
+    grasp_slide_m: float = 0.0  # rod centre's position along its axis from the gripping point
 
 
 def ground_truth(table_contacts, T: np.ndarray, g: np.ndarray, gq: np.ndarray, rod,
                  no_grasp_steps: int) -> GroundTruth:
-    """The truth from the rod–table contacts [(point, force on the rod, link)], all world.
+    """Return the truth from the rod–table contacts [(point, force on the rod, link)], world.
 
     ``T``: task frame columns x̂, ŷ, ẑ; ``g``, ``gq``: gripping point and tool orientation;
     ``rod``: the :class:`~sim_bridge.rod.Rod`. Dropped: no tip has held it for more than 50
