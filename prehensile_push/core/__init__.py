@@ -37,10 +37,13 @@ from .primitives import (
     friction_cone_rad,
     goal_height,
     p1_torque_margin_nm,
+    p1_raises,
     p2_torque_margin_nm,
     plan_primitives,
+    plan_single,
     process_model_for,
     sideways_velocity,
+    slide_shortens,
 )
 from .quaternion import (
     matrix_to_quat,
@@ -65,7 +68,8 @@ __all__ = [
     "P12Switch", "Plan", "PlanStep", "Primitive", "PrimitiveParams", "Progress", "TorsionLimit",
     "Unreachable", "beyond_friction_cone", "check_progress", "default_params", "friction_cone_rad",
     "goal_height", "p1_torque_margin_nm",
-    "p2_torque_margin_nm", "plan_primitives", "process_model_for", "sideways_velocity",
+    "p1_raises", "p2_torque_margin_nm", "plan_primitives", "plan_single", "process_model_for",
+    "sideways_velocity", "slide_shortens",
     "matrix_to_quat", "quat_conjugate", "quat_from_axis_angle", "quat_multiply", "quat_normalize",
     "quat_rotate", "quat_to_matrix",
     "WrenchLowPass", "WrenchLowPassParams",

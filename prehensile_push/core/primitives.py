@@ -261,6 +261,37 @@ def p2_torque_margin_nm(l_m: float, theta_rad: float, f_y_n: float, mu_s: float)
     return -p1_torque_margin_nm(l_m, theta_rad, f_y_n, mu_s)
 
 
+def slide_shortens(l_m: float, l_d_m: float) -> bool:
+    """Whether S can take l [m] to l_d [m]: sliding only shortens l (4.1)."""
+    return l_d_m < l_m
+
+
+def p1_raises(theta_rad: float, theta_d_rad: float) -> bool:
+    """Whether θ_d [rad] lies in P1's direction from θ: P1 only raises |θ| on the same side (4.2)."""
+    return theta_rad * theta_d_rad > 0.0 and abs(theta_d_rad) > abs(theta_rad)
+
+
+def plan_single(
+    primitive: Primitive, state: tuple[float, float], goal: tuple[float, float]
+) -> Plan | Unreachable:
+    """The one-step plan running ``primitive`` from ``state`` to ``goal`` (l [m], θ [rad]).
+
+    The operator chose the primitive: only its direction is checked (S only shortens l, P1 only
+    raises |θ| on the same side, P1+2 needs θ_d ≠ 0 for its side), not the friction cone that
+    :func:`plan_primitives` weighs. S moves l with θ held, the pivots θ with l held.
+    """
+    p = Primitive(primitive)
+    (l, th), (l_d, th_d) = state, goal
+    if p is Primitive.S and not slide_shortens(l, l_d):
+        return Unreachable(f"S only shortens l (l̂ = {l * 100:.1f} cm, l_d = {l_d * 100:.1f} cm)")
+    if p is Primitive.P1 and not p1_raises(th, th_d):
+        return Unreachable(f"P1 only increases |θ| on the same side (θ̂ = {math.degrees(th):.1f}°, "
+                           f"θ_d = {math.degrees(th_d):.1f}°)")
+    if p is Primitive.P1_2 and th_d == 0.0:
+        return Unreachable("P1+2 needs θ_d ≠ 0")
+    return Plan((PlanStep(p, l_d if p is Primitive.S else l, th if p is Primitive.S else th_d),))
+
+
 def plan_primitives(
     state: tuple[float, float],
     goal: tuple[float, float],
@@ -319,7 +350,7 @@ def plan_primitives(
 
     steps: list[PlanStep] = []
     if abs(l_d - l) > l_tol_m:
-        if l_d > l:
+        if not slide_shortens(l, l_d):
             return Unreachable(
                 f"l_d = {l_d * 100:.1f} cm > l = {l * 100:.1f} cm: sliding S only shortens l (4.1) and the "
                 "pivots keep it"
@@ -340,7 +371,7 @@ def plan_primitives(
 
     if abs(th_d - th) > theta_tol_rad:
         same_side = th * th_d > 0.0
-        if same_side and abs(th_d) > abs(th) and p1_ok(l, th):
+        if p1_raises(th, th_d) and p1_ok(l, th):
             steps.append(PlanStep(Primitive.P1, l, th_d))  # (4.2)
         elif p2_ok(l, th) and p2_ok(l, th_d):
             steps.append(PlanStep(Primitive.P2, l, th_d))  # (4.3)

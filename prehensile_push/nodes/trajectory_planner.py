@@ -10,12 +10,8 @@
          /planner/wrench_desired  geometry_msgs/WrenchStamped task frame: force.y = f_d,y [N]
          /task/status             std_msgs/String, latched: JSON {phase, primitive, step, goal, reason, ...}
 
-Phases: waiting (for inputs and a goal) → estimating (rigid grasp, descend along −ŷ with the
-primitive's ẏ_d; the admittance stops at f_d,y; wait until σ < threshold for min_estimation_s)
-→ executing (one primitive, or for ``auto`` the core's plan) → done | failed. The planner stops
-the motion (ẏ_d = 0: the admittance holds) when the goal is reached, when it is overshot (failed,
-with the reason), at the minimum clearance, on a stall (no progress for stall_timeout_s) and on
-its own timeout; an unreachable goal is refused with the reason before anything moves.
+The phases, the plan and the stop rules are the core's task plan (core/task_plan.py); this
+node feeds it the estimate and the gripping point's height and publishes its set points.
 """
 import math
 import sys
@@ -23,9 +19,9 @@ import sys
 import numpy as np
 
 import prehensile_push.ros as ros
-from prehensile_push.core import (
-    P12Switch, PlanStep, Primitive, ProcessModel, Progress, Unreachable, check_progress, default_params,
-    plan_primitives, process_model_for, sideways_velocity,
+from prehensile_push.core import matrix_to_quat
+from prehensile_push.core.task_plan import (
+    DONE, FAILED, PRIMITIVE_CHOICES, TaskPlan, TaskPlanParams,
 )
 from prehensile_push.interfaces import TaskStatus, decode_goal, decode_object_state
 from prehensile_push.nodes.task_geometry import TaskGeometry
@@ -33,8 +29,6 @@ from prehensile_push.ros.convert import set_pose
 from prehensile_push.ros.declare import Param, declare
 from prehensile_push.ros.diagnostics import ERROR, OK, WARN, NodeDiagnostics
 from prehensile_push.ros.runner import run_node
-
-PRIMITIVE_CHOICES = ("S", "P1", "P2", "P1+2", "auto", "none")
 
 PARAMS = [
     Param("rate_hz", 100.0, "planner rate [Hz]", 1.0, 1000.0, live=False),
@@ -68,22 +62,14 @@ class TrajectoryPlannerNode(ros.Node):
         self.geometry = TaskGeometry()
         self.estimate = None
         self.estimate_ns: int | None = None
-        self.goal: tuple[float | None, float | None] | None = None
-        self.phase = "waiting"
-        self.reason = ""
-        self.plan: list[PlanStep] = []
-        self.step_index = 0
-        self.switch: P12Switch | None = None
-        self.start_ns: int | None = None
-        self.contact_since_ns: int | None = None
-        self.step_start: tuple[float, float] | None = None
-        self.progress_ref: tuple[float, int] | None = None
-        self.settle_ref: tuple[float, int] | None = None
+        goal = None
+        if math.isfinite(self.p["goal_l_m"]) or math.isfinite(self.p["goal_theta_deg"]):
+            goal = (self.p["goal_l_m"] if math.isfinite(self.p["goal_l_m"]) else None,
+                    math.radians(self.p["goal_theta_deg"]) if math.isfinite(self.p["goal_theta_deg"]) else None)
+        self.task = TaskPlan(goal)
         self.x_d = self.z_d = None
         self.orientation = None
-        self.x_dot_d = 0.0
         self.last_status = ""
-        self.process_model = ProcessModel.STATIC
         self.period_s = 1.0 / self.p["rate_hz"]
         self.pose_pub = self.create_publisher(ros.PoseStamped, "/planner/pose_desired", 10)
         self.twist_pub = self.create_publisher(ros.TwistStamped, "/planner/twist_desired", 10)
@@ -96,10 +82,23 @@ class TrajectoryPlannerNode(ros.Node):
                                  ros.qos_profile_latched)
         self.create_subscription(ros.PoseStamped, "/task/goal", self.on_goal, ros.qos_profile_latched)
         self.create_timer(self.period_s, self.tick)
-        if math.isfinite(self.p["goal_l_m"]) or math.isfinite(self.p["goal_theta_deg"]):
-            self.goal = (self.p["goal_l_m"] if math.isfinite(self.p["goal_l_m"]) else None,
-                         math.radians(self.p["goal_theta_deg"]) if math.isfinite(self.p["goal_theta_deg"]) else None)
         self._publish_status()
+
+    @property
+    def phase(self) -> str:
+        return self.task.phase
+
+    def _plan_params(self) -> TaskPlanParams:
+        """The task plan's settings from the parameters (current: some are live)."""
+        p = self.p
+        return TaskPlanParams(
+            primitive=p["primitive"], estimation_primitive=p["estimation_primitive"],
+            sigma_threshold_m2=p["sigma_threshold_m2"], min_estimation_s=p["min_estimation_s"],
+            min_clearance_m=p["min_clearance_m"], surface_mu=p["surface_mu"],
+            tolerance_l_m=p["tolerance_l_m"], tolerance_theta_rad=math.radians(p["tolerance_theta_deg"]),
+            stop_tolerance_l_m=p["stop_tolerance_l_m"],
+            stop_tolerance_theta_rad=math.radians(p["stop_tolerance_theta_deg"]),
+            settle_s=p["settle_s"], stall_timeout_s=p["stall_timeout_s"], timeout_s=p["timeout_s"])
 
     # -- inputs ------------------------------------------------------------------------------
     def on_estimate(self, message) -> None:
@@ -108,10 +107,7 @@ class TrajectoryPlannerNode(ros.Node):
 
     def on_goal(self, message) -> None:
         goal = decode_goal(message)
-        if self.phase in ("waiting", "done", "failed"):
-            self.goal = goal
-            if self.phase != "waiting":  # a new goal after the end: run again from estimation
-                self.phase, self.reason, self.plan = "estimating", "", []
+        if self.task.set_goal(goal):
             self.get_logger().info(f"goal: l_d = {goal[0]}, θ_d = "
                                    f"{None if goal[1] is None else round(math.degrees(goal[1]), 2)}°")
         else:
@@ -127,29 +123,22 @@ class TrajectoryPlannerNode(ros.Node):
         return estimate.l_m, estimate.theta_rad, float(estimate.variance_m2)
 
     # -- outputs -----------------------------------------------------------------------------
-    def _active_primitive(self) -> Primitive | None:
-        if self.phase == "executing" and self.step_index < len(self.plan):
-            return self.plan[self.step_index].primitive
-        name = self.p["primitive"]
-        if name in ("auto", "none"):
-            name = self.p["estimation_primitive"]
-        return Primitive(name)
-
-    def _publish_status(self, **extra) -> None:
-        primitive = self._active_primitive()
+    def _publish_status(self, params: TaskPlanParams | None = None, **extra) -> None:
+        task = self.task
+        primitive = task.active_primitive(params or self._plan_params())
         goal = {}
-        if self.phase == "executing" and self.step_index < len(self.plan):
-            step = self.plan[self.step_index]
+        step = task.current_step
+        if step is not None:
             goal = {"goal_l_m": step.l_goal_m, "goal_theta_rad": step.theta_goal_rad,
                     "has_goal": True}
         text = TaskStatus(
-            phase=self.phase, primitive=primitive.value if primitive else None,
-            reason=self.reason, plan=tuple(s.primitive.value for s in self.plan),
-            step=self.step_index, p1_phase=bool(self.switch and self.switch.in_p1),
-            model=self.process_model.value, **goal, **extra).encode()
+            phase=task.phase, primitive=primitive.value if primitive else None,
+            reason=task.reason, plan=tuple(s.primitive.value for s in task.plan),
+            step=task.step_index, p1_phase=task.p1_phase,
+            model=task.process_model.value, **goal, **extra).encode()
         if text != self.last_status:
-            level = {"failed": ERROR, "waiting": WARN}.get(self.phase, OK)
-            self.diagnostics.set_state(level, f"{self.phase}" + (f": {self.reason}" if self.reason
+            level = {"failed": ERROR, "waiting": WARN}.get(task.phase, OK)
+            self.diagnostics.set_state(level, f"{task.phase}" + (f": {task.reason}" if task.reason
                                                                  else ""))
             self.status_pub.publish(ros.String(data=text))
             self.last_status = text
@@ -173,75 +162,6 @@ class TrajectoryPlannerNode(ros.Node):
         self.twist_pub.publish(twist)
         self.wrench_pub.publish(wrench)
 
-    def _end(self, phase: str, reason: str) -> None:
-        self.phase, self.reason = phase, reason
-        self.process_model = ProcessModel.STATIC
-        (self.get_logger().info if phase == "done" else self.get_logger().error)(f"task {phase}: {reason}")
-
-    # -- the plan ----------------------------------------------------------------------------
-    def _make_plan(self, l_hat: float, theta_hat: float) -> bool:
-        l_d, theta_d = self.goal
-        l_d = l_hat if l_d is None else l_d
-        theta_d = theta_hat if theta_d is None else theta_d
-        name = self.p["primitive"]
-        tol_l, tol_th = self.p["tolerance_l_m"], math.radians(self.p["tolerance_theta_deg"])
-        if name == "none":
-            self.plan = []
-            return True
-        if name == "auto":
-            try:
-                result = plan_primitives((l_hat, theta_hat), (l_d, theta_d), self.p["surface_mu"],
-                                         l_tol_m=tol_l, theta_tol_rad=tol_th,
-                                         min_clearance_m=self.p["min_clearance_m"])
-            except ValueError as exc:
-                result = Unreachable(str(exc))
-            if isinstance(result, Unreachable):
-                self._end("failed", f"goal unreachable: {result.reason}")
-                return False
-            self.plan = list(result.steps)
-            return True
-        primitive = Primitive(name)
-        if primitive is Primitive.S and l_d >= l_hat:
-            self._end("failed", f"goal unreachable: S only shortens l (l̂ = {l_hat * 100:.1f} cm, "
-                                f"l_d = {l_d * 100:.1f} cm)")
-            return False
-        if primitive is Primitive.P1 and (theta_d * theta_hat <= 0 or abs(theta_d) <= abs(theta_hat)):
-            self._end("failed", f"goal unreachable: P1 only increases |θ| on the same side "
-                                f"(θ̂ = {math.degrees(theta_hat):.1f}°, θ_d = {math.degrees(theta_d):.1f}°)")
-            return False
-        if primitive is Primitive.P1_2 and theta_d == 0.0:
-            self._end("failed", "goal unreachable: P1+2 needs θ_d ≠ 0")
-            return False
-        self.plan = [PlanStep(primitive, l_d if primitive is Primitive.S else l_hat,
-                              theta_hat if primitive is Primitive.S else theta_d)]
-        return True
-
-    def _begin_step(self, l_hat: float, theta_hat: float) -> None:
-        step = self.plan[self.step_index]
-        self.step_start = (l_hat, theta_hat)
-        self.progress_ref = self.settle_ref = None
-        self.switch = P12Switch(default_params(step.primitive), step.theta_goal_rad) \
-            if step.primitive is Primitive.P1_2 else None
-
-    def _progress(self, step: PlanStep, l_hat: float, theta_hat: float, now: int) -> Progress:
-        """REACHED within the stop tolerance, or within the goal's tolerance once the variable has
-        settled; OVERSHOOT only when past the goal by more than the goal's tolerance."""
-        sliding = step.primitive is Primitive.S
-        tolerance = self.p["tolerance_l_m"] if sliding else math.radians(self.p["tolerance_theta_deg"])
-        stop = self.p["stop_tolerance_l_m"] if sliding else math.radians(self.p["stop_tolerance_theta_deg"])
-        goal, start = (step.l_goal_m, step.theta_goal_rad), self.step_start
-        current = (l_hat, theta_hat)
-        progress = check_progress(step.primitive, start, goal, current, stop, stop)
-        error = abs((l_hat - step.l_goal_m) if sliding else (theta_hat - step.theta_goal_rad))
-        if progress is Progress.OVERSHOOT and error <= tolerance:
-            return Progress.REACHED
-        value = l_hat if sliding else theta_hat
-        if self.settle_ref is None or abs(value - self.settle_ref[0]) > 0.1 * tolerance:
-            self.settle_ref = (value, now)
-        elif error <= tolerance and (now - self.settle_ref[1]) * 1e-9 >= self.p["settle_s"]:
-            return Progress.REACHED
-        return progress
-
     # -- 100 Hz ------------------------------------------------------------------------------
     def tick(self) -> None:
         self.diagnostics.count("step")
@@ -253,87 +173,21 @@ class TrajectoryPlannerNode(ros.Node):
         if self.x_d is None:
             gripper_t = self.geometry.gripper_in_task()
             self.x_d, self.z_d = float(gripper_t[0]), float(gripper_t[2])
-            self.orientation = pose_arrays_from_geometry(self.geometry)
-        if self.phase == "waiting":
-            if self.goal is not None or self.p["primitive"] == "none":
-                self.goal = self.goal or (None, None)
-                self.phase, self.start_ns = "estimating", now
-            self._publish_set_points(0.0, 0.0, 0.0)
-            return self._publish_status()
-        if self.phase in ("done", "failed"):
-            self._publish_set_points(0.0, 0.0, 0.0)
-            return self._publish_status()
-        if self.start_ns is None:
-            self.start_ns = now
-        if (now - self.start_ns) * 1e-9 > self.p["timeout_s"]:
-            self._end("failed", f"timeout after {self.p['timeout_s']:.0f} s")
-            return self.tick()
+            self.orientation = matrix_to_quat(self.geometry.gripper_rotation_w)
+        params = self._plan_params()
+        before = self.task.phase
         height = float(self.geometry.gripper_in_task()[1])
-        if height < self.p["min_clearance_m"] + 1e-4:
-            self._end("failed", f"gripping point reached the minimum clearance "
-                                f"({self.p['min_clearance_m'] * 100:.1f} cm above the surface)")
-            return self.tick()
-        if not fresh or state is None:
-            # No estimate: hold still (the grasp controller holds N_max meanwhile).
-            self._publish_set_points(0.0, 0.0, 0.0)
-            return self._publish_status(waiting_for="estimate")
-        l_hat, theta_hat, variance = state
-        primitive = self._active_primitive()
-        params = default_params(primitive)
-        if self.phase == "estimating":
-            converged = variance < self.p["sigma_threshold_m2"]
-            self.contact_since_ns = (self.contact_since_ns or now) if converged else None
-            if converged and (now - self.contact_since_ns) * 1e-9 >= self.p["min_estimation_s"]:
-                if self.p["primitive"] == "none":
-                    self._end("done", "estimated")
-                    return self.tick()
-                if not self._make_plan(l_hat, theta_hat):
-                    return self.tick()
-                if not self.plan:
-                    self._end("done", "already at the goal")
-                    return self.tick()
-                self.phase, self.step_index = "executing", 0
-                self._begin_step(l_hat, theta_hat)
-                return self.tick()
-            self._publish_set_points(0.0, params.y_dot_d_m_per_s, params.f_d_y_n)
-            return self._publish_status()
-        # executing
-        step = self.plan[self.step_index]
-        progress = self._progress(step, l_hat, theta_hat, now)
-        if progress is Progress.REACHED:
-            self.step_index += 1
-            if self.step_index >= len(self.plan):
-                self._end("done", "goal reached")
-            else:
-                self._begin_step(l_hat, theta_hat)
-            return self.tick()
-        if progress is Progress.OVERSHOOT:
-            self._end("failed", f"overshoot: {step.primitive.value} passed its goal "
-                                f"(l̂ = {l_hat * 100:.2f} cm, θ̂ = {math.degrees(theta_hat):.2f}°)")
-            return self.tick()
-        moving = l_hat if step.primitive is Primitive.S else theta_hat
-        scale = self.p["tolerance_l_m"] if step.primitive is Primitive.S else math.radians(self.p["tolerance_theta_deg"])
-        if self.progress_ref is None or abs(moving - self.progress_ref[0]) > 0.5 * scale:
-            self.progress_ref = (moving, now)
-        elif (now - self.progress_ref[1]) * 1e-9 > self.p["stall_timeout_s"]:
-            self._end("failed", f"stalled: {step.primitive.value} made no progress for "
-                                f"{self.p['stall_timeout_s']:.0f} s")
-            return self.tick()
-        x_dot_d = 0.0
-        if self.switch is not None:
-            x_dot_d = self.switch.update(theta_hat)
-        elif step.primitive is Primitive.P2:
-            x_dot_d = sideways_velocity(theta_hat, step.theta_goal_rad, params.x_dot_d_m_per_s)
-        self.process_model = process_model_for(step.primitive, bool(self.switch and self.switch.in_p1),
-                                               theta_hat, self.p["surface_mu"])
-        self.x_d += x_dot_d * self.period_s
-        self._publish_set_points(x_dot_d, params.y_dot_d_m_per_s, params.f_d_y_n)
-        self._publish_status()
-
-
-def pose_arrays_from_geometry(geometry: TaskGeometry) -> np.ndarray:
-    from prehensile_push.core import matrix_to_quat
-    return matrix_to_quat(geometry.gripper_rotation_w)
+        out = self.task.update(now, params, state, fresh, height)
+        if self.task.phase != before and self.task.phase in (DONE, FAILED):
+            log = self.get_logger().info if self.task.phase == DONE else self.get_logger().error
+            log(f"task {self.task.phase}: {self.task.reason}")
+        if out.x_dot_d_m_per_s:
+            self.x_d += out.x_dot_d_m_per_s * self.period_s
+        self._publish_set_points(out.x_dot_d_m_per_s, out.y_dot_d_m_per_s, out.f_d_y_n)
+        if out.waiting_for:
+            self._publish_status(params, waiting_for=out.waiting_for)
+        else:
+            self._publish_status(params)
 
 
 def main(args: list[str] | None = None) -> int:

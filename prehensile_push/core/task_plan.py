@@ -1,0 +1,250 @@
+"""The task plan (thesis 4.1): estimate, run the primitives, hold; the planner node's logic.
+
+Phases: waiting (for a goal) → estimating (rigid grasp, descend along −ŷ with the primitive's
+ẏ_d; the admittance stops at f_d,y; wait until σ < threshold for ``min_estimation_s``) →
+executing (one primitive, or for ``auto`` the plan of :func:`plan_primitives`) → done | failed.
+The plan holds (ẏ_d = 0: the admittance holds) when the goal is reached, when it is overshot
+(failed, with the reason), at the minimum clearance, on a stall (no progress for
+``stall_timeout_s``) and on its own timeout; an unreachable goal is refused with the reason
+before anything moves.
+
+Pure: the caller gives the time [ns], the estimate and the gripping point's height each step
+and sends the returned :class:`SetPoint` on.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from .estimator import ProcessModel
+from .primitives import (
+    P12Switch, PlanStep, Primitive, Progress, Unreachable, check_progress, default_params,
+    plan_primitives, plan_single, process_model_for, sideways_velocity,
+)
+
+WAITING, ESTIMATING, EXECUTING = "waiting", "estimating", "executing"
+DONE, FAILED = "done", "failed"
+#: ``primitive``: one of Primitive's names, ``auto`` (planned from the goal) or ``none``
+#: (estimate, then hold).
+PRIMITIVE_CHOICES = ("S", "P1", "P2", "P1+2", "auto", "none")
+
+
+@dataclass(frozen=True)
+class TaskPlanParams:
+    """The plan's settings (SI units, angles in radians); see the planner node's PARAMS."""
+
+    primitive: str = "auto"
+    estimation_primitive: str = "P1"  # whose f_d,y, ẏ_d to estimate with for auto / none
+    sigma_threshold_m2: float = 5e-6
+    min_estimation_s: float = 2.0
+    min_clearance_m: float = 0.02
+    surface_mu: float = 0.21
+    tolerance_l_m: float = 0.002
+    tolerance_theta_rad: float = math.radians(1.0)
+    stop_tolerance_l_m: float = 0.0005
+    stop_tolerance_theta_rad: float = math.radians(0.3)
+    settle_s: float = 1.0
+    stall_timeout_s: float = 8.0
+    timeout_s: float = 120.0
+
+    def __post_init__(self) -> None:
+        if self.primitive not in PRIMITIVE_CHOICES:
+            raise ValueError(f"primitive: {self.primitive!r} is not one of {PRIMITIVE_CHOICES}")
+        if self.estimation_primitive not in PRIMITIVE_CHOICES[:4]:
+            raise ValueError(f"estimation_primitive: {self.estimation_primitive!r} is not one of "
+                             f"{PRIMITIVE_CHOICES[:4]}")
+
+
+@dataclass(frozen=True)
+class SetPoint:
+    """What to command: (ẋ_d, ẏ_d) [m/s] and f_d,y [N] in the task frame.
+
+    ``waiting_for`` names a missing input while holding.
+    """
+
+    x_dot_d_m_per_s: float = 0.0
+    y_dot_d_m_per_s: float = 0.0
+    f_d_y_n: float = 0.0
+    waiting_for: str | None = None
+
+
+HOLD = SetPoint()
+
+
+class TaskPlan:
+    """The phase machine of the task; :meth:`update` once per planner step."""
+
+    def __init__(self, goal: tuple[float | None, float | None] | None = None) -> None:
+        self.goal = goal  # (l_d [m] or None: free, θ_d [rad] or None: free)
+        self.phase = WAITING
+        self.reason = ""
+        self.plan: list[PlanStep] = []
+        self.step_index = 0
+        self.switch: P12Switch | None = None
+        self.process_model = ProcessModel.STATIC
+        self.start_ns: int | None = None
+        self._converged_since_ns: int | None = None
+        self._step_start: tuple[float, float] | None = None
+        self._progress_ref: tuple[float, int] | None = None
+        self._settle_ref: tuple[float, int] | None = None
+
+    # -- state for the status ----------------------------------------------------------------
+    @property
+    def current_step(self) -> PlanStep | None:
+        """The step being executed, or None."""
+        if self.phase == EXECUTING and self.step_index < len(self.plan):
+            return self.plan[self.step_index]
+        return None
+
+    def active_primitive(self, params: TaskPlanParams) -> Primitive:
+        """Return the primitive whose set points apply: the step's, else the estimating one's."""
+        step = self.current_step
+        if step is not None:
+            return step.primitive
+        name = params.primitive
+        return Primitive(params.estimation_primitive if name in ("auto", "none") else name)
+
+    @property
+    def p1_phase(self) -> bool:
+        """Whether P1+2 has switched to its P1 phase."""
+        return bool(self.switch and self.switch.in_p1)
+
+    # -- inputs ------------------------------------------------------------------------------
+    def set_goal(self, goal: tuple[float | None, float | None]) -> bool:
+        """Take a new goal unless a task runs (False: ignored); after the end, run again."""
+        if self.phase not in (WAITING, DONE, FAILED):
+            return False
+        self.goal = goal
+        if self.phase != WAITING:  # from estimation again
+            self.phase, self.reason, self.plan = ESTIMATING, "", []
+        return True
+
+    def update(self, now_ns: int, params: TaskPlanParams,
+               state: tuple[float, float, float] | None, fresh: bool,
+               height_m: float) -> SetPoint:
+        """One step at ``now_ns``: the set points, after any change of phase.
+
+        ``state``: the estimate (l̂ [m], θ̂ [rad], σ [m²]) or None, ``fresh``: whether it is
+        recent; ``height_m``: the gripping point's height above the surface.
+        """
+        if self.phase == WAITING:
+            if self.goal is not None or params.primitive == "none":
+                self.goal = self.goal or (None, None)
+                self.phase, self.start_ns = ESTIMATING, now_ns
+            return HOLD
+        if self.phase in (DONE, FAILED):
+            return HOLD
+        if self.start_ns is None:
+            self.start_ns = now_ns
+        if (now_ns - self.start_ns) * 1e-9 > params.timeout_s:
+            return self._end(FAILED, f"timeout after {params.timeout_s:.0f} s")
+        if height_m < params.min_clearance_m + 1e-4:
+            return self._end(FAILED, f"gripping point reached the minimum clearance "
+                                     f"({params.min_clearance_m * 100:.1f} cm above the surface)")
+        if not fresh or state is None:
+            return SetPoint(waiting_for="estimate")  # hold still (the grip holds N_max meanwhile)
+        l_hat, theta_hat, variance = state
+        if self.phase == ESTIMATING:
+            converged = variance < params.sigma_threshold_m2
+            self._converged_since_ns = (self._converged_since_ns or now_ns) if converged else None
+            since_ns = self._converged_since_ns
+            if not converged or (now_ns - since_ns) * 1e-9 < params.min_estimation_s:
+                primitive = default_params(self.active_primitive(params))
+                return SetPoint(0.0, primitive.y_dot_d_m_per_s, primitive.f_d_y_n)
+            if params.primitive == "none":
+                return self._end(DONE, "estimated")
+            unreachable = self._make_plan(l_hat, theta_hat, params)
+            if unreachable is not None:
+                return self._end(FAILED, f"goal unreachable: {unreachable.reason}")
+            if not self.plan:
+                return self._end(DONE, "already at the goal")
+            self.phase, self.step_index = EXECUTING, 0
+            self._begin_step(l_hat, theta_hat)
+        return self._execute(now_ns, params, l_hat, theta_hat)
+
+    # -- the plan ----------------------------------------------------------------------------
+    def _end(self, phase: str, reason: str) -> SetPoint:
+        self.phase, self.reason = phase, reason
+        self.process_model = ProcessModel.STATIC
+        return HOLD
+
+    def _make_plan(self, l_hat: float, theta_hat: float,
+                   params: TaskPlanParams) -> Unreachable | None:
+        """Plan from the estimate to the goal (a free variable keeps its estimate)."""
+        l_d, theta_d = self.goal
+        goal = (l_hat if l_d is None else l_d, theta_hat if theta_d is None else theta_d)
+        if params.primitive == "auto":
+            try:
+                result = plan_primitives((l_hat, theta_hat), goal, params.surface_mu,
+                                         l_tol_m=params.tolerance_l_m,
+                                         theta_tol_rad=params.tolerance_theta_rad,
+                                         min_clearance_m=params.min_clearance_m)
+            except ValueError as exc:
+                result = Unreachable(str(exc))
+        else:
+            result = plan_single(Primitive(params.primitive), (l_hat, theta_hat), goal)
+        if isinstance(result, Unreachable):
+            return result
+        self.plan = list(result.steps)
+        return None
+
+    def _begin_step(self, l_hat: float, theta_hat: float) -> None:
+        step = self.plan[self.step_index]
+        self._step_start = (l_hat, theta_hat)
+        self._progress_ref = self._settle_ref = None
+        self.switch = P12Switch(default_params(step.primitive), step.theta_goal_rad) \
+            if step.primitive is Primitive.P1_2 else None
+
+    def _execute(self, now_ns: int, params: TaskPlanParams, l_hat: float,
+                 theta_hat: float) -> SetPoint:
+        step = self.plan[self.step_index]
+        progress = self._progress(step, l_hat, theta_hat, now_ns, params)
+        while progress is Progress.REACHED:  # on to the next step not yet reached
+            self.step_index += 1
+            if self.step_index >= len(self.plan):
+                return self._end(DONE, "goal reached")
+            self._begin_step(l_hat, theta_hat)
+            step = self.plan[self.step_index]
+            progress = self._progress(step, l_hat, theta_hat, now_ns, params)
+        if progress is Progress.OVERSHOOT:
+            return self._end(FAILED, f"overshoot: {step.primitive.value} passed its goal (l̂ = "
+                                     f"{l_hat * 100:.2f} cm, θ̂ = {math.degrees(theta_hat):.2f}°)")
+        sliding = step.primitive is Primitive.S
+        moving = l_hat if sliding else theta_hat
+        scale = params.tolerance_l_m if sliding else params.tolerance_theta_rad
+        if self._progress_ref is None or abs(moving - self._progress_ref[0]) > 0.5 * scale:
+            self._progress_ref = (moving, now_ns)
+        elif (now_ns - self._progress_ref[1]) * 1e-9 > params.stall_timeout_s:
+            return self._end(FAILED, f"stalled: {step.primitive.value} made no progress for "
+                                     f"{params.stall_timeout_s:.0f} s")
+        primitive = default_params(step.primitive)
+        x_dot_d = 0.0
+        if self.switch is not None:
+            x_dot_d = self.switch.update(theta_hat)
+        elif step.primitive is Primitive.P2:
+            x_dot_d = sideways_velocity(theta_hat, step.theta_goal_rad, primitive.x_dot_d_m_per_s)
+        self.process_model = process_model_for(step.primitive, self.p1_phase, theta_hat,
+                                               params.surface_mu)
+        return SetPoint(x_dot_d, primitive.y_dot_d_m_per_s, primitive.f_d_y_n)
+
+    def _progress(self, step: PlanStep, l_hat: float, theta_hat: float, now_ns: int,
+                  params: TaskPlanParams) -> Progress:
+        """REACHED within the stop tolerance, or within the goal's once the variable settled.
+
+        OVERSHOOT only when past the goal by more than the goal's tolerance.
+        """
+        sliding = step.primitive is Primitive.S
+        tolerance = params.tolerance_l_m if sliding else params.tolerance_theta_rad
+        stop = params.stop_tolerance_l_m if sliding else params.stop_tolerance_theta_rad
+        goal = (step.l_goal_m, step.theta_goal_rad)
+        progress = check_progress(step.primitive, self._step_start, goal, (l_hat, theta_hat),
+                                  stop, stop)
+        error = abs((l_hat - step.l_goal_m) if sliding else (theta_hat - step.theta_goal_rad))
+        if progress is Progress.OVERSHOOT and error <= tolerance:
+            return Progress.REACHED
+        value = l_hat if sliding else theta_hat
+        if self._settle_ref is None or abs(value - self._settle_ref[0]) > 0.1 * tolerance:
+            self._settle_ref = (value, now_ns)
+        elif error <= tolerance and (now_ns - self._settle_ref[1]) * 1e-9 >= params.settle_s:
+            return Progress.REACHED
+        return progress

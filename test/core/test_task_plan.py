@@ -1,0 +1,170 @@
+"""The task plan (core/task_plan.py): phases, stop rules and set points, without ROS."""
+import math
+
+import pytest
+
+from prehensile_push.core import Primitive, ProcessModel, default_params
+from prehensile_push.core.task_plan import HOLD, TaskPlan, TaskPlanParams
+
+MS = 1_000_000  # ns
+DEG = math.radians
+HIGH = 0.15  # gripping point height [m], well above the clearance
+
+
+def run(task, params, states, t0_ms=0, dt_ms=10, height=HIGH):
+    """Feed (l, θ, σ) states at 100 Hz; return the last set point and the next time [ms]."""
+    out, t = None, t0_ms
+    for state in states:
+        out = task.update(t * MS, params, state, True, height)
+        t += dt_ms
+    return out, t
+
+
+def estimated(task, params, l_m=0.156, theta=DEG(-20.0)):
+    """Take the task through a converged estimation (min_estimation_s = 0.1 s)."""
+    return run(task, params, [(l_m, theta, 1e-8)] * 12)
+
+
+def test_waits_for_a_goal_and_holds():
+    task = TaskPlan()
+    assert task.update(0, TaskPlanParams(primitive="P1"), None, False, HIGH) == HOLD
+    assert task.phase == "waiting"
+    assert task.set_goal((None, DEG(-45.0)))
+    task.update(0, TaskPlanParams(primitive="P1"), None, False, HIGH)
+    assert task.phase == "estimating" and task.start_ns == 0
+
+
+def test_estimates_with_the_estimation_primitive_until_converged_long_enough():
+    params = TaskPlanParams(primitive="auto", estimation_primitive="P1", min_estimation_s=0.1)
+    task = TaskPlan((None, DEG(-45.0)))
+    p1 = default_params(Primitive.P1)
+    out, t = run(task, params, [(0.156, DEG(-20.0), 1e-3)] * 50)  # σ too large
+    assert task.phase == "estimating"
+    assert (out.y_dot_d_m_per_s, out.f_d_y_n) == (p1.y_dot_d_m_per_s, p1.f_d_y_n)
+    out, t = run(task, params, [(0.156, DEG(-20.0), 1e-8)] * 10, t)  # 90 ms converged
+    assert task.phase == "estimating"
+    run(task, params, [(0.156, DEG(-20.0), 1e-8)] * 2, t)
+    assert task.phase == "executing" and [s.primitive for s in task.plan] == [Primitive.P1]
+
+
+def test_without_a_fresh_estimate_it_holds_and_says_why():
+    task = TaskPlan((None, DEG(-45.0)))
+    params = TaskPlanParams(primitive="P1")
+    task.update(0, params, None, False, HIGH)
+    out = task.update(10 * MS, params, (0.156, DEG(-20.0), 1e-8), False, HIGH)
+    assert out.waiting_for == "estimate" and out.y_dot_d_m_per_s == 0.0
+
+
+def test_none_estimates_then_ends():
+    params = TaskPlanParams(primitive="none", min_estimation_s=0.1)
+    task = TaskPlan()
+    estimated(task, params)
+    assert (task.phase, task.reason) == ("done", "estimated")
+
+
+@pytest.mark.parametrize("primitive, goal, words", [
+    ("P1", (None, DEG(-10.0)), "P1 only increases |θ|"),
+    ("S", (0.20, None), "S only shortens l"),
+    ("P1+2", (None, 0.0), "P1+2 needs θ_d ≠ 0"),
+    ("auto", (None, DEG(-10.0)), "P1 only raises |θ|"),
+])
+def test_an_unreachable_goal_is_refused_before_moving(primitive, goal, words):
+    params = TaskPlanParams(primitive=primitive, min_estimation_s=0.1)
+    task = TaskPlan(goal)
+    out, _ = estimated(task, params)
+    assert task.phase == "failed" and task.reason.startswith("goal unreachable: ")
+    assert words in task.reason and out == HOLD
+
+
+def test_a_goal_already_met_ends_at_once():
+    params = TaskPlanParams(primitive="auto", min_estimation_s=0.1)
+    task = TaskPlan((None, DEG(-20.0)))
+    estimated(task, params)
+    assert (task.phase, task.reason) == ("done", "already at the goal")
+
+
+def test_p1_runs_to_the_stop_tolerance_with_the_pivoting_model():
+    params = TaskPlanParams(primitive="P1", min_estimation_s=0.1)
+    task = TaskPlan((None, DEG(-45.0)))
+    out, t = estimated(task, params)
+    assert task.phase == "executing" and task.process_model is ProcessModel.PIVOTING
+    assert out.x_dot_d_m_per_s == 0.0 and out.y_dot_d_m_per_s < 0.0
+    angles = [DEG(-20.0 - k) for k in range(25)] + [DEG(-44.8)]
+    out, _ = run(task, params, [(0.156, a, 1e-8) for a in angles], t)
+    assert (task.phase, task.reason) == ("done", "goal reached") and out == HOLD
+    assert task.process_model is ProcessModel.STATIC
+
+
+def test_within_the_goal_tolerance_a_settled_variable_is_reached():
+    params = TaskPlanParams(primitive="P1", min_estimation_s=0.1, settle_s=0.5)
+    task = TaskPlan((None, DEG(-45.0)))
+    _, t = estimated(task, params)
+    _, t = run(task, params, [(0.156, DEG(-44.5), 1e-8)] * 50, t)  # 0.49 s: still running
+    assert task.phase == "executing"
+    run(task, params, [(0.156, DEG(-44.5), 1e-8)] * 2, t)
+    assert (task.phase, task.reason) == ("done", "goal reached")
+
+
+def test_overshoot_beyond_the_goal_tolerance_fails():
+    params = TaskPlanParams(primitive="P1", min_estimation_s=0.1)
+    task = TaskPlan((None, DEG(-45.0)))
+    _, t = estimated(task, params)
+    run(task, params, [(0.156, DEG(-47.0), 1e-8)], t)
+    assert task.phase == "failed" and task.reason.startswith("overshoot: P1 passed its goal")
+
+
+def test_no_progress_for_the_stall_timeout_fails():
+    params = TaskPlanParams(primitive="P1", min_estimation_s=0.1, stall_timeout_s=1.0)
+    task = TaskPlan((None, DEG(-45.0)))
+    _, t = estimated(task, params)
+    _, t = run(task, params, [(0.156, DEG(-30.0), 1e-8)] * 100, t)
+    assert task.phase == "executing"
+    run(task, params, [(0.156, DEG(-30.0), 1e-8)] * 2, t)
+    assert (task.phase, task.reason) == ("failed", "stalled: P1 made no progress for 1 s")
+
+
+def test_timeout_and_clearance_end_the_task():
+    params = TaskPlanParams(primitive="P1", min_estimation_s=0.1, timeout_s=0.5)
+    task = TaskPlan((None, DEG(-45.0)))
+    run(task, params, [(0.156, DEG(-20.0), 1e-3)] * 60)
+    assert (task.phase, task.reason) == ("failed", "timeout after 0 s")
+    task = TaskPlan((None, DEG(-45.0)))
+    run(task, TaskPlanParams(primitive="P1"), [(0.156, DEG(-20.0), 1e-3)] * 3, height=0.02)
+    assert task.phase == "failed" and "minimum clearance (2.0 cm" in task.reason
+
+
+def test_p12_moves_sideways_then_switches():
+    params = TaskPlanParams(primitive="P1+2", min_estimation_s=0.1)
+    task = TaskPlan((None, DEG(-45.0)))
+    out, t = estimated(task, params, theta=DEG(5.0))
+    assert out.x_dot_d_m_per_s == pytest.approx(0.005) and not task.p1_phase
+    out, _ = run(task, params, [(0.156, DEG(-31.0), 1e-8)], t)
+    assert out.x_dot_d_m_per_s == 0.0 and task.p1_phase
+    assert task.process_model is ProcessModel.PIVOTING
+
+
+def test_auto_runs_its_steps_in_order():
+    params = TaskPlanParams(primitive="auto", min_estimation_s=0.1)
+    task = TaskPlan((0.10, DEG(-45.0)))
+    _, t = estimated(task, params, theta=DEG(-5.0))
+    assert [s.primitive for s in task.plan] == [Primitive.S, Primitive.P1_2]
+    assert task.active_primitive(params) is Primitive.S
+    _, t = run(task, params, [(0.1001, DEG(-5.0), 1e-8)], t)  # S reached: on to P1+2
+    assert task.step_index == 1 and task.active_primitive(params) is Primitive.P1_2
+
+
+def test_a_goal_is_ignored_while_running_and_restarts_after_the_end():
+    params = TaskPlanParams(primitive="none", min_estimation_s=0.1)
+    task = TaskPlan()
+    task.update(0, params, None, False, HIGH)
+    assert task.phase == "estimating" and not task.set_goal((None, DEG(-45.0)))
+    estimated(task, params)
+    assert task.phase == "done" and task.set_goal((None, DEG(-45.0)))
+    assert (task.phase, task.reason, task.plan) == ("estimating", "", [])
+
+
+def test_params_refuse_unknown_primitives():
+    with pytest.raises(ValueError, match="primitive"):
+        TaskPlanParams(primitive="P3")
+    with pytest.raises(ValueError, match="estimation_primitive"):
+        TaskPlanParams(estimation_primitive="auto")
