@@ -1,4 +1,4 @@
-"""Where the package's shared files (config/, launch/) are: source tree, pip prefix or ament share."""
+"""Where the package's shared files (config/, launch/) are: source tree, pip prefix, ament share."""
 import sys
 from pathlib import Path
 
@@ -6,7 +6,7 @@ PACKAGE = "prehensile_push"
 
 
 def share_dir() -> Path:
-    """The directory holding config/ and launch/, whichever way the package was installed."""
+    """Return the directory of config/ and launch/, whichever way the package was installed."""
     source_tree = Path(__file__).resolve().parent.parent
     if (source_tree / "config").is_dir() and (source_tree / "package.xml").is_file():
         return source_tree
@@ -27,7 +27,7 @@ def config_file(name: str) -> Path:
 
 
 def scenario_file(name_or_path: str) -> Path:
-    """A scenario by path, or by name from config/scenarios/ ('p1_to_minus45' or '...yaml')."""
+    """Find a scenario by path, or by name in config/scenarios/ ('p1_to_minus45' or '...yaml')."""
     path = Path(name_or_path)
     if path.exists():
         return path

@@ -7,7 +7,8 @@ matplotlib.use("Agg")  # headless: files only
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-PHASE_COLOURS = {"estimating": "#dde8f5", "executing": "#e6f2dc", "done": "#f0f0f0", "failed": "#f7d9d9"}
+PHASE_COLOURS = {"estimating": "#dde8f5", "executing": "#e6f2dc", "done": "#f0f0f0",
+                 "failed": "#f7d9d9"}
 
 
 def _columns(rows: list, n: int) -> list[np.ndarray]:
@@ -51,7 +52,8 @@ def plot_run(monitor, result: dict, path: str | Path) -> Path:
         axes[1].axhline(result["goal"]["theta_deg"], color="C3", ls=":", label="θ_d")
     axes[1].set_ylabel("θ [deg]")
     axes[1].legend(loc="best", fontsize=8)
-    axes[2].plot(t_est, np.abs(_interp(t_true, l_true, t_est) - l_est) * 1e3, "C0", label="|l̂ − l| [mm]")
+    axes[2].plot(t_est, np.abs(_interp(t_true, l_true, t_est) - l_est) * 1e3, "C0",
+                 label="|l̂ − l| [mm]")
     axes[2].plot(t_est, np.degrees(np.abs(_interp(t_true, th_true, t_est) - th_est)), "C1",
                  label="|θ̂ − θ| [deg]")
     axes[2].set_yscale("log")

@@ -66,7 +66,7 @@ class Scenario:
     source: str = ""
 
     def to_dict(self) -> dict[str, Any]:
-        """The scenario in the file's own terms (degrees, nulls), for results files."""
+        """Return the scenario in the file's own terms (degrees, nulls), for results files."""
         material: Any = self.material.preset or {
             "mu_grip": self.material.mu_grip, "mu_torsion": self.material.mu_torsion_m,
             "gamma": self.material.gamma}

@@ -21,7 +21,7 @@ class NodeSpec:
         return config_file(self.params_file) if self.params_file else None
 
     def ros_arguments(self, extra: dict | None = None) -> list[str]:
-        """The --ros-args list that starts this node as the system wants it."""
+        """Return the --ros-args list that starts this node as the system wants it."""
         args = ["--ros-args"]
         if self.params_file:
             args += ["--params-file", str(self.params_path())]
@@ -49,11 +49,13 @@ SYSTEM: tuple[NodeSpec, ...] = (
              "ft_compensator.yaml", SIM_TIME),
     NodeSpec("state_estimator", "prehensile_push.nodes.state_estimator:StateEstimatorNode",
              "state_estimator.yaml", SIM_TIME),
-    NodeSpec("trajectory_planner", "prehensile_push.nodes.trajectory_planner:TrajectoryPlannerNode",
+    NodeSpec("trajectory_planner",
+             "prehensile_push.nodes.trajectory_planner:TrajectoryPlannerNode",
              "trajectory_planner.yaml", SIM_TIME),
     NodeSpec("grasp_controller", "prehensile_push.nodes.grasp_controller:GraspControllerNode",
              "grasp_controller.yaml", SIM_TIME),
-    NodeSpec("admittance_controller", "prehensile_push.nodes.admittance_controller:AdmittanceControllerNode",
+    NodeSpec("admittance_controller",
+             "prehensile_push.nodes.admittance_controller:AdmittanceControllerNode",
              "admittance_controller.yaml", SIM_TIME),
 )
 

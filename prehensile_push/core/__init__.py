@@ -57,8 +57,10 @@ from .quaternion import (
 from .wrench_filter import WrenchLowPass, WrenchLowPassParams
 
 __all__ = [
-    "AdmittanceController", "AdmittanceOutput", "AdmittanceParams", "equilibrium_velocity", "speed_ratio",
-    "ContactEstimate", "ContactEstimator", "EstimatorParams", "ProcessModel", "virtual_measurement",
+    "AdmittanceController", "AdmittanceOutput", "AdmittanceParams", "equilibrium_velocity",
+    "speed_ratio",
+    "ContactEstimate", "ContactEstimator", "EstimatorParams", "ProcessModel",
+    "virtual_measurement",
     "PlanarWrench", "TaskFrame", "torque_at_gripping_point",
     "FrictionFit", "fit_friction",
     "STANDARD_GRAVITY_W", "FTCalibration", "calibrate",

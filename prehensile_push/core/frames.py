@@ -142,7 +142,7 @@ class TaskFrame:
 
     # -- transforms (4.5, 4.6) ---------------------------------------------------------------
     def point_to_task(self, p_w: np.ndarray) -> np.ndarray:
-        """World point [m] → task coordinates (x, y, z) [m] (4.5); y is the height above the surface."""
+        """World point [m] → task coordinates (x, y, z) [m] (4.5); y: height above the surface."""
         return self.rotation_wt.T @ (_checks.vector("p_w", p_w, 3, "m") - self.origin_w)
 
     def vector_to_task(self, s_w: np.ndarray) -> np.ndarray:

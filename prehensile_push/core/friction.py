@@ -15,8 +15,11 @@ import numpy as np
 
 @dataclass(frozen=True)
 class FrictionFit:
-    """mu_s: slope [-]; alpha_rad: atan μ_s [rad]; intercept_n: offset of |f_x| [N] (0 when fitted
-    through the origin); rms_residual_n [N]; n_samples used."""
+    """A line fitted to |f_x| against f_y.
+
+    mu_s: slope [-]; alpha_rad: atan μ_s [rad]; intercept_n: offset of |f_x| [N] (0 when fitted
+    through the origin); rms_residual_n [N]; n_samples used.
+    """
 
     mu_s: float
     alpha_rad: float

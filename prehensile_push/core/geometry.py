@@ -18,8 +18,11 @@ from . import _checks
 
 
 def height_map(l_m: float, theta_rad: float) -> float:
-    """Height of the gripping point above the surface [m] for a rod of length-to-contact
-    ``l_m`` [m] at angle ``theta_rad`` [rad] with its tip on the surface: y = l·cos θ (4.20)."""
+    """Return the gripping point's height above the surface [m], y = l·cos θ (4.20).
+
+    For a rod of length-to-contact ``l_m`` [m] at angle ``theta_rad`` [rad] with its tip on the
+    surface.
+    """
     return l_m * math.cos(theta_rad)
 
 

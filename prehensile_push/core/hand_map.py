@@ -60,7 +60,8 @@ def apply_hand_map(state: RodState, dx_m: float, dy_m: float, mode: HandMode) ->
     new_r_y = r_y - dy  # r_y = −y_g for every mode in contact
     if mode is HandMode.RIGID:
         if dy < 0.0:
-            return HandMapResult(state, dy, dx, False, "a rigid grasp cannot move into a rigid surface")
+            return HandMapResult(state, dy, dx, False,
+                                 "a rigid grasp cannot move into a rigid surface")
         return HandMapResult(state, dy, dx, True, "tip lifts off" if dy > 0.0 else "")
     if new_r_y >= 0.0:
         return HandMapResult(state, 0.0, 0.0, False, "gripping point would reach the surface")
@@ -68,12 +69,12 @@ def apply_hand_map(state: RodState, dx_m: float, dy_m: float, mode: HandMode) ->
         # c fixed: r' = c − g' = r − Δg (4.28; thesis sign +Δx_f differs, derived from r = c − g).
         return HandMapResult(RodState(r_x - dx, new_r_y), 0.0, 0.0, True)
     if mode is HandMode.PIVOTING:
-        l = state.l_m
-        if -new_r_y > l:
+        l_m = state.l_m
+        if -new_r_y > l_m:
             # The gripper rises above the length to the tip: the tip lifts off, rod hangs as is.
-            return HandMapResult(RodState(0.0, -l), -new_r_y - l, 0.0, True, "tip lifts off")
+            return HandMapResult(RodState(0.0, -l_m), -new_r_y - l_m, 0.0, True, "tip lifts off")
         sign = 1.0 if r_x >= 0.0 else -1.0  # pivot from exactly vertical: +x̂ by convention
-        new_r_x = sign * math.sqrt(max(l * l - new_r_y * new_r_y, 0.0))  # exact (4.29)
+        new_r_x = sign * math.sqrt(max(l_m * l_m - new_r_y * new_r_y, 0.0))  # exact (4.29)
         slip = (dx + new_r_x) - r_x  # c' − c = (g' + r') − (g + r) along x̂
         return HandMapResult(RodState(new_r_x, new_r_y), 0.0, slip, True)
     raise ValueError(f"unknown hand mode {mode!r}")

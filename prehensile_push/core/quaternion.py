@@ -13,7 +13,7 @@ _NORM_TOL = 1e-9
 
 
 def quat_normalize(q_xyzw: np.ndarray) -> np.ndarray:
-    """Unit quaternion (x, y, z, w); ValueError for NaN/inf or a (near) zero quaternion."""
+    """Return the unit quaternion (x, y, z, w); ValueError for NaN/inf or a (near) zero one."""
     q = _checks.vector("quaternion (x, y, z, w)", q_xyzw, 4)
     n = float(np.linalg.norm(q))
     if n < _NORM_TOL:
@@ -34,7 +34,7 @@ def quat_to_matrix(q_xyzw: np.ndarray) -> np.ndarray:
 
 
 def matrix_to_quat(rotation: np.ndarray) -> np.ndarray:
-    """Unit quaternion (x, y, z, w), w ≥ 0, of a proper rotation matrix (Shepperd's method)."""
+    """Return the unit quaternion (x, y, z, w), w ≥ 0, of a rotation matrix (Shepperd's method)."""
     m = _checks.matrix3("rotation", rotation)
     trace = np.trace(m)
     if trace > 0.0:
@@ -75,7 +75,7 @@ def quat_conjugate(q_xyzw: np.ndarray) -> np.ndarray:
 
 
 def quat_from_axis_angle(axis: np.ndarray, angle_rad: float) -> np.ndarray:
-    """Unit quaternion (x, y, z, w) of a rotation by ``angle_rad`` [rad] about ``axis``."""
+    """Return the unit quaternion (x, y, z, w) of a rotation by ``angle_rad`` [rad] about axis."""
     a = _checks.vector("axis", axis, 3)
     n = float(np.linalg.norm(a))
     if n < _NORM_TOL:

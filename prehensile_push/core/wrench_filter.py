@@ -22,8 +22,11 @@ from . import _checks
 
 @dataclass(frozen=True)
 class WrenchLowPassParams:
-    """``gamma_per_s``: the filter's bandwidth γ [1/s] (thesis: 3); ``size``: components
-    (3 for (f_x [N], f_y [N], τ [N·m]), 6 for a full wrench)."""
+    """Settings of the wrench low-pass.
+
+    ``gamma_per_s``: the filter's bandwidth γ [1/s] (thesis: 3); ``size``: components
+    (3 for (f_x [N], f_y [N], τ [N·m]), 6 for a full wrench).
+    """
 
     gamma_per_s: float = 3.0
     size: int = 3
@@ -54,7 +57,8 @@ class WrenchLowPass:
         return None if self._state is None else self._state.copy()
 
     def reset(self, initial: np.ndarray | None = None) -> None:
-        self._state = None if initial is None else _checks.vector("initial", initial, self.params.size)
+        self._state = None if initial is None \
+            else _checks.vector("initial", initial, self.params.size)
 
     def gain(self, dt_s: float) -> float:
         """Exact ZOH gain 1 − e^(−γ·Δt) for the period ``dt_s`` [s]."""

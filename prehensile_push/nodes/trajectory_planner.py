@@ -89,7 +89,7 @@ class TrajectoryPlannerNode(ros.Node):
         return self.task.phase
 
     def _plan_params(self) -> TaskPlanParams:
-        """The task plan's settings from the parameters (current: some are live)."""
+        """Return the task plan's settings from the parameters (current: some are live)."""
         p = self.p
         return TaskPlanParams(
             primitive=p["primitive"], estimation_primitive=p["estimation_primitive"],

@@ -1,4 +1,4 @@
-"""Recorded closed-loop runs for the bag tests, and a copy of one written by rosbags' own Writer."""
+"""Recorded closed-loop runs for the bag tests, and a copy of one written by rosbags' Writer."""
 from __future__ import annotations
 
 import os

@@ -15,7 +15,8 @@ def sample_bag(tmp_path):
 
 def pytest_configure(config):
     config.addinivalue_line(
-        "markers", "slow: records a whole closed-loop run (about 15-30 s; the test stays under 60 s)")
+        "markers",
+        "slow: records a whole closed-loop run (about 15-30 s; the test stays under 60 s)")
 
 
 @pytest.fixture(scope="session")

@@ -1,8 +1,9 @@
 """`replay` of a whole recorded closed-loop run reproduces the estimator's recorded outputs.
 
 The run (config/scenarios/p1_to_minus45.yaml, in-process, ``--record``, at most MAX_SIM_S
-simulated) takes 15-30 s of wall time; the test stays under a minute.  The estimator's parameters in the run were
-config/state_estimator.yaml plus the scenario's ``seed``; the replay gets the same.
+simulated) takes 15-30 s of wall time; the test stays under a minute.  The estimator's
+parameters in the run were config/state_estimator.yaml plus the scenario's ``seed``; the replay
+gets the same.
 """
 from __future__ import annotations
 

@@ -144,7 +144,8 @@ def test_record_all_duration_and_errors(procs, tmp_path):
     assert [t.name for t in info.topics] == list(contract.TOPICS)
     assert not info.truncated and info.message_count == 0
     for argv, text in ((["-a", "-o", str(out)], "already exists"),
-                       (["/nope", "-o", str(tmp_path / "n")], "not in the package's topic contract"),
+                       (["/nope", "-o", str(tmp_path / "n")],
+                        "not in the package's topic contract"),
                        (["/x:nope_msgs/msg/X", "-o", str(tmp_path / "n")], "no message class")):
         proc = subprocess.run([*CLI, "bag", "record", *argv], env=procs.env, capture_output=True,
                               text=True, timeout=60)

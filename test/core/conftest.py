@@ -12,8 +12,11 @@ TORQUE_NOISE_NM = 0.002
 
 
 class Mini45:
-    """Raw 1 kHz planar wrench (f_x, f_y, τ) = truth + white noise, delivered to a 100 Hz consumer
-    either through the γ low-pass (feed="lowpass") or as the 10 ms block mean (feed="mean")."""
+    """Raw 1 kHz planar wrench (f_x, f_y, τ) = truth + white noise, for a 100 Hz consumer.
+
+    Delivered either through the γ low-pass (feed="lowpass") or as the 10 ms block mean
+    (feed="mean").
+    """
 
     def __init__(self, seed: int, gamma_per_s: float = 3.0, feed: str = "lowpass") -> None:
         self.rng = np.random.default_rng(seed)

@@ -20,7 +20,8 @@ def test_intercept_and_contact_filter():
     f_y = np.array([0.0, 0.05, 0.5, 1.0, 1.5])
     f_x = 0.3 * f_y + 0.05
     fit = fit_friction(f_x, f_y, intercept=True)
-    assert fit.n_samples == 3 and fit.mu_s == pytest.approx(0.3) and fit.intercept_n == pytest.approx(0.05)
+    assert fit.n_samples == 3 and fit.mu_s == pytest.approx(0.3)
+    assert fit.intercept_n == pytest.approx(0.05)
 
 
 def test_rejects_bad_data():

@@ -1,7 +1,9 @@
 import numpy as np
 import pytest
 
-from prehensile_push.core import STANDARD_GRAVITY_W, calibrate, quat_from_axis_angle, quat_to_matrix
+from prehensile_push.core import (
+    STANDARD_GRAVITY_W, calibrate, quat_from_axis_angle, quat_to_matrix,
+)
 
 
 def random_rotation(rng):
@@ -45,7 +47,8 @@ def test_compensation_leaves_only_the_external_wrench():
 def test_degenerate_pose_sets_and_bad_input_are_rejected():
     rng = np.random.default_rng(1)
     data, _ = synth(rng, 6)
-    axis_rots = np.array([quat_to_matrix(quat_from_axis_angle([0, 0, 1], a)) for a in np.linspace(0, 3, 6)])
+    axis_rots = np.array([quat_to_matrix(quat_from_axis_angle([0, 0, 1], a))
+                          for a in np.linspace(0, 3, 6)])
     with pytest.raises(ValueError, match="non-coplanar"):
         calibrate(data[0], data[1], axis_rots)  # rotations about gravity only: g_S never changes
     bad = data[0].copy()

@@ -16,7 +16,8 @@ def step_response(dts, gamma=3.0):
 
 
 def test_step_response_is_exact_for_any_sample_period():
-    for dts in ([1e-3] * 500, [1e-2] * 50, [0.25, 0.25], list(np.random.default_rng(0).uniform(1e-4, 4e-3, 300))):
+    for dts in ([1e-3] * 500, [1e-2] * 50, [0.25, 0.25],
+                list(np.random.default_rng(0).uniform(1e-4, 4e-3, 300))):
         out, t = step_response(dts)
         expected = (1 - math.exp(-3.0 * t)) * np.array([1.0, 2.0, 0.5])
         assert np.allclose(out, expected, rtol=1e-9), dts[:3]

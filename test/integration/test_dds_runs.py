@@ -22,14 +22,16 @@ def own_domain(monkeypatch, tmp_path):
 @pytest.mark.parametrize("name", ["p1_to_minus45", "estimate_theta_m20"])
 def test_experiment_over_dds(own_domain, name):
     path = scenario_file(name)
-    result, _monitor = run_dds(load_scenario(path), str(path), RunOptions(log_dir=str(own_domain / "logs")))
+    result, _monitor = run_dds(load_scenario(path), str(path),
+                               RunOptions(log_dir=str(own_domain / "logs")))
     logs = own_domain / "logs"
     assert not result["nodes_exited"], {p.name: p.read_text()[-2000:] for p in logs.iterdir()}
     assert not result["object_dropped"]
     assert result["phase"] == "done", result["reason"]
     assert result["estimate_error"]["l_mm"] <= 2.0 and result["estimate_error"]["theta_deg"] <= 1.0
     goal = result["goal"]
-    expected = {k for k, v in (("l_mm", goal["l_m"]), ("theta_deg", goal["theta_deg"])) if v is not None}
+    expected = {k for k, v in (("l_mm", goal["l_m"]), ("theta_deg", goal["theta_deg"]))
+                if v is not None}
     assert set(result["error"]) == expected  # an error for each goal variable, none missing
     for key, bound in (("l_mm", 2.0), ("theta_deg", 1.0)):
         if key in expected:
