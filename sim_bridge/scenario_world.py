@@ -3,8 +3,10 @@ import numpy as np
 
 from prehensile_push.scenarios import Scenario
 
-from .config import MATERIALS, AtiConfig, Material, Perturbation, RodConfig, TableConfig, WorldConfig
-from .world import task_axes
+from .config import (
+    MATERIALS, AtiConfig, Material, Perturbation, RodConfig, TableConfig, WorldConfig,
+)
+from .task_frame import task_axes
 
 def world_config(scenario: Scenario, ati: AtiConfig | None = None) -> WorldConfig:
     """The simulator's world for a scenario; ``ati``: the wrist sensor's defaults (the bridge's

@@ -1,188 +1,45 @@
-"""The PyBullet world of the prehensile-pushing experiments: the scene, the rod, the table,
-perturbations, the sensors and the ground truth, advanced in 1 ms steps.
+"""The PyBullet world of the prehensile-pushing experiments, advanced in 1 ms steps.
 
-Scene (world frame, REP 103: x forward, y left, z up, SI units, quaternions xyzw):
-- the PR2-like left arm + gripper (``arm.py``, ``gripper.py``), base on the floor at the origin;
-- a rigid table (a fixed box) whose top is the surface; the surface frame lies on the table top with
-  +z the surface normal (task ŷ);
-- a capsule rod (``RodConfig``): the rounded tip means the contact point and the rod axis differ only by
-  the tip's radius, not by a corner (MEASURED.md). Its lateral friction is 1 and its spinning/rolling
-  friction 0, the table carries μ_s, the tips μ_g and the torsional coefficient, so each pair gets the
-  coefficient meant for it (Bullet multiplies lateral coefficients per contact). ``frictionAnchor`` is on
-  the table (so the rod's tip sticks on it: without it the tip creeps along with a sideways-moving
-  gripper, MEASURED.md, and P2 does not happen) and on the fingertips (see gripper.py for why not on the
-  rod, and how the tips' anchored contacts are refreshed).
-- squeeze-out (measured, the S failure): a capsule pinched between the two spherical tips is unstable
-  sideways while it slides in the grasp — each tip pushes along the line of centres, so an offset δ of the
-  rod from the tips' line gives 2N·δ/(R_tip + r) outwards, and during the axial slip Coulomb friction
-  resists a sideways motion only with the slip's sideways share. The offset grew by e every 6–8 mm of slide
-  (3.5 mm for PLA; the Coulomb estimate μ_g·(R_tip + r) = 12 mm), independent of N, gripper tilt, gravity
-  and arm compliance; at 1 N the rod tilted and dropped after ≈ 5 cm. Not a solver artefact, but the
-  geometry; the sliding scenarios therefore use a rod of square section where it is held (flat faces to the
-  tips, neutral), with a sphere as its tip (``RodConfig.section``; test_sliding.py). It is a fixed link of
-  the rod, not a child of a compound shape: as a compound child the anchored table contact stick–slipped
-  (f_x ±μ_s·f_y). Set a link's friction in its own changeDynamics call: sent together with the damping
-  arguments it was silently ignored (the tip kept Bullet's 0.5, so the table pair got μ_s/2).
-- the rod–table contact is soft (``TableConfig.contact_stiffness_n_m`` = 5000 N/m, 50 N·s/m): with a rigid
-  contact between a stiff position-servoed arm and a rigid table the contact force chattered between 0
-  and 2f every other step, and a 1 kHz or 100 Hz force loop on it limit-cycled (measured); 5000/50 is
-  smooth. It stands for the compliance the real system has there (rubber fingertips in shear, the
-  cabinet); the rod sinks f/k into the table (0.15 mm at 0.75 N), and ground truth uses the actual contact
-  point, so the truth includes it while an estimator assuming r_y = −y_g sees it as a bias of that size.
-  At the pivoting primitives' f_y ≈ 0.75 N the contact still chattered (present every other step, per-
-  sample wrench std 20–48 N on f_y) with 5000/50: that was not the contact but the arm's emulated
-  Cartesian compliance oscillating through it — a rigid arm gave a still contact (std 1e-12 N) with the
-  same table. Fixed in arm.py (IK seeded from the previous targets, a 50 Hz low-pass on the compliance's
-  force input) and by the quasi-static wrench (sensors.py); measured after: contact fraction 1.000 at
-  θ = −40…40°, per-sample f_y std 0.001–0.006 N. Lowering the table damping (10 N·s/m) alone, or the force
-  low-pass alone, did not remove the arm's jitter; the table parameters stay.
-- the Cartesian controller is compliant (arm.py): 1000 N/m, 20 Hz, critically damped.
-- gravity on (configurable), physics at 1 kHz, ``solver_iterations`` PGS iterations (the stiff grasp
-  needs more than the default 50 to converge its friction impulses). 150 stays: Bullet does not warm-start
-  the spinning-friction rows, so the torsion the grasp can hold in one step grows with the iterations, and
-  lower counts failed measured tests (measured: 50 → break-away torque 0.043 instead of 0.10 N·m at
-  120 N; 75 and 125 → the rod crept 0.9° and 3.3° in 2 s of free-space hold at 45°; 100 → a 20° turn about
-  the grasp axis moved the rod 0.22°). stepSimulation is then ≈ 0.15 ms of the ≈ 0.23 ms a step costs.
+:class:`SimWorld` builds the scene and steps it; the rooms around it:
 
-Cost of a step (measured, 2-core machine, bridge call pattern): 0.44 ms before (numpy on 3-vectors,
-~20 PyBullet queries, IK every step, a changeDynamics per tip per step), 0.23 ms now: the hot path
-(step/_post_step) uses plain floats, one batched getLinkStates (all frames beyond the sensor, with
-velocities) serves the task frame, the wrench, the fingertip frames and the 100 Hz pose outputs, one
-getJointStates serves the arm and the gripper, one getContactPoints the two tips, the IK is skipped while
-its target is still (arm.py), changeDynamics is sent only on change (gripper.py), the Optoforce frames are
-computed only when a sample is due, and per-step results become numpy arrays only when read.
+- ``arm.py``, ``gripper.py``: the PR2-like left arm (compliant Cartesian control) and the
+  parallel gripper with soft fingertips (seed 003);
+- ``rod.py``: the rod (capsule, or square bar with a sphere tip), its placement in the grasp;
+- ``task_frame.py``: the task frame (METHOD.md), built from the gripper each step;
+- ``sensors.py``: the wrist wrench and link-inertia model, the ATI Mini45 and Optoforce models;
+- ``truth.py``: the ground truth (l, θ) from the actual contact;
+- ``floats.py``: the plain-float helpers of the hot path; ``config.py``: every parameter.
 
-Task frame (METHOD.md): ŷ = surface normal, ẑ = grasp axis (the tool frame's y, towards the left finger,
-projected on the surface plane), x̂ = ŷ × ẑ; origin on the surface. r = contact point − gripping point,
-l = |r|, θ = atan2(r_x, −r_y).
+Scene (world frame, REP 103, SI units, quaternions xyzw): the arm's base on the floor at the
+origin; a fixed box table whose top is the surface (+z the normal, task ŷ) with μ_s, a soft
+contact (``TableConfig``) and frictionAnchor, so the rod's tip sticks on it; the rod held by
+the tips. Gravity on, physics at 1 kHz with ``solver_iterations`` PGS iterations (config.py).
 
-Ground truth is defined as the thesis defines the state: by the actual contact point with the table
-while in contact (force-weighted mean of the rod–table contact points), by the rod's lowest point
-otherwise (the capsule's lower cap centre minus its radius along the normal — the point that will touch).
-The axis angle is reported beside it.
-
-Wrist wrench: see sensors.py (quasi-static rod: its table contacts, weight and perturbations with their
-points; the gripper links' weights and low-passed inertia).
-
-Seed 003's viscous spin torque (rod/palm pair) acts about the actual grasp axis (the tool's y); it used the
-task ẑ (the grasp axis projected on the surface), the same thing while the grasp axis is horizontal.
-
-Perturbation: ``Perturbation`` windows apply an external force at the rod's lower tip
-(``applyExternalForce``, world frame), as the manual push of the thesis's section 5.4.1. It acts on the rod
-directly, so it is not part of what the wrist sensor sees except through the rod's reaction.
-
-Grasp settling: the rod is placed at the requested (l, θ) with its axis through the gripping point,
-welded to the world by a temporary constraint while the fingers close on it and the grip builds up, then
-released and left to settle; only then does the clock start (``time_s`` = 0).
+Each step: perturbation windows and one-shot user forces on the rod (at its lower tip, world
+frame, as the manual push of thesis 5.4.1), seed 003's viscous spin torque as a rod/palm pair
+about the grasp axis, the arm's and gripper's 1 kHz loops, stepSimulation, then one query per
+kind (link states, contacts, joint states) serves the task frame, the wrench, the fingertips
+and the outputs. The set-up welds the rod at the requested (l, θ) while the grip builds up,
+releases it and lets it settle; only then does the clock start (``time_s`` = 0).
 """
 import os
-from dataclasses import dataclass
-from itertools import chain
 from typing import List, Tuple
 
 import numpy as np
 import pybullet as p
 
-from prehensile_push.core import contact_vector_from_state, height_map, state_from_contact_vector
+from prehensile_push.core import height_map
 
 from .arm import Arm
 from .config import WorldConfig
 from .gripper import Gripper
-from .sensors import AtiMini45, Optoforce
+from .truth import GroundTruth, ground_truth
+from .rod import Rod
+from .floats import mat as _mat, mul_t as _mulT, rot as _rot
+from .sensors import AtiMini45, Optoforce, WristWrench, payload_wrench
+from .task_frame import gripper_quaternion, task_axes, task_frame_rows  # noqa: F401 (re-exported)
 
 URDF_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "urdf", "pr2_left_arm_gripper.urdf")
-
-
-@dataclass
-class GroundTruth:
-    l_m: float
-    theta_rad: float
-    axis_theta_rad: float
-    in_contact: bool
-    contact_force: np.ndarray  # surface force on the rod in the task frame (f_x, f_y, f_z), N
-    object_dropped: bool
-    contact_point_world: np.ndarray = None
-    contact_force_world: np.ndarray = None
-    r_task: np.ndarray = None  # (r_x, r_y)
-    grasp_angle_rad: float = 0.0  # rod axis angle about the grasp axis relative to the gripper
-    grasp_slide_m: float = 0.0  # rod centre's position along its axis relative to the gripping point
-
-
-def _cross(a, b) -> np.ndarray:
-    # np.cross costs ~50 µs per call on 3-vectors; this is ~1 µs
-    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-
-
-def _rot(q) -> np.ndarray:
-    return np.array(p.getMatrixFromQuaternion(q)).reshape(3, 3)
-
-
-def _mat(q):
-    """Rotation matrix (rows, plain floats) of a unit quaternion xyzw: the hot path avoids numpy."""
-    x, y, z, w = q
-    xx, yy, zz, xy, xz, yz, wx, wy, wz = x * x, y * y, z * z, x * y, x * z, y * z, w * x, w * y, w * z
-    return ((1.0 - 2.0 * (yy + zz), 2.0 * (xy - wz), 2.0 * (xz + wy)),
-            (2.0 * (xy + wz), 1.0 - 2.0 * (xx + zz), 2.0 * (yz - wx)),
-            (2.0 * (xz - wy), 2.0 * (yz + wx), 1.0 - 2.0 * (xx + yy)))
-
-
-def _mulT(R, v):
-    """Rᵀ·v for R given as rows."""
-    return (R[0][0] * v[0] + R[1][0] * v[1] + R[2][0] * v[2],
-            R[0][1] * v[0] + R[1][1] * v[1] + R[2][1] * v[2],
-            R[0][2] * v[0] + R[1][2] * v[1] + R[2][2] * v[2])
-
-
-def _mul(R, v):
-    return (R[0][0] * v[0] + R[0][1] * v[1] + R[0][2] * v[2],
-            R[1][0] * v[0] + R[1][1] * v[1] + R[1][2] * v[2],
-            R[2][0] * v[0] + R[2][1] * v[1] + R[2][2] * v[2])
-
-
-def _cx(a, b):
-    return (a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0])
-
-
-def _quat_from_matrix(R: np.ndarray) -> np.ndarray:
-    # robust conversion (Shepperd)
-    m = R
-    tr = np.trace(m)
-    if tr > 0:
-        s = np.sqrt(tr + 1.0) * 2
-        q = [(m[2, 1] - m[1, 2]) / s, (m[0, 2] - m[2, 0]) / s, (m[1, 0] - m[0, 1]) / s, 0.25 * s]
-    elif m[0, 0] > m[1, 1] and m[0, 0] > m[2, 2]:
-        s = np.sqrt(1.0 + m[0, 0] - m[1, 1] - m[2, 2]) * 2
-        q = [0.25 * s, (m[0, 1] + m[1, 0]) / s, (m[0, 2] + m[2, 0]) / s, (m[2, 1] - m[1, 2]) / s]
-    elif m[1, 1] > m[2, 2]:
-        s = np.sqrt(1.0 + m[1, 1] - m[0, 0] - m[2, 2]) * 2
-        q = [(m[0, 1] + m[1, 0]) / s, 0.25 * s, (m[1, 2] + m[2, 1]) / s, (m[0, 2] - m[2, 0]) / s]
-    else:
-        s = np.sqrt(1.0 + m[2, 2] - m[0, 0] - m[1, 1]) * 2
-        q = [(m[0, 2] + m[2, 0]) / s, (m[1, 2] + m[2, 1]) / s, 0.25 * s, (m[1, 0] - m[0, 1]) / s]
-    q = np.array(q)
-    return q / np.linalg.norm(q)
-
-
-def task_axes(surface_quat, grasp_yaw_rad: float = 0.0) -> np.ndarray:
-    """Columns x̂, ŷ, ẑ of the task frame (world) for a grasp axis at yaw ``grasp_yaw_rad`` in the surface
-    plane (yaw 0: x̂ = surface x, ẑ = −surface y)."""
-    S = _rot(surface_quat)
-    y = S[:, 2]
-    x = np.cos(grasp_yaw_rad) * S[:, 0] + np.sin(grasp_yaw_rad) * S[:, 1]
-    z = _cross(x, y)
-    return np.column_stack([x, y, z])
-
-
-def gripper_quaternion(surface_quat, gripper_vs_normal_rad: float = 0.0, grasp_yaw_rad: float = 0.0) -> np.ndarray:
-    """Tool-frame (gripping point) orientation, xyzw, for a gripper whose approach axis makes the angle
-    ``gripper_vs_normal_rad`` with −(surface normal), tilted about the grasp axis (Table 5.1: 45° for S,
-    0° for P1), grasp axis parallel to the surface. Tool frame (PR2): x = approach, y = grasp axis (task ẑ,
-    towards the left finger), z = x × y. Positive tilt turns the approach axis towards +x̂."""
-    T = task_axes(surface_quat, grasp_yaw_rad)
-    xh, yh, zh = T[:, 0], T[:, 1], T[:, 2]
-    ax = -np.cos(gripper_vs_normal_rad) * yh + np.sin(gripper_vs_normal_rad) * xh
-    R = np.column_stack([ax, zh, _cross(ax, zh)])
-    return _quat_from_matrix(R)
 
 
 class SimWorld:
@@ -214,7 +71,8 @@ class SimWorld:
         vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.4, 0.25, 1], physicsClientId=c)
         self.table = p.createMultiBody(0, col, vis, [tc.center_xy_m[0], tc.center_xy_m[1], tc.height_m / 2],
                                        physicsClientId=c)
-        # frictionAnchor on the table (not the rod): see the module docstring
+        # frictionAnchor on the table, not the rod: without it the tip creeps along with a sideways-moving
+        # gripper and P2 does not happen (MEASURED.md); on the rod see gripper.py
         p.changeDynamics(self.table, -1, lateralFriction=tc.mu_s, spinningFriction=0.0, rollingFriction=0.0,
                          frictionAnchor=int(tc.friction_anchor), physicsClientId=c)
         if tc.contact_stiffness_n_m:
@@ -222,7 +80,6 @@ class SimWorld:
                              contactDamping=tc.contact_damping_n_s_m, physicsClientId=c)
         self.surface_pos = np.array([tc.surface_origin_xy_m[0], tc.surface_origin_xy_m[1], tc.height_m])
         self.surface_quat = np.array([0.0, 0.0, 0.0, 1.0])
-        self.T = task_axes(self.surface_quat, config.grasp_yaw_rad)  # refreshed from the gripper each step
 
         # --- arm + gripper --------------------------------------------------------------------------------
         self.robot = p.loadURDF(URDF_PATH, [0, 0, 0], useFixedBase=True,
@@ -232,8 +89,6 @@ class SimWorld:
         # links beyond the F/T sensor: the sensor's own link frame onwards (palm, fingers, tool and tip frames)
         self.beyond_links = [j for j in range(p.getNumJoints(self.robot, physicsClientId=c)) if j >= self.arm.ft_link]
         self.beyond_mass = np.array([p.getDynamicsInfo(self.robot, j, physicsClientId=c)[0] for j in self.beyond_links])
-        self._beyond_m = [float(m) for m in self.beyond_mass]
-        self._beyond_M = float(sum(self._beyond_m))
         # one batched getLinkStates per step serves every pose the world needs (see _post_step)
         li = {j: k for k, j in enumerate(self.beyond_links)}
         self._i_tool, self._i_ft = li[self.arm.tool_link], li[self.arm.ft_link]
@@ -257,60 +112,18 @@ class SimWorld:
         self.home_quat = gripper_quaternion(self.surface_quat, config.gripper_vs_normal_rad, config.grasp_yaw_rad)
         g0 = np.array([config.initial_x_m, tc.center_xy_m[1], tc.height_m + g_height])
         self.ik_residual = self.arm.reset_to_pose(g0, self.home_quat)
-        self._update_task_frame()
+        self._update_task_frame(tuple(float(v) for v in _rot(self.arm.tool_pose()[1])[:, 1]))
         g_pos, _ = self.arm.tool_pose()
 
         # --- rod ----------------------------------------------------------------------------------------
         rgba = [0.8, 0.6, 0.3, 1] if config.material == "wood" else [0.2, 0.5, 0.9, 1]
-        self.rod_section = rc.section
-        self._tip_link = None  # square section: the link index of the rounded tip
-        self._rod_com_z = 0.0  # centre of mass on the rod axis (rod frame z, from the geometric centre)
-        if rc.section == "square":
-            # a 2r × 2r bar (the base, centred: from the lower sphere's centre to r short of the top end) with
-            # a sphere of radius r as a fixed link at its lower end: the rounded tip. Its faces ±x, ±y (rod
-            # frame) face the tips: _rod_placement puts the rod's y on the grasp axis. Two collision objects,
-            # not a compound shape: with the sphere as an offset child of a compound, the anchored rod–table
-            # contact stick–slipped (f_x ±μ_s·f_y every few steps at θ = −20°, measured), a single shape did not.
-            r, L = rc.radius_m, rc.length_m
-            self._bar_half = (r, r, L / 2.0 - r)
-            self._bar_centre_z = 0.0
-            m_tip = min(self.rod_mass * 0.5, config.material_preset().density_kg_m3 * 2.0 / 3.0 * np.pi * r ** 3)
-            m_bar = self.rod_mass - m_tip
-            self._rod_com_z = -m_tip * (L / 2 - r) / self.rod_mass
-            col = p.createCollisionShape(p.GEOM_BOX, halfExtents=list(self._bar_half), physicsClientId=c)
-            vis = p.createVisualShape(p.GEOM_BOX, halfExtents=list(self._bar_half), rgbaColor=rgba, physicsClientId=c)
-            col_tip = p.createCollisionShape(p.GEOM_SPHERE, radius=r, physicsClientId=c)
-            vis_tip = p.createVisualShape(p.GEOM_SPHERE, radius=r, rgbaColor=rgba, physicsClientId=c)
-            rod_pos, rod_quat = self._rod_placement(g_pos, l0, th0)
-            self.rod = p.createMultiBody(
-                m_bar, col, vis, list(rod_pos), list(rod_quat),
-                linkMasses=[m_tip], linkCollisionShapeIndices=[col_tip], linkVisualShapeIndices=[vis_tip],
-                linkPositions=[[0, 0, -(L / 2 - r)]], linkOrientations=[[0, 0, 0, 1]],
-                linkInertialFramePositions=[[0, 0, 0]], linkInertialFrameOrientations=[[0, 0, 0, 1]],
-                linkParentIndices=[0], linkJointTypes=[p.JOINT_FIXED], linkJointAxis=[[0, 0, 1]],
-                physicsClientId=c)
-            self._tip_link = 0
-        elif rc.section == "round":
-            seg = rc.length_m - 2 * rc.radius_m
-            col = p.createCollisionShape(p.GEOM_CAPSULE, radius=rc.radius_m, height=seg, physicsClientId=c)
-            vis = p.createVisualShape(p.GEOM_CAPSULE, radius=rc.radius_m, length=seg, rgbaColor=rgba,
-                                      physicsClientId=c)
-            rod_pos, rod_quat = self._rod_placement(g_pos, l0, th0)
-            self.rod = p.createMultiBody(self.rod_mass, col, vis, list(rod_pos), list(rod_quat), physicsClientId=c)
-        else:
-            raise ValueError(f"RodConfig.section must be 'square' or 'round', not {rc.section!r}")
-        rod_parts = [-1] if self._tip_link is None else [-1, self._tip_link]
-        p.changeDynamics(self.rod, -1, linearDamping=0.0, angularDamping=0.0, physicsClientId=c)
-        for part in rod_parts:  # (a link's friction is ignored when sent together with the damping)
-            p.changeDynamics(self.rod, part, lateralFriction=1.0, spinningFriction=0.0, rollingFriction=0.0,
-                             physicsClientId=c)
-        di = p.getDynamicsInfo(self.rod, -1, physicsClientId=c)
-        self.rod_inertia_diag = np.array(di[2])
-        # only the fingertips and the table touch the rod
-        for j in range(-1, p.getNumJoints(self.robot, physicsClientId=c)):
-            if j not in self.gripper.finger_links:
-                for part in rod_parts:
-                    p.setCollisionFilterPair(self.robot, self.rod, j, part, 0, physicsClientId=c)
+        self.rod_model = Rod(c, rc, self.rod_mass, config.material_preset().density_kg_m3, rgba, g_pos, l0,
+                             th0, self.T)
+        self.rod, self.rod_section = self.rod_model.body, rc.section
+        self._rod_com_z = self.rod_model.com_z
+        rod_pos, rod_quat = self.rod_model.start_pos, self.rod_model.start_quat
+        self.rod_inertia_diag = self.rod_model.inertia_diag
+        self.rod_model.touch_only(self.robot, self.gripper.finger_links)  # and the table
 
         # --- sensors ------------------------------------------------------------------------------------
         self.ati = AtiMini45(config.ati, self.rng, self.dt_s)
@@ -325,11 +138,7 @@ class SimWorld:
         self.applied_torque = np.zeros(3)
         self.user_force = None  # (force_world, point_world) for the next step only (tests, tools)
         self.user_torque = None
-        self._link_v_prev, self._lv_reset = None, -1  # link velocities of the last step (link inertia)
-        fi = config.ati.inertia_filter_hz
-        self._inertia_on = fi is None or fi > 0.0  # None: unfiltered, 0: no inertia term
-        self._inertia_a = 1.0 if fi is None or fi <= 0.0 else 1.0 - float(np.exp(-2.0 * np.pi * fi * self.dt_s))
-        self._inertia = [0.0] * 6  # filtered inertial wrench of the links beyond the sensor (world, about it)
+        self.wrench = WristWrench(self.beyond_mass, self._g, config.ati.inertia_filter_hz, self.dt_s)
         self._last_tip_normals, self._last_tip_depths = (0.0, 0.0), (0.0, 0.0)
         self._rod_state = None  # (pos, quat) after the last step
         self.rod_inertia = tuple(float(v) for v in self.rod_inertia_diag)
@@ -358,59 +167,18 @@ class SimWorld:
             o.next_t = 0.0
 
     # --- geometry -----------------------------------------------------------------------------------------
-    def _update_task_frame(self) -> None:
-        _, q = self.arm.tool_pose()
-        grasp = _rot(q)[:, 1]
-        n = _rot(self.surface_quat)[:, 2]
-        z = grasp - np.dot(grasp, n) * n
-        z /= np.linalg.norm(z)
-        self.T = np.column_stack([_cross(n, z), n, z])
-
-    def _rod_placement(self, g, l, theta):
-        """Rod centre and orientation so that its lowest point sits at r = l(sinθ, −cosθ) from g and its
-        axis passes through g (lower cap centre = lowest point + radius·ŷ)."""
-        xh, yh = self.T[:, 0], self.T[:, 1]
-        r_x, r_y = contact_vector_from_state(l, theta)
-        r = r_x * xh + r_y * yh
-        a = r + self.rod_radius * yh
-        d = np.linalg.norm(a)
-        u = a / d
-        centre = g + u * (d - (self.rod_length / 2 - self.rod_radius))
-        if self.rod_section == "square":
-            # rod frame: z along the axis (upwards, away from the tip: the sphere link sits at −z), y on the
-            # grasp axis (the bar shows its flat faces to the fingertips), x = y × z
-            zl = -u
-            yl = self.T[:, 2] - np.dot(self.T[:, 2], zl) * zl
-            yl /= np.linalg.norm(yl)
-            return centre, _quat_from_matrix(np.column_stack([_cross(yl, zl), yl, zl]))
-        z = np.array([0.0, 0.0, 1.0])
-        axis = _cross(z, u)
-        s = np.linalg.norm(axis)
-        if s < 1e-9:
-            quat = np.array([0, 0, 0, 1.0]) if u[2] > 0 else np.array([1.0, 0, 0, 0])
-        else:
-            ang = np.arctan2(s, np.dot(z, u))
-            quat = np.concatenate([axis / s * np.sin(ang / 2), [np.cos(ang / 2)]])
-        return centre, quat
+    def _update_task_frame(self, grasp_axis) -> None:
+        """The task frame for the tool's grasp axis (world): ẑ is its projection on the surface."""
+        self._T_rows, self._T_np = task_frame_rows(grasp_axis, self._n_surf), None
 
     def rod_pose(self) -> Tuple[np.ndarray, np.ndarray]:
-        pos, q = p.getBasePositionAndOrientation(self.rod, physicsClientId=self.c)
-        return np.array(pos), np.array(q)
-
-    def _rod_down_axis(self):
-        pos, q = self.rod_pose()
-        u = _rot(q)[:, 2]
-        if np.dot(u, self.T[:, 1]) > 0:
-            u = -u
-        return pos, u
+        return self.rod_model.pose()
 
     def rod_lowest_point(self) -> np.ndarray:
-        pos, u = self._rod_down_axis()
-        return pos + u * (self.rod_length / 2 - self.rod_radius) - self.rod_radius * self.T[:, 1]
+        return self.rod_model.lowest_point(self.T[:, 1])
 
     def rod_tip_point(self) -> np.ndarray:
-        pos, u = self._rod_down_axis()
-        return pos + u * (self.rod_length / 2)
+        return self.rod_model.tip_point(self.T[:, 1])
 
     # --- commands -----------------------------------------------------------------------------------------
     def command_pose(self, position_m: np.ndarray, quaternion_xyzw: np.ndarray) -> None:
@@ -440,11 +208,6 @@ class SimWorld:
         if self._T_np is None:
             self._T_np = np.array(self._T_rows)
         return self._T_np
-
-    @T.setter
-    def T(self, value) -> None:
-        self._T_np = np.asarray(value, float)
-        self._T_rows = None
 
     @property
     def true_wrench_sensor(self) -> Tuple[np.ndarray, np.ndarray]:
@@ -485,24 +248,11 @@ class SimWorld:
         if cps:
             rod_pos, rod_q = self._rod_state
             R = _mat(rod_q)
-            u = (R[0][2], R[1][2], R[2][2])
-            seg = self.rod_length / 2 - self.rod_radius
             ls = self._ls
             geo = []
-            square = self.rod_section == "square"
-            for k in self._i_tipf:
+            for k in self._i_tipf:  # actual normal: tip centre minus the nearest point of the rod's core
                 cen = ls[k][4]
-                d = (cen[0] - rod_pos[0], cen[1] - rod_pos[1], cen[2] - rod_pos[2])
-                if square:  # actual normal: tip centre minus the closest point of the bar (rod frame)
-                    hx, hy, hz = self._bar_half
-                    dl = _mulT(R, d)
-                    dz = dl[2] - self._bar_centre_z
-                    el = (dl[0] - min(max(dl[0], -hx), hx), dl[1] - min(max(dl[1], -hy), hy),
-                          dz - min(max(dz, -hz), hz))
-                    e = _mul(R, el)
-                else:  # actual normal: tip centre minus the closest point of the rod's axis
-                    t = min(max(d[0] * u[0] + d[1] * u[1] + d[2] * u[2], -seg), seg)
-                    e = (d[0] - u[0] * t, d[1] - u[1] * t, d[2] - u[2] * t)
+                e = self.rod_model.core_offset((cen[0] - rod_pos[0], cen[1] - rod_pos[1], cen[2] - rod_pos[2]), R)
                 en = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) ** 0.5 or 1.0
                 geo.append((e[0] / en, e[1] / en, e[2] / en))
             cos_tol = self._cos_normal_tol
@@ -607,21 +357,14 @@ class SimWorld:
         self._post_step(ext, tau_ext)
 
     def _post_step(self, ext, tau_ext) -> None:
-        c, dt = self.c, self.dt_s
+        c = self.c
         rod_pos, rod_q = self._rod_state = p.getBasePositionAndOrientation(self.rod, physicsClientId=c)
         ls = self._ls = p.getLinkStates(self.robot, self.beyond_links, computeLinkVelocity=1,
                                         computeForwardKinematics=1, physicsClientId=c)
         self._ls_reset = self.arm.reset_count
         # task frame from the gripper: ẑ = grasp axis projected on the surface plane
         Rg = _mat(ls[self._i_tool][5])
-        gx, gy, gz = Rg[0][1], Rg[1][1], Rg[2][1]
-        n = self._n_surf
-        dn = gx * n[0] + gy * n[1] + gz * n[2]
-        zx, zy, zz = gx - dn * n[0], gy - dn * n[1], gz - dn * n[2]
-        zn = (zx * zx + zy * zy + zz * zz) ** 0.5
-        zx, zy, zz = zx / zn, zy / zn, zz / zn
-        xx, xy, xz = _cx(n, (zx, zy, zz))
-        self._T_rows, self._T_np = ((xx, n[0], zx), (xy, n[1], zy), (xz, n[2], zz)), None
+        self._update_task_frame((Rg[0][1], Rg[1][1], Rg[2][1]))
 
         normals, tip_forces, tip_points, depths, stale = self._tip_contacts()
         self._last_tip_normals, self._last_tip_depths, self._stale = normals, depths, stale
@@ -631,79 +374,14 @@ class SimWorld:
         grip_table = self._table_contacts_of(self.robot)
         self.table_contacts = [(np.array(pt), np.array(f), lk) for pt, f, lk in rod_table]
 
-        # wrist wrench, quasi-static rod (sensors.py): what the rod exerts on the gripper is the sum of the
-        # other forces on the rod — table contacts, its weight, perturbations — with their moments
-        g = self._g
+        # wrist wrench (sensors.py): the quasi-static rod's loads drive the Cartesian compliance, the
+        # links' weights and inertia are added for the sensor
         s_pos, s_quat = ls[self._i_ft][4], ls[self._i_ft][5]
-        sx, sy, sz = s_pos
-        m_rod = self.rod_mass
-        F = [m_rod * g[0], m_rod * g[1], m_rod * g[2]]
-        rc = rod_pos
-        if self._rod_com_z:
-            Rr, zc = _mat(rod_q), self._rod_com_z
-            rc = (rod_pos[0] + Rr[0][2] * zc, rod_pos[1] + Rr[1][2] * zc, rod_pos[2] + Rr[2][2] * zc)
-        Tq = list(_cx((rc[0] - sx, rc[1] - sy, rc[2] - sz), F))
-        # table contacts on the rod, external pushes, and gripper links touching the table (normally none)
-        for pt, f in chain(((pt, f) for pt, f, _ in rod_table), ext, ((pt, f) for pt, f, _ in grip_table)):
-            F[0] += f[0]
-            F[1] += f[1]
-            F[2] += f[2]
-            mm = _cx((pt[0] - sx, pt[1] - sy, pt[2] - sz), f)
-            Tq[0] += mm[0]
-            Tq[1] += mm[1]
-            Tq[2] += mm[2]
-        Tq[0] += tau_ext[0]
-        Tq[1] += tau_ext[1]
-        Tq[2] += tau_ext[2]
-        self.arm.external_force = (F[0], F[1], F[2])  # drives the Cartesian compliance
-        # weight of each link beyond the sensor at its centre of mass, and its inertia −m_k·a_k (a_k by
-        # differences of the link's own velocity), the inertial part through a first-order low-pass
-        # (``AtiConfig.inertia_filter_hz``): see sensors.py
-        lv_prev = self._link_v_prev
-        first = lv_prev is None or self._lv_reset != self.arm.reset_count
-        inv_dt = 1.0 / dt
-        Fi = [0.0, 0.0, 0.0]
-        Ti = [0.0, 0.0, 0.0]
-        lv = []
-        for k, (mk, st) in enumerate(zip(self._beyond_m, ls)):
-            com, v1 = st[0], st[6]
-            lv.append(v1)
-            r_k = (com[0] - sx, com[1] - sy, com[2] - sz)
-            fk = (mk * g[0], mk * g[1], mk * g[2])
-            mm = _cx(r_k, fk)
-            F[0] += fk[0]
-            F[1] += fk[1]
-            F[2] += fk[2]
-            Tq[0] += mm[0]
-            Tq[1] += mm[1]
-            Tq[2] += mm[2]
-            if not first:
-                v0 = lv_prev[k]
-                fk = (-mk * (v1[0] - v0[0]) * inv_dt, -mk * (v1[1] - v0[1]) * inv_dt, -mk * (v1[2] - v0[2]) * inv_dt)
-                mm = _cx(r_k, fk)
-                Fi[0] += fk[0]
-                Fi[1] += fk[1]
-                Fi[2] += fk[2]
-                Ti[0] += mm[0]
-                Ti[1] += mm[1]
-                Ti[2] += mm[2]
-        self._link_v_prev, self._lv_reset = lv, self.arm.reset_count
-        if self._inertia_on:
-            wi, ai = self._inertia, self._inertia_a
-            if first:
-                wi[:] = [0.0] * 6
-            else:
-                for i in range(3):
-                    wi[i] += ai * (Fi[i] - wi[i])
-                    wi[3 + i] += ai * (Ti[i] - wi[3 + i])
-            F[0] += wi[0]
-            F[1] += wi[1]
-            F[2] += wi[2]
-            Tq[0] += wi[3]
-            Tq[1] += wi[4]
-            Tq[2] += wi[5]
-        Rs = _mat(s_quat)
-        f_s, t_s = _mulT(Rs, F), _mulT(Rs, Tq)
+        F, Tq = self.wrench.rod_load(s_pos, rod_pos, rod_q, self.rod_mass, self._rod_com_z, rod_table, ext,
+                                     grip_table, tau_ext)
+        self.arm.external_force = (F[0], F[1], F[2])
+        self.wrench.add_links(F, Tq, s_pos, ls, self.arm.reset_count)
+        f_s, t_s = self.wrench.in_sensor_frame(F, Tq, s_quat)
         self._true_wrench = (f_s, t_s)
         self.raw = self.ati.update_floats(f_s, t_s)
         # fingertips (100 Hz): force of the object on each dome, in the dome's frame
@@ -731,20 +409,18 @@ class SimWorld:
         return self._link_pose(self._i_ft)
 
     def payload_wrench(self, include_rod: bool = True) -> Tuple[np.ndarray, np.ndarray]:
-        """Static weight wrench of the gripper (and the rod at its current pose) in the sensor frame: what an
-        ideal Kubus-style compensation subtracts. For tests; controllers estimate it from static poses."""
+        """Static weight wrench of the gripper (and the rod at its pose) in the sensor frame.
+
+        What an ideal Kubus-style compensation subtracts. For tests; controllers estimate it from
+        static poses.
+        """
         s_pos, s_quat = self.wrist_sensor_pose()
-        F, T = np.zeros(3), np.zeros(3)
         states = p.getLinkStates(self.robot, self.beyond_links, physicsClientId=self.c)
         items = [(m, np.array(st[0])) for m, st in zip(self.beyond_mass, states)]
         if include_rod:
             pos, q = self.rod_pose()
             items.append((self.rod_mass, pos + _rot(q)[:, 2] * self._rod_com_z))
-        for m, com in items:
-            F += m * self.gravity
-            T += _cross(com - s_pos, m * self.gravity)
-        Rs = _rot(s_quat)
-        return Rs.T @ F, Rs.T @ T
+        return payload_wrench(items, s_pos, s_quat, self.gravity)
 
     def fingertip_forces(self) -> Tuple[np.ndarray, np.ndarray]:
         return self.opto[0].last.copy(), self.opto[1].last.copy()
@@ -779,32 +455,7 @@ class SimWorld:
 
     def ground_truth(self) -> GroundTruth:
         g, gq = self.gripping_point_pose()
-        Fw = np.zeros(3)
-        P = np.zeros(3)
-        n_sum = 0.0
-        for pt, f, _ in self.table_contacts:
-            n = max(float(np.dot(f, self.T[:, 1])), 0.0)
-            Fw += f
-            P += n * pt
-            n_sum += n
-        in_contact = n_sum > 1e-4
-        cp = P / n_sum if in_contact else self.rod_lowest_point()
-        r = cp - g
-        rx, ry = float(np.dot(r, self.T[:, 0])), float(np.dot(r, self.T[:, 1]))
-        pos, u = self._rod_down_axis()
-        ax = float(np.arctan2(np.dot(u, self.T[:, 0]), -np.dot(u, self.T[:, 1])))
-        # rod relative to the gripper: angle about the grasp axis and slide along the axis
-        Rg = _rot(gq)
-        ug = Rg.T @ u  # rod axis in the tool frame (x approach, z = x × grasp)
-        grasp_angle = float(np.arctan2(ug[2], ug[0]))
-        slide = float(np.dot(pos - g, u))
-        l_true, theta_true = state_from_contact_vector(rx, ry)
-        return GroundTruth(
-            l_m=l_true, theta_rad=theta_true, axis_theta_rad=ax,
-            in_contact=bool(in_contact), contact_force=self.T.T @ Fw,
-            object_dropped=bool(self.no_grasp_steps > 50 or np.linalg.norm(pos - g) > self.rod_length),
-            contact_point_world=cp, contact_force_world=Fw, r_task=np.array([rx, ry]),
-            grasp_angle_rad=grasp_angle, grasp_slide_m=slide)
+        return ground_truth(self.table_contacts, self.T, g, gq, self.rod_model, self.no_grasp_steps)
 
     def save_camera_png(self, path: str, width: int = 640, height: int = 480) -> None:
         """A headless frame (TinyRenderer) looking at the grasp from the side of the task plane."""

@@ -37,10 +37,13 @@ from .primitives import (
     friction_cone_rad,
     goal_height,
     p1_torque_margin_nm,
+    p1_raises,
     p2_torque_margin_nm,
     plan_primitives,
+    plan_single,
     process_model_for,
     sideways_velocity,
+    slide_shortens,
 )
 from .quaternion import (
     matrix_to_quat,
@@ -54,8 +57,10 @@ from .quaternion import (
 from .wrench_filter import WrenchLowPass, WrenchLowPassParams
 
 __all__ = [
-    "AdmittanceController", "AdmittanceOutput", "AdmittanceParams", "equilibrium_velocity", "speed_ratio",
-    "ContactEstimate", "ContactEstimator", "EstimatorParams", "ProcessModel", "virtual_measurement",
+    "AdmittanceController", "AdmittanceOutput", "AdmittanceParams", "equilibrium_velocity",
+    "speed_ratio",
+    "ContactEstimate", "ContactEstimator", "EstimatorParams", "ProcessModel",
+    "virtual_measurement",
     "PlanarWrench", "TaskFrame", "torque_at_gripping_point",
     "FrictionFit", "fit_friction",
     "STANDARD_GRAVITY_W", "FTCalibration", "calibrate",
@@ -65,7 +70,8 @@ __all__ = [
     "P12Switch", "Plan", "PlanStep", "Primitive", "PrimitiveParams", "Progress", "TorsionLimit",
     "Unreachable", "beyond_friction_cone", "check_progress", "default_params", "friction_cone_rad",
     "goal_height", "p1_torque_margin_nm",
-    "p2_torque_margin_nm", "plan_primitives", "process_model_for", "sideways_velocity",
+    "p1_raises", "p2_torque_margin_nm", "plan_primitives", "plan_single", "process_model_for",
+    "sideways_velocity", "slide_shortens",
     "matrix_to_quat", "quat_conjugate", "quat_from_axis_angle", "quat_multiply", "quat_normalize",
     "quat_rotate", "quat_to_matrix",
     "WrenchLowPass", "WrenchLowPassParams",
