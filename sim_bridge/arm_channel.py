@@ -96,8 +96,11 @@ class ArmChannel:
 
     # -- publishing --------------------------------------------------------------------------
     def published_surface_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """The surface pose as the robot's calibration has it: the truth, off by the scenario's
-        ``surface.calibration_error`` (height along the normal, tilt about the surface's x̂)."""
+        """Return the surface pose as the robot's calibration has it.
+
+        The truth, off by the scenario's ``surface.calibration_error`` (height along the normal,
+        tilt about the surface's x̂).
+        """
         position, quat = self.world.surface_pose()
         height_m, tilt_rad = self.surface_error
         rotation = quat_to_matrix(quat)

@@ -9,8 +9,11 @@ from .config import (
 from .task_frame import task_axes
 
 def world_config(scenario: Scenario, ati: AtiConfig | None = None) -> WorldConfig:
-    """The simulator's world for a scenario; ``ati``: the wrist sensor's defaults (the bridge's
-    parameters), which the scenario's ``sensor`` settings override."""
+    """Build the simulator's world for a scenario.
+
+    ``ati``: the wrist sensor's defaults (the bridge's parameters), which the scenario's
+    ``sensor`` settings override.
+    """
     material = scenario.material
     if material.preset is not None:
         material_name = material.preset
@@ -43,7 +46,7 @@ def world_config(scenario: Scenario, ati: AtiConfig | None = None) -> WorldConfi
 
 
 def apply_sensor_settings(config: WorldConfig, scenario: Scenario) -> None:
-    """The scenario's sensor error sources over the simulator's defaults (None keeps a default)."""
+    """Apply the scenario's sensor error sources over the defaults (None keeps a default)."""
     s, ati = scenario.sensor, config.ati
     if s.drift_sigma_force_n is not None:
         ati.drift_sigma_force_n = s.drift_sigma_force_n
