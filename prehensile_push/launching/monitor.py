@@ -64,6 +64,9 @@ class RunMonitor(ros.Node):
         sub(ros.Float64, "gripper/force_command", self.on_grip, 10)
         sub(ros.PoseStamped, "surface/pose", self.on_surface, ros.qos_profile_latched)
         sub(ros.PoseStamped, "arm/pose_command", self.on_pose_command, 10)
+        self.surface_mu_estimate = math.nan  # the planner's online fit (NaN: never slid)
+        sub(ros.Float64, "surface/mu_estimate",
+            lambda m: setattr(self, "surface_mu_estimate", float(m.data)), 10)
         self.surface = None
         self.min_commanded_clearance_m = math.inf
         for node, (topic, msg_type) in RATE_TOPICS.items():

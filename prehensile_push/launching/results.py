@@ -46,6 +46,10 @@ def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) ->
         "wall_time_s": round(wall_s, 2),
         "real_time_factor": round(monitor.now_s() / wall_s, 2) if wall_s > 0 else None,
         "object_dropped": bool(monitor.dropped),
+        # the planner's own fit (NaN → None: the tip never slid), next to the table's true μ_s
+        "surface_mu_estimate": None if math.isnan(getattr(monitor, "surface_mu_estimate", math.nan))
+        else round(monitor.surface_mu_estimate, 4),
+        "surface_mu_true": scenario.surface_mu,
         "max_grip_n": max(grips) if grips else None,
         "min_grip_n": min(grips) if grips else None,
         "min_commanded_clearance_m": None if math.isinf(monitor.min_commanded_clearance_m)

@@ -43,7 +43,8 @@ def scenario_parameters(scenario: Scenario, scenario_path: str, options: RunOpti
     params = {
         "sim_bridge": {"scenario": scenario_path, "seed": seed, "gui": options.gui,
                        "camera_dir": options.camera_dir},
-        "trajectory_planner": {"primitive": scenario.primitive, "surface_mu": scenario.surface_mu,
+        # no physical truth (μ_s, l, θ, material) reaches a node: only the task and its bounds
+        "trajectory_planner": {"primitive": scenario.primitive,
                                "tolerance_l_m": scenario.tolerance_l_m,
                                "tolerance_theta_deg": math.degrees(scenario.tolerance_theta_rad),
                                "timeout_s": scenario.timeout_s},

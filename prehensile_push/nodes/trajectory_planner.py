@@ -2,6 +2,7 @@
 
     in   /object/state            geometry_msgs/PoseWithCovarianceStamped  the estimate
          /arm/pose, /surface/pose geometry_msgs/PoseStamped
+         /object/contact_wrench   geometry_msgs/WrenchStamped  (f_x, f_y) [N] for the μ_s fit
          /task/goal               geometry_msgs/PoseStamped (grasp_task convention, latched):
                                   l_d = |position| (NaN position: l free), θ_d = rotation about ẑ
                                   (NaN quaternion: θ free)
@@ -9,6 +10,8 @@
          /planner/twist_desired   geometry_msgs/TwistStamped  task frame: (ẋ_d, ẏ_d) [m/s]
          /planner/wrench_desired  geometry_msgs/WrenchStamped task frame: force.y = f_d,y [N]
          /task/status             std_msgs/String, latched: JSON {phase, primitive, step, goal, reason, ...}
+         /surface/mu_estimate     std_msgs/Float64  μ_s fitted from the tip's slides (NaN until it
+                                  has slid; 1 Hz), the value planned with (core OnlineFriction)
 
 The phases, the plan and the stop rules are the core's task plan (core/task_plan.py); this
 node feeds it the estimate and the gripping point's height and publishes its set points.
@@ -20,6 +23,7 @@ import numpy as np
 
 import prehensile_push.ros as ros
 from prehensile_push.core import matrix_to_quat
+from prehensile_push.core.friction import OnlineFriction
 from prehensile_push.core.task_plan import (
     DONE, FAILED, PRIMITIVE_CHOICES, TaskPlan, TaskPlanParams,
 )
@@ -40,7 +44,8 @@ PARAMS = [
     Param("sigma_threshold_m2", 5e-6, "estimation has converged when σ of r̂_x is below this [m²]", 1e-12, 1.0),
     Param("min_estimation_s", 2.0, "estimate at least this long in contact before moving [s]", 0.0, 60.0),
     Param("min_clearance_m", 0.02, "stop (failed) when the gripping point comes this close to the surface [m]", 0.0, 0.5),
-    Param("surface_mu", 0.21, "surface friction μ_s used to plan (thesis 5.3.3) [-]", 0.0, 2.0),
+    Param("surface_mu_prior", 0.21, "surface friction μ_s assumed until the tip has slid "
+          "(then fitted online, thesis 5.3.3; 0.21: the thesis's table) [-]", 0.0, 2.0),
     Param("tolerance_l_m", 0.002, "goal reached when |l̂ − l_d| is below this [m]", 1e-5, 0.1),
     Param("tolerance_theta_deg", 1.0, "goal reached when |θ̂ − θ_d| is below this [deg]", 0.01, 30.0),
     Param("stop_tolerance_l_m", 0.0005, "stop S when |l̂ − l_d| is below this [m] (tighter than the goal's tolerance: the estimate has noise)", 1e-6, 0.1),
@@ -68,6 +73,8 @@ class TrajectoryPlannerNode(ros.Node):
             goal = (self.p["goal_l_m"] if math.isfinite(self.p["goal_l_m"]) else None,
                     math.radians(self.p["goal_theta_deg"]) if math.isfinite(self.p["goal_theta_deg"]) else None)
         self.task = TaskPlan(goal)
+        self.friction = OnlineFriction(self.p["surface_mu_prior"])
+        self.contact_wrench = None
         self.x_d = self.z_d = None
         self.orientation = None
         self.last_status = ""
@@ -82,6 +89,10 @@ class TrajectoryPlannerNode(ros.Node):
         self.create_subscription(ros.PoseStamped, "surface/pose", self.geometry.on_surface,
                                  ros.qos_profile_latched)
         self.create_subscription(ros.PoseStamped, "task/goal", self.on_goal, ros.qos_profile_latched)
+        self.create_subscription(ros.WrenchStamped, "object/contact_wrench",
+                                 lambda m: setattr(self, "contact_wrench", m), 10)
+        self.mu_pub = self.create_publisher(ros.Float64, "surface/mu_estimate", 10)
+        self.create_timer(1.0, self._publish_mu)
         self.create_timer(self.period_s, self.tick)
         self._publish_status()
 
@@ -95,7 +106,7 @@ class TrajectoryPlannerNode(ros.Node):
         return TaskPlanParams(
             primitive=p["primitive"], estimation_primitive=p["estimation_primitive"],
             sigma_threshold_m2=p["sigma_threshold_m2"], min_estimation_s=p["min_estimation_s"],
-            min_clearance_m=p["min_clearance_m"], surface_mu=p["surface_mu"],
+            min_clearance_m=p["min_clearance_m"], surface_mu=self.friction.mu_for_planning,
             tolerance_l_m=p["tolerance_l_m"], tolerance_theta_rad=math.radians(p["tolerance_theta_deg"]),
             stop_tolerance_l_m=p["stop_tolerance_l_m"],
             stop_tolerance_theta_rad=math.radians(p["stop_tolerance_theta_deg"]),
@@ -122,6 +133,23 @@ class TrajectoryPlannerNode(ros.Node):
         if not estimate.finite:
             return None
         return estimate.l_m, estimate.theta_rad, float(estimate.variance_m2)
+
+    def _feed_friction(self, fresh: bool) -> None:
+        """The contact point along the surface and the contact force, to the μ_s fit."""
+        if not fresh or self.estimate is None or self.contact_wrench is None:
+            self.friction.update(self.period_s, math.nan, math.nan, math.nan)
+            return
+        estimate = decode_object_state(self.estimate)
+        contact_x = float(self.geometry.gripper_in_task()[0]) + estimate.r_x_m
+        force = self.contact_wrench.wrench.force
+        self.friction.update(self.period_s, contact_x, force.x, force.y)
+
+    def _publish_mu(self) -> None:
+        fit = self.friction.fit
+        self.mu_pub.publish(ros.Float64(data=fit.mu_s if fit is not None else math.nan))
+        self.diagnostics.values["surface μ_s planned with"] = round(
+            self.friction.mu_for_planning, 4)
+        self.diagnostics.values["μ_s sliding samples"] = self.friction.sliding_samples
 
     # -- outputs -----------------------------------------------------------------------------
     def _publish_status(self, params: TaskPlanParams | None = None, **extra) -> None:
@@ -175,6 +203,7 @@ class TrajectoryPlannerNode(ros.Node):
             gripper_t = self.geometry.gripper_in_task()
             self.x_d, self.z_d = float(gripper_t[0]), float(gripper_t[2])
             self.orientation = matrix_to_quat(self.geometry.gripper_rotation_w)
+        self._feed_friction(fresh)
         params = self._plan_params()
         before = self.task.phase
         height = float(self.geometry.gripper_in_task()[1])
