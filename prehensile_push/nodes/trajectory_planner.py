@@ -44,6 +44,11 @@ PARAMS = [
     Param("sigma_threshold_m2", 5e-6, "estimation has converged when σ of r̂_x is below this [m²]", 1e-12, 1.0),
     Param("min_estimation_s", 2.0, "estimate at least this long in contact before moving [s]", 0.0, 60.0),
     Param("min_clearance_m", 0.02, "stop (failed) when the gripping point comes this close to the surface [m]", 0.0, 0.5),
+    Param("retare_before_contact", True, "ask ft_compensator to re-tare (~/retare) before the "
+          "task touches the surface, as practitioners do (the thesis blames F/T bias and drift "
+          "for its estimation errors, 6.1)", live=False),
+    Param("retare_timeout_s", 10.0, "give up waiting for the re-tare after this and go on "
+          "(the start-up calibration must finish first) [s]", 0.1, 60.0),
     Param("surface_mu_prior", 0.21, "surface friction μ_s assumed until the tip has slid "
           "(then fitted online, thesis 5.3.3; 0.21: the thesis's table) [-]", 0.0, 2.0),
     Param("tolerance_l_m", 0.002, "goal reached when |l̂ − l_d| is below this [m]", 1e-5, 0.1),
@@ -74,6 +79,9 @@ class TrajectoryPlannerNode(ros.Node):
                     math.radians(self.p["goal_theta_deg"]) if math.isfinite(self.p["goal_theta_deg"]) else None)
         self.task = TaskPlan(goal)
         self.friction = OnlineFriction(self.p["surface_mu_prior"])
+        # re-tare before contact: None (not asked yet), a (future, asked at [ns]) pair, or True
+        self.tare: object = None if self.p["retare_before_contact"] else True
+        self.retare_client = self.create_client(ros.Trigger, "ft_compensator/retare")
         self.contact_wrench = None
         self.x_d = self.z_d = None
         self.orientation = None
@@ -151,6 +159,32 @@ class TrajectoryPlannerNode(ros.Node):
             self.friction.mu_for_planning, 4)
         self.diagnostics.values["μ_s sliding samples"] = self.friction.sliding_samples
 
+    def _tared(self, now_ns: int) -> bool:
+        """Ask the compensator for a re-tare once the goal is known; true when it is done.
+
+        The rod is still above the table then (the task has not started). The compensator
+        averages for its calibration_average_s; we wait that long after its reply, plus a margin.
+        """
+        if self.tare is None:
+            self.tare = (self.retare_client.call_async(ros.Trigger.Request()), now_ns, now_ns)
+            return False
+        future, asked_ns, first_ns = self.tare
+        waited_s = (now_ns - asked_ns) * 1e-9
+        if future.done() and not future.result().success and waited_s >= 0.2:
+            # not calibrated yet (its start-up calibration runs): ask again
+            self.tare = (self.retare_client.call_async(ros.Trigger.Request()), now_ns, first_ns)
+            return False
+        if future.done() and waited_s >= 0.5:
+            self.get_logger().info(f"re-tare before contact: {future.result().message}")
+            self.tare = True
+            return True
+        if (now_ns - first_ns) * 1e-9 > self.p["retare_timeout_s"]:
+            self.get_logger().warning("no re-tare reply from ft_compensator/retare: going on "
+                                      "with the start-up calibration")
+            self.tare = True
+            return True
+        return False
+
     # -- outputs -----------------------------------------------------------------------------
     def _publish_status(self, params: TaskPlanParams | None = None, **extra) -> None:
         task = self.task
@@ -204,6 +238,10 @@ class TrajectoryPlannerNode(ros.Node):
             self.x_d, self.z_d = float(gripper_t[0]), float(gripper_t[2])
             self.orientation = matrix_to_quat(self.geometry.gripper_rotation_w)
         self._feed_friction(fresh)
+        if self.tare is not True and (self.task.goal is not None or self.p["primitive"] == "none") \
+                and not self._tared(now):
+            self._publish_set_points(0.0, 0.0, 0.0)
+            return self._publish_status(waiting_for="re-tare of the F/T sensor")
         params = self._plan_params()
         before = self.task.phase
         height = float(self.geometry.gripper_in_task()[1])
