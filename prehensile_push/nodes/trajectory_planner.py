@@ -143,7 +143,7 @@ class TrajectoryPlannerNode(ros.Node):
         return estimate.l_m, estimate.theta_rad, float(estimate.variance_m2)
 
     def _feed_friction(self, fresh: bool) -> None:
-        """The contact point along the surface and the contact force, to the μ_s fit."""
+        """Feed the contact point along the surface and the contact force to the μ_s fit."""
         if not fresh or self.estimate is None or self.contact_wrench is None:
             self.friction.update(self.period_s, math.nan, math.nan, math.nan)
             return

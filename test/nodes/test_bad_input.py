@@ -130,7 +130,9 @@ def test_planner_refuses_an_unreachable_goal_with_the_reason(ctx):
     robot = FakeRobot(ctx, height_m=0.11)
     TrajectoryPlannerNode(context=ctx, use_global_arguments=False,
                           cli_args=SIM + ["-p", "primitive:=P1", "-p", "goal_theta_deg:=30.0",
-                                          "-p", "min_estimation_s:=0.1"])
+                                          "-p", "min_estimation_s:=0.1",
+                                          # no compensator here to re-tare
+                                          "-p", "retare_before_contact:=false"])
     estimate = robot.create_publisher(ros.PoseWithCovarianceStamped, "/object/state", 10)
 
     def send_estimate():  # a converged estimate at θ = −45°
