@@ -46,6 +46,9 @@ class TaskPlanParams:
     settle_s: float = 1.0
     stall_timeout_s: float = 8.0
     timeout_s: float = 120.0
+    #: False: no stop on the estimate (reached / overshoot / stall): the grasp PI alone must
+    #: brake the pivot at the goal (the thesis's claim); the task ends on its timeout
+    stop_on_estimate: bool = True
 
     def __post_init__(self) -> None:
         if self.primitive not in PRIMITIVE_CHOICES:
@@ -198,6 +201,8 @@ class TaskPlan:
     def _execute(self, now_ns: int, params: TaskPlanParams, l_hat: float,
                  theta_hat: float) -> SetPoint:
         step = self.plan[self.step_index]
+        if not params.stop_on_estimate:
+            return self._command(step, params, theta_hat)
         progress = self._progress(step, l_hat, theta_hat, now_ns, params)
         while progress is Progress.REACHED:  # on to the next step not yet reached
             self.step_index += 1
@@ -217,6 +222,10 @@ class TaskPlan:
         elif (now_ns - self._progress_ref[1]) * 1e-9 > params.stall_timeout_s:
             return self._end(FAILED, f"stalled: {step.primitive.value} made no progress for "
                                      f"{params.stall_timeout_s:.0f} s")
+        return self._command(step, params, theta_hat)
+
+    def _command(self, step: PlanStep, params: TaskPlanParams, theta_hat: float) -> SetPoint:
+        """The running step's set point (Table 5.1; P1+2's switch; P2's sideways speed)."""
         primitive = default_params(step.primitive)
         x_dot_d = 0.0
         if self.switch is not None:

@@ -49,6 +49,8 @@ PARAMS = [
           "for its estimation errors, 6.1)", live=False),
     Param("retare_timeout_s", 10.0, "give up waiting for the re-tare after this and go on "
           "(the start-up calibration must finish first) [s]", 0.1, 60.0),
+    Param("stop_on_estimate", True, "end the task when the estimate reaches the goal (false: "
+          "hold only on the timeout; the grasp PI alone must stop the pivot at θ_d)"),
     Param("surface_mu_prior", 0.21, "surface friction μ_s assumed until the tip has slid "
           "(then fitted online, thesis 5.3.3; 0.21: the thesis's table) [-]", 0.0, 2.0),
     Param("tolerance_l_m", 0.002, "goal reached when |l̂ − l_d| is below this [m]", 1e-5, 0.1),
@@ -118,7 +120,8 @@ class TrajectoryPlannerNode(ros.Node):
             tolerance_l_m=p["tolerance_l_m"], tolerance_theta_rad=math.radians(p["tolerance_theta_deg"]),
             stop_tolerance_l_m=p["stop_tolerance_l_m"],
             stop_tolerance_theta_rad=math.radians(p["stop_tolerance_theta_deg"]),
-            settle_s=p["settle_s"], stall_timeout_s=p["stall_timeout_s"], timeout_s=p["timeout_s"])
+            settle_s=p["settle_s"], stall_timeout_s=p["stall_timeout_s"], timeout_s=p["timeout_s"],
+            stop_on_estimate=p["stop_on_estimate"])
 
     # -- inputs ------------------------------------------------------------------------------
     def on_estimate(self, message) -> None:

@@ -168,3 +168,27 @@ def test_params_refuse_unknown_primitives():
         TaskPlanParams(primitive="P3")
     with pytest.raises(ValueError, match="estimation_primitive"):
         TaskPlanParams(estimation_primitive="auto")
+
+
+def test_without_the_estimate_stop_the_plan_runs_past_the_goal_until_its_timeout():
+    """stop_on_estimate=False: reaching θ_d on the estimate ends nothing; the timeout does."""
+    import math as _math
+    from prehensile_push.core.task_plan import TaskPlan, TaskPlanParams
+    params = TaskPlanParams(primitive="P1", min_estimation_s=0.0, stop_on_estimate=False,
+                            timeout_s=5.0)
+    plan = TaskPlan((None, _math.radians(-45.0)))
+    state = (0.156, _math.radians(-5.0), 1e-9)  # P1 turns θ further from 0 on its side
+    t = 0
+    for _ in range(50):  # converge the estimation, start executing
+        plan.update(t, params, state, True, 0.15)
+        t += 10_000_000
+    assert plan.phase == "executing"
+    at_goal = (0.156, _math.radians(-45.0), 1e-9)
+    for _ in range(100):
+        out = plan.update(t, params, at_goal, True, 0.12)
+        t += 10_000_000
+    assert plan.phase == "executing" and out.y_dot_d_m_per_s < 0.0  # still pivoting
+    while t < 6_000_000_000:
+        plan.update(t, params, at_goal, True, 0.12)
+        t += 10_000_000
+    assert plan.phase == "failed" and "timeout" in plan.reason
