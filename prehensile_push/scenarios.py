@@ -8,9 +8,14 @@
     primitive: P1+2                               # S | P1 | P2 | P1+2 | auto | none
     perturbations:                                # optional; force on the rod tip, task frame
       - {t_s: 6.0, duration_s: 0.5, force_n: [1.0, 0.0, 0.0]}
+      - {at_progress: 0.5, duration_s: 0.5, force_n: [1.0, 0.0, 0.0]}  # or by progress (below)
     tolerances: {l_mm: 2.0, theta_deg: 1.0}       # optional; success bounds
     seed: 1
     timeout_s: 40
+
+A perturbation starts at ``t_s`` (sim time) or, with ``at_progress`` instead, when the true state has
+gone that fraction of the way from the initial state to the goal (θ if the goal sets θ, else l): the
+simulator triggers it from the ground truth it owns (sim_bridge/node.py); nothing else sees it.
 
 Degrees only here, at the user's edge; everything inside is SI (radians).
 """
@@ -41,9 +46,10 @@ class Material:
 
 @dataclass(frozen=True)
 class Perturbation:
-    t_s: float
+    t_s: float | None  # None: triggered by progress (at_progress)
     duration_s: float
     force_n: tuple[float, float, float]  # task frame: x̂ along the surface, ŷ its normal, ẑ grasp axis
+    at_progress: float | None = None  # fraction of the way initial → goal that triggers it
 
 
 @dataclass(frozen=True)
@@ -78,8 +84,9 @@ class Scenario:
             "goal": {"l_m": self.goal_l_m,
                      "theta_deg": None if self.goal_theta_rad is None else math.degrees(self.goal_theta_rad)},
             "primitive": self.primitive,
-            "perturbations": [{"t_s": p.t_s, "duration_s": p.duration_s, "force_n": list(p.force_n)}
-                              for p in self.perturbations],
+            "perturbations": [
+                {**({"t_s": p.t_s} if p.at_progress is None else {"at_progress": p.at_progress}),
+                 "duration_s": p.duration_s, "force_n": list(p.force_n)} for p in self.perturbations],
             "tolerances": {"l_mm": self.tolerance_l_m * 1e3,
                            "theta_deg": math.degrees(self.tolerance_theta_rad)},
             "seed": self.seed,
@@ -151,12 +158,18 @@ def parse_scenario(document: Any, source: str = "<scenario>") -> Scenario:
     perturbations = []
     for i, p in enumerate(raw_perturbations):
         where = w(f"perturbations[{i}]")
-        p = _mapping(where, p, {"t_s", "duration_s", "force_n"})
+        p = _mapping(where, p, {"t_s", "at_progress", "duration_s", "force_n"})
         force = p.get("force_n")
         if not (isinstance(force, list) and len(force) == 3):
             raise ScenarioError(f"{where}.force_n: expected [fx, fy, fz] in N")
+        if ("t_s" in p) == ("at_progress" in p):
+            raise ScenarioError(f"{where}: give exactly one of t_s [s] and at_progress [fraction]")
+        if "at_progress" in p and th_d is None and l_d is None:
+            raise ScenarioError(f"{where}.at_progress: needs a goal (progress is measured towards it)")
         perturbations.append(Perturbation(
-            t_s=_number(f"{where}.t_s", p.get("t_s"), 0.0, 3600.0, "s"),
+            t_s=None if "t_s" not in p else _number(f"{where}.t_s", p.get("t_s"), 0.0, 3600.0, "s"),
+            at_progress=None if "at_progress" not in p
+            else _number(f"{where}.at_progress", p.get("at_progress"), 0.0, 1.0, ""),
             duration_s=_number(f"{where}.duration_s", p.get("duration_s"), 0.0, 60.0, "s"),
             force_n=tuple(_number(f"{where}.force_n", f, -20.0, 20.0, "N") for f in force)))
     tol = _mapping(w("tolerances"), top.get("tolerances"), {"l_mm", "theta_deg"})

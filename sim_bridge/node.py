@@ -51,6 +51,8 @@ PARAMS = [
     Param("ati_drift_force_n", 0.005, "ATI slow drift, stationary σ of the force [N]", 0.0, 10.0, live=False),
     Param("ati_drift_torque_nm", 0.0002, "ATI slow drift, stationary σ of the torque [N·m]", 0.0, 1.0, live=False),
     Param("ati_drift_tau_s", 60.0, "ATI drift correlation time [s]", 0.1, 1e5, live=False),
+    Param("grip_friction_scale", 1.0, "× the material's fingertip friction (μ_g and the torsional μ_t): "
+          "a trial's friction draw (prehensile-push evaluate)", 0.1, 10.0, live=False),
     Param("arms", "", "comma-separated arm namespaces, each its own world and topics under "
           "<arm>/… (e.g. 'left_arm,right_arm'; '' = one arm in the node's namespace)",
           live=False),
@@ -74,6 +76,12 @@ class SimBridgeNode(ros.Node):
         except ScenarioError as exc:
             raise ros.ParameterError(f"node 'sim_bridge', parameter 'scenario': {exc}") from None
         config = world_config(self.scenario)
+        if self.p["grip_friction_scale"] != 1.0:
+            from .config import MATERIALS
+            base, k = config.material_preset(), self.p["grip_friction_scale"]
+            config.material = f"{config.material}*{k:g}"
+            MATERIALS[config.material] = replace(base, tip_mu_g=base.tip_mu_g * k,
+                                                 torsion_coeff=base.torsion_coeff * k)
         if self.p["seed"] >= 0:
             config.seed = self.p["seed"]
         ati = config.ati
@@ -88,10 +96,13 @@ class SimBridgeNode(ros.Node):
             raise ros.ParameterError(f"node 'sim_bridge', parameter 'arms': {self.p['arms']!r} "
                                      "must be distinct names of letters, digits and '_'")
         self.arms = []
+        from .scenario_world import ProgressTriggers
+        self.triggers = []  # per arm: the perturbations started by progress (scenario at_progress)
         for index, arm in enumerate(arms):
             arm_config = config if index == 0 else replace(config, seed=config.seed + index)
             world = SimWorld(arm_config, gui=self.p["gui"] and index == 0)
             self.arms.append(ArmChannel(self, world, arm))
+            self.triggers.append(ProgressTriggers(self.scenario))
         self.world = self.arms[0].world  # the first arm's world: camera, clock, GUI
         self.step_count = 0
         self.clock_msg = ros.ClockMsg()
@@ -147,12 +158,20 @@ class SimBridgeNode(ros.Node):
         self.diagnostics.count("physics step")
         stamp = self._stamp()
         if self.step_count % 10 == 0:
+            self._progress_triggers()
             dropped = [arm.arm or "the" for arm in self.arms if arm.publish_100hz(stamp)]
             if dropped and self.diagnostics.level != ERROR:
                 self.diagnostics.set_state(ERROR, f"{', '.join(dropped)} rod was dropped")
         self.clock_msg.clock = stamp
         self.clock_pub.publish(self.clock_msg)  # after the data of this instant
         self._housekeeping()
+
+    def _progress_triggers(self) -> None:
+        for arm, triggers in zip(self.arms, self.triggers):
+            if triggers.pending:
+                for index, t, progress in triggers.update(arm.world, arm.world.ground_truth()):
+                    self.get_logger().info(f"{arm.arm or 'the'} rod: perturbation {index} started at "
+                                           f"t = {t:.2f} s, progress {progress:.2f}")
 
     def _housekeeping(self) -> None:
         sim_s = self.world.time_s
