@@ -14,6 +14,7 @@ NODES = {
     "trajectory_planner": "prehensile_push.nodes.trajectory_planner:main",
     "ft_compensator": "prehensile_push.nodes.ft_compensator:main",
     "sim_bridge": "sim_bridge.node:main",
+    "open_loop_baseline": "prehensile_push.nodes.open_loop_baseline:main",
 }
 
 setup(

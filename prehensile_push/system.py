@@ -63,3 +63,16 @@ def node_spec(executable: str) -> NodeSpec:
         if spec.executable == executable:
             return spec
     raise KeyError(executable)
+
+
+#: The open-loop baseline (prehensile-push evaluate, issue 10): one node with a trajectory planned
+#: before the run from the nominal start replaces the estimator, planner, grasp and admittance
+#: controllers; the bridge and the compensator are unchanged.
+OPEN_LOOP_BASELINE: tuple[NodeSpec, ...] = (
+    SYSTEM[0], SYSTEM[1],
+    NodeSpec("open_loop_baseline", "prehensile_push.nodes.open_loop_baseline:OpenLoopBaselineNode",
+             None, SIM_TIME),
+)
+
+#: RunOptions.system names.
+SYSTEMS = {"closed_loop": SYSTEM, "open_loop_baseline": OPEN_LOOP_BASELINE}

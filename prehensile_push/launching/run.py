@@ -14,7 +14,7 @@ from pathlib import Path
 
 import prehensile_push.ros as ros
 from prehensile_push.scenarios import Scenario
-from prehensile_push.system import SYSTEM, NodeSpec
+from prehensile_push.system import SYSTEM, SYSTEMS, NodeSpec
 
 from prehensile_push.ros.discovery import discovery_range_in_use
 
@@ -34,6 +34,7 @@ class RunOptions:
     log_dir: str | None = None                                      # dds: node logs
     rclpy_nodes: tuple[str, ...] = ()                               # dds: these run on real rclpy
     linger_s: float = 0.0                                           # dds: keep running after the end
+    system: str = "closed_loop"                                     # inproc: a prehensile_push.system.SYSTEMS key
 
 
 def scenario_parameters(scenario: Scenario, scenario_path: str, options: RunOptions) -> dict[str, dict]:
@@ -79,7 +80,7 @@ def run_inproc(scenario: Scenario, scenario_path: str, options: RunOptions) -> t
     nodes = {}
     recorder = None
     try:
-        for spec in SYSTEM:
+        for spec in SYSTEMS[options.system]:
             cls = _load_class(spec)
             nodes[spec.executable] = cls(context=context, use_global_arguments=False,
                                          cli_args=spec.ros_arguments(params.get(spec.executable)))
