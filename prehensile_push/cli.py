@@ -2,6 +2,7 @@
 
     prehensile-push run NODE [--ros-args ...]      like `ros2 run prehensile_push NODE`
     prehensile-push launch --scenario FILE ...     the whole system (see `launch --help`)
+    prehensile-push evaluate [--experiments ...]  Monte-Carlo trials of chapter 5, closed loop vs open loop
     prehensile-push batch [SCENARIO ...] --seeds … many runs in lockstep, one table
     prehensile-push bag info|record|play ...       rosbag2-compatible MCAP bags
     prehensile-push replay BAG --node NODE ...     feed a bag into a node offline
@@ -16,7 +17,7 @@ DISTRIBUTION = "prehensile_push"
 
 #: Commands that run on our own layer (the lockstep executor or our Cyclone DDS layer) whatever the
 #: shell: in a sourced ROS 2 shell they interoperate with rclpy nodes over DDS, they do not use rclpy.
-OUR_LAYER_COMMANDS = ("launch", "batch", "bag", "replay", "bench")
+OUR_LAYER_COMMANDS = ("launch", "evaluate", "batch", "bag", "replay", "bench")
 
 
 def node_executables() -> dict[str, metadata.EntryPoint]:
@@ -63,6 +64,9 @@ def main(argv: list[str] | None = None) -> int:
     if command == "launch":
         from .launching.cli import launch_main
         return launch_main(rest)
+    if command == "evaluate":
+        from .launching.evaluate import evaluate_main
+        return evaluate_main(rest)
     if command == "batch":
         from .launching.batch import batch_main
         return batch_main(rest)

@@ -23,6 +23,7 @@ Segments, each at the primitive's Table 5.1 speed:
 The preload δ stays on every point of the path (the gripper is commanded δ below the nominal
 contact), so the commanded force is nominally f_d,y everywhere.
 """
+
 from __future__ import annotations
 
 import math
@@ -52,8 +53,12 @@ class OpenLoopPlan:
     def at(self, t_s: float) -> np.ndarray:
         """The commanded gripping point (x, y) [m] at ``t_s`` [s] (held before and after)."""
         t = min(max(t_s, self.times_s[0]), self.times_s[-1])
-        return np.array([np.interp(t, self.times_s, self.points_m[:, 0]),
-                         np.interp(t, self.times_s, self.points_m[:, 1])])
+        return np.array(
+            [
+                np.interp(t, self.times_s, self.points_m[:, 0]),
+                np.interp(t, self.times_s, self.points_m[:, 1]),
+            ]
+        )
 
 
 def _segment(points: list, times: list, target: np.ndarray, speed: float, steps: int = 1) -> None:
@@ -87,30 +92,34 @@ def plan_open_loop(
     l_d = l0 if goal_l_m is None else float(goal_l_m)
     th_d = th0 if goal_theta_rad is None else float(goal_theta_rad)
     if not (l0 > 0 and l_d > 0 and abs(th0) < math.pi / 2 and abs(th_d) < math.pi / 2):
-        raise ValueError(f"open-loop plan: bad nominal state or goal (l₀ {l0}, θ₀ {th0}, l_d {l_d}, θ_d {th_d})")
+        raise ValueError(
+            f"open-loop plan: bad nominal state or goal (l₀ {l0}, θ₀ {th0}, l_d {l_d}, θ_d {th_d})"
+        )
     delta = params.f_d_y_n / stiffness_n_per_m
     x0, y0 = float(start_xy_m[0]), float(start_xy_m[1])
     c_x = x0 + l0 * math.sin(th0)  # the nominal contact point, fixed on the surface (hand map)
     v_y = abs(params.y_dot_d_m_per_s)
     points = [np.array([x0, y0])]
     times = [0.0]
-    _segment(points, times, np.array([x0, l0 * math.cos(th0) - delta]), v_y)       # 1. approach
+    _segment(points, times, np.array([x0, l0 * math.cos(th0) - delta]), v_y)  # 1. approach
     points.append(points[-1].copy())
-    times.append(times[-1] + dwell_s)                                                 # 2. dwell
+    times.append(times[-1] + dwell_s)  # 2. dwell
     motion_start = times[-1]
 
     def on_circle(theta: float, length: float) -> np.ndarray:
         return np.array([c_x - length * math.sin(theta), length * math.cos(theta) - delta])
 
-    if prim is Primitive.S:                                                           # 3. S
+    if prim is Primitive.S:  # 3. S
         _segment(points, times, on_circle(th0, l_d), v_y)
     else:
-        theta = th0
         if prim in (Primitive.P2, Primitive.P1_2):
             # P2 through θ = 0 on the circle about c at the sideways speed, to the goal (P2) or the
             # switch angle on the goal's side (P1+2)
-            switch = th_d if prim is Primitive.P2 else math.copysign(
-                min(params.switch_angle_rad, abs(th_d)), th_d)
+            switch = (
+                th_d
+                if prim is Primitive.P2
+                else math.copysign(min(params.switch_angle_rad, abs(th_d)), th_d)
+            )
             v_x = max(params.x_dot_d_m_per_s, 1e-4)
             for k in range(1, arc_steps + 1):
                 th_k = th0 + (switch - th0) * k / arc_steps
@@ -119,12 +128,9 @@ def plan_open_loop(
                 dx = abs(points[-1][0] - points[-2][0])
                 dy = abs(points[-1][1] - points[-2][1])
                 times[-1] = times[-2] + max(dx / v_x, dy / v_y)
-            theta = switch
         if prim in (Primitive.P1, Primitive.P1_2):
             # P1: x fixed, down to the goal's height; the tip slides out along the surface
             _segment(points, times, np.array([points[-1][0], l0 * math.cos(th_d) - delta]), v_y)
-            theta = th_d
-        del theta
     points.append(points[-1].copy())
-    times.append(times[-1] + hold_s)                                                  # 4. hold
+    times.append(times[-1] + hold_s)  # 4. hold
     return OpenLoopPlan(np.array(times), np.array(points), params.n_min_n, motion_start, times[-1])

@@ -1,0 +1,404 @@
+"""`prehensile-push evaluate`: Monte-Carlo trials of chapter 5, closed loop vs open loop.
+
+    prehensile-push evaluate [--experiments NAME ...] [--trials N] [--seed S] [--jobs J]
+                             [--json OUT] [--plots DIR]
+
+Experiments (thesis chapter 5; default: all but random): estimation (6 per angle at five
+angles), S (20 each to 6 and 10 cm), P1 (30 each to −45° and −60°), P1+2 (20 each to −45° and
+−60° from positive angles), perturbation (10, pushed back at a progress drawn in 0.3–0.7),
+materials (10 PLA and 10 wood to −45°), random (20 (initial, goal) pairs for `auto`). --trials N
+sets the number per case. Every trial runs on the in-process transport (lockstep); the ones with
+a goal also run the open-loop baseline on the identical draws (nodes/open_loop_baseline.py).
+The same --seed gives the same trials (launching/trials.py). A trial succeeds when the task
+ended `done` in time with the rod held and the true final state within the scenario's
+tolerances of the goal (estimation: the estimate within them of the truth); a start the planner
+refuses counts as `refused`, not as a failure.
+"""
+
+import argparse
+import json
+import math
+import os
+import sys
+import tempfile
+import time
+from multiprocessing import get_context
+from pathlib import Path
+
+import yaml
+
+from .stats import summarize
+from .trials import (
+    EXPERIMENTS,
+    THESIS_EXPERIMENTS,
+    Trial,
+    controller_scenario,
+    generate_trials,
+    world_scenario,
+)
+
+VARIANTS = ("closed_loop", "baseline")
+NO_EFFECT_DEG = 0.5
+SERIES_PERIOD_S = 0.1  # θ(t), l(t) kept for the plots at 10 Hz
+
+
+def _downsample(series: list, period: float) -> list:
+    out, next_t = [], -math.inf
+    for row in series:
+        if row[0] >= next_t:
+            out.append([round(row[0], 3), round(row[1], 5), round(math.degrees(row[2]), 3)])
+            next_t = row[0] + period
+    return out
+
+
+def push_back_deg(trial: Trial, true_series: list, duration_s: float) -> float | None:
+    """How far the perturbation moved θ back [deg]: the trigger found in the truth series by the
+    bridge's own rule (scenario_world.ProgressTriggers, from the trial's true start), then the
+    largest move against the goal over the push and 1 s after it. None if it never fired."""
+    if trial.at_progress is None or trial.goal_theta_deg is None:
+        return None
+    th0, th_d = math.radians(trial.initial_theta_deg), math.radians(trial.goal_theta_deg)
+    direction = 1.0 if th_d > th0 else -1.0
+    start = next(
+        ((t, th) for t, _, th in true_series if (th - th0) / (th_d - th0) >= trial.at_progress),
+        None,
+    )
+    if start is None:
+        return None
+    t0, th_at = start
+    back = [
+        -(th - th_at) * direction for t, _, th in true_series if t0 <= t <= t0 + duration_s + 1.0
+    ]
+    return math.degrees(max([0.0] + back))
+
+
+def run_trial(job: tuple[Trial, str]) -> dict:
+    """One trial on one variant (closed_loop | baseline): its record for the report."""
+    import logging
+
+    logging.disable(logging.WARNING)
+    from prehensile_push.launching.run import RunOptions, run_inproc
+
+    trial, variant = job
+    nominal, world = controller_scenario(trial), world_scenario(trial)
+    node_parameters = {
+        "sim_bridge": {"seed": trial.sim_seed, "grip_friction_scale": trial.grip_friction_scale},
+        "state_estimator": {"seed": trial.estimator_seed},
+    }
+    if variant == "baseline":
+        node_parameters["open_loop_baseline"] = {
+            "primitive": trial.primitive,
+            "nominal_l_m": trial.nominal_l_m,
+            "nominal_theta_deg": trial.nominal_theta_deg,
+        }
+    started = time.monotonic()
+    with tempfile.TemporaryDirectory(prefix="pp-eval-") as tmp:
+        path = str(Path(tmp) / f"{trial.case}.yaml")  # the bridge's scenario: the draws
+        Path(path).write_text(yaml.safe_dump(world.to_dict(), sort_keys=False))
+        result, monitor = run_inproc(
+            nominal,
+            path,
+            RunOptions(
+                seed=trial.sim_seed,
+                node_parameters=node_parameters,
+                system="open_loop_baseline" if variant == "baseline" else "closed_loop",
+            ),
+        )
+    wall = time.monotonic() - started
+    reason = str(result["reason"] or "")
+    refused = result["phase"] == "failed" and reason.startswith("goal unreachable")
+    error, est = result["error"], result["estimate_error"]
+    tol_l, tol_th = result["tolerances"]["l_mm"], result["tolerances"]["theta_deg"]
+    held = not result["object_dropped"]
+    in_time = result["phase"] == "done" and result["duration_s"] <= nominal.timeout_s
+    if trial.primitive == "none":
+        success = (
+            in_time and held and bool(est) and est["l_mm"] <= tol_l and est["theta_deg"] <= tol_th
+        )
+    else:
+        success = (
+            in_time
+            and held
+            and bool(error)
+            and error.get("l_mm", 0.0) <= tol_l
+            and error.get("theta_deg", 0.0) <= tol_th
+        )
+    executing = [t for t, phase, _ in monitor.phases if phase == "executing"]
+    t_exec = executing[0] if executing else None
+    grips = [g for t, g in monitor.series["grip"] if t_exec is not None and t >= t_exec]
+    true_series = monitor.series["true"]
+    push = (
+        push_back_deg(trial, true_series, world.perturbations[0].duration_s)
+        if world.perturbations
+        else None
+    )
+    outcome = (
+        "refused" if refused else "success" if success else "dropped" if not held else "failed"
+    )
+    return {
+        "experiment": trial.experiment,
+        "case": trial.case,
+        "index": trial.index,
+        "variant": variant,
+        "trial": trial.to_dict(),
+        "outcome": outcome,
+        "success": bool(success),
+        "reason": reason,
+        "phase": result["phase"],
+        "dropped": not held,
+        "plan": result["plan"],
+        "l_error_mm": error.get("l_mm"),
+        "theta_error_deg": error.get("theta_deg"),
+        "estimate_l_error_mm": est.get("l_mm"),
+        "estimate_theta_error_deg": est.get("theta_deg"),
+        "time_to_goal_s": result["duration_s"] if success else None,
+        "final_grip_n": result["final_grip_n"],
+        "peak_grip_n": max(grips) if grips else None,
+        "push_back_deg": push,
+        "no_effect": None if trial.at_progress is None else (push is None or push < NO_EFFECT_DEG),
+        "final_true": result["final_true"],
+        "final_estimate": result["final_estimate"],
+        "duration_s": result["duration_s"],
+        "wall_time_s": round(wall, 2),
+        "series": _downsample(true_series, SERIES_PERIOD_S),
+    }
+
+
+def jobs_of(trials: list[Trial]) -> list[tuple[Trial, str]]:
+    """Every (trial, variant) to run: the baseline on the identical trials, except estimation."""
+    return [
+        (t, v) for t in trials for v in VARIANTS if v == "closed_loop" or t.primitive != "none"
+    ]
+
+
+def run_jobs(jobs: list[tuple[Trial, str]], processes: int, progress: bool = True) -> list[dict]:
+    from tqdm import tqdm
+
+    records = []
+    bar = tqdm(
+        total=len(jobs),
+        desc="trials",
+        unit="run",
+        file=sys.stderr,
+        disable=not progress,
+        bar_format="{l_bar}{bar}| {n_fmt}/{total_fmt} [{elapsed}<{remaining} ETA, {rate_fmt}]",
+    )
+    if processes <= 1:
+        for job in jobs:
+            records.append(run_trial(job))
+            bar.update()
+    else:
+        # fork: each worker runs whole trials; chunksize 1 keeps the long ones from queueing
+        with get_context("fork").Pool(processes, maxtasksperchild=20) as pool:
+            for record in pool.imap_unordered(run_trial, jobs, chunksize=1):
+                records.append(record)
+                bar.update()
+    bar.close()
+    order = {(t.experiment, t.case, t.index, v): k for k, (t, v) in enumerate(jobs)}
+    return sorted(
+        records, key=lambda r: order[(r["experiment"], r["case"], r["index"], r["variant"])]
+    )
+
+
+def report(records: list[dict], trials: list[Trial], seed: int) -> dict:
+    """The public JSON (issue 10): trials, seed, experiments {name: {trials, closed_loop,
+    baseline}}, and closed_loop / baseline pooled over all experiments; plus `runs` (per trial)."""
+    def by(variant, exp=None):
+        return [r for r in records
+                if r["variant"] == variant and (exp is None or r["experiment"] == exp)]
+
+    experiments = {}
+    for name in dict.fromkeys(t.experiment for t in trials):
+        n = sum(t.experiment == name for t in trials)
+        base = by("baseline", name)
+        experiments[name] = {
+            "trials": n,
+            "closed_loop": summarize(by("closed_loop", name)),
+            "baseline": summarize(base) if base else None,
+            "cases": sorted(dict.fromkeys(t.case for t in trials if t.experiment == name)),
+        }
+    base_all = by("baseline")
+    return {
+        "trials": len(trials),
+        "seed": seed,
+        "experiments": experiments,
+        "closed_loop": summarize(by("closed_loop")),
+        "baseline": summarize(base_all) if base_all else None,
+        "runs": [{k: v for k, v in r.items() if k != "series"} for r in records],
+    }
+
+
+def _f(stat: dict | None, digits: int = 1) -> str:
+    if not stat or stat.get("mean") is None:
+        return "—"
+    return f"{stat['mean']:.{digits}f} ± {stat['std']:.{digits}f} ({stat['max']:.{digits}f})"
+
+
+def table(doc: dict) -> str:
+    """A markdown table like the thesis's: per experiment and pooled, closed loop and baseline."""
+    rows = [
+        "| experiment | variant | trials | success [95 % CI] | refused | dropped | no effect | "
+        "error l [mm] | error θ [°] | est. error l [mm] | est. error θ [°] | time to goal [s] | "
+        "final grip [N] | peak grip [N] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+
+    def row(name: str, variant: str, s: dict | None, n: int) -> None:
+        if s is None:
+            return
+        rate = (
+            "—"
+            if s["success_rate"] is None
+            else f"{100 * s['success_rate']:.0f} % "
+            f"[{100 * s['ci95'][0]:.0f}, {100 * s['ci95'][1]:.0f}]"
+        )
+        rows.append(
+            f"| {name} | {variant.replace('_', ' ')} | {n} | {rate} | {s['refused']} | "
+            f"{s['dropped']} | "
+            f"{s['no_effect']} | {_f(s['l_error_mm'], 2)} | {_f(s['theta_error_deg'], 2)} | "
+            f"{_f(s['estimate_l_error_mm'], 2)} | {_f(s['estimate_theta_error_deg'], 2)} | "
+            f"{_f(s['time_to_goal_s'])} | {_f(s['final_grip_n'])} | {_f(s['peak_grip_n'])} |"
+        )
+
+    for name, e in doc["experiments"].items():
+        for variant in VARIANTS:
+            row(name, variant, e[variant], e["trials"])
+    for variant in VARIANTS:
+        row("**all**", variant, doc[variant], doc["trials"])
+    lines = [
+        "\n".join(rows),
+        "",
+        "errors: mean ± std (worst) over the trials that ran; time to goal over the "
+        "successes; success over trials − refused.",
+    ]
+    for name, e in doc["experiments"].items():
+        for variant in VARIANTS:
+            if e[variant] and e[variant]["reasons"]:
+                lines.append(
+                    f"{name}, {variant.replace('_', ' ')}: "
+                    + "; ".join(f"{k} ×{v}" for k, v in e[variant]["reasons"].items())
+                )
+    return "\n".join(lines)
+
+
+def plots(records: list[dict], doc: dict, directory: str) -> list[str]:
+    """Per experiment: histograms of the final errors (closed loop vs baseline) and θ(t) over the
+    trials (like the thesis's figures 5.7–5.16)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out_dir = Path(directory)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name in doc["experiments"]:
+        recs = [r for r in records if r["experiment"] == name]
+        metrics = [
+            "l_error_mm",
+            "theta_error_deg",
+            "estimate_l_error_mm",
+            "estimate_theta_error_deg",
+            "final_grip_n",
+        ]
+        fig, axes = plt.subplots(1, len(metrics), figsize=(4 * len(metrics), 3.2))
+        for ax, metric in zip(axes, metrics):
+            for variant, color in zip(VARIANTS, ("tab:blue", "tab:orange")):
+                v = [r[metric] for r in recs if r["variant"] == variant and r[metric] is not None]
+                if v:
+                    ax.hist(v, bins=15, alpha=0.6, color=color, label=variant.replace("_", " "))
+            ax.set_title(metric, fontsize=9)
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize=7)
+        fig.suptitle(
+            f"{name}: final errors and grip over {doc['experiments'][name]['trials']} trials"
+        )
+        fig.tight_layout()
+        path = out_dir / f"{_slug(name)}_histograms.png"
+        fig.savefig(path, dpi=90)
+        plt.close(fig)
+        written.append(str(path))
+        variants = [v for v in VARIANTS if any(r["variant"] == v for r in recs)]
+        fig, axes = plt.subplots(1, len(variants), figsize=(6 * len(variants), 4), squeeze=False)
+        for ax, variant in zip(axes[0], variants):
+            for r in recs:
+                if r["variant"] == variant and r["series"]:
+                    t = [row[0] for row in r["series"]]
+                    th = [row[2] for row in r["series"]]
+                    ax.plot(
+                        t, th, lw=0.8, color="tab:green" if r["success"] else "tab:red", alpha=0.7
+                    )
+                    goal = r["trial"]["goal_theta_deg"]
+                    if goal is not None:
+                        ax.axhline(goal, color="k", lw=0.5, ls="--")
+            ax.set_xlabel("t [s]")
+            ax.set_ylabel("true θ [°]")
+            ax.set_title(f"{name}, {variant.replace('_', ' ')} (green: success)")
+        fig.tight_layout()
+        path = out_dir / f"{_slug(name)}_theta.png"
+        fig.savefig(path, dpi=90)
+        plt.close(fig)
+        written.append(str(path))
+    return written
+
+
+def _slug(name: str) -> str:
+    return name.replace("+", "p").replace(" ", "_")
+
+
+def evaluate(
+    experiments: list[str], trials: int | None, seed: int, jobs: int, progress: bool = True
+) -> tuple[dict, list[dict]]:
+    trial_list = generate_trials(experiments, seed, trials)
+    records = run_jobs(jobs_of(trial_list), jobs, progress)
+    return report(records, trial_list, seed), records
+
+
+def evaluate_main(argv: list[str]) -> int:
+    parser = argparse.ArgumentParser(
+        prog="prehensile-push evaluate",
+        description=__doc__,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    parser.add_argument(
+        "--experiments",
+        nargs="+",
+        default=list(THESIS_EXPERIMENTS),
+        choices=list(EXPERIMENTS),
+        metavar="NAME",
+        help=f"of {', '.join(EXPERIMENTS)} (default: {' '.join(THESIS_EXPERIMENTS)})",
+    )
+    parser.add_argument(
+        "--trials", type=int, default=None, help="trials per case (default: the thesis's)"
+    )
+    parser.add_argument("--seed", type=int, default=1)
+    parser.add_argument(
+        "--jobs",
+        type=int,
+        default=os.cpu_count() or 1,
+        help="parallel processes (default: all cores)",
+    )
+    parser.add_argument("--json", default=None, help="write the report here")
+    parser.add_argument(
+        "--plots", default=None, help="write histograms and θ(t) figures into this directory"
+    )
+    args = parser.parse_args(argv)
+    if args.trials is not None and args.trials < 1:
+        parser.error("--trials must be at least 1")
+    started = time.monotonic()
+    doc, records = evaluate(args.experiments, args.trials, args.seed, max(1, args.jobs))
+    doc["wall_time_s"] = round(time.monotonic() - started, 1)
+    doc["jobs"] = max(1, args.jobs)
+    print(table(doc))
+    print(
+        f"\n{doc['trials']} trials, {len(records)} runs in {doc['wall_time_s']:.0f} s "
+        f"on {doc['jobs']} processes"
+    )
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(doc, indent=2))
+        print(f"report in {args.json}")
+    if args.plots:
+        for path in plots(records, doc, args.plots):
+            print(f"plot {path}")
+    return 0
