@@ -52,8 +52,11 @@ def world_config(scenario: Scenario) -> WorldConfig:
 
 
 def scenario_progress(scenario: Scenario, l_m: float, theta_rad: float) -> float:
-    """How far (fraction) the state (l, θ) has come from the scenario's initial state to its goal:
-    along θ if the goal sets θ, else along l (0 at the start, 1 at the goal)."""
+    """Return how far (fraction) the state (l, θ) has come from the start to the goal.
+
+    From the scenario's initial state to its goal:
+    along θ if the goal sets θ, else along l (0 at the start, 1 at the goal).
+    """
     if scenario.goal_theta_rad is not None:
         start, goal, now = scenario.initial_theta_rad, scenario.goal_theta_rad, theta_rad
     elif scenario.goal_l_m is not None:
@@ -64,8 +67,11 @@ def scenario_progress(scenario: Scenario, l_m: float, theta_rad: float) -> float
 
 
 class ProgressTriggers:
-    """Starts each ``at_progress`` perturbation of a world when its ground truth, in contact, has come
-    that far towards the goal (the simulator owns the truth; no controller sees this)."""
+    """Starts each ``at_progress`` perturbation of a world from its ground truth.
+
+    When the truth, in contact, has come
+    that far towards the goal (the simulator owns the truth; no controller sees this).
+    """
 
     def __init__(self, scenario: Scenario) -> None:
         self.scenario = scenario

@@ -40,9 +40,12 @@ NOMINAL_CONTACT_STIFFNESS_N_PER_M = 1.0 / (1.0 / 1000.0 + 1.0 / 5000.0)
 
 @dataclass(frozen=True)
 class OpenLoopPlan:
-    """A piecewise-linear gripping-point path in the task frame: ``times_s`` [s] (from the start
+    """A piecewise-linear gripping-point path in the task frame.
+
+    Fields: ``times_s`` [s] (from the start
     of the approach) and ``points_m`` (N × 2: x, y [m]); ``grip_n`` [N] held throughout;
-    ``motion_start_s``: when the primitive's motion begins; ``end_s``: end of the final hold."""
+    ``motion_start_s``: when the primitive's motion begins; ``end_s``: end of the final hold.
+    """
 
     times_s: np.ndarray
     points_m: np.ndarray
@@ -51,7 +54,7 @@ class OpenLoopPlan:
     end_s: float
 
     def at(self, t_s: float) -> np.ndarray:
-        """The commanded gripping point (x, y) [m] at ``t_s`` [s] (held before and after)."""
+        """Return the commanded gripping point (x, y) [m] at ``t_s`` [s] (held outside)."""
         t = min(max(t_s, self.times_s[0]), self.times_s[-1])
         return np.array(
             [
@@ -83,9 +86,12 @@ def plan_open_loop(
     hold_s: float = 1.0,
     arc_steps: int = 60,
 ) -> OpenLoopPlan:
-    """The open-loop path for ``primitive`` (S, P1, P2, P1+2) from the gripping point
+    """Plan the open-loop path.
+
+    The path for ``primitive`` (S, P1, P2, P1+2) from the gripping point
     ``start_xy_m`` (task frame) and the nominal rod state, to the goal (a None goal variable
-    keeps its nominal start value)."""
+    keeps its nominal start value).
+    """
     prim = Primitive(primitive)
     params = default_params(prim)
     l0, th0 = float(nominal_l_m), float(nominal_theta_rad)

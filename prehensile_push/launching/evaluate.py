@@ -52,9 +52,12 @@ def _downsample(series: list, period: float) -> list:
 
 
 def push_back_deg(trial: Trial, true_series: list, duration_s: float) -> float | None:
-    """How far the perturbation moved θ back [deg]: the trigger found in the truth series by the
+    """Return how far the perturbation moved θ back [deg].
+
+    The trigger found in the truth series by the
     bridge's own rule (scenario_world.ProgressTriggers, from the trial's true start), then the
-    largest move against the goal over the push and 1 s after it. None if it never fired."""
+    largest move against the goal over the push and 1 s after it. None if it never fired.
+    """
     if trial.at_progress is None or trial.goal_theta_deg is None:
         return None
     th0, th_d = math.radians(trial.initial_theta_deg), math.radians(trial.goal_theta_deg)
@@ -201,8 +204,11 @@ def run_jobs(jobs: list[tuple[Trial, str]], processes: int, progress: bool = Tru
 
 
 def report(records: list[dict], trials: list[Trial], seed: int) -> dict:
-    """The public JSON (issue 10): trials, seed, experiments {name: {trials, closed_loop,
-    baseline}}, and closed_loop / baseline pooled over all experiments; plus `runs` (per trial)."""
+    """Return the public JSON (issue 10).
+
+    Keys: trials, seed, experiments {name: {trials, closed_loop,
+    baseline}}, and closed_loop / baseline pooled over all experiments; plus `runs` (per trial).
+    """
     def by(variant, exp=None):
         return [r for r in records
                 if r["variant"] == variant and (exp is None or r["experiment"] == exp)]
@@ -235,7 +241,7 @@ def _f(stat: dict | None, digits: int = 1) -> str:
 
 
 def table(doc: dict) -> str:
-    """A markdown table like the thesis's: per experiment and pooled, closed loop and baseline."""
+    """Return a markdown table like the thesis's: per experiment and pooled, both variants."""
     rows = [
         "| experiment | variant | trials | success [95 % CI] | refused | dropped | no effect | "
         "error l [mm] | error θ [°] | est. error l [mm] | est. error θ [°] | time to goal [s] | "
@@ -282,8 +288,11 @@ def table(doc: dict) -> str:
 
 
 def plots(records: list[dict], doc: dict, directory: str) -> list[str]:
-    """Per experiment: histograms of the final errors (closed loop vs baseline) and θ(t) over the
-    trials (like the thesis's figures 5.7–5.16)."""
+    """Write the figures; return their paths.
+
+    Per experiment: histograms of the final errors (closed loop vs baseline) and θ(t) over the
+    trials (like the thesis's figures 5.7–5.16).
+    """
     import matplotlib
 
     matplotlib.use("Agg")

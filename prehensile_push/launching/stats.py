@@ -19,7 +19,7 @@ Z95 = 1.959963984540054
 
 
 def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, float]:
-    """The Wilson score interval [low, high] of successes out of n; (0, 1) for n = 0."""
+    """Return the Wilson score interval [low, high] of successes out of n; (0, 1) for n = 0."""
     if n < 0 or not 0 <= successes <= n:
         raise ValueError(f"wilson_interval: need 0 ≤ successes ≤ n, got {successes} of {n}")
     if n == 0:
@@ -32,7 +32,7 @@ def wilson_interval(successes: int, n: int, z: float = Z95) -> tuple[float, floa
 
 
 def describe(values) -> dict:
-    """{mean, std (sample, n − 1), median, max} of the finite values; all None if none."""
+    """Return {mean, std (sample, n − 1), median, max} of the finite values; all None if none."""
     v = np.array([x for x in values if x is not None and math.isfinite(x)], dtype=float)
     if v.size == 0:
         return {"mean": None, "std": None, "median": None, "max": None}
@@ -45,7 +45,7 @@ def describe(values) -> dict:
 
 
 def summarize(records: list[dict]) -> dict:
-    """The report object of a set of trial records (one variant).
+    """Return the report object of a set of trial records (one variant).
 
     success_rate: successes / (trials − refused) (a refusal is not a failure), with its Wilson
     interval ci95; refused, dropped, no_effect: counts (no_effect: the perturbation moved θ back by

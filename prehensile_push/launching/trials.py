@@ -1,5 +1,6 @@
-"""Monte-Carlo trials of `prehensile-push evaluate`: the experiments of the thesis's chapter 5 and
-their randomized trials (issue 10).
+"""Monte-Carlo trials of `prehensile-push evaluate` (issue 10).
+
+The experiments of the thesis's chapter 5 and their randomized trials.
 
 A trial is drawn from its own generator, seeded by (seed, experiment, case, index), so the same
 seed gives the same trials whatever ``--jobs``, the order they run in, or which other
@@ -116,9 +117,12 @@ def applicable(
 
 
 def _random_case(rng: np.random.Generator, base: Scenario) -> Scenario:
-    """An (initial, goal) pair for `auto` over the region its planner covers: l₀ in 8–20 cm,
+    """Draw an (initial, goal) pair for `auto`.
+
+    Pairs over the region its planner covers: l₀ in 8–20 cm,
     θ₀ in ±60°; the goal sets l_d (5 cm–l₀), θ_d (±70°) or both. Not filtered: what the planner
-    refuses is reported with its reason."""
+    refuses is reported with its reason.
+    """
     l0 = float(rng.uniform(0.08, 0.20))
     th0 = math.radians(float(rng.uniform(-60.0, 60.0)))
     kind = int(rng.integers(3))
@@ -137,7 +141,7 @@ def _random_case(rng: np.random.Generator, base: Scenario) -> Scenario:
 
 
 def nominal_scenario(case: str, seed: int = 0, index: int = 0) -> Scenario:
-    """The case's scenario as the controllers see it (a random case: its drawn pair)."""
+    """Return the case's scenario as the controllers see it (a random case: its drawn pair)."""
     if case == "random":
         base = load_scenario(scenario_file("p1_to_minus45"))
         return _random_case(_rng(seed, "random-pair", index), base)
@@ -210,8 +214,11 @@ def _base(case: str) -> Scenario:
 
 
 def controller_scenario(trial: Trial) -> Scenario:
-    """The nominal scenario the controllers and the monitor get: the goal, the nominal start and
-    μ_s; no draws, no perturbations."""
+    """Return the controllers' scenario.
+
+    The nominal scenario the controllers and the monitor get: the goal, the nominal start and
+    μ_s; no draws, no perturbations.
+    """
     return replace(
         _base(trial.case),
         name=trial.case,
@@ -228,8 +235,11 @@ def controller_scenario(trial: Trial) -> Scenario:
 
 
 def world_scenario(trial: Trial) -> Scenario:
-    """The simulator's scenario of a trial: the drawn start and table friction, and the
-    perturbation fired by progress."""
+    """Return the simulator's scenario of a trial.
+
+    That is: the drawn start and table friction, and the
+    perturbation fired by progress.
+    """
     base = _base(trial.case)
     perturbations = (
         tuple(
