@@ -225,7 +225,7 @@ class TaskPlan:
         return self._command(step, params, theta_hat)
 
     def _command(self, step: PlanStep, params: TaskPlanParams, theta_hat: float) -> SetPoint:
-        """The running step's set point (Table 5.1; P1+2's switch; P2's sideways speed)."""
+        """Return the running step's set point (Table 5.1; P1+2's switch; P2's speed)."""
         primitive = default_params(step.primitive)
         x_dot_d = 0.0
         if self.switch is not None:
