@@ -1,4 +1,4 @@
-"""Per-run bounds the method meets under the default error sources (README "The thesis's experiments").
+"""Per-run bounds the method meets under the default error sources (README).
 
 The thesis's bounds are 2 mm / 1° (averages over its trials). With the simulator's own F/T drift
 (0.05 N, 0.002 N·m stationary σ, τ = 60 s; bias, noise, the start-up calibration from the noisy
@@ -31,7 +31,7 @@ def experiment_of(name: str) -> str:
 
 
 def assert_within_bounds(name: str, result: dict) -> None:
-    """The run's final and estimate errors within its experiment's bounds (messages say which)."""
+    """Assert the run's final and estimate errors are within its experiment's bounds."""
     bounds = BOUNDS[experiment_of(name)]
     for key, bound in bounds.items():
         if key.startswith("estimate_"):
