@@ -17,8 +17,11 @@ $(STAMP): requirements.txt requirements-test.txt setup.py
 
 setup: $(STAMP)
 
+# launch exits 1 when the run ended outside the thesis's tolerances (a finding the summary
+# shows, README "The thesis's experiments"), 2 or more on a broken setup: only the latter fails.
 demo: $(STAMP)
-	$(VENV)/bin/prehensile-push launch --scenario config/scenarios/p12_to_minus45.yaml --backend dds --results results/demo.json --plot results/demo.png
+	$(VENV)/bin/prehensile-push launch --scenario config/scenarios/p12_to_minus45.yaml --backend dds --results results/demo.json --plot results/demo.png; \
+	rc=$$?; [ $$rc -le 1 ] || exit $$rc; [ $$rc -eq 0 ] || echo "demo: ran, but outside the thesis's 2 mm / 1° (see results/demo.json)"
 
 test: $(STAMP)
 	$(PY) -m pytest -q
