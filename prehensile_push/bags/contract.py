@@ -89,6 +89,7 @@ TOPICS: dict[str, TopicContract] = {t.name: t for t in (
     TopicContract("/grasp/reference_force", _W, _DEFAULT, "grasp_controller"),
     TopicContract("/task/goal", _P, _LATCHED, "run_monitor (launcher)"),
     TopicContract("/task/status", "std_msgs/msg/String", _LATCHED, "trajectory_planner"),
+    TopicContract("/surface/mu_estimate", "std_msgs/msg/Float64", _DEFAULT, "trajectory_planner"),
     TopicContract("/sim/object_state_true", _P, _DEFAULT, "sim_bridge"),
     TopicContract("/sim/rod_axis_true", _P, _DEFAULT, "sim_bridge"),
     TopicContract("/sim/contact_force_true", _W, _DEFAULT, "sim_bridge"),
@@ -104,7 +105,7 @@ TOPICS: dict[str, TopicContract] = {t.name: t for t in (
 GROUND_TRUTH_TOPIC = "/sim/object_state_true"
 CLOCK_TOPIC = "/clock"
 #: Topics every node publishes (logging, parameter changes), not part of any node's data flow.
-EVERY_NODE_TOPICS = ("/rosout", "/parameter_events")
+EVERY_NODE_TOPICS = ("/rosout", "/parameter_events", "/diagnostics")
 
 
 def message_class(type_name: str) -> type:

@@ -165,6 +165,8 @@ def test_record_stops_on_sigterm_and_leaves_a_complete_bag(procs, tmp_path, rosb
     assert procs.stop("recorder", signal.SIGTERM) == 0
     info = bag_info(out)
     assert not info.truncated
-    assert {t.name: t.count for t in info.topics} == {"/surface/pose": 1, "/task/status": 2}
+    counts = rosbags_bag[1]  # what the source bag holds of the two topics
+    assert {t.name: t.count for t in info.topics} == {
+        "/surface/pose": counts["/surface/pose"], "/task/status": counts["/task/status"]}
     # wall-clock log times (no --use-sim-time)
     assert abs(info.start_ns * 1e-9 - time.time()) < 120
