@@ -117,7 +117,9 @@ def test_rosbags_bag_plays_through_the_estimator_over_dds(request, clock, procs,
     assert len(est) >= 0.8 * SHORT_STATES, procs.log("estimator")
     # on the bag's time: stamps within the bag, log times (recorder's sim clock) next to them
     assert all(0.0 < s <= SHORT_S + 0.011 for _l, s, _x, _y in est)
-    assert all(abs(ln * 1e-9 - s) < 0.05 for ln, s, _x, _y in est)
+    # (1 s: sim-time log times, not wall-clock ones, which would be ~1e9 s off; a loaded
+    # machine delays the recorder's /clock by tens of ms)
+    assert all(abs(ln * 1e-9 - s) < 1.0 for ln, s, _x, _y in est)
     # the same estimator on the same inputs in-process: close (DDS delivery order differs)
     ref = _estimates(replay(bag, "state_estimator", parameters=[f"seed:={seed}"],
                             out=tmp_path / "ref").out)

@@ -44,10 +44,10 @@ R = "ROS_AUTOMATIC_DISCOVERY_RANGE"
     ({R: "LOCALHOST", "ROS_STATIC_PEERS": "127.0.0.1"},
      {R: "LOCALHOST", "ROS_STATIC_PEERS": "127.0.0.1"}, True),
     ({R: "OFF"}, {R: "LOCALHOST"}, False),
-    # unset: ours means LOCALHOST, ROS's means SUBNET (README): set the same range on both
-    ({R: UNSET}, {R: UNSET}, False),
+    # unset: ours means LOCALHOST, ROS's SUBNET (README). Whether those two meet depends on the
+    # machine's interfaces (seen both ways here), so it is not a supported pairing: not tested.
     ({R: UNSET}, {R: "LOCALHOST"}, True),
-], ids=["localhost", "subnet", "static-peers", "off", "both-unset", "unset-vs-localhost"])
+], ids=["localhost", "subnet", "static-peers", "off", "unset-vs-localhost"])
 def test_discovery_ranges_match_rmw(tmp_path, domain, ours, theirs, connected):
     heard_by_ours, heard_by_rclpy = _pair(tmp_path, domain, ours, theirs,
                                           seconds=8.0 if connected else 5.0)
