@@ -56,7 +56,7 @@ def main(argv: list[str] | None = None) -> int:
         except backend.BackendError as exc:
             print(f"error: {exc}", file=sys.stderr)
             return 2
-        if backend.rclpy_available():
+        if backend.rclpy_available() and sys.stderr.isatty():  # a note for people, not scripts
             print(f"note: rclpy found; `prehensile-push {command}` runs on prehensile_push's own "
                   "DDS/in-process layer (ROS 2 wire-compatible), not on rclpy", file=sys.stderr)
     if command == "run":

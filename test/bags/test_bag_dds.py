@@ -28,7 +28,9 @@ CLI = [sys.executable, "-m", "prehensile_push.cli"]
 def dds_env(monkeypatch):
     env = dict(os.environ, ROS_DOMAIN_ID=str(random_domain()), PYTHONUNBUFFERED="1")
     env.pop("CYCLONEDDS_URI", None)
-    env.pop("PREHENSILE_PUSH_BACKEND", None)
+    env.pop("PREHENSILE_PUSH_BACKEND", None)  # nodes as `ros2 run` would start them (rclpy in a
+    # Jazzy shell); one discovery range for every process, as ROS requires (README "Discovery")
+    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
     return env
 
 
