@@ -30,11 +30,12 @@ test: $(STAMP)
 # ROS_SETUP: the setup script to source; skipped, saying why, where none is found.
 JAZZY_WS ?= /tmp/prehensile_push_jazzy_ws
 ROS_SETUP ?= $(firstword $(wildcard /opt/ros-jazzy-src/env.bash /opt/ros/jazzy/setup.bash))
+ifeq ($(strip $(wildcard $(ROS_SETUP))),)
+test-jazzy:
+	@echo "test-jazzy: SKIPPED: no ROS 2 Jazzy found (ROS_SETUP='$(ROS_SETUP)'); build one with"
+	@echo "  ../shared/tools/ros2-jazzy/build.sh, or set ROS_SETUP=/opt/ros/jazzy/setup.bash"
+else
 test-jazzy: $(STAMP)
-	@if [ -z "$(ROS_SETUP)" ] || [ ! -f "$(ROS_SETUP)" ]; then \
-	  echo "test-jazzy: SKIPPED: no ROS 2 Jazzy found (ROS_SETUP='$(ROS_SETUP)'); build one with"; \
-	  echo "  ../shared/tools/ros2-jazzy/build.sh, or set ROS_SETUP=/opt/ros/jazzy/setup.bash"; \
-	  exit 0; fi
 	bash -c 'source $(ROS_SETUP) >/dev/null && if [ -n "$$VIRTUAL_ENV" ]; then \
 	  python -m pip install -q -r requirements-ros.txt; \
 	  else python3 -c "import filterpy, pybullet, rosbags, cyclonedds" || { echo "install \
@@ -48,6 +49,7 @@ test-jazzy: $(STAMP)
 	  colcon build --packages-select prehensile_push && \
 	  colcon test --packages-select prehensile_push --event-handlers console_direct- && \
 	  colcon test-result --verbose'
+endif
 
 bench: $(STAMP)
 	$(VENV)/bin/prehensile-push bench transport
