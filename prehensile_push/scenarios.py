@@ -2,7 +2,9 @@
 
     name: p12_to_minus45
     object: {length_m: 0.30, material: wood}      # wood | pla | {mu_grip: .., mu_torsion: .., gamma: ..}
-    surface: {mu: 0.21}
+    surface: {mu: 0.21}                           # optional: tilt_deg (the true table's),
+                                                  #   calibration_error: {height_mm, tilt_deg}
+    sensor: {drift_sigma_force_n: 0.05}           # optional: the error sources (SensorSettings)
     initial: {l_m: 0.156, theta_deg: 5.0}         # gripping point to the rod's lower tip, and its angle
     goal: {l_m: null, theta_deg: -45.0}           # null: leave that variable free
     primitive: P1+2                               # S | P1 | P2 | P1+2 | auto | none
@@ -16,6 +18,10 @@
 A perturbation starts at ``t_s`` (sim time) or, with ``at_progress`` instead, when the true state has
 gone that fraction of the way from the initial state to the goal (θ if the goal sets θ, else l): the
 simulator triggers it from the ground truth it owns (sim_bridge/node.py); nothing else sees it.
+
+Error sources left out are the simulator's defaults (sim_bridge parameters; README "Error
+sources"): the sensor's bias, drift, noise and mount error, and the surface calibration error,
+each drawn from the run's seed.
 
 Degrees only here, at the user's edge; everything inside is SI (radians).
 """
@@ -67,11 +73,19 @@ class SensorSettings:
     bias_sigma_torque_nm: float | None = None
     noise_scale: float | None = None
     optoforce_noise_n: float | None = None
+    #: how far the sensor's true frame is from the one the robot's model (URDF) gives it: the
+    #: angle [deg] and offset [mm], about and along directions drawn from the run's seed
+    mount_error_deg: float | None = None
+    mount_error_mm: float | None = None
 
 
 @dataclass(frozen=True)
 class SurfaceCalibrationError:
-    """How far the published /surface/pose is from the true surface (the robot's calibration)."""
+    """How far the published /surface/pose is from the true surface (the robot's calibration).
+
+    ``height_mm`` along the true normal; ``tilt_deg`` about the surface's y axis, the direction
+    that turns the published normal inside the task plane (x̂, ŷ) and so mixes f_x into f_y.
+    """
 
     height_mm: float = 0.0
     tilt_deg: float = 0.0
@@ -84,14 +98,16 @@ class Scenario:
     section: str = "round"  # the rod's cross-section, the same whatever primitive runs
     material: Material = field(default_factory=Material)
     surface_mu: float = 0.21
+    #: the true table's tilt about the surface y axis (ground truth is measured in this frame)
+    surface_tilt_rad: float = 0.0
     initial_l_m: float = 0.156
     initial_theta_rad: float = 0.0
     #: the gripper's approach axis against −(surface normal), about the grasp axis: an initial
     #: condition of the grasp (Table 5.1: 45° for S), not derived from the plan
     initial_gripper_vs_normal_rad: float = 0.0
     sensor: SensorSettings = field(default_factory=SensorSettings)
-    surface_calibration_error: SurfaceCalibrationError = field(
-        default_factory=SurfaceCalibrationError)
+    #: None: the simulator draws it from its own σ (sim_bridge parameters, README)
+    surface_calibration_error: SurfaceCalibrationError | None = None
     goal_l_m: float | None = None
     goal_theta_rad: float | None = None
     primitive: str = "none"
@@ -110,9 +126,9 @@ class Scenario:
         return {
             "name": self.name,
             "object": {"length_m": self.length_m, "material": material, "section": self.section},
-            "surface": {"mu": self.surface_mu, "calibration_error": {
-                "height_mm": self.surface_calibration_error.height_mm,
-                "tilt_deg": self.surface_calibration_error.tilt_deg}},
+            "surface": {"mu": self.surface_mu, "tilt_deg": math.degrees(self.surface_tilt_rad),
+                        **({} if self.surface_calibration_error is None else {
+                            "calibration_error": vars(self.surface_calibration_error)})},
             "sensor": {k: v for k, v in vars(self.sensor).items() if v is not None},
             "initial": {"l_m": self.initial_l_m, "theta_deg": math.degrees(self.initial_theta_rad),
                         "gripper_vs_normal_deg": math.degrees(self.initial_gripper_vs_normal_rad)},
@@ -174,15 +190,18 @@ def parse_scenario(document: Any, source: str = "<scenario>") -> Scenario:
             mu_torsion_m=_number(w("object.material.mu_torsion"), m.get("mu_torsion", 0.0005),
                                  0.0, 0.01, "m"),
             gamma=_number(w("object.material.gamma"), m.get("gamma", 0.0), 0.0, 1.0 / 3.0, ""))
-    surface = _mapping(w("surface"), top.get("surface"), {"mu", "calibration_error"})
+    surface = _mapping(w("surface"), top.get("surface"), {"mu", "tilt_deg", "calibration_error"})
     mu = _number(w("surface.mu"), surface.get("mu", 0.21), 0.0, 2.0, "")
-    calibration = _mapping(w("surface.calibration_error"), surface.get("calibration_error"),
-                           {"height_mm", "tilt_deg"})
-    surface_error = SurfaceCalibrationError(
-        height_mm=_number(w("surface.calibration_error.height_mm"),
-                          calibration.get("height_mm", 0.0), -50.0, 50.0, "mm"),
-        tilt_deg=_number(w("surface.calibration_error.tilt_deg"),
-                         calibration.get("tilt_deg", 0.0), -10.0, 10.0, "deg"))
+    tilt = _number(w("surface.tilt_deg"), surface.get("tilt_deg", 0.0), -10.0, 10.0, "deg")
+    surface_error = None
+    if "calibration_error" in surface:
+        calibration = _mapping(w("surface.calibration_error"), surface["calibration_error"],
+                               {"height_mm", "tilt_deg"})
+        surface_error = SurfaceCalibrationError(
+            height_mm=_number(w("surface.calibration_error.height_mm"),
+                              calibration.get("height_mm", 0.0), -50.0, 50.0, "mm"),
+            tilt_deg=_number(w("surface.calibration_error.tilt_deg"),
+                             calibration.get("tilt_deg", 0.0), -10.0, 10.0, "deg"))
     sensor = _parse_sensor(w, _mapping(w("sensor"), top.get("sensor"),
                                        set(SensorSettings.__dataclass_fields__)))
     initial = _mapping(w("initial"), top.get("initial"),
@@ -227,6 +246,7 @@ def parse_scenario(document: Any, source: str = "<scenario>") -> Scenario:
         raise ScenarioError(f"{w('seed')}: expected an integer, got {seed!r}")
     return Scenario(
         name=name, length_m=length, section=section, material=material, surface_mu=mu,
+        surface_tilt_rad=math.radians(tilt),
         initial_l_m=l0, initial_theta_rad=math.radians(th0),
         initial_gripper_vs_normal_rad=math.radians(gripper_vs_normal), sensor=sensor,
         surface_calibration_error=surface_error,
@@ -245,7 +265,8 @@ _SENSOR_RANGES = {
     "drift_sigma_force_n": (0.0, 10.0, "N"), "drift_sigma_torque_nm": (0.0, 1.0, "N·m"),
     "drift_tau_s": (0.1, 1e5, "s"), "bias_sigma_force_n": (0.0, 50.0, "N"),
     "bias_sigma_torque_nm": (0.0, 5.0, "N·m"), "noise_scale": (0.0, 100.0, ""),
-    "optoforce_noise_n": (0.0, 10.0, "N"),
+    "optoforce_noise_n": (0.0, 10.0, "N"), "mount_error_deg": (0.0, 10.0, "deg"),
+    "mount_error_mm": (0.0, 20.0, "mm"),
 }
 
 

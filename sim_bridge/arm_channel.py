@@ -32,10 +32,8 @@ def _wrench(message, force, torque) -> None:
 class ArmChannel:
     """The topics of one simulated arm and the world behind them."""
 
-    def __init__(self, node, world, arm: str = "",
-                 surface_error: tuple[float, float] = (0.0, 0.0)) -> None:
+    def __init__(self, node, world, arm: str = "") -> None:
         self.node, self.world, self.arm = node, world, arm
-        self.surface_error = surface_error  # (height [m], tilt [rad]) of the published surface
         namespace = node.get_namespace().strip("/")
         self.frame_prefix = "/".join(part for part in (namespace, arm) if part)
         self.bad_commands = 0
@@ -57,6 +55,8 @@ class ArmChannel:
                                              ros.qos_profile_latched),
             "truth": node.create_publisher(ros.PoseStamped, topic("sim/object_state_true"), 10),
             "axis": node.create_publisher(ros.PoseStamped, topic("sim/rod_axis_true"), 10),
+            "surface_true": node.create_publisher(ros.PoseStamped, topic("sim/surface_pose_true"),
+                                                  ros.qos_profile_latched),
             "contact": node.create_publisher(ros.WrenchStamped, topic("sim/contact_force_true"),
                                              10),
             "dropped": node.create_publisher(ros.Bool, topic("sim/object_dropped"), 10),
@@ -98,14 +98,15 @@ class ArmChannel:
     def published_surface_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """Return the surface pose as the robot's calibration has it.
 
-        The truth, off by the scenario's ``surface.calibration_error`` (height along the normal,
-        tilt about the surface's x̂).
+        The truth, off by the world's calibration error (the scenario's
+        ``surface.calibration_error``, or drawn): height along the normal, tilt about the
+        surface's y axis (turning the normal inside the task plane).
         """
         position, quat = self.world.surface_pose()
-        height_m, tilt_rad = self.surface_error
+        height_m, tilt_rad = self.world.surface_calibration_error
         rotation = quat_to_matrix(quat)
         position = position + height_m * rotation[:, 2]
-        quat = quat_multiply(quat, quat_from_axis_angle(np.array([1.0, 0.0, 0.0]), tilt_rad))
+        quat = quat_multiply(quat, quat_from_axis_angle(np.array([0.0, 1.0, 0.0]), tilt_rad))
         return position, quat
 
     def publish_surface(self, stamp) -> None:
@@ -113,6 +114,10 @@ class ArmChannel:
         message.header.stamp, message.header.frame_id = stamp, "world"
         set_pose(message.pose, *self.published_surface_pose())
         self.pub["surface"].publish(message)
+        true = ros.PoseStamped()  # for scoring: the calibration error (launching/results.py)
+        true.header.stamp, true.header.frame_id = stamp, "world"
+        set_pose(true.pose, *self.world.surface_pose())
+        self.pub["surface_true"].publish(true)
 
     def step(self, stamp_of) -> None:
         """Advance this arm's world by one physics step and publish the 1 kHz wrench."""

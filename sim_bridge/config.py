@@ -85,6 +85,9 @@ class TableConfig:
     size_xy_m: Tuple[float, float] = (0.6, 0.8)
     # origin of the surface frame on the table top (world x, y); its z axis is the table normal
     surface_origin_xy_m: Tuple[float, float] = (0.45, -0.1)
+    # the true table's tilt about the surface y axis, turning the normal inside the task plane
+    # (scenario surface.tilt_deg); the table turns about the surface origin
+    tilt_rad: float = 0.0
 
 
 @dataclass
@@ -104,7 +107,13 @@ class FingertipConfig:
 @dataclass
 class GripperConfig:
     force_range_n: Tuple[float, float] = (0.5, 200.0)  # commanded grip clamped here; never opens on its own
-    time_constant_s: float = 0.004  # force loop (1 kHz) response time, gain-scheduled on the tip stiffness
+    # The force loop runs at 1 kHz on the fingertip Optoforce readings (thesis 5.1.1: a 1 kHz PID on
+    # the gripper's position controller; the Optoforce OMD samples at 100 Hz, its noise included), as
+    # the real robot senses its grip. "true": on the tips' true normal forces (physics tests).
+    force_feedback: str = "optoforce"
+    # response time, gain-scheduled on the tip stiffness: on the 100 Hz readings the loop holds each
+    # sample 10 ms, so it is kept 3× slower than that (0.004 s, stable on 1 kHz true forces, rings)
+    time_constant_s: float = 0.03
     ki: float = 0.0  # 1/s, extra integral action (the finger position already integrates the velocity)
     integral_limit_n_s: float = 0.05
     max_speed_m_s: float = 0.05  # finger closing/opening speed limit
@@ -163,6 +172,12 @@ class AtiConfig:
     drift_sigma_torque_nm: float = 0.002
     drift_tau_s: float = 60.0
     enabled_noise: bool = True
+    # Mount error: the sensor's true frame is turned by this angle about an axis, and its origin
+    # moved by this distance along a direction, both drawn from the run's seed (sensors.py), from
+    # the frame the robot's model gives it. Our assumption for a machined, dowel-pinned adapter
+    # plate (no published figure for the PR2's): 0.5° and 0.5 mm (README "Error sources").
+    mount_error_rad: float = float(np.radians(0.5))
+    mount_error_m: float = 0.0005
     # the links' inertial wrench (−m·a of palm and fingers) passes a first-order low-pass at this cut-off
     # (sensors.py: keeps the inertia of commanded motion, drops the arm servo's sub-µm 400–500 Hz jitter);
     # None: unfiltered; 0: no inertia term (weights only)
@@ -210,6 +225,12 @@ class WorldConfig:
     # grasp axis direction in the surface plane: angle of the task x̂ from the surface x axis
     grasp_yaw_rad: float = 0.0
     perturbations: List[Perturbation] = field(default_factory=list)
+    # How far the published /surface/pose is from the true surface: (height along the normal [m],
+    # tilt about the surface y axis [rad]); None: drawn from the seed with the σ below, our
+    # estimate for the thesis's calibration by three ALVAR markers seen by the PR2's head camera
+    # (5.1.2): a few mm and about a degree per marker at ~1 m, three markers ~0.3 m apart.
+    surface_calibration_error: Optional[Tuple[float, float]] = None
+    surface_calibration_sigma: Tuple[float, float] = (0.002, float(np.radians(0.5)))
     gravity_m_s2: float = 9.81
     dt_s: float = 0.001
     settle_s: float = 0.4  # grasp settling before t = 0 (rod held by a temporary weld for the first half)
@@ -233,10 +254,14 @@ class WorldConfig:
         return float(vol * self.material_preset().density_kg_m3)
 
     def noiseless(self) -> "WorldConfig":
-        """A copy with all sensor noise, bias and drift off (physics tests)."""
+        """A copy with every error source off: sensor noise, bias, drift, mount (physics tests).
+
+        The surface calibration error is the published pose's, not the world's: unchanged.
+        """
         import copy
         c = copy.deepcopy(self)
         c.ati.enabled_noise = False
+        c.ati.mount_error_rad = c.ati.mount_error_m = 0.0
         c.ati.bias_force_n = (0.0, 0.0, 0.0)
         c.ati.bias_torque_nm = (0.0, 0.0, 0.0)
         c.optoforce.enabled_noise = False

@@ -156,14 +156,24 @@ class Gripper:
         return self._grip
 
     # --- 1 kHz loop ----------------------------------------------------------------------------------
-    def control_step(self, tip_normal, tip_depth, stale=None, finger_states=None) -> None:
-        """tip_normal, tip_depth: the tips' contact normal forces and penetration depths of the last step;
-        stale: per tip, its contact normal is out of date (refresh it); finger_states: getJointStates of
-        the finger joints if the caller has them."""
+    def control_step(self, tip_normal, tip_depth, stale=None, finger_states=None,
+                     sensed_normal=None) -> None:
+        """Run the 1 kHz force loop once.
+
+        tip_normal, tip_depth: the tips' contact normal forces and penetration depths of the last
+        step (the physics); sensed_normal: the fingertip sensors' normal readings, which the loop
+        closes on (``force_feedback`` "optoforce"; None or "true": on tip_normal); stale: per tip,
+        its contact normal is out of date (refresh it); finger_states: getJointStates of the
+        finger joints if the caller has them.
+        """
         n0, n1 = float(tip_normal[0]), float(tip_normal[1])
         self.tip_normal = np.array([n0, n1])
         self.tip_depth = np.array([float(tip_depth[0]), float(tip_depth[1])])
-        n_meas = self._grip = 0.5 * (n0 + n1)
+        self._grip = 0.5 * (n0 + n1)  # the true grip (the physics: torsion limit, drop checks)
+        if sensed_normal is not None and self.cfg.force_feedback == "optoforce":
+            n_meas = 0.5 * (float(sensed_normal[0]) + float(sensed_normal[1]))
+        else:
+            n_meas = self._grip
         err = self.n_cmd - n_meas
         n_ref = max(self.n_cmd, n_meas, 1.0)
         k_c = 2.0 * math.sqrt(self.tip.k_quadratic_n_m2 * n_ref)  # tangent stiffness of one tip, N/m
@@ -184,7 +194,7 @@ class Gripper:
                                     targetVelocities=[-v_close - d, -v_close + d],
                                     forces=self._effort2, physicsClientId=self.c)
         self.applied = np.array([st[0][3], st[1][3]])
-        spin = self._spin10 if self._spin_const else self.spin_coefficient(max(n_meas, 0.1))
+        spin = self._spin10 if self._spin_const else self.spin_coefficient(max(self._grip, 0.1))
         self.set_soft_contact(self.n_cmd, spin, stale)
 
     def joint_states(self) -> Tuple[List[str], np.ndarray, np.ndarray, np.ndarray]:

@@ -14,6 +14,7 @@ per arm, see arm_channel.py); ``/clock`` is global. Per arm:
          /sim/rod_axis_true              geometry_msgs/PoseStamped   100 Hz  the rod axis angle (orientation about ẑ)
          /sim/contact_force_true         geometry_msgs/WrenchStamped 100 Hz  table force on the rod, task frame
          /sim/object_dropped             std_msgs/Bool               100 Hz
+         /sim/surface_pose_true          geometry_msgs/PoseStamped   latched the true surface (scoring only)
     in   /arm/pose_command               geometry_msgs/PoseStamped   the gripping point's target, world
          /gripper/force_command          std_msgs/Float64            grip force [N]
 
@@ -104,9 +105,7 @@ class SimBridgeNode(ros.Node):
         for index, arm in enumerate(arms):
             arm_config = config if index == 0 else replace(config, seed=config.seed + index)
             world = SimWorld(arm_config, gui=self.p["gui"] and index == 0)
-            error = self.scenario.surface_calibration_error
-            self.arms.append(ArmChannel(self, world, arm, surface_error=(
-                error.height_mm * 1e-3, math.radians(error.tilt_deg))))
+            self.arms.append(ArmChannel(self, world, arm))
             self.triggers.append(ProgressTriggers(self.scenario))
         self.world = self.arms[0].world  # the first arm's world: camera, clock, GUI
         self.step_count = 0

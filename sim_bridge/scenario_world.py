@@ -31,12 +31,15 @@ def world_config(scenario: Scenario, ati: AtiConfig | None = None) -> WorldConfi
     config = WorldConfig(
         rod=RodConfig(length_m=scenario.length_m, section=scenario.section),
         material=material_name,
-        table=TableConfig(mu_s=scenario.surface_mu),
+        table=TableConfig(mu_s=scenario.surface_mu, tilt_rad=scenario.surface_tilt_rad),
         initial_l_m=scenario.initial_l_m,
         initial_theta_rad=scenario.initial_theta_rad,
         gripper_vs_normal_rad=scenario.initial_gripper_vs_normal_rad,
         seed=scenario.seed,
     )
+    error = scenario.surface_calibration_error  # None: the world draws it from the seed
+    if error is not None:
+        config.surface_calibration_error = (error.height_mm * 1e-3, math.radians(error.tilt_deg))
     # Perturbations are given in the task frame; the world applies them in world coordinates.
     axes = task_axes(np.array([0.0, 0.0, 0.0, 1.0]), config.grasp_yaw_rad)
     if ati is not None:
@@ -66,6 +69,10 @@ def apply_sensor_settings(config: WorldConfig, scenario: Scenario) -> None:
     if s.noise_scale is not None:
         ati.noise_force_n = tuple(v * s.noise_scale for v in ati.noise_force_n)
         ati.noise_torque_nm = tuple(v * s.noise_scale for v in ati.noise_torque_nm)
+    if s.mount_error_deg is not None:
+        ati.mount_error_rad = math.radians(s.mount_error_deg)
+    if s.mount_error_mm is not None:
+        ati.mount_error_m = s.mount_error_mm * 1e-3
     if s.optoforce_noise_n is not None:
         lateral, normal = config.optoforce.noise_n[0], config.optoforce.noise_n[2]
         config.optoforce.noise_n = (s.optoforce_noise_n, s.optoforce_noise_n,

@@ -77,6 +77,7 @@ class WristWrench:
             else 1.0 - float(np.exp(-2.0 * np.pi * fi * dt_s))
         self.inertia = [0.0] * 6  # filtered inertial wrench of the links (world, about the sensor)
         self._v_prev, self._v_reset = None, -1  # link velocities of the last step
+        self.mount = None  # mount error (mount_error()): None = the sensor is where the model says
 
     def rod_load(self, s_pos, rod_pos, rod_q, rod_mass: float, rod_com_z: float, rod_table, ext,
                  grip_table, tau_ext):
@@ -164,11 +165,37 @@ class WristWrench:
             Tq[1] += wi[4]
             Tq[2] += wi[5]
 
-    @staticmethod
-    def in_sensor_frame(F, Tq, s_quat):
-        """(force, torque) tuples in the sensor frame of orientation ``s_quat``."""
+    def in_sensor_frame(self, F, Tq, s_quat, mounted: bool = False):
+        """(force, torque) tuples in the sensor frame of orientation ``s_quat``.
+
+        ``F``, ``Tq``: world frame, torque about the modelled sensor origin. ``mounted``: in the
+        sensor's true frame instead, off the modelled one by the mount error (``mount``: its
+        rotation rows and origin offset, sensor frame), where the strain gauges really are.
+        """
         Rs = mat(s_quat)
-        return mul_t(Rs, F), mul_t(Rs, Tq)
+        f, t = mul_t(Rs, F), mul_t(Rs, Tq)
+        if not mounted or self.mount is None:
+            return f, t
+        rows, d = self.mount
+        t = (t[0] - (d[1] * f[2] - d[2] * f[1]), t[1] - (d[2] * f[0] - d[0] * f[2]),
+             t[2] - (d[0] * f[1] - d[1] * f[0]))  # about the true origin: τ − d × f
+        return mul_t(rows, f), mul_t(rows, t)
+
+
+def mount_error(angle_rad: float, offset_m: float, rng: np.random.Generator):
+    """Return the mount error (rotation rows, origin offset) for ``WristWrench.mount``.
+
+    The true sensor frame is the modelled one turned by ``angle_rad`` about a random axis and
+    moved by ``offset_m`` along a random direction (both from ``rng``); None if both are zero.
+    """
+    if angle_rad == 0.0 and offset_m == 0.0:
+        return None
+    axis, direction = rng.normal(size=(2, 3))
+    axis, direction = axis / np.linalg.norm(axis), direction / np.linalg.norm(direction)
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]], [-axis[1], axis[0], 0.0]])
+    R = np.eye(3) + np.sin(angle_rad) * k + (1.0 - np.cos(angle_rad)) * k @ k  # Rodrigues
+    rows = tuple(tuple(float(v) for v in row) for row in R)
+    return rows, tuple(float(v) for v in offset_m * direction)
 
 
 def payload_wrench(items, s_pos: np.ndarray, s_quat, gravity: np.ndarray):

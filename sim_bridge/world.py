@@ -36,7 +36,7 @@ from .gripper import Gripper
 from .truth import GroundTruth, ground_truth
 from .rod import Rod
 from .floats import mat as _mat, mul_t as _mulT, rot as _rot
-from .sensors import AtiMini45, Optoforce, WristWrench, payload_wrench
+from .sensors import AtiMini45, Optoforce, WristWrench, mount_error, payload_wrench
 from .task_frame import gripper_quaternion, task_axes, task_frame_rows  # noqa: F401 (re-exported)
 
 URDF_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "urdf", "pr2_left_arm_gripper.urdf")
@@ -63,13 +63,19 @@ class SimWorld:
         # --- table -------------------------------------------------------------------------------------
         tc = config.table
         half = [tc.size_xy_m[0] / 2, tc.size_xy_m[1] / 2, tc.height_m / 2]
+        # the true surface: the table top, turned by its tilt about the surface origin
+        self.surface_pos = np.array([tc.surface_origin_xy_m[0], tc.surface_origin_xy_m[1], tc.height_m])
+        self.surface_quat = np.array([0.0, np.sin(tc.tilt_rad / 2), 0.0, np.cos(tc.tilt_rad / 2)])
+        S = _rot(self.surface_quat)
+        table_center = self.surface_pos + S @ (np.array([tc.center_xy_m[0], tc.center_xy_m[1], tc.height_m / 2])
+                                               - self.surface_pos)
         if tc.collision == "plane":
             col = p.createCollisionShape(p.GEOM_PLANE, planeNormal=[0, 0, 1],
                                          collisionFramePosition=[0, 0, half[2]], physicsClientId=c)
         else:
             col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
         vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.4, 0.25, 1], physicsClientId=c)
-        self.table = p.createMultiBody(0, col, vis, [tc.center_xy_m[0], tc.center_xy_m[1], tc.height_m / 2],
+        self.table = p.createMultiBody(0, col, vis, table_center.tolist(), self.surface_quat.tolist(),
                                        physicsClientId=c)
         # frictionAnchor on the table, not the rod: without it the tip creeps along with a sideways-moving
         # gripper and P2 does not happen (MEASURED.md); on the rod see gripper.py
@@ -78,8 +84,7 @@ class SimWorld:
         if tc.contact_stiffness_n_m:
             p.changeDynamics(self.table, -1, contactStiffness=tc.contact_stiffness_n_m,
                              contactDamping=tc.contact_damping_n_s_m, physicsClientId=c)
-        self.surface_pos = np.array([tc.surface_origin_xy_m[0], tc.surface_origin_xy_m[1], tc.height_m])
-        self.surface_quat = np.array([0.0, 0.0, 0.0, 1.0])
+        self.surface_calibration_error = surface_calibration_error(config)
 
         # --- arm + gripper --------------------------------------------------------------------------------
         self.robot = p.loadURDF(URDF_PATH, [0, 0, 0], useFixedBase=True,
@@ -110,7 +115,9 @@ class SimWorld:
         l0, th0 = config.initial_l_m, config.initial_theta_rad
         g_height = height_map(l0, th0) + config.initial_clearance_m
         self.home_quat = gripper_quaternion(self.surface_quat, config.gripper_vs_normal_rad, config.grasp_yaw_rad)
-        g0 = np.array([config.initial_x_m, tc.center_xy_m[1], tc.height_m + g_height])
+        on_surface = self.surface_pos + S[:, 0] * (config.initial_x_m - self.surface_pos[0]) \
+            + S[:, 1] * (tc.center_xy_m[1] - self.surface_pos[1])
+        g0 = on_surface + S[:, 2] * g_height
         self.ik_residual = self.arm.reset_to_pose(g0, self.home_quat)
         self._update_task_frame(tuple(float(v) for v in _rot(self.arm.tool_pose()[1])[:, 1]))
         g_pos, _ = self.arm.tool_pose()
@@ -139,6 +146,8 @@ class SimWorld:
         self.user_force = None  # (force_world, point_world) for the next step only (tests, tools)
         self.user_torque = None
         self.wrench = WristWrench(self.beyond_mass, self._g, config.ati.inertia_filter_hz, self.dt_s)
+        self.wrench.mount = mount_error(config.ati.mount_error_rad, config.ati.mount_error_m,
+                                        np.random.default_rng([config.seed, 1]))
         self._last_tip_normals, self._last_tip_depths = (0.0, 0.0), (0.0, 0.0)
         self._rod_state = None  # (pos, quat) after the last step
         self.rod_inertia = tuple(float(v) for v in self.rod_inertia_diag)
@@ -350,7 +359,8 @@ class SimWorld:
         self.arm.control_step([s_[0] for s_ in st])
         fd = self._finger_dof
         self.gripper.control_step(self._last_tip_normals, self._last_tip_depths, self._stale,
-                                  (st[fd[0]], st[fd[1]]))
+                                  (st[fd[0]], st[fd[1]]),
+                                  (self.opto[0].last[2], self.opto[1].last[2]))
 
         p.stepSimulation(physicsClientId=c)
         self.time_s += self.dt_s
@@ -381,7 +391,7 @@ class SimWorld:
                                      grip_table, tau_ext)
         self.arm.external_force = (F[0], F[1], F[2])
         self.wrench.add_links(F, Tq, s_pos, ls, self.arm.reset_count)
-        f_s, t_s = self.wrench.in_sensor_frame(F, Tq, s_quat)
+        f_s, t_s = self.wrench.in_sensor_frame(F, Tq, s_quat, mounted=True)
         self._true_wrench = (f_s, t_s)
         self.raw = self.ati.update_floats(f_s, t_s)
         # fingertips (100 Hz): force of the object on each dome, in the dome's frame
@@ -434,6 +444,11 @@ class SimWorld:
     def gripping_point_pose(self) -> Tuple[np.ndarray, np.ndarray]:
         return self._link_pose(self._i_tool)
 
+    def table_pose(self) -> Tuple[np.ndarray, np.ndarray]:
+        """The table body's pose (its top is the true surface)."""
+        pos, quat = p.getBasePositionAndOrientation(self.table, physicsClientId=self.c)
+        return np.array(pos), np.array(quat)
+
     def surface_pose(self) -> Tuple[np.ndarray, np.ndarray]:
         return self.surface_pos.copy(), self.surface_quat.copy()
 
@@ -478,6 +493,16 @@ class SimWorld:
 
     def __exit__(self, *a):
         self.close()
+
+
+def surface_calibration_error(config: WorldConfig) -> Tuple[float, float]:
+    """(height [m], tilt [rad]) of the published surface: the scenario's, or drawn from the seed."""
+    if config.surface_calibration_error is not None:
+        return config.surface_calibration_error
+    # its own generator: the sensors' draws from the world's stay what they were
+    height, tilt = np.random.default_rng([config.seed, 2]).normal(0.0, 1.0, 2)
+    sigma_height, sigma_tilt = config.surface_calibration_sigma
+    return float(height * sigma_height), float(tilt * sigma_tilt)
 
 
 def _write_png(path: str, rgb: np.ndarray) -> None:

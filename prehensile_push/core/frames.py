@@ -71,6 +71,15 @@ class TaskFrame:
     rotation_wt: np.ndarray
     origin_w: np.ndarray
 
+    def gripper_vs_normal_rad(self, approach_axis_w: np.ndarray) -> float:
+        """Angle [rad] of the gripper's approach axis from −ŷ (the surface normal), about ẑ.
+
+        Positive turns the approach axis towards +x̂ (Table 5.1: 45° for S, 0° for P1, P2);
+        the inverse of the simulator's gripper_quaternion.
+        """
+        a = self.rotation_wt.T @ _checks.vector("approach_axis_w", approach_axis_w, 3, "")
+        return float(np.arctan2(a[0], -a[1]))
+
     def __post_init__(self) -> None:
         object.__setattr__(self, "rotation_wt", _checks.matrix3("rotation_wt", self.rotation_wt))
         object.__setattr__(self, "origin_w", _checks.vector("origin_w", self.origin_w, 3, "m"))

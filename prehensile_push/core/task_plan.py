@@ -49,6 +49,9 @@ class TaskPlanParams:
     #: False: no stop on the estimate (reached / overshoot / stall): the grasp PI alone must
     #: brake the pivot at the goal (the thesis's claim); the task ends on its timeout
     stop_on_estimate: bool = True
+    #: how far [rad] the grasp's orientation may be from the one a primitive requires (Table 5.1:
+    #: S at 45° to the normal, the pivots at 0°) before the plan is refused
+    orientation_tolerance_rad: float = math.radians(10.0)
 
     def __post_init__(self) -> None:
         if self.primitive not in PRIMITIVE_CHOICES:
@@ -124,11 +127,13 @@ class TaskPlan:
 
     def update(self, now_ns: int, params: TaskPlanParams,
                state: tuple[float, float, float] | None, fresh: bool,
-               height_m: float) -> SetPoint:
+               height_m: float, gripper_vs_normal_rad: float | None = None) -> SetPoint:
         """One step at ``now_ns``: the set points, after any change of phase.
 
         ``state``: the estimate (l̂ [m], θ̂ [rad], σ [m²]) or None, ``fresh``: whether it is
-        recent; ``height_m``: the gripping point's height above the surface.
+        recent; ``height_m``: the gripping point's height above the surface;
+        ``gripper_vs_normal_rad``: the grasp's orientation (TaskFrame.gripper_vs_normal_rad),
+        checked against each planned primitive's (None: not checked).
         """
         if self.phase == WAITING:
             if self.goal is not None or params.primitive == "none":
@@ -161,6 +166,11 @@ class TaskPlan:
                 return self._end(FAILED, f"goal unreachable: {unreachable.reason}")
             if not self.plan:
                 return self._end(DONE, "already at the goal")
+            mismatch = orientation_mismatch(self.plan, gripper_vs_normal_rad,
+                                            params.orientation_tolerance_rad)
+            if mismatch is not None:
+                self.plan = []
+                return self._end(FAILED, f"refused: {mismatch}")
             self.phase, self.step_index = EXECUTING, 0
             self._begin_step(l_hat, theta_hat)
         return self._execute(now_ns, params, l_hat, theta_hat)
@@ -257,3 +267,23 @@ class TaskPlan:
         elif error <= tolerance and (now_ns - self._settle_ref[1]) * 1e-9 >= params.settle_s:
             return Progress.REACHED
         return progress
+
+
+def orientation_mismatch(plan: list[PlanStep], gripper_vs_normal_rad: float | None,
+                         tolerance_rad: float) -> str | None:
+    """Return why the grasp cannot run ``plan`` (None: it can, or the orientation is unknown).
+
+    Each primitive needs the gripper at its angle to the surface normal (Table 5.1,
+    PrimitiveParams.gripper_to_normal_rad); the grasp's orientation is an initial condition the
+    planner does not change.
+    """
+    if gripper_vs_normal_rad is None:
+        return None
+    for step in plan:
+        required = default_params(step.primitive).gripper_to_normal_rad
+        if abs(gripper_vs_normal_rad - required) > tolerance_rad:
+            return (f"{step.primitive.value} needs the gripper at {math.degrees(required):.0f}° "
+                    f"to the surface normal (Table 5.1); the grasp is at "
+                    f"{math.degrees(gripper_vs_normal_rad):.1f}° (tolerance "
+                    f"{math.degrees(tolerance_rad):.0f}°)")
+    return None

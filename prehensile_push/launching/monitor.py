@@ -68,6 +68,9 @@ class RunMonitor(ros.Node):
         sub(ros.Float64, "surface/mu_estimate",
             lambda m: setattr(self, "surface_mu_estimate", float(m.data)), 10)
         self.surface = None
+        self.surface_true = None  # the simulator's true surface (scoring: calibration error)
+        sub(ros.PoseStamped, "sim/surface_pose_true",
+            lambda m: setattr(self, "surface_true", m), ros.qos_profile_latched)
         self.min_commanded_clearance_m = math.inf
         for node, (topic, msg_type) in RATE_TOPICS.items():
             if node in ("grasp_controller", "state_estimator"):
@@ -136,6 +139,24 @@ class RunMonitor(ros.Node):
         height = float(normal @ (position - origin))
         self.min_commanded_clearance_m = min(self.min_commanded_clearance_m, height)
         self.series["command_height"].append((self.now_s(), height))
+
+    def surface_calibration_error(self) -> dict | None:
+        """Return how far the published surface is from the true one (None: not both seen).
+
+        ``height_mm``: the published origin above the true surface; ``tilt_deg``: the published
+        normal's angle from the true one, signed about the true surface's y axis.
+        """
+        if self.surface is None or self.surface_true is None:
+            return None
+        from prehensile_push.core import quat_to_matrix
+        origin, quat = pose_arrays(self.surface.pose)
+        true_origin, true_quat = pose_arrays(self.surface_true.pose)
+        true_axes, normal = quat_to_matrix(true_quat), quat_to_matrix(quat)[:, 2]
+        true_normal = true_axes[:, 2]
+        tilt = math.atan2(float(np.cross(true_normal, normal) @ true_axes[:, 1]),
+                          float(true_normal @ normal))
+        return {"height_mm": round(float(true_normal @ (origin - true_origin)) * 1e3, 4),
+                "tilt_deg": round(math.degrees(tilt), 4)}
 
     def on_dropped(self, message) -> None:
         self.dropped = self.dropped or bool(message.data)

@@ -1,6 +1,7 @@
 """The results file (public keys) and the one-screen summary of a run."""
 import math
 
+import numpy as np
 
 from prehensile_push.scenarios import Scenario
 
@@ -18,6 +19,39 @@ def _at_or_before(series: list, t: float):
         else:
             break
     return chosen
+
+
+def model_residual(series: dict) -> dict | None:
+    """How far the sensed wrench is from the estimator's measurement model, over the contact.
+
+    The model (4.24–4.26): the wrench at the gripping point is the table's force on the rod,
+    f = f_table, τ = r_x·f_y − r_y·f_x. Here it is evaluated with the simulator's true contact
+    force and contact vector r (the truth, l and θ), against the wrench the estimator was fed
+    (its filtered ``/object/contact_wrench``, so the filter's lag is part of the difference);
+    ``z_rms_mm``: the virtual measurement z = (τ + r_y·f_x)/f_y against the true r_x. The rod's
+    weight, the mount and calibration errors, drift and noise make it non-zero; a simulator
+    whose wrench were the model would give 0.
+    """
+    sensed, force, truth = (series.get(k) or [] for k in ("contact_wrench", "true_force", "true"))
+    if len(sensed) < 2 or len(force) < 2 or len(truth) < 2:
+        return None
+    s, f, x = (np.array(v, float) for v in (sensed, force, truth))
+    t = s[:, 0]
+    f_x, f_y = np.interp(t, f[:, 0], f[:, 1]), np.interp(t, f[:, 0], f[:, 2])
+    l_m, theta = np.interp(t, x[:, 0], x[:, 1]), np.interp(t, x[:, 0], x[:, 2])
+    r_x, r_y = l_m * np.sin(theta), -l_m * np.cos(theta)
+    contact = (f_y > 0.3) & (s[:, 2] > 0.3)  # both agree the rod presses on the table
+    if contact.sum() < 10:
+        return None
+    s, f_x, f_y, r_x, r_y = s[contact], f_x[contact], f_y[contact], r_x[contact], r_y[contact]
+    tau_model = r_x * f_y - r_y * f_x
+    z = (s[:, 3] + r_y * s[:, 1]) / s[:, 2]
+    rms = lambda v: float(np.sqrt(np.mean(np.square(v))))  # noqa: E731
+    return {"samples": int(contact.sum()),
+            "force_rms_n": round(rms(np.hypot(s[:, 1] - f_x, s[:, 2] - f_y)), 5),
+            "torque_rms_nm": round(rms(s[:, 3] - tau_model), 6),
+            "z_rms_mm": round(rms(z - r_x) * 1e3, 3),
+            "z_mean_mm": round(float(np.mean(z - r_x)) * 1e3, 3)}
 
 
 def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) -> dict:
@@ -50,12 +84,16 @@ def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) ->
         "surface_mu_estimate": None if math.isnan(getattr(monitor, "surface_mu_estimate", math.nan))
         else round(monitor.surface_mu_estimate, 4),
         "surface_mu_true": scenario.surface_mu,
+        # the published /surface/pose against the simulator's true surface (scoring only)
+        "surface_calibration_error": monitor.surface_calibration_error()
+        if hasattr(monitor, "surface_calibration_error") else None,
         "max_grip_n": max(grips) if grips else None,
         "min_grip_n": min(grips) if grips else None,
         "min_commanded_clearance_m": None if math.isinf(monitor.min_commanded_clearance_m)
         else monitor.min_commanded_clearance_m,
         "final_grip_n": None if grip_at_end is None else grip_at_end[1],
         "phases": [{"t_s": round(t, 3), "phase": ph, "primitive": pr} for t, ph, pr in monitor.phases],
+        "model_residual": model_residual(monitor.series),
     }
     rate, p99, wall_p99 = monitor.rates()
     result["loop_rate_hz"], result["period_p99_ms"] = rate, p99

@@ -16,6 +16,7 @@ from prehensile_push.ros.declare import Param
 #: How the gripping-point frame is built (PR2 l_gripper_tool_frame): x along the fingers,
 #: y the fingers' closing direction = the grasp axis (task ẑ).
 GRASP_AXIS_IN_TOOL = np.array([0.0, 1.0, 0.0])
+APPROACH_AXIS_IN_TOOL = np.array([1.0, 0.0, 0.0])  # PR2 tool frame: x along the fingers
 
 
 class TaskGeometry:

@@ -28,7 +28,7 @@ from prehensile_push.core.task_plan import (
     DONE, FAILED, PRIMITIVE_CHOICES, TaskPlan, TaskPlanParams,
 )
 from prehensile_push.interfaces import TaskStatus, decode_goal, decode_object_state
-from prehensile_push.nodes.task_geometry import TaskGeometry
+from prehensile_push.nodes.task_geometry import APPROACH_AXIS_IN_TOOL, TaskGeometry
 from prehensile_push.ros.convert import set_pose
 from prehensile_push.ros.frame_names import frame_id
 from prehensile_push.ros.declare import Param, declare
@@ -51,6 +51,9 @@ PARAMS = [
           "(the start-up calibration must finish first) [s]", 0.1, 60.0),
     Param("stop_on_estimate", True, "end the task when the estimate reaches the goal (false: "
           "hold only on the timeout; the grasp PI alone must stop the pivot at θ_d)"),
+    Param("orientation_tolerance_deg", 10.0, "refuse a primitive whose gripper orientation to "
+          "the surface normal (Table 5.1: S 45°, P1/P2 0°) the grasp is further from [deg]",
+          0.0, 90.0),
     Param("surface_mu_prior", 0.21, "surface friction μ_s assumed until the tip has slid "
           "(then fitted online, thesis 5.3.3; 0.21: the thesis's table) [-]", 0.0, 2.0),
     Param("tolerance_l_m", 0.002, "goal reached when |l̂ − l_d| is below this [m]", 1e-5, 0.1),
@@ -121,7 +124,8 @@ class TrajectoryPlannerNode(ros.Node):
             stop_tolerance_l_m=p["stop_tolerance_l_m"],
             stop_tolerance_theta_rad=math.radians(p["stop_tolerance_theta_deg"]),
             settle_s=p["settle_s"], stall_timeout_s=p["stall_timeout_s"], timeout_s=p["timeout_s"],
-            stop_on_estimate=p["stop_on_estimate"])
+            stop_on_estimate=p["stop_on_estimate"],
+            orientation_tolerance_rad=math.radians(p["orientation_tolerance_deg"]))
 
     # -- inputs ------------------------------------------------------------------------------
     def on_estimate(self, message) -> None:
@@ -248,7 +252,9 @@ class TrajectoryPlannerNode(ros.Node):
         params = self._plan_params()
         before = self.task.phase
         height = float(self.geometry.gripper_in_task()[1])
-        out = self.task.update(now, params, state, fresh, height)
+        approach_w = self.geometry.gripper_rotation_w @ APPROACH_AXIS_IN_TOOL
+        out = self.task.update(now, params, state, fresh, height,
+                               self.geometry.frame.gripper_vs_normal_rad(approach_w))
         if self.task.phase != before and self.task.phase in (DONE, FAILED):
             log = self.get_logger().info if self.task.phase == DONE else self.get_logger().error
             log(f"task {self.task.phase}: {self.task.reason}")

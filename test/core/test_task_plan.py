@@ -192,3 +192,36 @@ def test_without_the_estimate_stop_the_plan_runs_past_the_goal_until_its_timeout
         plan.update(t, params, at_goal, True, 0.12)
         t += 10_000_000
     assert plan.phase == "failed" and "timeout" in plan.reason
+
+
+@pytest.mark.parametrize("primitive, grasp_deg, refused", [
+    ("S", 45.0, False), ("S", 0.0, True), ("P1", 0.0, False), ("P1", 45.0, True),
+    ("P1", 8.0, False), ("P1+2", -30.0, True)])
+def test_refuses_a_primitive_the_grasps_orientation_cannot_run(primitive, grasp_deg, refused):
+    """Table 5.1: S runs with the gripper at 45° to the normal, the pivots at 0° (± 10°)."""
+    params = TaskPlanParams(primitive=primitive, min_estimation_s=0.1)
+    goal = (0.10, None) if primitive == "S" else (None, DEG(-45.0))
+    task = TaskPlan(goal)
+    t = 0
+    for _ in range(12):
+        task.update(t * MS, params, (0.156, DEG(-20.0), 1e-8), True, HIGH, DEG(grasp_deg))
+        t += 10
+    if refused:
+        assert task.phase == "failed" and task.reason.startswith("refused: ")
+        assert f"{primitive} needs the gripper at" in task.reason and task.plan == []
+    else:
+        assert task.phase == "executing", task.reason
+
+
+def test_gripper_orientation_is_the_inverse_of_the_simulators_grasp():
+    """TaskFrame.gripper_vs_normal_rad reads back the angle sim_bridge's gripper is set to."""
+    import numpy as np
+
+    from prehensile_push.core import TaskFrame
+    from sim_bridge.floats import rot
+    from sim_bridge.task_frame import gripper_quaternion
+    surface_q = np.array([0.0, math.sin(0.02), 0.0, math.cos(0.02)])  # a tilted table
+    for angle_deg in (-45.0, 0.0, 30.0, 45.0):
+        R = rot(gripper_quaternion(surface_q, DEG(angle_deg), 0.3))
+        frame = TaskFrame.from_surface(np.zeros(3), surface_q, R[:, 1])
+        assert math.degrees(frame.gripper_vs_normal_rad(R[:, 0])) == pytest.approx(angle_deg)

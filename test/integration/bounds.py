@@ -8,6 +8,8 @@ the task biases the contact-point estimate by (torque drift) / f_y ≈ 2.7 mm pe
 named by experiment; test_experiments.py, test_dds_runs.py and test_two_arms.py assert them.
 Tighten them as the method improves (e.g. a torque-bias state in the estimator).
 """
+import math
+
 #: experiment -> {"l_mm" | "theta_deg": bound on |final true − goal|,
 #:                "estimate_l_mm" | "estimate_theta_deg": bound on |estimate − truth| at the end}
 BOUNDS = {
@@ -30,9 +32,32 @@ def experiment_of(name: str) -> str:
     return "P1"
 
 
+def calibration_allowance(result: dict) -> dict[str, float]:
+    """Return what the run's own surface calibration error adds to each bound (measured).
+
+    The method takes the published surface as true (thesis 5.1.2): r_y is the gripping point's
+    height above it (4.26), so a height error δh moves l̂ by δh·cos θ and the rod with it, and
+    θ is measured in the published frame, off the true one by its tilt and by δh·sin θ / l.
+    """
+    error = result.get("surface_calibration_error")
+    if not error:
+        return {}
+    height_mm, tilt_deg = abs(error["height_mm"]), abs(error["tilt_deg"])
+    theta_deg = tilt_deg + math.degrees(height_mm / 100.0)  # l ≥ 10 cm in these experiments
+    return {"l_mm": height_mm, "theta_deg": theta_deg,
+            "estimate_l_mm": height_mm, "estimate_theta_deg": theta_deg}
+
+
 def assert_within_bounds(name: str, result: dict) -> None:
-    """Assert the run's final and estimate errors are within its experiment's bounds."""
-    bounds = BOUNDS[experiment_of(name)]
+    """Assert the run's final and estimate errors are within its experiment's bounds.
+
+    Each bound is the method's own plus what the run's surface calibration error adds
+    (calibration_allowance): the thesis assumes the surface known.
+    """
+    bounds = dict(BOUNDS[experiment_of(name)])
+    for key, extra in calibration_allowance(result).items():
+        if key in bounds:
+            bounds[key] += extra
     for key, bound in bounds.items():
         if key.startswith("estimate_"):
             value = result["estimate_error"][key.removeprefix("estimate_")]
@@ -40,4 +65,6 @@ def assert_within_bounds(name: str, result: dict) -> None:
             value = result["error"][key]
         else:
             continue
-        assert value <= bound, f"{name}: {key} {value:.3f} > {bound} (README bounds)"
+        error = result.get("surface_calibration_error")
+        assert value <= bound, (f"{name}: {key} {value:.3f} > {bound:.3f} (README bounds, with "
+                                f"the calibration error {error})")
