@@ -39,6 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from prehensile_push.core import state_from_contact_vector
+from prehensile_push.interfaces import decode_object_state
 from prehensile_push.ros.inproc import InprocContext
 from prehensile_push.ros.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -158,16 +159,35 @@ def _load_class(node_class: str) -> type:
     return getattr(importlib.import_module(module), name)
 
 
-def _pose_lt(cdr_list, msg_type) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """stamps [s], l and θ [m, rad] of r = (x, y) (core geometry, 4.38–4.39) of PoseStamped /
-    PoseWithCovarianceStamped (the /object/state and /sim/object_state_true convention)."""
+def _stamp_s(message) -> float:
+    return message.header.stamp.sec + message.header.stamp.nanosec * 1e-9
+
+
+def _estimates_lt(cdr_list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stamps [s], l̂ and θ̂ [m, rad] of raw /object/state messages (interfaces.py's decode)."""
+    msg_type = contract.message_class("geometry_msgs/msg/PoseWithCovarianceStamped")
     t, l_m, th = [], [], []
     for cdr in cdr_list:
         m = msg_type.deserialize(cdr)
-        pose = m.pose.pose if hasattr(m.pose, "pose") else m.pose
-        x, y = pose.position.x, pose.position.y
-        t.append(m.header.stamp.sec + m.header.stamp.nanosec * 1e-9)
-        length, angle = state_from_contact_vector(x, y)
+        estimate = decode_object_state(m)
+        t.append(_stamp_s(m))
+        l_m.append(estimate.l_m)
+        th.append(estimate.theta_rad)
+    return np.array(t), np.array(l_m), np.array(th)
+
+
+def _truth_lt(cdr_list) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Stamps [s], l and θ [m, rad] of raw /sim/object_state_true messages.
+
+    The position is r = (x, y) in grasp_task, as on /object/state; l and θ from it by the core's
+    geometry (4.38–4.39).
+    """
+    msg_type = contract.message_class("geometry_msgs/msg/PoseStamped")
+    t, l_m, th = [], [], []
+    for cdr in cdr_list:
+        m = msg_type.deserialize(cdr)
+        length, angle = state_from_contact_vector(m.pose.position.x, m.pose.position.y)
+        t.append(_stamp_s(m))
         l_m.append(length)
         th.append(angle)
     return np.array(t), np.array(l_m), np.array(th)
@@ -177,9 +197,8 @@ def error_stats(estimates: list[bytes], truth: list[bytes]) -> ErrorStats | None
     """Estimate-vs-truth statistics from raw /object/state and /sim/object_state_true CDR."""
     if not estimates or not truth:
         return None
-    t_e, l_e, th_e = _pose_lt(estimates, contract.message_class(
-        "geometry_msgs/msg/PoseWithCovarianceStamped"))
-    t_t, l_t, th_t = _pose_lt(truth, contract.message_class("geometry_msgs/msg/PoseStamped"))
+    t_e, l_e, th_e = _estimates_lt(estimates)
+    t_t, l_t, th_t = _truth_lt(truth)
     order = np.argsort(t_t, kind="stable")
     t_t, l_t, th_t = t_t[order], l_t[order], np.unwrap(th_t[order])
     return ErrorStats(t_e, l_e, th_e, np.interp(t_e, t_t, l_t), np.interp(t_e, t_t, th_t))

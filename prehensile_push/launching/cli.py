@@ -3,9 +3,13 @@ import argparse
 import json
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from prehensile_push.paths import scenario_file
 from prehensile_push.scenarios import ScenarioError, load_scenario
+
+if TYPE_CHECKING:
+    from prehensile_push.interfaces import TaskStatus
 
 
 def launch_main(argv: list[str]) -> int:
@@ -89,8 +93,8 @@ def _progress_printer():
     last = {"t": -1.0, "phase": None}
     tty = sys.stdout.isatty()
 
-    def show(sim_s: float, status: dict) -> None:
-        phase = (status.get("phase") or "starting", status.get("primitive") or "")
+    def show(sim_s: float, status: "TaskStatus") -> None:
+        phase = (status.phase or "starting", status.primitive or "")
         text = f"  t = {sim_s:5.1f} s  {phase[0]:<10} {phase[1]:<5}"
         if tty and sim_s - last["t"] >= 0.2:
             last["t"] = sim_s

@@ -162,7 +162,7 @@ def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
                     monitor.get_logger().error(
                         f"{executable} exited with code {child.returncode}; see {log_dir / (executable + '.log')}")
             if progress is not None:
-                progress(now, monitor.status)
+                progress(now, monitor.task)
             return finished() or time.monotonic() - started > wall_limit or "sim_bridge" in died
         context.spin(until=until)
         wall = time.monotonic() - started
