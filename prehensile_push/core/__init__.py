@@ -2,13 +2,7 @@
 
 Equation numbers refer to the thesis (seeds/002, chapters 3–5); see METHOD.md.
 """
-from .admittance import (
-    AdmittanceController,
-    AdmittanceOutput,
-    AdmittanceParams,
-    equilibrium_velocity,
-    speed_ratio,
-)
+from .admittance import AdmittanceController, AdmittanceOutput, AdmittanceParams
 from .estimator import (
     ContactEstimate,
     ContactEstimator,
@@ -57,8 +51,7 @@ from .quaternion import (
 from .wrench_filter import WrenchLowPass, WrenchLowPassParams
 
 __all__ = [
-    "AdmittanceController", "AdmittanceOutput", "AdmittanceParams", "equilibrium_velocity",
-    "speed_ratio",
+    "AdmittanceController", "AdmittanceOutput", "AdmittanceParams",
     "ContactEstimate", "ContactEstimator", "EstimatorParams", "ProcessModel",
     "virtual_measurement",
     "PlanarWrench", "TaskFrame", "torque_at_gripping_point",

@@ -35,18 +35,6 @@ from dataclasses import dataclass
 from . import _checks
 
 
-def speed_ratio(f_y_n: float, f_d_y_n: float) -> float:
-    """s = 1 − f_y/f_d,y (4.12): 1 in free space, 0 when stuck at f_y = f_d,y; f_y ≥ 0 is the
-    surface reaction [N], f_d,y > 0 the desired reaction [N]."""
-    fy = _checks.finite("f_y_n", f_y_n, "N")
-    return 1.0 - fy / _checks.positive("f_d_y_n", f_d_y_n, "N")
-
-
-def equilibrium_velocity(f_y_n: float, f_d_y_n: float, y_dot_d_m_per_s: float) -> float:
-    """Damping-control equilibrium ẏ_r = ẏ_d·(1 − f_y/f_d,y) [m/s] (4.11, reaction sign)."""
-    return _checks.finite("y_dot_d_m_per_s", y_dot_d_m_per_s, "m/s") * speed_ratio(f_y_n, f_d_y_n)
-
-
 @dataclass(frozen=True)
 class AdmittanceParams:
     """Virtual system along ŷ and the reference limits.

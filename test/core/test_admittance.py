@@ -4,12 +4,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from prehensile_push.core import (
-    AdmittanceController,
-    AdmittanceParams,
-    equilibrium_velocity,
-    speed_ratio,
-)
+from prehensile_push.core import AdmittanceController, AdmittanceParams
 
 DT = 0.01  # 100 Hz
 
@@ -56,7 +51,6 @@ def test_worked_example_slipping_contact_settles_at_s_half():
     assert out.y_dot_r_m_per_s == pytest.approx(-0.1, abs=1e-6)
     assert f == pytest.approx(1.0)
     assert out.speed_ratio == pytest.approx(0.5, abs=1e-5)
-    assert speed_ratio(1.0, 2.0) == 0.5 and equilibrium_velocity(1.0, 2.0, -0.2) == pytest.approx(-0.1)
 
 
 def test_rigid_contact_converges_to_desired_force():
@@ -90,8 +84,6 @@ def test_reaction_above_desired_backs_off_instead_of_pushing_in():
 @given(st.floats(0.1, 10.0), st.floats(-0.1, -0.001), st.floats(0.0, 1.0))
 def test_speed_ratio_in_unit_interval_and_one_step_is_the_equilibrium_law(f_d, v_d, frac):
     f_y = frac * f_d
-    s = speed_ratio(f_y, f_d)
-    assert 0.0 <= s <= 1.0
     ctl = AdmittanceController(AdmittanceParams.damping_control(f_d, v_d, y_min_m=0.0, v_max_m_per_s=1.0), 0.5)
     out = ctl.step(DT, f_y, v_d, 0.0)
     assert out.y_dot_r_m_per_s == pytest.approx(v_d * (1 - f_y / f_d), rel=1e-9, abs=1e-12)  # (4.11), exact
