@@ -11,7 +11,7 @@ from .estimator import (
     virtual_measurement,
 )
 from .frames import PlanarWrench, TaskFrame, torque_at_gripping_point
-from .friction import FrictionFit, fit_friction
+from .friction import FrictionFit
 from .ft_calibration import STANDARD_GRAVITY_W, FTCalibration, calibrate
 from .geometry import RodState, contact_vector_from_state, height_map, state_from_contact_vector
 from .grasp import GraspController, GraspOutput, GraspParams, reference_force
@@ -55,7 +55,7 @@ __all__ = [
     "ContactEstimate", "ContactEstimator", "EstimatorParams", "ProcessModel",
     "virtual_measurement",
     "PlanarWrench", "TaskFrame", "torque_at_gripping_point",
-    "FrictionFit", "fit_friction",
+    "FrictionFit",
     "STANDARD_GRAVITY_W", "FTCalibration", "calibrate",
     "RodState", "contact_vector_from_state", "height_map", "state_from_contact_vector",
     "GraspController", "GraspOutput", "GraspParams", "reference_force",
