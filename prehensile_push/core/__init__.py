@@ -41,11 +41,9 @@ from .primitives import (
 )
 from .quaternion import (
     matrix_to_quat,
-    quat_conjugate,
     quat_from_axis_angle,
     quat_multiply,
     quat_normalize,
-    quat_rotate,
     quat_to_matrix,
 )
 from .wrench_filter import WrenchLowPass, WrenchLowPassParams
@@ -65,7 +63,6 @@ __all__ = [
     "goal_height", "p1_torque_margin_nm",
     "p1_raises", "p2_torque_margin_nm", "plan_primitives", "plan_single", "process_model_for",
     "sideways_velocity", "slide_shortens",
-    "matrix_to_quat", "quat_conjugate", "quat_from_axis_angle", "quat_multiply", "quat_normalize",
-    "quat_rotate", "quat_to_matrix",
+    "matrix_to_quat", "quat_from_axis_angle", "quat_multiply", "quat_normalize", "quat_to_matrix",
     "WrenchLowPass", "WrenchLowPassParams",
 ]

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import _checks
-from .quaternion import matrix_to_quat, quat_to_matrix
+from .quaternion import quat_to_matrix
 
 
 @dataclass(frozen=True)
@@ -144,11 +144,6 @@ class TaskFrame:
         """Grasp axis (world)."""
         return self.rotation_wt[:, 2].copy()
 
-    @property
-    def quat_wt_xyzw(self) -> np.ndarray:
-        """Orientation of T in W as a quaternion (x, y, z, w)."""
-        return matrix_to_quat(self.rotation_wt)
-
     # -- transforms (4.5, 4.6) ---------------------------------------------------------------
     def point_to_task(self, p_w: np.ndarray) -> np.ndarray:
         """World point [m] → task coordinates (x, y, z) [m] (4.5); y: height above the surface."""
@@ -161,10 +156,6 @@ class TaskFrame:
     def point_to_world(self, p_t: np.ndarray) -> np.ndarray:
         """Task point (x, y) or (x, y, z) [m] → world [m]."""
         return self.rotation_wt @ _pad3("p_t", p_t) + self.origin_w
-
-    def vector_to_world(self, s_t: np.ndarray) -> np.ndarray:
-        """Task vector (2 or 3 components) → world."""
-        return self.rotation_wt @ _pad3("s_t", s_t)
 
     def project_wrench(self, force_w: np.ndarray, torque_w: np.ndarray) -> PlanarWrench:
         """World wrench (force [N], torque [N·m] about the sensor origin) → planar

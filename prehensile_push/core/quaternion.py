@@ -68,12 +68,6 @@ def quat_multiply(q1_xyzw: np.ndarray, q2_xyzw: np.ndarray) -> np.ndarray:
     )
 
 
-def quat_conjugate(q_xyzw: np.ndarray) -> np.ndarray:
-    """Conjugate (the inverse of a unit quaternion), (x, y, z, w)."""
-    x, y, z, w = _checks.vector("quaternion (x, y, z, w)", q_xyzw, 4)
-    return np.array([-x, -y, -z, w])
-
-
 def quat_from_axis_angle(axis: np.ndarray, angle_rad: float) -> np.ndarray:
     """Return the unit quaternion (x, y, z, w) of a rotation by ``angle_rad`` [rad] about axis."""
     a = _checks.vector("axis", axis, 3)
@@ -82,8 +76,3 @@ def quat_from_axis_angle(axis: np.ndarray, angle_rad: float) -> np.ndarray:
         raise ValueError("axis has zero norm")
     half = 0.5 * _checks.finite("angle_rad", angle_rad, "rad")
     return np.concatenate([a / n * np.sin(half), [np.cos(half)]])
-
-
-def quat_rotate(q_xyzw: np.ndarray, v: np.ndarray) -> np.ndarray:
-    """Rotate the 3-vector ``v`` by the quaternion (x, y, z, w)."""
-    return quat_to_matrix(q_xyzw) @ _checks.vector("v", v, 3)

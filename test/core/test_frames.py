@@ -8,11 +8,9 @@ from hypothesis import strategies as st
 from prehensile_push.core import (
     TaskFrame,
     matrix_to_quat,
-    quat_conjugate,
     quat_from_axis_angle,
     quat_multiply,
     quat_normalize,
-    quat_rotate,
     quat_to_matrix,
     torque_at_gripping_point,
 )
@@ -37,15 +35,16 @@ def test_quaternion_matrix_round_trip(q):
 
 @given(unit_quat, unit_quat, vec3)
 def test_quaternion_product_composes_rotations(q1, q2, v):
-    lhs = quat_rotate(quat_multiply(q1, q2), v)
+    lhs = quat_to_matrix(quat_multiply(q1, q2)) @ v
     assert np.allclose(lhs, quat_to_matrix(q1) @ quat_to_matrix(q2) @ v, atol=1e-9)
-    assert np.allclose(quat_rotate(quat_multiply(q1, quat_conjugate(q1)), v), v, atol=1e-9)
+    inverse = q1 * np.array([-1.0, -1.0, -1.0, 1.0])  # the conjugate of a unit quaternion
+    assert np.allclose(quat_to_matrix(quat_multiply(q1, inverse)) @ v, v, atol=1e-9)
 
 
 def test_quaternion_known_values_xyzw_order():
     q = quat_from_axis_angle([0, 0, 1], math.pi / 2)  # 90° about z
     assert np.allclose(q, [0, 0, math.sqrt(0.5), math.sqrt(0.5)])
-    assert np.allclose(quat_rotate(q, [1, 0, 0]), [0, 1, 0])
+    assert np.allclose(quat_to_matrix(q) @ [1, 0, 0], [0, 1, 0])
     with pytest.raises(ValueError, match="zero norm"):
         quat_normalize([0, 0, 0, 0])
     with pytest.raises(ValueError, match="finite"):
@@ -70,7 +69,7 @@ def test_task_axes_from_surface_and_grasp_axis():
 
 def test_tilted_surface_normal_is_surface_z():
     q = quat_from_axis_angle([1, 0, 0], math.radians(30))
-    n = quat_rotate(q, [0, 0, 1])
+    n = quat_to_matrix(q) @ [0, 0, 1]
     axis = np.cross(n, [1, 0, 0])  # in the surface plane
     f = TaskFrame.from_surface([0, 0, 0], q, axis)
     assert np.allclose(f.y_hat_w, n)
@@ -97,7 +96,7 @@ def test_transforms_round_trip(q, pos, p, s):
     axis = np.cross(n, helper)
     f = TaskFrame.from_surface(pos, q, axis)
     assert np.allclose(f.point_to_world(f.point_to_task(p)), p, atol=1e-9)
-    assert np.allclose(f.vector_to_world(f.vector_to_task(s)), s, atol=1e-9)
+    assert np.allclose(f.rotation_wt @ f.vector_to_task(s), s, atol=1e-9)
     assert np.isclose(np.linalg.norm(f.vector_to_task(s)), np.linalg.norm(s))
     # Heights are distances to the surface plane.
     assert np.isclose(f.point_to_task(p)[1], (p - pos) @ n, atol=1e-9)
