@@ -22,7 +22,6 @@ from dataclasses import dataclass, replace
 from enum import Enum
 
 from . import _checks
-from .admittance import AdmittanceParams
 from .estimator import ProcessModel
 from .grasp import GraspParams
 from .geometry import height_map
@@ -88,14 +87,6 @@ class PrimitiveParams:
             k_i_per_s=self.k_i_per_s,
             n_min_n=self.n_min_n,
             n_max_n=self.n_max_n,
-        )
-
-    def admittance_params(
-        self, y_min_m: float, v_max_m_per_s: float = 0.1, mass_kg: float = 0.0
-    ) -> AdmittanceParams:
-        """Damping control for this primitive (K = 0, D = −f_d,y/ẏ_d), min clearance y_min [m]."""
-        return AdmittanceParams.damping_control(
-            self.f_d_y_n, self.y_dot_d_m_per_s, y_min_m=y_min_m, v_max_m_per_s=v_max_m_per_s, mass_kg=mass_kg
         )
 
 

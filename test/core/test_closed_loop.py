@@ -13,6 +13,7 @@ import pytest
 
 from prehensile_push.core import (
     AdmittanceController,
+    AdmittanceParams,
     ContactEstimator,
     EstimatorParams,
     GraspController,
@@ -60,7 +61,8 @@ def run(primitive, plant, l_d, theta_d, seconds, seed=0, model=None):
     prm = default_params(primitive)
     rng = np.random.default_rng(seed)
     y0 = plant.l * math.cos(plant.theta)
-    adm = AdmittanceController(prm.admittance_params(y_min_m=0.02), y0)
+    adm = AdmittanceController(
+        AdmittanceParams.damping_control(prm.f_d_y_n, prm.y_dot_d_m_per_s, y_min_m=0.02), y0)
     grasp = GraspController(prm.grasp_params())
     est = ContactEstimator(EstimatorParams())
     lp = WrenchLowPass(WrenchLowPassParams(3.0, 3))

@@ -32,8 +32,7 @@ def test_table_5_1_defaults():
     assert p12.x_dot_d_m_per_s == 0.005 and p2 == p12
     assert p1.beta_per_s == 0.75
     assert Primitive("P1+2") is Primitive.P1_2
-    # The damping-control admittance and grasp parameters derive from the table.
-    assert p1.admittance_params(y_min_m=0.02).damping_ns_per_m == pytest.approx(37.5)
+    # The grasp parameters derive from the table.
     assert s.grasp_params().n_max_n == 50.0
 
 
