@@ -40,8 +40,8 @@ def contact_vector_from_state(l_m: float, theta_rad: float) -> tuple[float, floa
 class RodState:
     """The rod relative to the gripping point, task frame: r = c − g [m].
 
-    Construct from the contact vector (``RodState(r_x_m, r_y_m)``) or from the state
-    (``RodState.from_polar(l_m, theta_rad)``).
+    Construct from the contact vector (``RodState(r_x_m, r_y_m)``); from the state (l, θ) via
+    :func:`contact_vector_from_state`.
     """
 
     r_x_m: float
@@ -51,21 +51,15 @@ class RodState:
         _checks.finite("r_x_m", self.r_x_m, "m")
         _checks.finite("r_y_m", self.r_y_m, "m")
 
-    @classmethod
-    def from_polar(cls, l_m: float, theta_rad: float) -> "RodState":
-        _checks.non_negative("l_m", l_m, "m")
-        _checks.finite("theta_rad", theta_rad, "rad")
-        return cls(*contact_vector_from_state(l_m, theta_rad))
-
     @property
     def l_m(self) -> float:
         """Distance from the gripping point to the contact point [m] (4.38)."""
-        return math.hypot(self.r_x_m, self.r_y_m)
+        return state_from_contact_vector(self.r_x_m, self.r_y_m)[0]
 
     @property
     def theta_rad(self) -> float:
         """Angle between the rod and −ŷ [rad] (4.39)."""
-        return math.atan2(self.r_x_m, -self.r_y_m)
+        return state_from_contact_vector(self.r_x_m, self.r_y_m)[1]
 
     @property
     def height_m(self) -> float:
