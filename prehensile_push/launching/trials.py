@@ -19,7 +19,9 @@ from dataclasses import asdict, dataclass, replace
 
 import numpy as np
 
-from prehensile_push.core import friction_cone_rad, plan_primitives
+from prehensile_push.core import (
+    beyond_friction_cone, friction_cone_rad, p1_raises, plan_primitives,
+)
 from prehensile_push.core.primitives import Unreachable
 from prehensile_push.paths import scenario_file
 from prehensile_push.scenarios import Perturbation, Scenario, load_scenario
@@ -98,7 +100,7 @@ def applicable(
     if primitive == "P1":
         return (
             None
-            if th_d is not None and th * th_d > 0 and abs(th_d) > abs(th) and abs(th) > alpha
+            if th_d is not None and p1_raises(th, th_d) and beyond_friction_cone(th, mu_s)
             else "P1 needs α < |θ| < |θ_d| on θ_d's side"
         )
     if primitive in ("P1+2", "P2"):
