@@ -5,7 +5,8 @@ in ``prehensile_push.backend``, the one place):
 
 - ``rclpy``: real ROS 2 (a Jazzy machine). Everything here is rclpy's own and the message classes
   are the ROS packages'. ``auto`` picks it whenever rclpy is importable.
-- ``dds``: our Cyclone DDS layer, ROS 2 wire-compatible, one process per node (``auto`` without rclpy).
+- ``dds``: our Cyclone DDS layer, ROS 2 wire-compatible, one process per node (``auto`` without
+  rclpy).
 - ``inproc``: all nodes in one process, lockstep on virtual time (tests, batch runs).
 
 ``dds`` and ``inproc`` share the message classes and Node; ``init(backend=...)`` picks between

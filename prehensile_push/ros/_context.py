@@ -24,7 +24,7 @@ class Context:
             self.nodes.remove(node)
 
     def timer_added(self, timer) -> None:
-        """Hook for executors that keep a timer schedule."""
+        """Tell an executor that keeps a timer schedule about a new timer (a hook)."""
 
     def create_publisher_impl(self, node, topic: str, msg_type: type, qos):
         raise NotImplementedError

@@ -33,7 +33,8 @@ class ExternalShutdownException(Exception):
 def init(args: list[str] | None = None, *, backend: str | None = None, context=None):
     """rclpy.init: parse the global ``--ros-args`` and create the process's context.
 
-    backend: 'dds' or 'inproc' (default: $PREHENSILE_PUSH_BACKEND, else 'dds')."""
+    backend: 'dds' or 'inproc' (default: $PREHENSILE_PUSH_BACKEND, else 'dds').
+    """
     if context is None:
         ros_args, _ = parse_ros_arguments(list(sys.argv[1:] if args is None else args))
         chosen = backend or requested()

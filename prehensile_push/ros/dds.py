@@ -11,8 +11,9 @@ Executor: Python is not woken for every message. Measured (MEASURED.md): waking 
 executor blocks on a waitset until data or the next timer, takes everything pending from every
 reader, delivers it in source-timestamp order (each message to its callback, in order, up to the
 queue depth — rclpy's semantics), fires due timers, and then does not wait on data again for
-``batch_period_s``. The added delivery latency is at most that period (``PREHENSILE_PUSH_DDS_BATCH_MS``,
-default 5 ms; 2 ms cost 25 % more CPU across the stack); timers are not delayed by it.
+``batch_period_s``. The added delivery latency is at most that period
+(``PREHENSILE_PUSH_DDS_BATCH_MS``, default 5 ms; 2 ms cost 25 % more CPU across the stack);
+timers are not delayed by it.
 """
 import os
 import time
@@ -136,7 +137,8 @@ class _Subscription:
         except Exception as exc:  # a malformed message never kills the subscriber
             sub.malformed_count += 1
             sub.node.get_logger().warning(
-                f"dropped a malformed message on {sub.topic_name}: {exc}", throttle_duration_sec=1.0)
+                f"dropped a malformed message on {sub.topic_name}: {exc}",
+                throttle_duration_sec=1.0)
             return
         sub.callback(message)
 

@@ -41,7 +41,8 @@ def decode_wrench_stamped(data: bytes) -> "msg.WrenchStamped":
     fx, fy, fz, tx, ty, tz = _SIX.unpack_from(data, offset)
     return msg.WrenchStamped(
         header=msg.Header(stamp=msg.Time(sec=sec, nanosec=nanosec), frame_id=frame),
-        wrench=msg.Wrench(force=msg.Vector3(x=fx, y=fy, z=fz), torque=msg.Vector3(x=tx, y=ty, z=tz)))
+        wrench=msg.Wrench(force=msg.Vector3(x=fx, y=fy, z=fz),
+                          torque=msg.Vector3(x=tx, y=ty, z=tz)))
 
 
 def encode_clock(m: "msg.Clock") -> bytes:

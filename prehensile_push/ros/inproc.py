@@ -6,8 +6,9 @@ depends on the host's load. Nodes with ``use_sim_time`` follow ``/clock`` as on 
 Messages go through the same CDR bytes as on the wire: serialised at publish, so a publisher may
 reuse its message object as it can under rclpy, and deserialised once for all the subscribers that
 take it (subscribers must treat received messages as read-only; copying per subscriber cost a
-third of a closed-loop run's time). QoS semantics that matter are kept: KEEP_LAST depth per subscription,
-reliability/durability matching, and transient-local latching for late subscribers.
+third of a closed-loop run's time). QoS semantics that matter are kept: KEEP_LAST depth per
+subscription, reliability/durability matching, and transient-local latching for late
+subscribers.
 
 Same inputs and the same seed give bit-identical outputs: delivery is FIFO in publish order and
 simultaneous timers fire in (due time, node creation, timer creation) order.
@@ -52,7 +53,8 @@ class _Publisher:
                 sub.push(sample)
 
     def subscription_count(self) -> int:
-        return sum(compatible(self.qos, s.subscription.qos_profile) for s in self.topic.subscriptions)
+        return sum(compatible(self.qos, s.subscription.qos_profile)
+                   for s in self.topic.subscriptions)
 
     def destroy(self) -> None:
         if self in self.topic.publishers:
@@ -81,7 +83,8 @@ class _Subscription:
         self.queue: deque = deque(maxlen=depth)
 
     def push(self, sample: "_Sample | bytes") -> None:
-        self.queue.append(sample if isinstance(sample, _Sample) else _Sample(sample, self.topic.msg_type))
+        self.queue.append(sample if isinstance(sample, _Sample)
+                          else _Sample(sample, self.topic.msg_type))
         self.context._pending.append(self)
 
     def deliver_one(self) -> None:
@@ -97,7 +100,8 @@ class _Subscription:
         except Exception as exc:  # a malformed message never kills the subscriber
             sub.malformed_count += 1
             sub.node.get_logger().warning(
-                f"dropped a malformed message on {sub.topic_name}: {exc}", throttle_duration_sec=1.0)
+                f"dropped a malformed message on {sub.topic_name}: {exc}",
+                throttle_duration_sec=1.0)
             return
         sub.callback(message)
 
@@ -153,7 +157,8 @@ class InprocContext(Context):
     def spin_once(self) -> bool:
         """Deliver pending messages, then fire one due timer or advance virtual time to the next.
 
-        Returns False when nothing can ever happen again (no timers left)."""
+        Returns False when nothing can ever happen again (no timers left).
+        """
         self._drain()
         ready = self.ready_timers()
         if ready:
@@ -168,8 +173,10 @@ class InprocContext(Context):
         return True
 
     def run_until_idle(self) -> None:
-        """Deliver everything pending and fire every due timer, without advancing wall time
-        (offline replay: the bag's /clock is the only time source)."""
+        """Deliver everything pending and fire every due timer, without advancing wall time.
+
+        For offline replay: the bag's /clock is the only time source.
+        """
         while True:
             self._drain()
             ready = self.ready_timers()
@@ -180,7 +187,8 @@ class InprocContext(Context):
     def topic_names(self) -> dict[str, type]:
         """Every topic some node of this process publishes or subscribes, with its type."""
         # Service request/reply names (rq/…, rr/…) are not topics.
-        return {name: topic.msg_type for name, topic in self._topics.items() if name.startswith("/")}
+        return {name: topic.msg_type for name, topic in self._topics.items()
+                if name.startswith("/")}
 
     def spin(self, until=None, timeout_s: float | None = None) -> None:
         """Run until ``until()`` is true, ``timeout_s`` of virtual time passed, or shutdown."""

@@ -17,7 +17,10 @@ from cyclonedds.idl.types import array, float64, int32, int64, sequence, uint8, 
 
 
 def _dds_name(ros_type: str) -> str:
-    """'geometry_msgs/msg/Wrench' -> 'geometry_msgs.msg.dds_.Wrench_' (cyclonedds writes '.' as '::')."""
+    """Map 'geometry_msgs/msg/Wrench' to 'geometry_msgs.msg.dds_.Wrench_'.
+
+    cyclonedds writes '.' as '::'.
+    """
     package, _, name = ros_type.split("/")
     return f"{package}.msg.dds_.{name}_"
 
@@ -203,7 +206,8 @@ class TFMessage(IdlStruct, typename=_dds_name("tf2_msgs/msg/TFMessage")):
 
 @final
 @dataclass
-class FloatingPointRangeMsg(IdlStruct, typename=_dds_name("rcl_interfaces/msg/FloatingPointRange")):
+class FloatingPointRangeMsg(IdlStruct,
+                            typename=_dds_name("rcl_interfaces/msg/FloatingPointRange")):
     from_value: float64 = 0.0
     to_value: float64 = 0.0
     step: float64 = 0.0
@@ -241,7 +245,8 @@ class ParameterMsg(IdlStruct, typename=_dds_name("rcl_interfaces/msg/Parameter")
 
 @final
 @dataclass
-class ParameterDescriptorMsg(IdlStruct, typename=_dds_name("rcl_interfaces/msg/ParameterDescriptor")):
+class ParameterDescriptorMsg(IdlStruct,
+                             typename=_dds_name("rcl_interfaces/msg/ParameterDescriptor")):
     name: str = ""
     type: uint8 = 0
     description: str = ""
@@ -261,7 +266,8 @@ class SetParametersResult(IdlStruct, typename=_dds_name("rcl_interfaces/msg/SetP
 
 @final
 @dataclass
-class ListParametersResult(IdlStruct, typename=_dds_name("rcl_interfaces/msg/ListParametersResult")):
+class ListParametersResult(IdlStruct,
+                           typename=_dds_name("rcl_interfaces/msg/ListParametersResult")):
     names: sequence[str] = _default(list)
     prefixes: sequence[str] = _default(list)
 
@@ -360,15 +366,16 @@ for _cls in list(globals().values()):
 
 
 def ros_type_name(msg_type: type) -> str:
-    """The ROS type name ('geometry_msgs/msg/WrenchStamped') of a message class."""
+    """Return the ROS type name ('geometry_msgs/msg/WrenchStamped') of a message class."""
     package, kind, rest = msg_type.__idl_typename__.split(".", 2)  # kind: msg, or srv
     return f"{package}/{kind}/{rest.removeprefix('dds_.').removesuffix('_')}"
 
 
 def dds_type_name(msg_type: type) -> str:
-    """The DDS type name ('geometry_msgs::msg::dds_::WrenchStamped_') as seen on the wire."""
+    """Return the DDS type name ('geometry_msgs::msg::dds_::WrenchStamped_') seen on the wire."""
     return msg_type.__idl_typename__.replace(".", "::")
 
 
-__all__ = [name for name in list(globals()) if name in {c.__name__ for c in MESSAGE_TYPES.values()}]
+__all__ = [name for name in list(globals())
+           if name in {c.__name__ for c in MESSAGE_TYPES.values()}]
 __all__ += ["MESSAGE_TYPES", "ros_type_name", "dds_type_name"]

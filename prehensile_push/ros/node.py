@@ -36,7 +36,10 @@ class Publisher:
         self._impl.publish(message)
 
     def publish_raw(self, data: bytes) -> None:
-        """Publish serialised CDR as received or recorded (our backends only; rclpy has no such call)."""
+        """Publish serialised CDR as received or recorded.
+
+        Our backends only; rclpy has no such call.
+        """
         self._impl.publish_raw(data)
 
     def get_subscription_count(self) -> int:
@@ -47,7 +50,10 @@ class Publisher:
 
 
 class Subscription:
-    """Messages wait in a KEEP_LAST queue of the profile's depth until the executor delivers them."""
+    """A subscription.
+
+    Messages wait in a KEEP_LAST queue of the profile's depth until the executor delivers them.
+    """
 
     def __init__(self, node: "Node", topic: str, msg_type: type, callback: Callable,
                  qos: QoSProfile, raw: bool = False) -> None:
@@ -110,7 +116,10 @@ class Timer:
 
 
 class Logger:
-    """rclpy's logger surface: debug/info/warning/error/fatal, with ``throttle_duration_sec`` and ``once``."""
+    """rclpy's logger surface.
+
+    debug/info/warning/error/fatal, with ``throttle_duration_sec`` and ``once``.
+    """
 
     def __init__(self, name: str, clock: Clock) -> None:
         self.name = name
@@ -197,7 +206,8 @@ class Node:
         self.timers: list[Timer] = []
         self._parameters: dict[str, Parameter] = {}
         self._descriptors: dict[str, ParameterDescriptor] = {}
-        # Overrides: params files in order, then -p, then constructor overrides (most specific last).
+        # Overrides: params files in order, then -p, then constructor overrides (most specific
+        # last).
         self._overrides: dict[str, tuple[Any, str]] = {}
         self._on_set_callbacks: list[Callable] = []
         self.services: list[Service] = []
@@ -239,7 +249,10 @@ class Node:
         return _join(self._namespace, self._name)
 
     def resolve_topic_name(self, topic: str) -> str:
-        """Expand ~ and relative names, then apply remapping rules (first match wins, as in rcl)."""
+        """Expand ~ and relative names, then apply remapping rules.
+
+        The first match wins, as in rcl.
+        """
         if topic.startswith("~"):
             name = self.get_fully_qualified_name() + topic[1:]
         elif topic.startswith("/"):
@@ -301,7 +314,10 @@ class Node:
 
     def _create_wire_publisher(self, msg_type: type, name: str, wire_name: str, qos: QoSProfile,
                                user_data: str) -> Publisher:
-        """A writer on a DDS topic name of its own (services' rq/…, rr/…), listed under this node."""
+        """Create a writer on a DDS topic name of its own, listed under this node.
+
+        For services' rq/…, rr/… topics.
+        """
         return Publisher(self, wire_name, msg_type, qos, self.context.create_publisher_impl(
             self, name, msg_type, qos, wire_name=wire_name, user_data=user_data))
 
@@ -336,7 +352,8 @@ class Node:
     def create_timer(self, timer_period_sec: float, callback: Callable[[], None],
                      **_: Any) -> Timer:
         if not (isinstance(timer_period_sec, (int, float)) and math.isfinite(timer_period_sec)):
-            raise ValueError(f"timer period must be a finite number of seconds, got {timer_period_sec!r}")
+            raise ValueError(
+                f"timer period must be a finite number of seconds, got {timer_period_sec!r}")
         timer = Timer(int(round(timer_period_sec * 1e9)), callback, self._clock)
         self.timers.append(timer)
         self.context.timer_added(timer)
@@ -437,7 +454,7 @@ class Node:
         return msg.SetParametersResult(successful=True)
 
     def undeclared_overrides(self) -> list[str]:
-        """Overrides that named no declared parameter: likely typos in a params file."""
+        """Return the overrides that named no declared parameter: likely typos in a params file."""
         return sorted(n for n in self._overrides if n not in self._parameters)
 
 

@@ -38,7 +38,10 @@ class ParameterType(IntEnum):
 
 
 def parameter_type_of(value: Any) -> ParameterType:
-    """The ROS parameter type of a Python value; raises ParameterError for types ROS has not got."""
+    """Return the ROS parameter type of a Python value.
+
+    Raises ParameterError for types ROS has not got.
+    """
     if value is None:
         return ParameterType.NOT_SET
     if isinstance(value, bool):
@@ -57,7 +60,8 @@ def parameter_type_of(value: Any) -> ParameterType:
             return ParameterType.BOOL_ARRAY
         if kinds <= {ParameterType.INTEGER}:
             return ParameterType.INTEGER_ARRAY
-        if kinds <= {ParameterType.DOUBLE, ParameterType.INTEGER} and ParameterType.DOUBLE in kinds:
+        if (kinds <= {ParameterType.DOUBLE, ParameterType.INTEGER}
+                and ParameterType.DOUBLE in kinds):
             return ParameterType.DOUBLE_ARRAY
         if kinds <= {ParameterType.STRING}:
             return ParameterType.STRING_ARRAY
@@ -133,14 +137,15 @@ def check_value(node_name: str, name: str, value: Any, default: Any,
 class RosArguments:
     """What ``--ros-args`` carried for one node (or globally, from ``init(args=...)``)."""
 
-    parameter_overrides: dict[str, tuple[Any, str]] = field(default_factory=dict)  # name -> (value, source)
+    # name -> (value, source)
+    parameter_overrides: dict[str, tuple[Any, str]] = field(default_factory=dict)
     params_files: list[Path] = field(default_factory=list)
     remappings: list[tuple[str, str]] = field(default_factory=list)
     namespace: str | None = None
     node_name: str | None = None
 
     def merged_with(self, other: "RosArguments") -> "RosArguments":
-        """self's settings, overridden by other's (node arguments beat global ones)."""
+        """Return self's settings, overridden by other's (node arguments beat global ones)."""
         return RosArguments(
             parameter_overrides={**self.parameter_overrides, **other.parameter_overrides},
             params_files=[*self.params_files, *other.params_files],
@@ -151,7 +156,10 @@ class RosArguments:
 
 
 def _numeric(value: Any) -> Any:
-    """rcl's YAML parser reads '1e-06' as a double where PyYAML (YAML 1.1) sees a string."""
+    """Read numbers as rcl does.
+
+    rcl's YAML parser reads '1e-06' as a double where PyYAML (YAML 1.1) sees a string.
+    """
     if isinstance(value, str):
         for cast in (int, float):
             try:
@@ -239,7 +247,8 @@ def _flatten(prefix: str, values: dict, out: dict) -> None:
 def _numeric_unquoted(values: dict) -> dict:
     # Quoting is lost once PyYAML has parsed the file; strings that read as numbers are numbers,
     # as rcl's parser has them (a string parameter that looks numeric must be declared as such).
-    return {k: (_numeric_unquoted(v) if isinstance(v, dict) else _numeric(v)) for k, v in values.items()}
+    return {k: (_numeric_unquoted(v) if isinstance(v, dict) else _numeric(v))
+            for k, v in values.items()}
 
 
 def load_params_file(path: Path, node_name: str, namespace: str) -> dict[str, tuple[Any, str]]:

@@ -1,4 +1,4 @@
-"""rclpy-shaped QoS profiles, and their exact mapping onto DDS policies the way rmw_cyclonedds does it.
+"""rclpy-shaped QoS profiles, mapped onto DDS policies exactly the way rmw_cyclonedds does.
 
 ROS's defaults are not DDS's: a ROS profile always sets history, depth, reliability and durability,
 and leaves deadline, lifespan and liveliness lease at "infinite" with automatic liveliness. Every
@@ -54,7 +54,10 @@ qos_profile_clock = QoSProfile(depth=1, reliability=ReliabilityPolicy.BEST_EFFOR
 
 
 def as_profile(qos_or_depth: "QoSProfile | int") -> QoSProfile:
-    """rclpy semantics: an integer depth means RELIABLE, VOLATILE, KEEP_LAST depth."""
+    """Return the profile, with rclpy's semantics.
+
+    An integer depth means RELIABLE, VOLATILE, KEEP_LAST depth.
+    """
     if isinstance(qos_or_depth, QoSProfile):
         return qos_or_depth
     if isinstance(qos_or_depth, bool) or not isinstance(qos_or_depth, int):
@@ -76,7 +79,7 @@ def compatible(offered: QoSProfile, requested: QoSProfile) -> bool:
 
 
 def to_dds_qos(profile: QoSProfile):
-    """The cyclonedds Qos that rmw_cyclonedds_cpp would create for this ROS profile."""
+    """Return the cyclonedds Qos that rmw_cyclonedds_cpp would create for this ROS profile."""
     from cyclonedds.qos import Policy, Qos
     from cyclonedds.util import duration
 
