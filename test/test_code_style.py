@@ -22,9 +22,6 @@ PEP257_IGNORE = "D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404"
 
 FLAKE8_DEBT = {
     "launch/prehensile_push.launch.py",
-    "prehensile_push/bags/play.py",
-    "prehensile_push/bags/record.py",
-    "prehensile_push/bags/replay.py",
     "prehensile_push/cli.py",
     "prehensile_push/core/admittance.py",
     "prehensile_push/core/estimator.py",
@@ -71,13 +68,6 @@ FLAKE8_DEBT = {
 
 PEP257_DEBT = {
     "launch/prehensile_push.launch.py",
-    "prehensile_push/bags/contract.py",
-    "prehensile_push/bags/metadata.py",
-    "prehensile_push/bags/qos.py",
-    "prehensile_push/bags/reader.py",
-    "prehensile_push/bags/record.py",
-    "prehensile_push/bags/replay.py",
-    "prehensile_push/bags/schema.py",
     "prehensile_push/cli.py",
     "prehensile_push/core/admittance.py",
     "prehensile_push/core/estimator.py",

@@ -1,5 +1,7 @@
-"""The package's topic contract: every topic of the running system, its ROS type and the QoS its
-publisher offers.  The one place the bag tools look topics up.
+"""The package's topic contract: every topic of the running system.
+
+For each, its ROS type and the QoS its publisher offers.  The one place the bag tools look
+topics up.
 
 Why a table: cyclonedds-python 11.0.1 segfaults when taking builtin-topic (DCPSPublication)
 samples, so DDS topic discovery is not available; "all topics" (``bag record -a``) means this
@@ -136,11 +138,12 @@ def to_bag_qos(profile: QoSProfile) -> QosProfile:
 
 
 def from_bag_qos(profile: QosProfile) -> QoSProfile:
-    """A recorded profile -> our QoSProfile for publishing it again (``bag play``).
+    """Turn a recorded profile into our QoSProfile for publishing it again (``bag play``).
 
     Policies our transport does not model (deadline, lifespan, liveliness) are dropped;
     'system_default' / 'best_available' / 'unknown' become ROS's defaults (reliable, volatile,
-    keep_last); a keep_last depth of 0 becomes 10 (rclcpp's default)."""
+    keep_last); a keep_last depth of 0 becomes 10 (rclcpp's default).
+    """
     reliability = (ReliabilityPolicy.BEST_EFFORT if profile.reliability == "best_effort"
                    else ReliabilityPolicy.RELIABLE)
     durability = (DurabilityPolicy.TRANSIENT_LOCAL if profile.durability == "transient_local"
@@ -153,14 +156,17 @@ def from_bag_qos(profile: QosProfile) -> QoSProfile:
 
 
 def offered_qos(topic: str) -> QoSProfile:
-    """What the system's publisher of ``topic`` offers (ROS's default for unknown topics)."""
+    """Return what the system's publisher of ``topic`` offers (ROS's default for unknown ones)."""
     entry = TOPICS.get(topic)
     return entry.qos if entry is not None else _DEFAULT
 
 
 def record_qos(offered: QoSProfile) -> QoSProfile:
-    """The subscription a recorder uses against a publisher offering ``offered``: BEST_EFFORT
-    (matches any publisher) and VOLATILE, except TRANSIENT_LOCAL + RELIABLE on latched topics."""
+    """Return the subscription a recorder uses against a publisher offering ``offered``.
+
+    BEST_EFFORT (matches any publisher) and VOLATILE, except TRANSIENT_LOCAL + RELIABLE on
+    latched topics.
+    """
     if offered.durability == DurabilityPolicy.TRANSIENT_LOCAL:
         return QoSProfile(depth=RECORD_DEPTH, reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.TRANSIENT_LOCAL)

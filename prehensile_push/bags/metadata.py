@@ -47,7 +47,7 @@ class BagSummary:
 
 
 def bag_metadata(s: BagSummary) -> dict:
-    """The BagMetadata mapping (the content under ``rosbag2_bagfile_information``)."""
+    """Return the BagMetadata mapping (the content under ``rosbag2_bagfile_information``)."""
     start = s.start_ns or 0
     return {
         "version": VERSION,

@@ -1,4 +1,4 @@
-"""``prehensile-push bag play``: publish a bag's messages over DDS with their recorded timing and QoS.
+"""``prehensile-push bag play``: publish a bag over DDS with its messages' recorded timing and QoS.
 
 Like ``ros2 bag play``: each message goes out at ``start + (log_time − first log_time) / rate``
 as the recorded CDR bytes (``publish_raw``, no re-serialisation), on a publisher with the

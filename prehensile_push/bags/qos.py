@@ -48,7 +48,7 @@ class QosProfile:
             raise ValueError(f"QoS depth must be >= 0, got {self.depth}")
 
     def to_dict(self) -> dict:
-        """The rosbag2 v9 mapping, keys in rosbag2's order."""
+        """Return the rosbag2 v9 mapping, keys in rosbag2's order."""
         return {
             "history": self.history,
             "depth": self.depth,
@@ -93,7 +93,7 @@ def _ns(d: dict | None) -> int:
 
 
 def _policy(value, allowed: tuple[str, ...]) -> str:
-    """rmw enum integer (metadata <= v8; index into ``allowed``) or string -> string."""
+    """Map an rmw enum integer (metadata <= v8; index into ``allowed``) or string to a string."""
     if isinstance(value, int):
         return allowed[value] if 0 <= value < len(allowed) and allowed[value] else "unknown"
     value = str(value).lower()

@@ -127,7 +127,7 @@ def _human_size(n: int) -> str:
 
 
 def resolve_mcap(path: str | Path) -> Path:
-    """The .mcap file of a bag given as its directory or as the file itself."""
+    """Return the .mcap file of a bag given as its directory or as the file itself."""
     p = Path(path)
     if not p.exists():
         raise BagError(f"{p}: no such bag (file or directory not found)")
@@ -175,7 +175,7 @@ class _Bag:
         self.file.close()
 
     def _read_summary(self):
-        """The summary if the file ends in a valid Footer + magic and has one, else None."""
+        """Return the summary if the file ends in a valid Footer + magic and has one, else None."""
         if self.size < len(MAGIC) * 2 + _FOOTER_LEN:
             self.truncated, self.note = True, "no footer (file shorter than an empty MCAP)"
             return None
@@ -276,7 +276,7 @@ class _Bag:
             yield BagMessage(ch.topic, self.type_name(ch.id), m.data, m.log_time, m.publish_time)
 
     def rosbag2_metadata(self) -> dict:
-        """The BagMetadata mapping of the ``rosbag2`` Metadata record ({} if absent)."""
+        """Return the BagMetadata mapping of the ``rosbag2`` Metadata record ({} if absent)."""
         for m in self.metadata:
             if m.name == "rosbag2" and m.metadata.get("serialized_metadata"):
                 try:
@@ -295,8 +295,10 @@ class _Bag:
 
 
 def _fill_from_metadata_record(topics: list[TopicInfo], meta: dict) -> None:
-    """Take QoS / type hash from the rosbag2 record where channel metadata lacks them
-    (rosbags' writer, for one, leaves the channel's QoS empty and omits the hash)."""
+    """Take QoS / type hash from the rosbag2 record where channel metadata lacks them.
+
+    rosbags' writer, for one, leaves the channel's QoS empty and omits the hash.
+    """
     by_name = {}
     for t in meta.get("topics_with_message_count") or []:
         tm = t.get("topic_metadata", {}) if isinstance(t, dict) else {}
@@ -377,8 +379,11 @@ def read_messages(path: str | Path, topics: Iterable[str] | None = None, *,
 
 
 def info_or_report(path) -> "BagInfo | None":
-    """bag_info for the command-line tools: on an unreadable bag, print one ``error:`` line to
-    stderr (no traceback) and return None; the caller exits with 2."""
+    """Return bag_info for the command-line tools.
+
+    On an unreadable bag, print one ``error:`` line to stderr (no traceback) and return None;
+    the caller exits with 2.
+    """
     import sys
     try:
         return bag_info(path)

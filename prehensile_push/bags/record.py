@@ -55,7 +55,8 @@ class Recorder(ros.Node):
         now_ns = getattr(clock, "now_ns", None) or (lambda: clock.now().nanoseconds)
         write = self.writer.write
         for name, msg_type, offered in plan:
-            self.writer.add_topic(name, contract.type_name_of(msg_type), contract.to_bag_qos(offered))
+            self.writer.add_topic(name, contract.type_name_of(msg_type),
+                                  contract.to_bag_qos(offered))
 
             def on_message(data, _topic=name) -> None:
                 if not self._closed:
@@ -108,9 +109,9 @@ def _plan(topics, context) -> list[tuple[str, type, object]]:
     return [(name, cls, qos) for name, (cls, qos) in out.items()]
 
 
-# -- prehensile-push bag record --------------------------------------------------------------------
+# -- prehensile-push bag record ------------------------------------------------------------
 def _parse_topics(specs: list[str]) -> dict[str, str]:
-    """``/a`` (contract topic) or ``/a:pkg/msg/Type`` -> {topic: type name}."""
+    """Map ``/a`` (contract topic) or ``/a:pkg/msg/Type`` to {topic: type name}."""
     out = {}
     for spec in specs:
         name, _, type_name = spec.partition(":")

@@ -1,4 +1,4 @@
-"""Offline replay: feed a bag's recorded inputs of one node into it, in-process, as fast as possible.
+"""Offline replay: feed a bag's recorded inputs of a node into it in-process, as fast as possible.
 
 The node runs on an :class:`~prehensile_push.ros.inproc.InprocContext` with ``use_sim_time``; the
 bag's ``/clock`` is its only time source (wall time never advances, so only sim-time timers
@@ -59,8 +59,10 @@ class ReplayError(Exception):
 
 @dataclass
 class ErrorStats:
-    """The estimate (l̂, θ̂ from /object/state) against ground truth (/sim/object_state_true),
-    truth interpolated linearly to each estimate's stamp; errors in mm and degrees."""
+    """The estimate (l̂, θ̂ from /object/state) against ground truth (/sim/object_state_true).
+
+    Truth interpolated linearly to each estimate's stamp; errors in mm and degrees.
+    """
 
     t_s: np.ndarray
     l_est_m: np.ndarray
@@ -97,23 +99,28 @@ class ErrorStats:
             f"estimate vs ground truth ({ESTIMATE_TOPIC} vs {contract.GROUND_TRUTH_TOPIC}): "
             f"{s['estimates']} estimates over {s['span_s']:.2f} s",
             f"  {'':16}{'mean':>9}{'p95':>9}{'max':>9}{'final':>9}",
-            f"  {'|l̂ − l| [mm]':16}{le['mean']:9.2f}{le['p95']:9.2f}{le['max']:9.2f}{le['final']:9.2f}",
-            f"  {'|θ̂ − θ| [deg]':16}{te['mean']:9.2f}{te['p95']:9.2f}{te['max']:9.2f}{te['final']:9.2f}",
-            f"  final (t = {f['t_s']:.2f} s): l̂ = {f['l_est_mm']:.1f} mm, l = {f['l_true_mm']:.1f} mm;"
+            f"  {'|l̂ − l| [mm]':16}{le['mean']:9.2f}{le['p95']:9.2f}"
+            f"{le['max']:9.2f}{le['final']:9.2f}",
+            f"  {'|θ̂ − θ| [deg]':16}{te['mean']:9.2f}{te['p95']:9.2f}"
+            f"{te['max']:9.2f}{te['final']:9.2f}",
+            f"  final (t = {f['t_s']:.2f} s): l̂ = {f['l_est_mm']:.1f} mm, "
+            f"l = {f['l_true_mm']:.1f} mm;"
             f" θ̂ = {f['theta_est_deg']:.2f}°, θ = {f['theta_true_deg']:.2f}°",
             "  over time:",
-            f"  {'t [s]':>15}{'|l̂−l| mean':>13}{'max [mm]':>10}{'|θ̂−θ| mean':>13}{'max [deg]':>10}",
+            f"  {'t [s]':>15}{'|l̂−l| mean':>13}{'max [mm]':>10}"
+            f"{'|θ̂−θ| mean':>13}{'max [deg]':>10}",
         ]
         edges = np.linspace(self.t_s[0], self.t_s[-1], windows + 1)
         l_err, t_err = self.l_err_mm, self.theta_err_deg
         for k in range(windows):
             last = k == windows - 1
             sel = (self.t_s >= edges[k]) & ((self.t_s <= edges[k + 1]) if last
-                                             else (self.t_s < edges[k + 1]))
+                                            else (self.t_s < edges[k + 1]))
             if not sel.any():
                 continue
             lines.append(f"  {edges[k]:6.2f} – {edges[k + 1]:6.2f}{l_err[sel].mean():13.2f}"
-                         f"{l_err[sel].max():10.2f}{t_err[sel].mean():13.2f}{t_err[sel].max():10.2f}")
+                         f"{l_err[sel].max():10.2f}{t_err[sel].mean():13.2f}"
+                         f"{t_err[sel].max():10.2f}")
         return "\n".join(lines)
 
 
@@ -204,7 +211,8 @@ def error_stats(estimates: list[bytes], truth: list[bytes]) -> ErrorStats | None
     return ErrorStats(t_e, l_e, th_e, np.interp(t_e, t_t, l_t), np.interp(t_e, t_t, th_t))
 
 
-def replay(bag: str | Path, node: str = "state_estimator", *, params_file: str | Path | None = None,
+def replay(bag: str | Path, node: str = "state_estimator", *,
+           params_file: str | Path | None = None,
            parameters: list[str] | None = None, out: str | Path | None = None,
            record: bool = True, progress: bool = False) -> ReplayResult:
     """Replay ``bag`` into ``node`` (see the module docstring); returns what happened.
@@ -233,7 +241,8 @@ def replay(bag: str | Path, node: str = "state_estimator", *, params_file: str |
             raise ReplayError(f"parameter {p!r}: expected name:=value")
         cli_args += ["-p", p]
     out_dir = None if not record else Path(out) if out is not None else default_output(bag, node)
-    if out_dir is not None and out_dir.exists() and (not out_dir.is_dir() or any(out_dir.iterdir())):
+    if out_dir is not None and out_dir.exists() and (not out_dir.is_dir()
+                                                     or any(out_dir.iterdir())):
         raise ReplayError(f"output {out_dir} already exists (give another -o OUT, or --overwrite)")
 
     ctx = InprocContext()
@@ -312,9 +321,9 @@ def _run(ctx: InprocContext, target, info: BagInfo, bag, node: str, out_dir: Pat
     estimates: list[bytes] = []
     if ESTIMATE_TOPIC in outputs and want_truth:
         est_cls = outputs[ESTIMATE_TOPIC].msg_type
-        feeder.create_subscription(est_cls, ESTIMATE_TOPIC, estimates.append,
-                                   QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT),
-                                   raw=True)
+        feeder.create_subscription(
+            est_cls, ESTIMATE_TOPIC, estimates.append,
+            QoSProfile(depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT), raw=True)
 
     bar = None
     if progress:

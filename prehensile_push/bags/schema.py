@@ -1,8 +1,8 @@
-"""Message definitions and type hashes for MCAP schemas, generated from rosbags' typestore.
+r"""Message definitions and type hashes for MCAP schemas, generated from rosbags' typestore.
 
 rosbag2 (``rosbag2_cpp/.../local_message_definition_source.cpp``, ``get_full_text``) stores a
 ``ros2msg`` schema as the root type's .msg text followed, depth first and in sorted order of
-the dependency names, by ``"\\n" + "=" * 80 + "\\nMSG: pkg/Type\\n" + <that type's text>`` for
+the dependency names, by ``"\n" + "=" * 80 + "\nMSG: pkg/Type\n" + <that type's text>`` for
 each dependency not seen before.  We reproduce that layout; the per-type text is rosbags'
 normalised rendering of the .msg (fully qualified field types, no comments), which every
 ros2msg parser (rosbag2, mcap_ros2, Foxglove, rosbags) reads the same way.
@@ -20,7 +20,7 @@ SEPARATOR = "=" * 80
 
 @lru_cache(maxsize=1)
 def typestore():
-    """The ROS 2 Jazzy typestore (shared, built once)."""
+    """Return the ROS 2 Jazzy type store: shared, built once."""
     return get_typestore(Stores.ROS2_JAZZY)
 
 
@@ -66,6 +66,6 @@ def message_definition(type_name: str) -> str:
 
 @lru_cache(maxsize=None)
 def type_hash(type_name: str) -> str:
-    """The type description hash, ``RIHS01_<sha256 hex>`` (REP 2011), of ``type_name``."""
+    """Return the type description hash, ``RIHS01_<sha256 hex>`` (REP 2011), of ``type_name``."""
     _check(type_name)
     return typestore().hash_rihs01(type_name)
