@@ -26,16 +26,21 @@ def _one(args: tuple[str, int]) -> dict:
 
 
 def _fmt(value, digits=2) -> str:
-    return "—" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.{digits}f}"
+    if value is None or (isinstance(value, float) and math.isnan(value)):
+        return "—"
+    return f"{value:.{digits}f}"
 
 
 def table(results: list[dict]) -> str:
-    rows = ["| scenario | seed | success | error l [mm] | error θ [°] | est. error l [mm] | est. error θ [°] | final grip [N] | duration [s] |",
+    rows = ["| scenario | seed | success | error l [mm] | error θ [°] | est. error l [mm] "
+            "| est. error θ [°] | final grip [N] | duration [s] |",
             "|---|---|---|---|---|---|---|---|---|"]
     for r in sorted(results, key=lambda r: (r["scenario"], r["seed"])):
-        rows.append(f"| {r['scenario']} | {r['seed']} | {'yes' if r['success'] else 'NO: ' + str(r['reason'])} | "
+        success = 'yes' if r['success'] else 'NO: ' + str(r['reason'])
+        rows.append(f"| {r['scenario']} | {r['seed']} | {success} | "
                     f"{_fmt(r['error'].get('l_mm'))} | {_fmt(r['error'].get('theta_deg'))} | "
-                    f"{_fmt(r['estimate_error'].get('l_mm'))} | {_fmt(r['estimate_error'].get('theta_deg'))} | "
+                    f"{_fmt(r['estimate_error'].get('l_mm'))} | "
+                    f"{_fmt(r['estimate_error'].get('theta_deg'))} | "
                     f"{_fmt(r['final_grip_n'], 1)} | {_fmt(r['duration_s'], 1)} |")
     return "\n".join(rows)
 
@@ -43,7 +48,8 @@ def table(results: list[dict]) -> str:
 def batch_main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(prog="prehensile-push batch", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("scenarios", nargs="*", help="scenario files or names (default: all shipped)")
+    parser.add_argument("scenarios", nargs="*",
+                        help="scenario files or names (default: all shipped)")
     parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2])
     parser.add_argument("--jobs", type=int, default=2, help="parallel processes")
     parser.add_argument("--out", default="results/batch.json")
@@ -56,7 +62,8 @@ def batch_main(argv: list[str]) -> int:
     results = []
     with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
         futures = [pool.submit(_one, job) for job in jobs]
-        for future in tqdm(as_completed(futures), total=len(futures), desc="runs", file=sys.stderr):
+        for future in tqdm(as_completed(futures), total=len(futures), desc="runs",
+                           file=sys.stderr):
             results.append(future.result())
     Path(args.out).parent.mkdir(parents=True, exist_ok=True)
     Path(args.out).write_text(json.dumps(results, indent=2))

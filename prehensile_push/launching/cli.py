@@ -15,19 +15,22 @@ if TYPE_CHECKING:
 def launch_main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(
         prog="prehensile-push launch",
-        description="Run the simulated system on a scenario (config/scenarios/*.yaml or your own).")
-    parser.add_argument("--scenario", required=True, help="scenario file, or a name in config/scenarios")
+        description="Run the simulated system on a scenario (config/scenarios/*.yaml or your "
+                    "own).")
+    parser.add_argument("--scenario", required=True,
+                        help="scenario file, or a name in config/scenarios")
     parser.add_argument("--backend", choices=["dds", "inproc", "rclpy"], default="dds",
-                        help="dds: one OS process per node over Cyclone DDS; inproc: lockstep in one "
-                             "process; rclpy: one process per node on real rclpy (a sourced ROS 2 "
-                             "shell; this process watches over our DDS layer)")
+                        help="dds: one OS process per node over Cyclone DDS; inproc: lockstep in "
+                             "one process; rclpy: one process per node on real rclpy (a sourced "
+                             "ROS 2 shell; this process watches over our DDS layer)")
     parser.add_argument("--rclpy-nodes", default="",
-                        help="with --backend dds: comma-separated nodes to run on real rclpy instead "
-                             "(a mixed system), e.g. sim_bridge,state_estimator")
+                        help="with --backend dds: comma-separated nodes to run on real rclpy "
+                             "instead (a mixed system), e.g. sim_bridge,state_estimator")
     parser.add_argument("--results", help="write the results JSON here")
     parser.add_argument("--plot", help="write the thesis-style plot (PNG) here")
     parser.add_argument("--seed", type=int, help="override the scenario's seed")
-    parser.add_argument("--gui", action="store_true", help="open the PyBullet window (needs a display)")
+    parser.add_argument("--gui", action="store_true",
+                        help="open the PyBullet window (needs a display)")
     parser.add_argument("--camera-dir", default="", help="save PNG frames of the scene here")
     parser.add_argument("--record", help="record every topic to this rosbag2 MCAP bag directory")
     parser.add_argument("--linger", type=float, default=0.0, metavar="S",
@@ -49,8 +52,8 @@ def launch_main(argv: list[str]) -> int:
         name.strip() for name in args.rclpy_nodes.split(",") if name.strip())
     unknown = sorted(set(rclpy_nodes) - set(executables))
     if unknown:
-        print(f"error: --rclpy-nodes: no node {', '.join(unknown)}; nodes: {', '.join(executables)}",
-              file=sys.stderr)
+        print(f"error: --rclpy-nodes: no node {', '.join(unknown)}; "
+              f"nodes: {', '.join(executables)}", file=sys.stderr)
         return 2
     if rclpy_nodes:
         from prehensile_push.backend import rclpy_available
@@ -62,9 +65,10 @@ def launch_main(argv: list[str]) -> int:
             print("error: --backend rclpy / --rclpy-nodes need rclpy: source a ROS 2 Jazzy "
                   "setup.bash first", file=sys.stderr)
             return 2
-    options = RunOptions(backend=args.backend, seed=args.seed, gui=args.gui, camera_dir=args.camera_dir,
-                         record=args.record, rclpy_nodes=rclpy_nodes, linger_s=args.linger,
-                         log_dir=str(Path(args.results).with_suffix("")) + "_logs" if args.results else None)
+    log_dir = str(Path(args.results).with_suffix("")) + "_logs" if args.results else None
+    options = RunOptions(backend=args.backend, seed=args.seed, gui=args.gui,
+                         camera_dir=args.camera_dir, record=args.record, rclpy_nodes=rclpy_nodes,
+                         linger_s=args.linger, log_dir=log_dir)
     where = args.backend + (f" (on rclpy: {', '.join(rclpy_nodes)})" if rclpy_nodes and
                             args.backend != "rclpy" else "")
     print(f"running '{scenario.name}' on the {where} backend "

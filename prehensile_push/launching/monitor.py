@@ -32,13 +32,14 @@ RATE_TOPICS = {
 
 
 def goal_message(scenario: Scenario) -> "ros.PoseStamped":
-    """The scenario's goal as /task/goal (prehensile_push.interfaces)."""
+    """Return the scenario's goal as /task/goal (prehensile_push.interfaces)."""
     return encode_goal(scenario.goal_l_m, scenario.goal_theta_rad)
 
 
 class RunMonitor(ros.Node):
     def __init__(self, scenario: Scenario, settle_after_end_s: float = 0.5, **kwargs) -> None:
-        super().__init__("run_monitor", cli_args=["--ros-args", "-p", "use_sim_time:=true"], **kwargs)
+        super().__init__("run_monitor", cli_args=["--ros-args", "-p", "use_sim_time:=true"],
+                         **kwargs)
         self.scenario = scenario
         self.settle_after_end_s = settle_after_end_s
         self.series: dict[str, list] = defaultdict(list)
@@ -49,7 +50,8 @@ class RunMonitor(ros.Node):
         self.dropped = False
         self.stamps: dict[str, list[int]] = defaultdict(list)
         self.arrivals: dict[str, list[float]] = defaultdict(list)
-        self.goal_pub = self.create_publisher(ros.PoseStamped, "task/goal", ros.qos_profile_latched)
+        self.goal_pub = self.create_publisher(ros.PoseStamped, "task/goal",
+                                              ros.qos_profile_latched)
         goal = goal_message(scenario)
         self.goal_pub.publish(goal)
         sub = self.create_subscription
@@ -117,7 +119,8 @@ class RunMonitor(ros.Node):
 
     def on_contact_wrench(self, message) -> None:
         w = message.wrench
-        self.series["contact_wrench"].append((stamp_ns(message.header) * 1e-9, w.force.x, w.force.y, w.torque.z))
+        self.series["contact_wrench"].append((stamp_ns(message.header) * 1e-9, w.force.x,
+                                              w.force.y, w.torque.z))
 
     def on_true_force(self, message) -> None:
         w = message.wrench
@@ -180,7 +183,10 @@ class RunMonitor(ros.Node):
         return now >= self.scenario.timeout_s
 
     def rates(self) -> tuple[dict, dict, dict]:
-        """Per node: achieved rate [Hz] over sim time, p99 period [ms] of stamps and of wall arrivals."""
+        """Return the loop rates per node.
+
+        Per node: achieved rate [Hz] over sim time, p99 period [ms] of stamps and of wall arrivals.
+        """
         rate, p99, wall_p99 = {}, {}, {}
         for node, stamps in self.stamps.items():
             if len(stamps) < 3:

@@ -11,7 +11,7 @@ def _last(series: list, default=None):
 
 
 def _at_or_before(series: list, t: float):
-    """The last sample of a time series at or before t (series rows start with the time)."""
+    """Return the last sample of a time series at or before t (rows start with the time)."""
     chosen = None
     for row in series:
         if row[0] <= t + 1e-9:
@@ -71,17 +71,21 @@ def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) ->
         "phase": status.phase,
         "reason": status.reason,
         "goal": {"l_m": scenario.goal_l_m,
-                 "theta_deg": None if scenario.goal_theta_rad is None else math.degrees(scenario.goal_theta_rad)},
-        "final_true": None if truth is None else {"l_m": truth[1], "theta_deg": math.degrees(truth[2])},
+                 "theta_deg": None if scenario.goal_theta_rad is None
+                 else math.degrees(scenario.goal_theta_rad)},
+        "final_true": None if truth is None
+        else {"l_m": truth[1], "theta_deg": math.degrees(truth[2])},
         "final_true_axis_theta_deg": None if axis is None else math.degrees(axis[2]),
         "final_estimate": None if estimate is None else {
-            "l_m": estimate[1], "theta_deg": math.degrees(estimate[2]), "variance_m2": estimate[3]},
+            "l_m": estimate[1], "theta_deg": math.degrees(estimate[2]),
+            "variance_m2": estimate[3]},
         "duration_s": round(end_s, 3),
         "wall_time_s": round(wall_s, 2),
         "real_time_factor": round(monitor.now_s() / wall_s, 2) if wall_s > 0 else None,
         "object_dropped": bool(monitor.dropped),
         # the planner's own fit (NaN → None: the tip never slid), next to the table's true μ_s
-        "surface_mu_estimate": None if math.isnan(getattr(monitor, "surface_mu_estimate", math.nan))
+        "surface_mu_estimate":
+        None if math.isnan(getattr(monitor, "surface_mu_estimate", math.nan))
         else round(monitor.surface_mu_estimate, 4),
         "surface_mu_true": scenario.surface_mu,
         # the published /surface/pose against the simulator's true surface (scoring only)
@@ -92,7 +96,8 @@ def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) ->
         "min_commanded_clearance_m": None if math.isinf(monitor.min_commanded_clearance_m)
         else monitor.min_commanded_clearance_m,
         "final_grip_n": None if grip_at_end is None else grip_at_end[1],
-        "phases": [{"t_s": round(t, 3), "phase": ph, "primitive": pr} for t, ph, pr in monitor.phases],
+        "phases": [{"t_s": round(t, 3), "phase": ph, "primitive": pr}
+                   for t, ph, pr in monitor.phases],
         "model_residual": model_residual(monitor.series),
     }
     rate, p99, wall_p99 = monitor.rates()
@@ -116,7 +121,8 @@ def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) ->
     if scenario.primitive == "none":
         success = status.phase == "done" and estimate_ok and held
     else:
-        goal_ok = bool(error) and error.get("l_mm", 0.0) <= tol_l_mm and error.get("theta_deg", 0.0) <= tol_th
+        goal_ok = bool(error) and error.get("l_mm", 0.0) <= tol_l_mm \
+            and error.get("theta_deg", 0.0) <= tol_th
         success = status.phase == "done" and goal_ok and estimate_ok and held \
             and end_s <= scenario.timeout_s
     result["success"] = bool(success)
@@ -137,6 +143,13 @@ def summary(result: dict) -> str:
     if goal["theta_deg"] is not None:
         parts.append(f"θ_d = {goal['theta_deg']:.2f}°")
     goal_text = ", ".join(parts) or "estimate only"
+    axis = result["final_true_axis_theta_deg"]
+    errors = ", ".join(f"{k} {v:.3f}" for k, v in result["error"].items()) or "—"
+    estimate_errors = ", ".join(
+        f"{k} {v:.3f}" for k, v in result["estimate_error"].items()) or "—"
+    final_grip = result['final_grip_n'] or float('nan')
+    max_grip = result['max_grip_n'] or float('nan')
+    cpu = result.get("cpu_percent")
     lines = [
         f"scenario {result['scenario']}  ({result['backend']}, seed {result['seed']}): "
         + ("SUCCESS" if result["success"] else "FAILED"),
@@ -144,17 +157,17 @@ def summary(result: dict) -> str:
         f"ended '{result['phase']}': {result['reason']}",
         f"  goal        {goal_text}",
         f"  final true  {fmt_state(result['final_true'])}   (rod axis θ = "
-        + (f"{result['final_true_axis_theta_deg']:.2f}°)" if result["final_true_axis_theta_deg"] is not None else "—)"),
+        + (f"{axis:.2f}°)" if axis is not None else "—)"),
         f"  estimate    {fmt_state(result['final_estimate'])}",
-        "  error vs goal  " + (", ".join(f"{k} {v:.3f}" for k, v in result["error"].items()) or "—")
-        + "   estimate error  " + (", ".join(f"{k} {v:.3f}" for k, v in result["estimate_error"].items()) or "—"),
-        f"  grip  final {result['final_grip_n'] or float('nan'):.1f} N, max {result['max_grip_n'] or float('nan'):.1f} N"
+        "  error vs goal  " + errors + "   estimate error  " + estimate_errors,
+        f"  grip  final {final_grip:.1f} N, max {max_grip:.1f} N"
         f"   dropped: {'yes' if result['object_dropped'] else 'no'}",
         f"  time  {result['duration_s']:.2f} s simulated, {result['wall_time_s']:.1f} s wall "
         f"(×{result['real_time_factor']} real time)",
-        ("  CPU  " + ", ".join(f"{k} {v:.0f}%" for k, v in result["cpu_percent"].items())
-         + f"  (total {sum(result['cpu_percent'].values()):.0f}% of one core)") if result.get("cpu_percent") else "",
-        "  loop rates  " + ", ".join(f"{k} {v:.0f} Hz (p99 {result['period_p99_ms'].get(k, float('nan')):.1f} ms)"
-                                     for k, v in result["loop_rate_hz"].items()),
+        ("  CPU  " + ", ".join(f"{k} {v:.0f}%" for k, v in cpu.items())
+         + f"  (total {sum(cpu.values()):.0f}% of one core)") if cpu else "",
+        "  loop rates  " + ", ".join(
+            f"{k} {v:.0f} Hz (p99 {result['period_p99_ms'].get(k, float('nan')):.1f} ms)"
+            for k, v in result["loop_rate_hz"].items()),
     ]
     return "\n".join(line for line in lines if line)

@@ -1,7 +1,8 @@
 """Start the system described in prehensile_push.system on one of our backends and run a scenario.
 
 inproc: every node in this process on an InprocContext, lockstep on the bridge's clock.
-dds:    every node its own OS process (`prehensile-push run <node>`), this process runs the monitor.
+dds:    every node its own OS process (`prehensile-push run <node>`), this process runs the
+        monitor.
 """
 import importlib
 import os
@@ -29,16 +30,17 @@ class RunOptions:
     gui: bool = False
     camera_dir: str = ""
     node_parameters: dict[str, dict] = field(default_factory=dict)  # executable -> {name: value}
-    kill_at_s: dict[str, float] = field(default_factory=dict)       # executable -> sim time it dies
-    record: str | None = None                                       # bag directory
-    log_dir: str | None = None                                      # dds: node logs
-    rclpy_nodes: tuple[str, ...] = ()                               # dds: these run on real rclpy
-    linger_s: float = 0.0                                           # dds: keep running after the end
-    system: str = "closed_loop"                                     # inproc: a prehensile_push.system.SYSTEMS key
+    kill_at_s: dict[str, float] = field(default_factory=dict)  # executable -> sim time it dies
+    record: str | None = None  # bag directory
+    log_dir: str | None = None  # dds: node logs
+    rclpy_nodes: tuple[str, ...] = ()  # dds: these run on real rclpy
+    linger_s: float = 0.0  # dds: keep running after the end
+    system: str = "closed_loop"  # inproc: a prehensile_push.system.SYSTEMS key
 
 
-def scenario_parameters(scenario: Scenario, scenario_path: str, options: RunOptions) -> dict[str, dict]:
-    """What the scenario sets on each node, on top of config/<node>.yaml."""
+def scenario_parameters(scenario: Scenario, scenario_path: str,
+                        options: RunOptions) -> dict[str, dict]:
+    """Return what the scenario sets on each node, on top of config/<node>.yaml."""
     import math
     seed = scenario.seed if options.seed is None else options.seed
     params = {
@@ -51,7 +53,8 @@ def scenario_parameters(scenario: Scenario, scenario_path: str, options: RunOpti
                                "timeout_s": scenario.timeout_s},
         "state_estimator": {"seed": seed},
     }
-    if scenario.primitive == "S" or (scenario.primitive == "auto" and scenario.goal_theta_rad is None
+    if scenario.primitive == "S" or (scenario.primitive == "auto"
+                                     and scenario.goal_theta_rad is None
                                      and scenario.goal_l_m is not None):
         params["trajectory_planner"]["estimation_primitive"] = "S"
     for executable, extra in options.node_parameters.items():
@@ -73,7 +76,8 @@ def _load_class(spec: NodeSpec):
     return getattr(importlib.import_module(module), name)
 
 
-def run_inproc(scenario: Scenario, scenario_path: str, options: RunOptions) -> tuple[dict, RunMonitor]:
+def run_inproc(scenario: Scenario, scenario_path: str,
+               options: RunOptions) -> tuple[dict, RunMonitor]:
     scenario = replace(scenario, seed=scenario.seed if options.seed is None else options.seed)
     params = scenario_parameters(scenario, scenario_path, options)
     context = ros.init([], backend="inproc")
@@ -143,7 +147,10 @@ def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
         ended_at: list[float] = []
 
         def finished() -> bool:
-            """The task's end, then ``linger_s`` of wall time (to inspect it with ros2 tools)."""
+            """Return whether the task's end, then ``linger_s`` of wall time, have passed.
+
+            The lingering is there to inspect the running system with ros2 tools.
+            """
             if not monitor.finished():
                 return False
             if not ended_at:
@@ -157,10 +164,12 @@ def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
                     children[executable].kill()
                     del pending_kills[executable]
             for executable, child in children.items():
-                if child.poll() is not None and executable not in options.kill_at_s and executable not in died:
+                if child.poll() is not None and executable not in options.kill_at_s \
+                        and executable not in died:
                     died.append(executable)
                     monitor.get_logger().error(
-                        f"{executable} exited with code {child.returncode}; see {log_dir / (executable + '.log')}")
+                        f"{executable} exited with code {child.returncode}; "
+                        f"see {log_dir / (executable + '.log')}")
             if progress is not None:
                 progress(now, monitor.task)
             return finished() or time.monotonic() - started > wall_limit or "sim_bridge" in died
@@ -169,10 +178,12 @@ def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
         on_rclpy = [spec.executable for spec in SYSTEM if spec.executable in options.rclpy_nodes]
         label = "rclpy" if len(on_rclpy) == len(SYSTEM) else ("mixed" if on_rclpy else "dds")
         result = compute_results(scenario, monitor, wall, label)
-        result["node_backends"] = {spec.executable: "rclpy" if spec.executable in on_rclpy else "dds"
-                                   for spec in SYSTEM}
+        result["node_backends"] = {
+            spec.executable: "rclpy" if spec.executable in on_rclpy else "dds"
+            for spec in SYSTEM}
         cpu = {name: _cpu_seconds(child.pid) for name, child in children.items()}
-        result["cpu_percent"] = {name: round(100.0 * c / wall, 1) for name, c in cpu.items() if c is not None}
+        result["cpu_percent"] = {name: round(100.0 * c / wall, 1) for name, c in cpu.items()
+                                 if c is not None}
         result["nodes_exited"] = died
         result["logs"] = str(log_dir)
         return result, monitor
