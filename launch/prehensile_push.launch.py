@@ -1,5 +1,7 @@
-"""ros2 launch prehensile_push prehensile_push.launch.py [scenario:=NAME|FILE] [sim:=true|false]
-                                                       [arms:=left_arm,right_arm]
+"""ROS 2 launch file: the package's system on a scenario.
+
+    ros2 launch prehensile_push prehensile_push.launch.py [scenario:=NAME|FILE] [sim:=true|false]
+                                                          [arms:=left_arm,right_arm]
 
 The same system as `prehensile-push launch` (prehensile_push/system.py): every node with its
 config/<node>.yaml, the scenario's settings on top. With sim:=false the PyBullet bridge is left
@@ -29,9 +31,11 @@ def _nodes(context):
     per_node = scenario_parameters(scenario, str(scenario_path), RunOptions())
     per_node["trajectory_planner"].update({
         "goal_l_m": scenario.goal_l_m if scenario.goal_l_m is not None else math.nan,
-        "goal_theta_deg": math.degrees(scenario.goal_theta_rad) if scenario.goal_theta_rad is not None else math.nan,
+        "goal_theta_deg": math.degrees(scenario.goal_theta_rad)
+        if scenario.goal_theta_rad is not None else math.nan,
     })
-    arms = [a.strip() for a in LaunchConfiguration("arms").perform(context).split(",") if a.strip()]
+    arms = [a.strip() for a in LaunchConfiguration("arms").perform(context).split(",")
+            if a.strip()]
     nodes = []
     for spec in SYSTEM:
         if spec.executable == "sim_bridge" and not simulated:
@@ -53,7 +57,8 @@ def generate_launch_description() -> LaunchDescription:
     return LaunchDescription([
         DeclareLaunchArgument("scenario", default_value="p12_to_minus45",
                               description="scenario name in config/scenarios, or a file"),
-        DeclareLaunchArgument("sim", default_value="true", description="start the PyBullet bridge"),
+        DeclareLaunchArgument("sim", default_value="true",
+                              description="start the PyBullet bridge"),
         DeclareLaunchArgument("arms", default_value="",
                               description="comma-separated arm namespaces, a stack per arm"),
         OpaqueFunction(function=_nodes),

@@ -1,8 +1,10 @@
 """`prehensile-push`: the ROS tools' counterparts for machines without ROS.
 
+Commands:
     prehensile-push run NODE [--ros-args ...]      like `ros2 run prehensile_push NODE`
     prehensile-push launch --scenario FILE ...     the whole system (see `launch --help`)
-    prehensile-push evaluate [--experiments ...]  Monte-Carlo trials of chapter 5, closed loop vs open loop
+    prehensile-push evaluate [--experiments ...]  Monte-Carlo trials of chapter 5, closed loop
+                                                  vs open loop
     prehensile-push batch [SCENARIO ...] --seeds … many runs in lockstep, one table
     prehensile-push bag info|record|play ...       rosbag2-compatible MCAP bags
     prehensile-push replay BAG --node NODE ...     feed a bag into a node offline
@@ -15,13 +17,14 @@ from . import backend
 
 DISTRIBUTION = "prehensile_push"
 
-#: Commands that run on our own layer (the lockstep executor or our Cyclone DDS layer) whatever the
-#: shell: in a sourced ROS 2 shell they interoperate with rclpy nodes over DDS, they do not use rclpy.
+#: Commands that run on our own layer (the lockstep executor or our Cyclone DDS layer) whatever
+#: the shell: in a sourced ROS 2 shell they interoperate with rclpy nodes over DDS, they do not
+#: use rclpy.
 OUR_LAYER_COMMANDS = ("launch", "evaluate", "batch", "bag", "replay", "bench")
 
 
 def node_executables() -> dict[str, metadata.EntryPoint]:
-    """The node executables as installed (setup.py's console_scripts, minus this CLI)."""
+    """Return the node executables as installed (setup.py's console_scripts, minus this CLI)."""
     try:
         points = metadata.distribution(DISTRIBUTION).entry_points
     except metadata.PackageNotFoundError:
@@ -33,7 +36,8 @@ def node_executables() -> dict[str, metadata.EntryPoint]:
 def _run(argv: list[str]) -> int:
     executables = node_executables()
     if not argv or argv[0] in ("-h", "--help"):
-        print("usage: prehensile-push run NODE [--ros-args ...]\nnodes: " + ", ".join(sorted(executables)))
+        print("usage: prehensile-push run NODE [--ros-args ...]\nnodes: "
+              + ", ".join(sorted(executables)))
         return 0 if argv else 2
     name, rest = argv[0], argv[1:]
     if name not in executables:

@@ -1,4 +1,7 @@
-"""Where the package's shared files (config/, launch/) are: source tree, pip prefix, ament share."""
+"""Where the package's shared files (config/, launch/) are.
+
+In the source tree, under the pip prefix, or in the ament share directory.
+"""
 import sys
 from pathlib import Path
 

@@ -21,8 +21,6 @@ FLAKE8_ARGS = ["--max-line-length", "99", "--extend-ignore",
 PEP257_IGNORE = "D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404"
 
 FLAKE8_DEBT = {
-    "launch/prehensile_push.launch.py",
-    "prehensile_push/cli.py",
     "prehensile_push/core/admittance.py",
     "prehensile_push/core/estimator.py",
     "prehensile_push/core/ft_calibration.py",
@@ -33,7 +31,6 @@ FLAKE8_DEBT = {
     "prehensile_push/nodes/grasp_controller.py",
     "prehensile_push/nodes/state_estimator.py",
     "prehensile_push/nodes/trajectory_planner.py",
-    "prehensile_push/paths.py",
     "prehensile_push/scenarios.py",
     "sim_bridge/arm.py",
     "sim_bridge/config.py",
@@ -62,8 +59,6 @@ FLAKE8_DEBT = {
 }
 
 PEP257_DEBT = {
-    "launch/prehensile_push.launch.py",
-    "prehensile_push/cli.py",
     "prehensile_push/core/admittance.py",
     "prehensile_push/core/estimator.py",
     "prehensile_push/core/frames.py",
