@@ -80,13 +80,17 @@ class AdmittanceParams:
         mass_kg: float = 0.0,
         y_max_m: float | None = None,
     ) -> "AdmittanceParams":
-        """Damping control (4.9–4.11): K = 0, D = −f_d,y/ẏ_d, with f_d,y > 0 [N] the desired
-        surface reaction and ẏ_d < 0 [m/s] the approach velocity (opposite signs, as 4.10 needs)."""
+        """Damping control (4.9–4.11): K = 0, D = −f_d,y/ẏ_d.
+
+        f_d,y > 0 [N] is the desired surface reaction and ẏ_d < 0 [m/s] the approach velocity
+        (opposite signs, as 4.10 needs).
+        """
         f_d = _checks.positive("f_d_y_n", f_d_y_n, "N")
         v_d = _checks.finite("y_dot_d_m_per_s", y_dot_d_m_per_s, "m/s")
         if v_d >= 0.0:
             raise ValueError(
-                f"y_dot_d_m_per_s must be < 0 [m/s] (towards the surface) for damping control, got {v_d}"
+                "y_dot_d_m_per_s must be < 0 [m/s] (towards the surface) for damping control, "
+                f"got {v_d}"
             )
         return cls(
             mass_kg=mass_kg,
@@ -100,8 +104,11 @@ class AdmittanceParams:
 
 @dataclass(frozen=True)
 class AdmittanceOutput:
-    """Reference for the Cartesian pose controller (task frame): x_r, y_r [m], ẏ_r [m/s];
-    y_d [m] the desired height used this step; speed_ratio = ẏ_r/ẏ_d (None if ẏ_d = 0)."""
+    """Reference for the Cartesian pose controller (task frame).
+
+    x_r, y_r [m], ẏ_r [m/s]; y_d [m] the desired height used this step; speed_ratio = ẏ_r/ẏ_d
+    (None if ẏ_d = 0).
+    """
 
     x_r_m: float
     y_r_m: float
@@ -120,7 +127,8 @@ class AdmittanceController:
     height); the desired height y_d starts there too unless ``y_d0_m`` is given.
     """
 
-    def __init__(self, params: AdmittanceParams, y_r0_m: float, y_d0_m: float | None = None) -> None:
+    def __init__(self, params: AdmittanceParams, y_r0_m: float,
+                 y_d0_m: float | None = None) -> None:
         self.params = params
         self.reset(y_r0_m, y_d0_m)
 
@@ -129,7 +137,8 @@ class AdmittanceController:
         y_r = _checks.finite("y_r0_m", y_r0_m, "m")
         if y_r < self.params.y_min_m:
             raise ValueError(
-                f"y_r0_m ({y_r} m) is below the minimum clearance y_min_m ({self.params.y_min_m} m)"
+                f"y_r0_m ({y_r} m) is below the minimum clearance y_min_m "
+                f"({self.params.y_min_m} m)"
             )
         self._y_r = y_r
         self._v_r = 0.0

@@ -45,7 +45,7 @@ class PlanarWrench:
 def torque_at_gripping_point(
     tau_sensor_nm: float, f_x_n: float, f_y_n: float, t_x_m: float, t_y_m: float
 ) -> float:
-    """Torque about ẑ at the gripping point [N·m] from the torque about the sensor (4.25):
+    """Torque about ẑ at the gripping point [N·m] from the torque about the sensor (4.25).
 
     τ = τ_w − (t_x·f_y − t_y·f_x), with t = (t_x, t_y) [m] the task-plane vector FROM the
     sensor TO the gripping point and (f_x, f_y) [N] the planar force. Derivation: the torque
@@ -95,8 +95,10 @@ class TaskFrame:
         origin_w: np.ndarray | None = None,
         max_grasp_axis_tilt_rad: float = math.radians(10.0),
     ) -> "TaskFrame":
-        """Task frame from the surface pose (position [m] and quaternion xyzw, world frame;
-        the surface normal is the surface frame's +z) and the grasp axis (world vector).
+        """Build the task frame from the surface pose and the grasp axis.
+
+        The surface pose: position [m] and quaternion xyzw, world frame; the surface normal is
+        the surface frame's +z. The grasp axis: a world vector.
 
         The grasp axis must lie in the surface plane (4.4–4.6 require ẑ ⟂ ŷ); it is projected
         onto the plane, and a ValueError is raised if it is tilted out of the plane by more
@@ -158,8 +160,11 @@ class TaskFrame:
         return self.rotation_wt @ _pad3("p_t", p_t) + self.origin_w
 
     def project_wrench(self, force_w: np.ndarray, torque_w: np.ndarray) -> PlanarWrench:
-        """World wrench (force [N], torque [N·m] about the sensor origin) → planar
-        (f_x, f_y [N], τ about ẑ [N·m]) about the same point (4.6, first two components)."""
+        """Project a world wrench onto the task plane.
+
+        World wrench (force [N], torque [N·m] about the sensor origin) → planar (f_x, f_y [N],
+        τ about ẑ [N·m]) about the same point (4.6, first two components).
+        """
         f_t = self.vector_to_task(_checks.vector("force_w", force_w, 3, "N"))
         t_t = self.vector_to_task(_checks.vector("torque_w", torque_w, 3, "N·m"))
         return PlanarWrench(float(f_t[0]), float(f_t[1]), float(t_t[2]))
@@ -171,8 +176,10 @@ class TaskFrame:
         sensor_position_w: np.ndarray,
         gripping_point_w: np.ndarray,
     ) -> PlanarWrench:
-        """World wrench about the sensor origin → planar wrench with the torque moved to the
-        gripping point (4.25); positions in world [m]."""
+        """Map a world wrench about the sensor origin to the planar wrench at the gripping point.
+
+        The torque is moved to the gripping point (4.25); positions in world [m].
+        """
         w = self.project_wrench(force_w, torque_w)
         t = self.vector_to_task(
             _checks.vector("gripping_point_w", gripping_point_w, 3, "m")

@@ -30,8 +30,11 @@ def _skew(v: np.ndarray) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class FTCalibration:
-    """force_bias_n (3) [N], torque_bias_nm (3) [N·m], mass_kg [kg], com_m (3) [m] in the sensor
-    frame, gravity_w (3) [m/s²]; rms residuals [N], [N·m] of the fit."""
+    """A fitted F/T compensation.
+
+    force_bias_n (3) [N], torque_bias_nm (3) [N·m], mass_kg [kg], com_m (3) [m] in the sensor
+    frame, gravity_w (3) [m/s²]; rms residuals [N], [N·m] of the fit.
+    """
 
     force_bias_n: np.ndarray
     torque_bias_nm: np.ndarray
@@ -44,13 +47,16 @@ class FTCalibration:
     def compensate(
         self, raw_force_n: np.ndarray, raw_torque_nm: np.ndarray, rotation_world_sensor: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray]:
-        """External (force [N], torque [N·m]) in the sensor frame from a raw reading, given the
-        sensor's orientation R_WS (maps sensor-frame vectors to world)."""
+        """Return the external (force [N], torque [N·m]) in the sensor frame from a raw reading.
+
+        Given the sensor's orientation R_WS (maps sensor-frame vectors to world).
+        """
         f = _checks.vector("raw_force_n", raw_force_n, 3, "N")
         t = _checks.vector("raw_torque_nm", raw_torque_nm, 3, "N·m")
         g_s = _checks.matrix3("rotation_world_sensor", rotation_world_sensor).T @ self.gravity_w
         f_grav = self.mass_kg * g_s
-        return f - self.force_bias_n - f_grav, t - self.torque_bias_nm - np.cross(self.com_m, f_grav)
+        return (f - self.force_bias_n - f_grav,
+                t - self.torque_bias_nm - np.cross(self.com_m, f_grav))
 
 
 def calibrate(
@@ -71,28 +77,32 @@ def calibrate(
     k = f.shape[0] if f.ndim == 2 else -1
     if f.shape != (k, 3) or t.shape != (k, 3) or rots.shape != (k, 3, 3):
         raise ValueError(
-            "expected raw_forces_n (K,3) [N], raw_torques_nm (K,3) [N·m], rotations_world_sensor (K,3,3); "
+            "expected raw_forces_n (K,3) [N], raw_torques_nm (K,3) [N·m], "
+            "rotations_world_sensor (K,3,3); "
             f"got {f.shape}, {t.shape}, {rots.shape}"
         )
     if not (np.all(np.isfinite(f)) and np.all(np.isfinite(t))):
         raise ValueError("calibration readings contain NaN or inf")
     g_w = _checks.vector("gravity_w", gravity_w, 3, "m/s²")
-    g_s = np.array([_checks.matrix3(f"rotations_world_sensor[{i}]", r).T @ g_w for i, r in enumerate(rots)])
+    g_s = np.array([_checks.matrix3(f"rotations_world_sensor[{i}]", r).T @ g_w
+                    for i, r in enumerate(rots)])
     if k < 3 or np.linalg.matrix_rank(g_s, tol=1e-3 * np.linalg.norm(g_w)) < 3:
-        raise ValueError("need at least 3 poses with non-coplanar gravity directions in the sensor frame")
+        raise ValueError(
+            "need at least 3 poses with non-coplanar gravity directions in the sensor frame")
 
     # φ = (m, m·c_x, m·c_y, m·c_z, b_f(3), b_τ(3))
     a = np.zeros((6 * k, 10))
     for i, g in enumerate(g_s):
-        a[6 * i : 6 * i + 3, 0] = g
-        a[6 * i : 6 * i + 3, 4:7] = np.eye(3)
-        a[6 * i + 3 : 6 * i + 6, 1:4] = -_skew(g)
-        a[6 * i + 3 : 6 * i + 6, 7:10] = np.eye(3)
+        a[6 * i:6 * i + 3, 0] = g
+        a[6 * i:6 * i + 3, 4:7] = np.eye(3)
+        a[6 * i + 3:6 * i + 6, 1:4] = -_skew(g)
+        a[6 * i + 3:6 * i + 6, 7:10] = np.eye(3)
     y = np.column_stack([f, t]).reshape(-1)
     phi, *_ = np.linalg.lstsq(a, y, rcond=None)
     m = float(phi[0])
     if m <= 0.0:
-        raise ValueError(f"estimated payload mass {m:.4f} kg is not positive: check the orientations/gravity sign")
+        raise ValueError(f"estimated payload mass {m:.4f} kg is not positive: check the "
+                         "orientations/gravity sign")
     res = (y - a @ phi).reshape(k, 6)
     return FTCalibration(
         force_bias_n=phi[4:7],

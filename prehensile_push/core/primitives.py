@@ -45,8 +45,10 @@ def friction_cone_rad(mu_s: float) -> float:
 
 
 def beyond_friction_cone(theta_rad: float, mu_s: float) -> bool:
-    """Whether the rod at θ [rad] lies outside the friction cone, |θ| > α: its tip cannot
-    stick, so a push pivots it under the normal force (P1's physics, 4.2)."""
+    """Whether the rod at θ [rad] lies outside the friction cone, |θ| > α.
+
+    Its tip cannot stick, so a push pivots it under the normal force (P1's physics, 4.2).
+    """
     return abs(theta_rad) > friction_cone_rad(mu_s)
 
 
@@ -91,11 +93,13 @@ class PrimitiveParams:
 
 
 _TABLE_5_1 = {
-    Primitive.S: PrimitiveParams(0.0, -0.04, 4.0, 6.0, 15.0, 1.0, 50.0, gripper_to_normal_rad=math.radians(45.0)),
+    Primitive.S: PrimitiveParams(0.0, -0.04, 4.0, 6.0, 15.0, 1.0, 50.0,
+                                 gripper_to_normal_rad=math.radians(45.0)),
     Primitive.P1: PrimitiveParams(0.0, -0.02, 0.75, 300.0, 750.0, 5.0, 120.0),
     Primitive.P1_2: PrimitiveParams(0.005, -0.02, 0.75, 300.0, 750.0, 5.0, 120.0),
 }
-_TABLE_5_1[Primitive.P2] = replace(_TABLE_5_1[Primitive.P1_2])  # P2 alone: P1+2's gains, ẋ_d 0.5 cm/s
+# P2 alone: P1+2's gains, ẋ_d 0.5 cm/s
+_TABLE_5_1[Primitive.P2] = replace(_TABLE_5_1[Primitive.P1_2])
 
 
 def default_params(primitive: Primitive) -> PrimitiveParams:
@@ -107,30 +111,41 @@ def default_params(primitive: Primitive) -> PrimitiveParams:
 
 
 def sideways_velocity(theta_rad: float, theta_d_rad: float, speed_m_per_s: float) -> float:
-    """P2's ẋ_d [m/s] that turns θ towards θ_d: with the tip stuck, θ = atan2(x_c − x_g, y_g)
-    falls as x_g rises, so ẋ_d = −sign(θ_d − θ)·speed (thesis: +0.5 cm/s from θ > 0 to θ_d < 0)."""
-    d = _checks.finite("theta_d_rad", theta_d_rad, "rad") - _checks.finite("theta_rad", theta_rad, "rad")
+    """Return P2's ẋ_d [m/s] that turns θ towards θ_d.
+
+    With the tip stuck, θ = atan2(x_c − x_g, y_g) falls as x_g rises, so
+    ẋ_d = −sign(θ_d − θ)·speed (thesis: +0.5 cm/s from θ > 0 to θ_d < 0).
+    """
+    d = (_checks.finite("theta_d_rad", theta_d_rad, "rad")
+         - _checks.finite("theta_rad", theta_rad, "rad"))
     v = _checks.non_negative("speed_m_per_s", speed_m_per_s, "m/s")
     return 0.0 if d == 0.0 else -math.copysign(v, d)
 
 
 class P12Switch:
-    """P1+2's switching rule (5.3.3), for goals of either sign: ẋ_d = −sign(θ_d)·0.5 cm/s (P2
-    phase) until θ·sign(θ_d) ≥ switch angle (θ = −30° for θ_d < 0), then ẋ_d = 0 (P1 phase).
-    The switch latches, so noise on θ̂ cannot toggle it back."""
+    """P1+2's switching rule (5.3.3), for goals of either sign.
+
+    ẋ_d = −sign(θ_d)·0.5 cm/s (P2 phase) until θ·sign(θ_d) ≥ switch angle (θ = −30° for
+    θ_d < 0), then ẋ_d = 0 (P1 phase). The switch latches, so noise on θ̂ cannot toggle it back.
+    """
 
     def __init__(self, params: PrimitiveParams, theta_d_rad: float) -> None:
         self.params = params
         self.theta_d_rad = _checks.finite("theta_d_rad", theta_d_rad, "rad")
         if self.theta_d_rad == 0.0:
-            raise ValueError("theta_d_rad must be non-zero for P1+2 (the goal's side sets the direction)")
+            raise ValueError(
+                "theta_d_rad must be non-zero for P1+2 (the goal's side sets the direction)")
         self.in_p1 = False
 
     def update(self, theta_rad: float) -> float:
-        """ẋ_d [m/s] for the current θ̂ [rad]; afterwards :attr:`in_p1` tells the phase
-        (:func:`process_model_for` turns it into the estimator's model)."""
+        """Return ẋ_d [m/s] for the current θ̂ [rad].
+
+        Afterwards :attr:`in_p1` tells the phase (:func:`process_model_for` turns it into the
+        estimator's model).
+        """
         side = math.copysign(1.0, self.theta_d_rad)
-        if not self.in_p1 and _checks.finite("theta_rad", theta_rad, "rad") * side >= self.params.switch_angle_rad:
+        if not self.in_p1 and (_checks.finite("theta_rad", theta_rad, "rad") * side
+                               >= self.params.switch_angle_rad):
             self.in_p1 = True
         if self.in_p1:
             return 0.0
@@ -141,13 +156,15 @@ def process_model_for(
     primitive: Primitive, p1_phase: bool = False, theta_rad: float | None = None,
     mu_s: float | None = None,
 ) -> ProcessModel:
-    """The estimator's process model while ``primitive`` runs (4.27–4.29) — decided here only.
+    """Return the estimator's process model while ``primitive`` runs (4.27–4.29).
 
-    S and P2 keep the tip stuck on the surface (SLIDING, 4.28), P1 keeps l (PIVOTING, 4.29);
-    P1+2 is SLIDING until it switches (``p1_phase``). Given θ̂ [rad] and μ_s, P2 and P1+2 are
-    PIVOTING beyond the friction cone (|θ| > α = atan μ_s): the tip cannot stick, so the rod
-    pivots under the normal force before P1+2's sideways motion stops at the thesis's −30°; the
-    sliding model would let l̂ run off there (measured: 20 mm during the jump)."""
+    Decided here only. S and P2 keep the tip stuck on the surface (SLIDING, 4.28), P1 keeps l
+    (PIVOTING, 4.29); P1+2 is SLIDING until it switches (``p1_phase``). Given θ̂ [rad] and μ_s,
+    P2 and P1+2 are PIVOTING beyond the friction cone (|θ| > α = atan μ_s): the tip cannot
+    stick, so the rod pivots under the normal force before P1+2's sideways motion stops at the
+    thesis's −30°; the sliding model would let l̂ run off there (measured: 20 mm during the
+    jump).
+    """
     p = Primitive(primitive)
     if p is Primitive.P1 or (p is Primitive.P1_2 and p1_phase):
         return ProcessModel.PIVOTING
@@ -160,8 +177,10 @@ def process_model_for(
 def goal_height(
     primitive: Primitive, l_hat_m: float, theta_hat_rad: float, l_d_m: float, theta_d_rad: float
 ) -> float:
-    """ȳ_d [m] for the grasp controller (4.16, 4.20): S moves l with θ held, ȳ_d = g(l_d, θ̂);
-    the pivots move θ with l held, ȳ_d = g(l̂, θ_d)."""
+    """Return ȳ_d [m] for the grasp controller (4.16, 4.20).
+
+    S moves l with θ held, ȳ_d = g(l_d, θ̂); the pivots move θ with l held, ȳ_d = g(l̂, θ_d).
+    """
     for name, v, unit in (("l_hat_m", l_hat_m, "m"), ("theta_hat_rad", theta_hat_rad, "rad"),
                           ("l_d_m", l_d_m, "m"), ("theta_d_rad", theta_d_rad, "rad")):
         _checks.finite(name, v, unit)
@@ -184,11 +203,14 @@ def check_progress(
     l_tol_m: float = 0.002,
     theta_tol_rad: float = math.radians(1.0),
 ) -> Progress:
-    """Has the primitive's variable (l for S, θ for the pivots) reached the goal, or passed it?
+    """Check if the primitive's variable (l for S, θ for the pivots) reached the goal or passed it.
+
     ``start``, ``goal``, ``current`` are (l [m], θ [rad]). The planner should hold on REACHED and
-    on OVERSHOOT (MEASURED.md: a loop left descending at the goal creeps)."""
+    on OVERSHOOT (MEASURED.md: a loop left descending at the goal creeps).
+    """
     idx, tol = (0, l_tol_m) if Primitive(primitive) is Primitive.S else (1, theta_tol_rad)
-    s, g, c = (_checks.finite(n, v[idx]) for n, v in (("start", start), ("goal", goal), ("current", current)))
+    s, g, c = (_checks.finite(n, v[idx])
+               for n, v in (("start", start), ("goal", goal), ("current", current)))
     remaining = math.copysign(1.0, g - s) * (g - c) if g != s else -abs(g - c)
     if abs(g - c) <= tol:
         return Progress.REACHED
@@ -200,8 +222,10 @@ def check_progress(
 
 @dataclass(frozen=True)
 class TorsionLimit:
-    """Grip's torsional limit τ_max(N) = μ_t·N^(1+γ) [N·m] (3.6–3.7); mu_t in N·m/N^(1+γ)
-    (m for Coulomb, γ = 0), gamma ∈ [0, 1/3]."""
+    """Grip's torsional limit τ_max(N) = μ_t·N^(1+γ) [N·m] (3.6–3.7).
+
+    mu_t in N·m/N^(1+γ) (m for Coulomb, γ = 0), gamma ∈ [0, 1/3].
+    """
 
     mu_t: float
     gamma: float = 0.0
@@ -242,8 +266,10 @@ class Unreachable:
 
 
 def p1_torque_margin_nm(l_m: float, theta_rad: float, f_y_n: float, mu_s: float) -> float:
-    """Net pivoting torque of P1 [N·m], l·f_y·(sin|θ| − μ_s·cos θ): the normal force's torque
-    less that of the surface friction holding the tip (METHOD.md)."""
+    """Net pivoting torque of P1 [N·m], l·f_y·(sin|θ| − μ_s·cos θ).
+
+    The normal force's torque less that of the surface friction holding the tip (METHOD.md).
+    """
     return l_m * f_y_n * (math.sin(abs(theta_rad)) - mu_s * math.cos(theta_rad))
 
 
@@ -258,14 +284,17 @@ def slide_shortens(l_m: float, l_d_m: float) -> bool:
 
 
 def p1_raises(theta_rad: float, theta_d_rad: float) -> bool:
-    """Whether θ_d [rad] lies in P1's direction from θ: P1 only raises |θ| on the same side (4.2)."""
+    """Whether θ_d [rad] lies in P1's direction from θ.
+
+    P1 only raises |θ| on the same side (4.2).
+    """
     return theta_rad * theta_d_rad > 0.0 and abs(theta_d_rad) > abs(theta_rad)
 
 
 def plan_single(
     primitive: Primitive, state: tuple[float, float], goal: tuple[float, float]
 ) -> Plan | Unreachable:
-    """The one-step plan running ``primitive`` from ``state`` to ``goal`` (l [m], θ [rad]).
+    """Return the one-step plan running ``primitive`` from ``state`` to ``goal`` (l [m], θ [rad]).
 
     The operator chose the primitive: only its direction is checked (S only shortens l, P1 only
     raises |θ| on the same side, P1+2 needs θ_d ≠ 0 for its side), not the friction cone that
@@ -276,8 +305,8 @@ def plan_single(
     if p is Primitive.S and not slide_shortens(l, l_d):
         return Unreachable(f"S only shortens l (l̂ = {l * 100:.1f} cm, l_d = {l_d * 100:.1f} cm)")
     if p is Primitive.P1 and not p1_raises(th, th_d):
-        return Unreachable(f"P1 only increases |θ| on the same side (θ̂ = {math.degrees(th):.1f}°, "
-                           f"θ_d = {math.degrees(th_d):.1f}°)")
+        return Unreachable("P1 only increases |θ| on the same side "
+                           f"(θ̂ = {math.degrees(th):.1f}°, θ_d = {math.degrees(th_d):.1f}°)")
     if p is Primitive.P1_2 and th_d == 0.0:
         return Unreachable("P1+2 needs θ_d ≠ 0")
     return Plan((PlanStep(p, l_d if p is Primitive.S else l, th if p is Primitive.S else th_d),))
@@ -296,8 +325,10 @@ def plan_primitives(
     angle_margin_rad: float = 0.0,
     min_clearance_m: float | None = None,
 ) -> Plan | Unreachable:
-    """Ordered primitives taking ``state`` (l [m], θ [rad]) to ``goal`` (l_d [m], θ_d [rad]) with
-    surface friction ``mu_s``, or Unreachable with the reason.
+    """Plan the ordered primitives from ``state`` to ``goal``, or say why none can.
+
+    ``state`` (l [m], θ [rad]), ``goal`` (l_d [m], θ_d [rad]), surface friction ``mu_s``;
+    Unreachable with the reason.
 
     Order: l first (S works only near θ = 0, and no primitive brings |θ| back below α once it is
     above), then θ with l held. ``torsion`` (with each pivot's f_d,y and N_min from ``params``)
@@ -305,7 +336,7 @@ def plan_primitives(
     conditions use ``angle_margin_rad`` [rad] around α. ``min_clearance_m``: reject goals whose
     gripping-point height l_d·cos θ_d [m] is below it.
     """
-    l = _checks.positive("l_m (state)", state[0], "m")
+    l_m = _checks.positive("l_m (state)", state[0], "m")
     th = _checks.finite("theta_rad (state)", state[1], "rad")
     l_d = _checks.positive("l_d_m (goal)", goal[0], "m")
     th_d = _checks.finite("theta_d_rad (goal)", goal[1], "rad")
@@ -314,7 +345,8 @@ def plan_primitives(
     for name, v in (("theta_rad (state)", th), ("theta_d_rad (goal)", th_d)):
         if abs(v) >= math.pi / 2:
             raise ValueError(
-                f"{name} must lie in (−90°, 90°) (rod above the surface), got {math.degrees(v):.1f}°"
+                f"{name} must lie in (−90°, 90°) (rod above the surface), "
+                f"got {math.degrees(v):.1f}°"
             )
     prm = {p: default_params(p) for p in Primitive}
     prm.update(params or {})
@@ -323,8 +355,8 @@ def plan_primitives(
 
     if min_clearance_m is not None and height_map(l_d, th_d) < min_clearance_m:
         return Unreachable(
-            f"goal height l_d·cos θ_d = {height_map(l_d, th_d) * 100:.1f} cm is below the minimum clearance "
-            f"{min_clearance_m * 100:.1f} cm"
+            f"goal height l_d·cos θ_d = {height_map(l_d, th_d) * 100:.1f} cm is below the "
+            f"minimum clearance {min_clearance_m * 100:.1f} cm"
         )
 
     def p1_ok(length: float, angle: float) -> bool:
@@ -340,16 +372,17 @@ def plan_primitives(
         return p2_torque_margin_nm(length, angle, p.f_d_y_n, mu) > torsion.tau_max_nm(p.n_min_n)
 
     steps: list[PlanStep] = []
-    if abs(l_d - l) > l_tol_m:
-        if not slide_shortens(l, l_d):
+    if abs(l_d - l_m) > l_tol_m:
+        if not slide_shortens(l_m, l_d):
             return Unreachable(
-                f"l_d = {l_d * 100:.1f} cm > l = {l * 100:.1f} cm: sliding S only shortens l (4.1) and the "
-                "pivots keep it"
+                f"l_d = {l_d * 100:.1f} cm > l = {l_m * 100:.1f} cm: sliding S only shortens l "
+                "(4.1) and the pivots keep it"
             )
         if abs(th) >= alpha - margin:
             return Unreachable(
-                f"S needs the tip to stick under the push along the rod, |θ| < α = {deg(alpha):.1f}°, "
-                f"but θ = {deg(th):.1f}°; no primitive brings |θ| back inside the friction cone"
+                "S needs the tip to stick under the push along the rod, "
+                f"|θ| < α = {deg(alpha):.1f}°, but θ = {deg(th):.1f}°; no primitive brings |θ| "
+                "back inside the friction cone"
             )
         s = prm[Primitive.S]
         if mu_g is not None and s.f_d_y_n <= 2.0 * mu_g * s.n_min_n:
@@ -358,34 +391,35 @@ def plan_primitives(
                 f"{2.0 * mu_g * s.n_min_n:.2f} N"
             )
         steps.append(PlanStep(Primitive.S, l_d, th))
-        l = l_d
+        l_m = l_d
 
     if abs(th_d - th) > theta_tol_rad:
         same_side = th * th_d > 0.0
-        if p1_raises(th, th_d) and p1_ok(l, th):
-            steps.append(PlanStep(Primitive.P1, l, th_d))  # (4.2)
-        elif p2_ok(l, th) and p2_ok(l, th_d):
-            steps.append(PlanStep(Primitive.P2, l, th_d))  # (4.3)
-        elif p2_ok(l, th) and p1_ok(l, th_d) and (not same_side or abs(th_d) > abs(th)):
-            steps.append(PlanStep(Primitive.P1_2, l, th_d))  # 5.3.3
+        if p1_raises(th, th_d) and p1_ok(l_m, th):
+            steps.append(PlanStep(Primitive.P1, l_m, th_d))  # (4.2)
+        elif p2_ok(l_m, th) and p2_ok(l_m, th_d):
+            steps.append(PlanStep(Primitive.P2, l_m, th_d))  # (4.3)
+        elif p2_ok(l_m, th) and p1_ok(l_m, th_d) and (not same_side or abs(th_d) > abs(th)):
+            steps.append(PlanStep(Primitive.P1_2, l_m, th_d))  # 5.3.3
         elif same_side and abs(th_d) < abs(th):
             return Unreachable(
-                f"|θ| must fall from {deg(abs(th)):.1f}° to {deg(abs(th_d)):.1f}°: P1 only raises |θ| (4.2) and "
-                f"P2 works only inside the friction cone (|θ| < α = {deg(alpha):.1f}°, 4.3)"
+                f"|θ| must fall from {deg(abs(th)):.1f}° to {deg(abs(th_d)):.1f}°: P1 only raises "
+                "|θ| (4.2) and P2 works only inside the friction cone "
+                f"(|θ| < α = {deg(alpha):.1f}°, 4.3)"
             )
-        elif not same_side and not p2_ok(l, th):
+        elif not same_side and not p2_ok(l_m, th):
             return Unreachable(
-                f"θ must cross 0 (from {deg(th):.1f}° to {deg(th_d):.1f}°), which only P2 does, and P2 needs "
-                f"|θ| < α = {deg(alpha):.1f}° (4.3)"
+                f"θ must cross 0 (from {deg(th):.1f}° to {deg(th_d):.1f}°), which only P2 does, "
+                f"and P2 needs |θ| < α = {deg(alpha):.1f}° (4.3)"
             )
-        elif not p1_ok(l, th) and not p2_ok(l, th):
+        elif not p1_ok(l_m, th) and not p2_ok(l_m, th):
             return Unreachable(
-                f"at θ = {deg(th):.1f}° neither pivot primitive overcomes the grip's torsional limit at N_min "
-                f"(|θ| ≈ α = {deg(alpha):.1f}°): the loop would stall at s = 0"
+                f"at θ = {deg(th):.1f}° neither pivot primitive overcomes the grip's torsional "
+                f"limit at N_min (|θ| ≈ α = {deg(alpha):.1f}°): the loop would stall at s = 0"
             )
         else:
             return Unreachable(
-                f"θ_d = {deg(th_d):.1f}° lies where neither P1 nor P2 overcomes the grip's torsional limit "
-                f"at N_min (around α = {deg(alpha):.1f}°)"
+                f"θ_d = {deg(th_d):.1f}° lies where neither P1 nor P2 overcomes the grip's "
+                f"torsional limit at N_min (around α = {deg(alpha):.1f}°)"
             )
     return Plan(tuple(steps))
