@@ -35,15 +35,17 @@ def record_run(bag_dir: Path, timeout_s: float | None = None):
 
 
 def estimator_params_file(path: Path, seed: int) -> Path:
-    """What the run set on the estimator on top of config/state_estimator.yaml: the seed."""
+    """Write what the run set on the estimator on top of config/state_estimator.yaml: the seed."""
     path.write_text(f"state_estimator:\n  ros__parameters:\n    seed: {seed}\n")
     return path
 
 
 def write_with_rosbags(src, dst: Path, topics) -> dict[str, int]:
-    """Copy ``topics`` of bag ``src`` into a new bag written by rosbags' Writer (MCAP, v9): each
-    message deserialised and serialised again by rosbags, no offered QoS given (so the bag has
-    none, as a bare rosbags bag).  Returns the message count per topic."""
+    """Copy ``topics`` of bag ``src`` into a new bag written by rosbags' Writer (MCAP, v9).
+
+    Each message deserialised and serialised again by rosbags, no offered QoS given (so the bag
+    has none, as a bare rosbags bag).  Returns the message count per topic.
+    """
     ts = typestore()
     messages = list(read_messages(src, topics=topics))
     types = {m.topic: m.type_name for m in messages}
@@ -58,13 +60,16 @@ def write_with_rosbags(src, dst: Path, topics) -> dict[str, int]:
 
 
 def random_domain() -> int:
-    """A DDS domain of the test's own (loopback is the default), so parallel runs don't cross."""
+    """Pick the test's own DDS domain (loopback is the default), so parallel runs don't cross."""
     return random.Random(os.getpid() * 7919 + random.getrandbits(16)).randint(30, 200)
 
 
 def assert_same_values(expected, got, path="msg"):
-    """Field-by-field equality of two decoded messages (rosbags dataclass vs mcap_ros2 dynamic
-    class); floats must match exactly, NaN matching NaN (the goal's free variables are NaN)."""
+    """Assert field-by-field equality of two decoded messages.
+
+    rosbags dataclass vs mcap_ros2 dynamic class; floats must match exactly, NaN matching NaN
+    (the goal's free variables are NaN).
+    """
     import math
 
     import numpy as np

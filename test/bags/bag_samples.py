@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import numpy as np
-import pytest
 
 from prehensile_push.bags import BagWriter, QosProfile, typestore
 
@@ -19,7 +18,7 @@ def _header(ns, frame="world"):
 
 
 def make_message(type_name: str, i: int, ns: int):
-    """The i-th sample message of ``type_name`` (values depend on i)."""
+    """Return the i-th sample message of ``type_name`` (values depend on i)."""
     ts = typestore().types
     vec, point, quat = (ts["geometry_msgs/msg/Vector3"], ts["geometry_msgs/msg/Point"],
                         ts["geometry_msgs/msg/Quaternion"])
@@ -27,8 +26,9 @@ def make_message(type_name: str, i: int, ns: int):
                                         orientation=quat(x=0.0, y=0.0, z=np.sin(i / 10),
                                                          w=np.cos(i / 10)))
     if type_name == "geometry_msgs/msg/WrenchStamped":
-        return ts[type_name](header=_header(ns, "ft_sensor"), wrench=ts["geometry_msgs/msg/Wrench"](
-            force=vec(x=1.5 * i, y=-2.0, z=9.81), torque=vec(x=0.01 * i, y=0.02, z=-0.03)))
+        return ts[type_name](
+            header=_header(ns, "ft_sensor"), wrench=ts["geometry_msgs/msg/Wrench"](
+                force=vec(x=1.5 * i, y=-2.0, z=9.81), torque=vec(x=0.01 * i, y=0.02, z=-0.03)))
     if type_name == "geometry_msgs/msg/PoseStamped":
         return ts[type_name](header=_header(ns), pose=pose)
     if type_name == "geometry_msgs/msg/PoseWithCovarianceStamped":
@@ -54,7 +54,8 @@ TOPICS = {
     "/ft/wrench": ("geometry_msgs/msg/WrenchStamped",
                    QosProfile("best_effort", "volatile", "keep_last", 5), 40, 2_500_000),
     "/object/pose": ("geometry_msgs/msg/PoseStamped", QosProfile(), 20, 5_000_000),
-    "/estimator/pose": ("geometry_msgs/msg/PoseWithCovarianceStamped", QosProfile(), 15, 7_000_000),
+    "/estimator/pose": ("geometry_msgs/msg/PoseWithCovarianceStamped", QosProfile(), 15,
+                        7_000_000),
     "/phase": ("std_msgs/msg/String",
                QosProfile("reliable", "transient_local", "keep_last", 1), 3, 30_000_000),
     "/grasp/force": ("std_msgs/msg/Float64", QosProfile("reliable", "volatile", "keep_all", 0),
@@ -88,8 +89,11 @@ def write_sample_bag(bag_dir, **kwargs):
 
 
 def assert_msg_equal(expected, got, path="msg"):
-    """Field-by-field equality; ``expected`` is a rosbags message, ``got`` any attribute-style
-    message (rosbags dataclass or mcap_ros2 dynamic class).  Floats must match exactly."""
+    """Assert field-by-field equality.
+
+    ``expected`` is a rosbags message, ``got`` any attribute-style message (rosbags dataclass or
+    mcap_ros2 dynamic class).  Floats must match exactly.
+    """
     if hasattr(expected, "__dataclass_fields__"):
         for f in expected.__dataclass_fields__:
             if f != "__msgtype__":

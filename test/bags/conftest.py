@@ -21,9 +21,11 @@ def pytest_configure(config):
 
 @pytest.fixture(scope="session")
 def short_run(tmp_path_factory):
-    """The first SHORT_S (simulated) seconds of p1_to_minus45, in-process, recorded by the
-    launcher's Recorder (~8 s wall): (bag directory, scenario).  The F/T calibration takes the
-    first ~4.9 s; the estimator gets wrenches after that."""
+    """Record the first SHORT_S (simulated) seconds of p1_to_minus45, in-process.
+
+    Recorded by the launcher's Recorder (~8 s wall): (bag directory, scenario).  The F/T
+    calibration takes the first ~4.9 s; the estimator gets wrenches after that.
+    """
     from bag_runs import SHORT_S, record_run
     bag = tmp_path_factory.mktemp("short") / "p1_short"
     _result, scenario = record_run(bag, timeout_s=SHORT_S)
@@ -32,8 +34,10 @@ def short_run(tmp_path_factory):
 
 @pytest.fixture(scope="session")
 def rosbags_bag(short_run, tmp_path_factory):
-    """The estimator's inputs and the ground truth of ``short_run``, written by rosbags' Writer:
-    (bag directory, counts per topic)."""
+    """Write the estimator's inputs and the ground truth of ``short_run`` with rosbags' Writer.
+
+    Returns (bag directory, counts per topic).
+    """
     from bag_runs import ESTIMATOR_INPUTS, TRUTH, write_with_rosbags
     dst = tmp_path_factory.mktemp("rb") / "rosbags_inputs"
     counts = write_with_rosbags(short_run[0], dst, [*ESTIMATOR_INPUTS, TRUTH])

@@ -21,7 +21,9 @@ from prehensile_push.bags.cli import replay_main
 from prehensile_push.bags.replay import default_output, replay
 from prehensile_push.ros.messages import PoseWithCovarianceStamped
 
-from bag_runs import ESTIMATOR_INPUTS, SHORT_CLOCKS, SHORT_STATES, TRUTH, assert_same_values, estimator_params_file
+from bag_runs import (
+    ESTIMATOR_INPUTS, SHORT_CLOCKS, SHORT_STATES, TRUTH, assert_same_values, estimator_params_file,
+)
 
 
 def _states(bag):
@@ -33,7 +35,7 @@ def _states(bag):
     return out
 
 
-# -- the recorded bag ------------------------------------------------------------------------------
+# -- the recorded bag ----------------------------------------------------------------------
 def test_recorded_run_has_the_contract_with_offered_qos(short_run):
     bag, _scenario = short_run
     info = bag_info(bag)
@@ -106,7 +108,7 @@ def test_recorded_bag_read_by_rosbags_and_mcap_ros2(short_run):
             assert_same_values(a, b, topic)
 
 
-# -- replay ------------------------------------------------------------------------------------------
+# -- replay --------------------------------------------------------------------------------
 def test_replay_reproduces_the_short_run(short_run, tmp_path):
     bag, scenario = short_run
     params = estimator_params_file(tmp_path / "seed.yaml", scenario.seed)
@@ -167,7 +169,7 @@ def test_replay_default_output_name_and_refuses_to_overwrite(short_run, tmp_path
     assert err.startswith("error: ") and "initial_variance_m2" in err and "Traceback" not in err
 
 
-# -- truncated, empty, not MCAP -----------------------------------------------------------------------
+# -- truncated, empty, not MCAP -------------------------------------------------------------
 def test_truncated_bag_info_and_replay_read_what_is_there(short_run, tmp_path, capsys):
     bag, _ = short_run
     full = next(bag.glob("*.mcap"))

@@ -25,7 +25,8 @@ class FrictionLimitedContact:
 
 
 def run(contact, f_d=2.0, v_d=-0.2, y0=0.12, seconds=3.0, mass=0.0, y_min=-1.0):
-    ctl = AdmittanceController(AdmittanceParams.damping_control(f_d, v_d, y_min_m=y_min, v_max_m_per_s=1.0, mass_kg=mass), y0)
+    ctl = AdmittanceController(AdmittanceParams.damping_control(
+        f_d, v_d, y_min_m=y_min, v_max_m_per_s=1.0, mass_kg=mass), y0)
     f, out = 0.0, None
     log = []
     for _ in range(int(seconds / DT)):
@@ -75,24 +76,29 @@ def test_free_space_follows_desired_trajectory():
 
 
 def test_reaction_above_desired_backs_off_instead_of_pushing_in():
-    # The sign trap: with f_y > f_d,y the reference must rise (s < 0); the literal (4.8) would descend.
+    # The sign trap: with f_y > f_d,y the reference must rise (s < 0); the literal (4.8) would
+    # descend.
     ctl = AdmittanceController(AdmittanceParams.damping_control(0.75, -0.02), 0.1)
     out = ctl.step(DT, 1.5, -0.02, 0.0)
-    assert out.y_dot_r_m_per_s == pytest.approx(-0.02 * (1 - 1.5 / 0.75)) and out.y_dot_r_m_per_s > 0
+    assert out.y_dot_r_m_per_s == pytest.approx(-0.02 * (1 - 1.5 / 0.75))
+    assert out.y_dot_r_m_per_s > 0
 
 
 @given(st.floats(0.1, 10.0), st.floats(-0.1, -0.001), st.floats(0.0, 1.0))
 def test_speed_ratio_in_unit_interval_and_one_step_is_the_equilibrium_law(f_d, v_d, frac):
     f_y = frac * f_d
-    ctl = AdmittanceController(AdmittanceParams.damping_control(f_d, v_d, y_min_m=0.0, v_max_m_per_s=1.0), 0.5)
+    ctl = AdmittanceController(
+        AdmittanceParams.damping_control(f_d, v_d, y_min_m=0.0, v_max_m_per_s=1.0), 0.5)
     out = ctl.step(DT, f_y, v_d, 0.0)
-    assert out.y_dot_r_m_per_s == pytest.approx(v_d * (1 - f_y / f_d), rel=1e-9, abs=1e-12)  # (4.11), exact
+    # (4.11), exact
+    assert out.y_dot_r_m_per_s == pytest.approx(v_d * (1 - f_y / f_d), rel=1e-9, abs=1e-12)
     assert 0.0 <= out.speed_ratio <= 1.0 + 1e-9  # ratio of differences of positions: rounding
 
 
 @given(st.lists(st.floats(-5.0, 20.0), min_size=1, max_size=200), st.floats(0.0, 1.0))
 def test_reference_never_below_min_clearance_nor_faster_than_limit(forces, mass):
-    p = AdmittanceParams(mass_kg=mass, damping_ns_per_m=20.0, stiffness_n_per_m=5.0, y_min_m=0.02, v_max_m_per_s=0.05)
+    p = AdmittanceParams(mass_kg=mass, damping_ns_per_m=20.0, stiffness_n_per_m=5.0,
+                         y_min_m=0.02, v_max_m_per_s=0.05)
     ctl = AdmittanceController(p, 0.03)
     prev = 0.03
     for f in forces:
@@ -114,7 +120,8 @@ def test_min_clearance_has_no_windup():
 
 def test_virtual_mass_is_stable_at_100hz_where_explicit_euler_diverges():
     m, d, f = 0.1, 37.5, 0.5  # explicit Euler needs dt < 2M/D = 5.3 ms
-    ctl = AdmittanceController(AdmittanceParams(mass_kg=m, damping_ns_per_m=d, y_min_m=-10, v_max_m_per_s=10), 0.0)
+    ctl = AdmittanceController(
+        AdmittanceParams(mass_kg=m, damping_ns_per_m=d, y_min_m=-10, v_max_m_per_s=10), 0.0)
     vs = [ctl.step(DT, f, 0.0, 0.0).y_dot_r_m_per_s for _ in range(200)]
     assert vs[-1] == pytest.approx(f / d, rel=1e-9)  # ė → f/D
     assert all(abs(v) <= f / d * (1 + 1e-9) for v in vs)  # monotone, no overshoot

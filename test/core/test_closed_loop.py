@@ -30,37 +30,37 @@ MU_S, MU_T, MU_G = 0.21, 1.65 * 0.0005, 0.8  # MEASURED.md's calibrated PyBullet
 
 
 class PivotPlant:
-    def __init__(self, l, theta):
-        self.l, self.theta = l, theta
+    def __init__(self, l_m, theta):
+        self.l_m, self.theta = l_m, theta
 
     def step(self, y_g, grip_n):
-        lever = self.l * (math.sin(abs(self.theta)) - MU_S * math.cos(self.theta))
-        f = K_ENV * max(0.0, self.l * math.cos(self.theta) - y_g)
+        lever = self.l_m * (math.sin(abs(self.theta)) - MU_S * math.cos(self.theta))
+        f = K_ENV * max(0.0, self.l_m * math.cos(self.theta) - y_g)
         if lever > 0 and f * lever > MU_T * grip_n:  # pivots: the reaction is what the grip holds
             f = MU_T * grip_n / lever
-            c = min(1.0, (y_g + f / K_ENV) / self.l)
+            c = min(1.0, (y_g + f / K_ENV) / self.l_m)
             self.theta = math.copysign(math.acos(c), self.theta)
-        r_x, r_y = self.l * math.sin(self.theta), -self.l * math.cos(self.theta)
+        r_x, r_y = self.l_m * math.sin(self.theta), -self.l_m * math.cos(self.theta)
         f_x = -math.copysign(MU_S * f, r_x)  # friction opposes the tip sliding outwards
         return np.array([f_x, f, r_x * f - r_y * f_x])
 
 
 class SlidePlant:
-    def __init__(self, l):
-        self.l, self.theta = l, 0.0
+    def __init__(self, l_m):
+        self.l_m, self.theta = l_m, 0.0
 
     def step(self, y_g, grip_n):
-        f = K_ENV * max(0.0, self.l - y_g)
+        f = K_ENV * max(0.0, self.l_m - y_g)
         if f > 2 * MU_G * grip_n:  # the rod slides through both fingertips
             f = 2 * MU_G * grip_n
-            self.l = y_g + f / K_ENV
+            self.l_m = y_g + f / K_ENV
         return np.array([0.0, f, 0.0])
 
 
 def run(primitive, plant, l_d, theta_d, seconds, seed=0, model=None):
     prm = default_params(primitive)
     rng = np.random.default_rng(seed)
-    y0 = plant.l * math.cos(plant.theta)
+    y0 = plant.l_m * math.cos(plant.theta)
     adm = AdmittanceController(
         AdmittanceParams.damping_control(prm.f_d_y_n, prm.y_dot_d_m_per_s, y_min_m=0.02), y0)
     grasp = GraspController(prm.grasp_params())
@@ -86,7 +86,8 @@ def run(primitive, plant, l_d, theta_d, seconds, seed=0, model=None):
         if moving and k % 20 == 19:
             y_goal = goal_height(primitive, est_out.l_m, est_out.theta_rad, l_d, theta_d)
             grip = grasp.step(0.02, filt[1], y_g, y_goal).grip_force_n
-            trace.append((k / 1000, y_g, plant.theta, est_out.theta_rad, est_out.l_m, filt[1], grip))
+            trace.append((k / 1000, y_g, plant.theta, est_out.theta_rad, est_out.l_m, filt[1],
+                          grip))
     return est_out, grip, trace
 
 
@@ -104,6 +105,6 @@ def test_p1_closed_loop_reaches_the_goal_angle():
 def test_s_closed_loop_reaches_the_goal_length():
     plant = SlidePlant(0.156)
     est, grip, _ = run(Primitive.S, plant, 0.10, 0.0, seconds=15.0)
-    assert plant.l == pytest.approx(0.10, abs=0.002)  # thesis: < 2 mm
-    assert est.l_m == pytest.approx(plant.l, abs=0.002)
+    assert plant.l_m == pytest.approx(0.10, abs=0.002)  # thesis: < 2 mm
+    assert est.l_m == pytest.approx(plant.l_m, abs=0.002)
     assert grip == pytest.approx(4.0 / (2 * MU_G), rel=0.15)  # MEASURED: settles at 2.5 N

@@ -5,7 +5,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from prehensile_push.core import ContactEstimator, EstimatorParams, ProcessModel, virtual_measurement
+from prehensile_push.core import (
+    ContactEstimator, EstimatorParams, ProcessModel, virtual_measurement,
+)
 
 L = 0.16  # thesis 5.2: l_GT = 16 cm, f_y = 0.75 N
 F_Y = 0.75
@@ -16,7 +18,8 @@ def planar_wrench(r_x, r_y, f_x, f_y):
 
 
 def test_virtual_measurement_inverts_the_torque_balance():
-    assert virtual_measurement(*planar_wrench(0.05, -0.12, 0.18, 0.75), -0.12) == pytest.approx(0.05)  # (4.26)
+    z = virtual_measurement(*planar_wrench(0.05, -0.12, 0.18, 0.75), -0.12)
+    assert z == pytest.approx(0.05)  # (4.26)
 
 
 def converge(theta, r0, feed, seed, mini45, seconds=3.0):
@@ -42,14 +45,17 @@ def test_converges_from_any_initial_guess_within_16cm(feed, mini45):
     for theta_deg in (-40, -20, 0, 20, 40):  # 5 angles × 6 runs, as in 5.2
         for run in range(6):
             r0 = rng.uniform(-0.16, 0.16)
-            out, t_settle, mean_err = converge(math.radians(theta_deg), r0, feed, 10000 + 100 * theta_deg + run, mini45)
+            out, t_settle, mean_err = converge(math.radians(theta_deg), r0, feed,
+                                               10000 + 100 * theta_deg + run, mini45)
             assert t_settle < 2.0  # the thesis waits ≈ 2 s in its initial estimation
             assert mean_err < 0.4  # mean |θ̂ − θ| over the last second [deg]
-            assert out.theta_rad == pytest.approx(math.radians(theta_deg), abs=math.radians(1.0))  # thesis: < 1°
+            # thesis: < 1°
+            assert out.theta_rad == pytest.approx(math.radians(theta_deg), abs=math.radians(1.0))
             assert out.l_m == pytest.approx(L, abs=0.002)
             assert 0.0 < out.variance_m2 < 1e-5
             times.append(t_settle)
-    print(f"\n{feed}: settled within 1.5° after: median {np.median(times):.2f} s, max {max(times):.2f} s")
+    print(f"\n{feed}: settled within 1.5° after: median {np.median(times):.2f} s, "
+          f"max {max(times):.2f} s")
 
 
 def pivot_tracking(model, feed, mini45, seed=1):
@@ -78,7 +84,8 @@ def pivot_tracking(model, feed, mini45, seed=1):
 def test_pivoting_model_tracks_a_pivot_better_than_static(feed, ratio, mini45):
     static = pivot_tracking(ProcessModel.STATIC, feed, mini45)
     pivot = pivot_tracking(ProcessModel.PIVOTING, feed, mini45)
-    print(f"\n{feed}: RMS angle error while pivoting at 3°/s: static {static:.2f}°, pivoting {pivot:.2f}°")
+    print(f"\n{feed}: RMS angle error while pivoting at 3°/s: static {static:.2f}°, "
+          f"pivoting {pivot:.2f}°")
     assert pivot < ratio * static
     assert pivot < 1.0
 
@@ -94,7 +101,8 @@ def p2_sweep(model, mini45, torque_bias_nm=0.00375, seed=3):
     for k in range(n):
         th = math.radians(15.0 - 30.0 * (k + 1) / n)
         r_x, r_y = L * math.sin(th), -L * math.cos(th)
-        w = sensor.sample_10ms(lambda _: planar_wrench(r_x, r_y, -0.1, F_Y) + [0, 0, torque_bias_nm])
+        w = sensor.sample_10ms(
+            lambda _: planar_wrench(r_x, r_y, -0.1, F_Y) + [0, 0, torque_bias_nm])
         out = est.update(0.01, -r_x, -r_y, *w, model=model)  # gripping point g = c − r
         rows.append((th, out.l_m - L, out.r_x_m - r_x))
     return np.array(rows)
@@ -125,19 +133,21 @@ def test_gating_and_non_finite_policy():
     assert out.r_x_m == 0.01 and math.isfinite(out.variance_m2)
     out = est.update(0.01, 0.0, 0.15, 0.0, 0.75, 0.75 * 0.03)
     assert out.updated and out.measurement_m == pytest.approx(0.03)
-    for args in ((float("nan"), 0.0, 0.15), (0.01, float("inf"), 0.15), (0.01, 0.0, float("nan")), (0.01, 0.0, -0.1)):
+    for args in ((float("nan"), 0.0, 0.15), (0.01, float("inf"), 0.15),
+                 (0.01, 0.0, float("nan")), (0.01, 0.0, -0.1)):
         with pytest.raises(ValueError):
             est.update(*args, 0.0, 0.75, 0.0)
 
 
-wrench_value = st.one_of(st.floats(-5, 5), st.sampled_from([float("nan"), float("inf"), -float("inf")]))
+wrench_value = st.one_of(st.floats(-5, 5),
+                         st.sampled_from([float("nan"), float("inf"), -float("inf")]))
 
 
 @settings(max_examples=50, deadline=None)
 @given(
     st.lists(
-        st.tuples(st.floats(0.02, 0.3), st.floats(-0.05, 0.05), wrench_value, wrench_value, wrench_value,
-                  st.sampled_from(list(ProcessModel))),
+        st.tuples(st.floats(0.02, 0.3), st.floats(-0.05, 0.05), wrench_value, wrench_value,
+                  wrench_value, st.sampled_from(list(ProcessModel))),
         min_size=1,
         max_size=60,
     )

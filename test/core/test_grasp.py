@@ -18,7 +18,8 @@ def test_starts_rigid_at_n0_equal_n_max():
 def test_reference_force_clamped_and_equal_to_desired_at_the_goal():
     # (4.19) f_r = f_d (1 − β(ȳ_d − y)/ẏ_d), clamped to [0, f_d].
     assert reference_force(0.75, 0.75, -0.02, 0.11, 0.11) == pytest.approx(0.75)
-    assert reference_force(0.75, 0.75, -0.02, 0.11, 0.12) == pytest.approx(0.75 * (1 - 0.75 * -0.01 / -0.02))
+    assert reference_force(0.75, 0.75, -0.02, 0.11, 0.12) == pytest.approx(
+        0.75 * (1 - 0.75 * -0.01 / -0.02))
     assert reference_force(0.75, 0.75, -0.02, 0.11, 0.20) == 0.0  # far above: let go
     assert reference_force(0.75, 0.75, -0.02, 0.11, 0.10) == 0.75  # below the goal: full brake
 
@@ -44,7 +45,8 @@ def test_missing_estimate_gives_n_max_and_resumes_from_it():
     g.step(0.02, 0.75, 0.14, 0.11)
     out = g.step(0.02, 0.75, 0.14, None)
     assert out.holding and out.grip_force_n == 120.0
-    assert g.step(0.02, 0.75, 0.14, 0.14).grip_force_n == pytest.approx(120.0)  # resumes from N_max
+    # resumes from N_max
+    assert g.step(0.02, 0.75, 0.14, 0.14).grip_force_n == pytest.approx(120.0)
 
 
 def test_anti_windup_recovers_quickly_after_long_saturation():
@@ -60,7 +62,8 @@ def test_anti_windup_recovers_quickly_after_long_saturation():
 
 @given(
     st.lists(
-        st.tuples(st.floats(-2.0, 10.0), st.floats(0.01, 0.3), st.one_of(st.none(), st.floats(0.0, 0.3))),
+        st.tuples(st.floats(-2.0, 10.0), st.floats(0.01, 0.3),
+                  st.one_of(st.none(), st.floats(0.0, 0.3))),
         min_size=1,
         max_size=100,
     ),
@@ -77,7 +80,8 @@ def test_grip_always_within_bounds(samples, kp, ki):
 @pytest.mark.parametrize("bad", [float("nan"), float("inf")])
 def test_non_finite_inputs_rejected(bad):
     g = GraspController(P1)
-    for args in ((bad, 0.5, 0.1, 0.1), (0.02, bad, 0.1, 0.1), (0.02, 0.5, bad, 0.1), (0.02, 0.5, 0.1, bad)):
+    for args in ((bad, 0.5, 0.1, 0.1), (0.02, bad, 0.1, 0.1), (0.02, 0.5, bad, 0.1),
+                 (0.02, 0.5, 0.1, bad)):
         with pytest.raises(ValueError, match="finite|must be"):
             g.step(*args)
     assert g.grip_force_n == 120.0

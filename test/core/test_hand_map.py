@@ -17,8 +17,8 @@ def rod(l_m, theta_rad):
 
 
 @given(lengths, angles, small, small)
-def test_sliding_keeps_the_contact_point_fixed(l, th, dx, dy):
-    s = rod(l, th)
+def test_sliding_keeps_the_contact_point_fixed(l_m, th, dx, dy):
+    s = rod(l_m, th)
     out = apply_hand_map(s, dx, dy, HandMode.SLIDING)
     if out.feasible:
         # c = g + r is unchanged when g moves by (dx, dy): (4.28) with Δr_x = −Δx_g.
@@ -27,14 +27,15 @@ def test_sliding_keeps_the_contact_point_fixed(l, th, dx, dy):
 
 
 @given(lengths, st.floats(0.05, 1.3), st.floats(-0.01, 0.0), small)
-def test_pivoting_keeps_length_and_sign(l, th, dy, dx):
+def test_pivoting_keeps_length_and_sign(l_m, th, dy, dx):
     for sign in (1, -1):
-        s = rod(l, sign * th)
+        s = rod(l_m, sign * th)
         out = apply_hand_map(s, dx, dy, HandMode.PIVOTING)
         if out.feasible:
-            assert out.state.l_m == pytest.approx(l, rel=1e-9)
+            assert out.state.l_m == pytest.approx(l_m, rel=1e-9)
             assert math.copysign(1, out.state.theta_rad) == sign
-            assert abs(out.state.theta_rad) >= abs(s.theta_rad) - 1e-12  # descending raises |θ| (P1)
+            # descending raises |θ| (P1)
+            assert abs(out.state.theta_rad) >= abs(s.theta_rad) - 1e-12
 
 
 def test_pivoting_matches_linearised_4_29_for_small_steps():

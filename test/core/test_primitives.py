@@ -25,10 +25,14 @@ MU_S = 0.21  # thesis 5.3.3: α ≈ 12°
 
 
 def test_table_5_1_defaults():
-    s, p1, p12, p2 = (default_params(p) for p in (Primitive.S, Primitive.P1, Primitive.P1_2, Primitive.P2))
-    assert (s.x_dot_d_m_per_s, s.y_dot_d_m_per_s, s.f_d_y_n, s.k_p_n_per_n, s.k_i_per_s) == (0.0, -0.04, 4.0, 6.0, 15.0)
-    assert (s.n_min_n, s.n_max_n, math.degrees(s.gripper_to_normal_rad)) == (1.0, 50.0, pytest.approx(45.0))
-    assert (p1.y_dot_d_m_per_s, p1.f_d_y_n, p1.k_p_n_per_n, p1.k_i_per_s, p1.n_min_n, p1.n_max_n) == (-0.02, 0.75, 300.0, 750.0, 5.0, 120.0)
+    s, p1, p12, p2 = (default_params(p)
+                      for p in (Primitive.S, Primitive.P1, Primitive.P1_2, Primitive.P2))
+    assert (s.x_dot_d_m_per_s, s.y_dot_d_m_per_s, s.f_d_y_n, s.k_p_n_per_n, s.k_i_per_s) == (
+        0.0, -0.04, 4.0, 6.0, 15.0)
+    assert (s.n_min_n, s.n_max_n, math.degrees(s.gripper_to_normal_rad)) == (
+        1.0, 50.0, pytest.approx(45.0))
+    assert (p1.y_dot_d_m_per_s, p1.f_d_y_n, p1.k_p_n_per_n, p1.k_i_per_s, p1.n_min_n,
+            p1.n_max_n) == (-0.02, 0.75, 300.0, 750.0, 5.0, 120.0)
     assert p12.x_dot_d_m_per_s == 0.005 and p2 == p12
     assert p1.beta_per_s == 0.75
     assert Primitive("P1+2") is Primitive.P1_2
@@ -46,7 +50,8 @@ def test_p12_switch_for_negative_goal_matches_thesis():
 
 @given(st.floats(0.2, 1.4), st.floats(-0.5, 0.5))
 def test_p12_switch_is_mirror_symmetric(theta_d, theta):
-    a, b = P12Switch(default_params(Primitive.P1_2), theta_d), P12Switch(default_params(Primitive.P1_2), -theta_d)
+    a = P12Switch(default_params(Primitive.P1_2), theta_d)
+    b = P12Switch(default_params(Primitive.P1_2), -theta_d)
     va, vb = a.update(theta), b.update(-theta)
     assert va == -vb
 
@@ -112,7 +117,8 @@ def test_sharpened_p1_stall_condition_from_measured():
     torsion = TorsionLimit(mu_t=1.65 * 0.0005)
     stall = plan_primitives((0.156, D(-13.2)), (0.156, D(-45)), MU_S, torsion=torsion)
     assert not stall.reachable and "stall" in stall.reason
-    assert plan_primitives((0.156, D(-20)), (0.156, D(-45)), MU_S, torsion=torsion).primitives == (Primitive.P1,)
+    plan = plan_primitives((0.156, D(-20)), (0.156, D(-45)), MU_S, torsion=torsion)
+    assert plan.primitives == (Primitive.P1,)
     # Without the torsional information only |θ| > α is required: −13.2° passes.
     assert plan_primitives((0.156, D(-13.2)), (0.156, D(-45)), MU_S).reachable
 
@@ -131,19 +137,22 @@ def test_min_clearance_and_input_validation():
         plan_primitives((0.156, 0.0), (0.1, D(95)), MU_S)
 
 
-@given(st.floats(0.05, 0.3), st.floats(-1.4, 1.4), st.floats(0.05, 0.3), st.floats(-1.4, 1.4), st.floats(0.0, 1.0))
-def test_every_plan_respects_the_primitive_conditions(l, th, l_d, th_d, mu):
-    res = plan_primitives((l, th), (l_d, th_d), mu)
+@given(st.floats(0.05, 0.3), st.floats(-1.4, 1.4), st.floats(0.05, 0.3), st.floats(-1.4, 1.4),
+       st.floats(0.0, 1.0))
+def test_every_plan_respects_the_primitive_conditions(l_m, th, l_d, th_d, mu):
+    res = plan_primitives((l_m, th), (l_d, th_d), mu)
     if not res.reachable:
         assert res.reason
         return
     alpha = math.atan(mu)
-    cur_l, cur_th = l, th
+    cur_l, cur_th = l_m, th
     for step in res.steps:
         if step.primitive is Primitive.S:
             assert step.l_goal_m < cur_l and abs(cur_th) < alpha  # (4.1), tip sticks
         elif step.primitive is Primitive.P1:
-            assert step.theta_goal_rad * cur_th > 0 and abs(step.theta_goal_rad) > abs(cur_th) > alpha  # (4.2)
+            # (4.2)
+            assert step.theta_goal_rad * cur_th > 0
+            assert abs(step.theta_goal_rad) > abs(cur_th) > alpha
         elif step.primitive is Primitive.P2:
             assert abs(cur_th) < alpha and abs(step.theta_goal_rad) < alpha  # (4.3)
         else:

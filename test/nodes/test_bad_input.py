@@ -11,12 +11,16 @@ from prehensile_push.nodes.state_estimator import StateEstimatorNode
 from prehensile_push.nodes.trajectory_planner import TrajectoryPlannerNode
 
 SIM = ["--ros-args", "-p", "use_sim_time:=true"]
-# The tool frame pointing down (approach = −z world), grasp axis along world −y... as the bridge has it.
+# The tool frame pointing down (approach = −z world), grasp axis along world −y... as the bridge
+# has it.
 GRIPPER_Q = (-0.7071067811865476, 0.0, 0.7071067811865476, 0.0)
 
 
 class FakeRobot(ros.Node):
-    """Publishes /clock, /surface/pose, /arm/pose and a wrench the test sets, at 1 kHz (virtual)."""
+    """Publishes /clock, /surface/pose, /arm/pose and a wrench the test sets.
+
+    At 1 kHz (virtual).
+    """
 
     def __init__(self, context, height_m=0.15):
         super().__init__("fake_robot", context=context, use_global_arguments=False)
@@ -30,13 +34,16 @@ class FakeRobot(ros.Node):
         surface = ros.PoseStamped()
         surface.header.frame_id = "world"
         surface.pose.position.z = 0.45
-        self.create_publisher(ros.PoseStamped, "/surface/pose", ros.qos_profile_latched).publish(surface)
+        self.create_publisher(ros.PoseStamped, "/surface/pose",
+                              ros.qos_profile_latched).publish(surface)
         self.commands, self.grips, self.states, self.statuses = [], [], [], []
         self.create_subscription(ros.PoseStamped, "/arm/pose_command", self.commands.append, 10)
-        self.create_subscription(ros.Float64, "/gripper/force_command", lambda m: self.grips.append(m.data), 10)
-        self.create_subscription(ros.PoseWithCovarianceStamped, "/object/state", self.states.append, 10)
-        self.create_subscription(ros.String, "/task/status", lambda m: self.statuses.append(m.data),
-                                 ros.qos_profile_latched)
+        self.create_subscription(ros.Float64, "/gripper/force_command",
+                                 lambda m: self.grips.append(m.data), 10)
+        self.create_subscription(ros.PoseWithCovarianceStamped, "/object/state",
+                                 self.states.append, 10)
+        self.create_subscription(ros.String, "/task/status",
+                                 lambda m: self.statuses.append(m.data), ros.qos_profile_latched)
         self.create_timer(0.001, self.step)
 
     def step(self):
@@ -45,12 +52,14 @@ class FakeRobot(ros.Node):
         wrench = ros.WrenchStamped()
         wrench.header.stamp = stamp
         (wrench.wrench.force.x, wrench.wrench.force.y, wrench.wrench.force.z) = self.force_sensor
-        (wrench.wrench.torque.x, wrench.wrench.torque.y, wrench.wrench.torque.z) = self.torque_sensor
+        (wrench.wrench.torque.x, wrench.wrench.torque.y,
+         wrench.wrench.torque.z) = self.torque_sensor
         self.wrench_pub.publish(wrench)
         if self.sim_ns % 10_000_000 == 0:
             pose = ros.PoseStamped()
             pose.header.stamp = stamp
-            pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = 0.6, 0.19, 0.45 + self.height_m
+            (pose.pose.position.x, pose.pose.position.y,
+             pose.pose.position.z) = 0.6, 0.19, 0.45 + self.height_m
             (pose.pose.orientation.x, pose.pose.orientation.y, pose.pose.orientation.z,
              pose.pose.orientation.w) = GRIPPER_Q
             self.pose_pub.publish(pose)

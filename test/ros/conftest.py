@@ -11,7 +11,7 @@ PEER = Path(__file__).with_name("dds_peer.py")
 
 @pytest.fixture
 def dds_domain(monkeypatch):
-    """A DDS domain of this test's own, on loopback, so parallel runs don't cross-talk."""
+    """Pick a DDS domain of this test's own, on loopback, so parallel runs don't cross-talk."""
     domain = random.Random(os.getpid() * 7919 + id(monkeypatch)).randint(30, 200)
     monkeypatch.setenv("ROS_DOMAIN_ID", str(domain))
     monkeypatch.delenv("CYCLONEDDS_URI", raising=False)

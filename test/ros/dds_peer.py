@@ -9,7 +9,8 @@ def talker(seconds: float) -> None:
     ctx = ros.init([], backend="dds")
     node = ros.Node("peer_talker")
     default_pub = node.create_publisher(ros.String, "/chatter", 10)
-    sensor_pub = node.create_publisher(ros.WrenchStamped, "/wrist_ft/wrench", ros.qos_profile_sensor_data)
+    sensor_pub = node.create_publisher(ros.WrenchStamped, "/wrist_ft/wrench",
+                                       ros.qos_profile_sensor_data)
     latched = node.create_publisher(ros.PoseStamped, "/surface/pose", ros.qos_profile_latched)
     surface = ros.PoseStamped()
     surface.header.frame_id = "world"
@@ -44,7 +45,7 @@ def clock(seconds: float) -> None:
 
 
 def sim_timer(seconds: float) -> None:
-    """A node on sim time with a 100 Hz timer; prints the sim times at which it fired."""
+    """Run a node on sim time with a 100 Hz timer; prints the sim times at which it fired."""
     ctx = ros.init(["--ros-args", "-p", "use_sim_time:=true"], backend="dds")
     node = ros.Node("peer_sim_timer")
     fired: list[int] = []
@@ -54,7 +55,10 @@ def sim_timer(seconds: float) -> None:
 
 
 def param_node(seconds: float) -> None:
-    """A node with a ranged gain that takes live updates, and a Trigger service; prints its gain."""
+    """Run a node with a ranged gain that takes live updates, and a Trigger service.
+
+    Prints its gain.
+    """
     ctx = ros.init([], backend="dds")
     node = ros.Node("peer_params")
     gain = node.declare_parameter("gain", 1.0, ros.ParameterDescriptor(

@@ -16,7 +16,8 @@ def test_default_and_sensor_qos_across_processes(peer, dds_context):
     chatter, wrenches = [], []
     node.create_subscription(ros.String, "/chatter", lambda m: chatter.append(m.data), 10)
     node.create_subscription(ros.WrenchStamped, "/wrist_ft/wrench",
-                             lambda m: wrenches.append(m.wrench.force.z), ros.qos_profile_sensor_data)
+                             lambda m: wrenches.append(m.wrench.force.z),
+                             ros.qos_profile_sensor_data)
     dds_context.spin(until=lambda: len(chatter) >= 100 and len(wrenches) >= 100, timeout_s=10.0)
     assert len(chatter) >= 100 and len(wrenches) >= 100
     numbers = [int(s.split()[1]) for s in chatter]

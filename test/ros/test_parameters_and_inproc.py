@@ -34,7 +34,8 @@ def test_params_file_then_p_override_then_remap_and_namespace(tmp_path, inproc):
             gain: 2.0
             limits: {low: 0.5}
     """))
-    node = ros.Node("ctl", cli_args=["--ros-args", "--params-file", str(params), "-p", "label:=cli",
+    node = ros.Node("ctl", cli_args=["--ros-args", "--params-file", str(params),
+                                     "-p", "label:=cli",
                                      "-r", "in:=/remapped", "-r", "__ns:=/robot"])
     assert node.declare_parameter("gain", 0.0, gain_descriptor()).value == 2.0
     assert node.declare_parameter("label", "").value == "cli"
@@ -110,7 +111,8 @@ class Consumer(ros.Node):
         self.received, self.ticks = [], []
         self.create_subscription(ros.Float64, "/data", self.received.append, depth)
         self.create_timer(0.01, lambda: self.ticks.append(
-            (self.get_clock().now().nanoseconds, self.received[-1].data if self.received else None)))
+            (self.get_clock().now().nanoseconds,
+             self.received[-1].data if self.received else None)))
 
 
 def run_lockstep(seconds=1.0):
@@ -142,13 +144,14 @@ def test_inproc_latching_depth_and_qos_matching(inproc):
     late, volatile_late, reliable_on_be = [], [], []
     listener.create_subscription(ros.String, "/surface", lambda m: late.append(m.data),
                                  ros.qos_profile_latched)
-    listener.create_subscription(ros.String, "/surface", lambda m: volatile_late.append(m.data), 10)
+    listener.create_subscription(ros.String, "/surface",
+                                 lambda m: volatile_late.append(m.data), 10)
     listener.create_subscription(ros.String, "/be", lambda m: reliable_on_be.append(m.data), 10)
     best_effort.publish(ros.String(data="x"))
     inproc.spin_once()
     assert late == ["new"]
-    assert volatile_late == []          # a volatile subscriber gets no history
-    assert reliable_on_be == []         # RELIABLE request vs BEST_EFFORT offer: no match, as in DDS
+    assert volatile_late == []  # a volatile subscriber gets no history
+    assert reliable_on_be == []  # RELIABLE request vs BEST_EFFORT offer: no match, as in DDS
     shallow = []
     listener.create_subscription(ros.String, "/burst", lambda m: shallow.append(m.data), 2)
     burst = talker.create_publisher(ros.String, "/burst", 10)
