@@ -11,7 +11,8 @@ test/bags/test_bag_record_replay.py checks the table against a live in-process s
 
 - sensor streams ``/wrist_ft/wrench_raw`` (KEEP_LAST 20) and ``/fingertips/*`` (KEEP_LAST 5):
   BEST_EFFORT, VOLATILE;
-- latched ``/surface/pose``, ``/task/goal``, ``/task/status``: RELIABLE, TRANSIENT_LOCAL, depth 1;
+- latched ``/surface/pose``, ``/task/goal``, ``/task/status``, ``/sim/surface_pose_true``:
+  RELIABLE, TRANSIENT_LOCAL, depth 1;
 - everything else: RELIABLE, VOLATILE, KEEP_LAST 10 (an integer depth under rclpy).
 
 A recorder subscribes BEST_EFFORT (it matches reliable and best-effort publishers alike; a
@@ -94,6 +95,7 @@ TOPICS: dict[str, TopicContract] = {t.name: t for t in (
     TopicContract("/surface/mu_estimate", "std_msgs/msg/Float64", _DEFAULT, "trajectory_planner"),
     TopicContract("/sim/object_state_true", _P, _DEFAULT, "sim_bridge"),
     TopicContract("/sim/rod_axis_true", _P, _DEFAULT, "sim_bridge"),
+    TopicContract("/sim/surface_pose_true", _P, _LATCHED, "sim_bridge"),
     TopicContract("/sim/contact_force_true", _W, _DEFAULT, "sim_bridge"),
     TopicContract("/sim/object_dropped", "std_msgs/msg/Bool", _DEFAULT, "sim_bridge"),
     # what every node publishes, as an rclpy node does (and our operators read)
