@@ -12,13 +12,20 @@ PLA rods, section 5.4.2) plus the rod's density.
 Torsional friction law (METHOD.md, contact mechanics): the grasp as a whole resists a torque about the
 grasp axis up to τ_max = μ_t·N^(1+γ) (N the grip force; γ = 0 is Coulomb, γ ∈ (0, 1/3] the soft-finger
 law). ``torsion_coeff`` is that grasp-level μ_t (units m·N^-γ; plain metres for γ = 0).
-Calibration of μ_t (wood): in the thesis's P1 runs the rod stops at −45° with N ≈ 70 N and at −60° with
-N ≈ 100 N, both at f_y = 0.75 N, f_x ≈ 0.18 N, l ≈ 0.16 m. The torque at the gripping point then is
-|τ| = |r_x f_y − r_y f_x| ≈ 0.064 N·m (−45°) and ≈ 0.090 N·m (−60°): 0.064/70 = 0.00091 m and
-0.090/100 = 0.00090 m, i.e. linear in N (γ ≈ 0) with μ_t ≈ 0.0009 m. A closed-loop prototype
-(MEASURED.md) reached 65–70 N at −45° with an effective grasp coefficient of 0.00083 m. We take
-μ_t = 0.00085 m for wood. PLA needs ≈ 120 N where wood needs ≈ 70 N → μ_t(PLA) = 0.00085·70/120 ≈
-0.0005 m; its lateral μ_g is scaled by the same ratio (PLA is "more slippery").
+μ_t is a prediction, not a fit (issue 9): it comes from the fingertips' own contact model
+(FingertipConfig: a hemispherical dome of radius R with f = k·Δx², seed 003) and the torsional
+friction of a Hertzian contact patch, τ_max = (3π/16)·μ_g·a·N per tip (Howe & Cutkosky's soft
+finger): the dome pressed by N sinks Δx = √(N/k) and touches a patch of radius a = √(R·Δx) =
+√R·(N/k)^¼, so the grasp (two tips) holds
+
+    τ_max = 2·(3π/16)·μ_g·√R·k^(−¼) · N^(5/4),   i.e. γ = 1/4, μ_t = 2·(3π/16)·μ_g·√R·k^(−¼).
+
+With R = 10 mm, k = 3.2e7 N/m², μ_g = 0.8 (wood): μ_t = 0.00125 m·N^(−¼); for the thesis's P1
+load torque at −45° (|τ| ≈ 0.064 N·m at f_y = 0.75 N, f_x ≈ 0.18 N, l ≈ 0.16 m) the grasp holds
+at N ≈ 23 N, where the thesis's rod stopped at ≈ 70 N (README "Grip force": how far apart and why).
+The earlier presets took μ_t from those thesis grips (0.00085 m for wood, ×70/120 for PLA); they
+are gone. μ_g is the one material number: wood 0.8, PLA 0.6 (a smooth print against silicone;
+both assumed, no measurement at hand).
 """
 from dataclasses import dataclass, field
 from typing import List, Optional, Tuple
@@ -33,12 +40,6 @@ class Material:
     tip_mu_g: float  # fingertip–rod lateral (Coulomb) friction
     torsion_coeff: float  # grasp-level μ_t: τ_max = μ_t·N^(1+γ), m·N^-γ
     torsion_gamma: float = 0.0  # γ of the soft-finger law (0 = Coulomb, ≤ 1/3 Xydas–Kao)
-
-
-MATERIALS = {
-    "wood": Material("wood", density_kg_m3=600.0, tip_mu_g=0.8, torsion_coeff=0.00085),
-    "pla": Material("pla", density_kg_m3=1240.0, tip_mu_g=0.8 * 70.0 / 120.0, torsion_coeff=0.00085 * 70.0 / 120.0),
-}
 
 
 @dataclass
@@ -102,6 +103,26 @@ class FingertipConfig:
     # ... or when its (frozen, world-fixed) normal is this far from the actual sphere–rod normal (gripper.py)
     normal_refresh_tol_rad: float = 0.0175  # 1°
     min_force_for_stiffness_n: float = 1.0  # the secant stiffness √(k·N) is evaluated at max(N_cmd, this)
+
+
+def soft_finger_torsion(tip_mu_g: float, tip: "FingertipConfig | None" = None) -> tuple[float, float]:
+    """Return (μ_t [m·N^-γ], γ) of the two-tip grasp from the tips' contact model (module doc)."""
+    tip = tip or FingertipConfig()
+    return (2.0 * (3.0 * np.pi / 16.0) * tip_mu_g * np.sqrt(tip.radius_m)
+            * tip.k_quadratic_n_m2 ** -0.25, 0.25)
+
+
+def soft_finger_material(name: str, density_kg_m3: float, tip_mu_g: float) -> Material:
+    """A rod material whose torsional friction follows from μ_g and the default tips."""
+    mu_t, gamma = soft_finger_torsion(tip_mu_g)
+    return Material(name, density_kg_m3=density_kg_m3, tip_mu_g=tip_mu_g,
+                    torsion_coeff=float(mu_t), torsion_gamma=gamma)
+
+
+MATERIALS = {
+    "wood": soft_finger_material("wood", 600.0, 0.8),
+    "pla": soft_finger_material("pla", 1240.0, 0.6),
+}
 
 
 @dataclass

@@ -3,6 +3,8 @@ import math
 
 import numpy as np
 
+from prehensile_push.core import contact_vector_from_state
+from prehensile_push.core.estimator import virtual_measurement
 from prehensile_push.scenarios import Scenario
 
 
@@ -39,13 +41,15 @@ def model_residual(series: dict) -> dict | None:
     t = s[:, 0]
     f_x, f_y = np.interp(t, f[:, 0], f[:, 1]), np.interp(t, f[:, 0], f[:, 2])
     l_m, theta = np.interp(t, x[:, 0], x[:, 1]), np.interp(t, x[:, 0], x[:, 2])
-    r_x, r_y = l_m * np.sin(theta), -l_m * np.cos(theta)
+    # the core's rules, sample by sample (one place each: geometry, 4.26)
+    r_x, r_y = np.array([contact_vector_from_state(a, b) for a, b in zip(l_m, theta)]).T
     contact = (f_y > 0.3) & (s[:, 2] > 0.3)  # both agree the rod presses on the table
     if contact.sum() < 10:
         return None
     s, f_x, f_y, r_x, r_y = s[contact], f_x[contact], f_y[contact], r_x[contact], r_y[contact]
-    tau_model = r_x * f_y - r_y * f_x
-    z = (s[:, 3] + r_y * s[:, 1]) / s[:, 2]
+    tau_model = r_x * f_y - r_y * f_x  # (4.24) with the true r and f
+    z = np.array([virtual_measurement(fx, fy, tau, ry)
+                  for fx, fy, tau, ry in zip(s[:, 1], s[:, 2], s[:, 3], r_y)])
     rms = lambda v: float(np.sqrt(np.mean(np.square(v))))  # noqa: E731
     return {"samples": int(contact.sum()),
             "force_rms_n": round(rms(np.hypot(s[:, 1] - f_x, s[:, 2] - f_y)), 5),

@@ -35,7 +35,7 @@ EXPERIMENTS: dict[str, tuple[tuple[str, int], ...]] = {
     "P1": (("p1_to_minus45", 30), ("p1_to_minus60", 30)),  # 5.3.2
     "P1+2": (("p12_to_minus45", 20), ("p12_to_minus60", 20)),  # 5.3.3
     "perturbation": (("p1_perturbation", 10),),  # 5.4.1
-    "materials": (("p1_pla_to_minus45", 10), ("p1_to_minus45", 10)),  # 5.4.2
+    "materials": (("p12_pla_to_minus45", 10), ("p12_to_minus45", 10)),  # 5.4.2
     "random": (("random", 20),),  # auto
 }
 #: what `evaluate` runs without --experiments: the thesis's chapter 5

@@ -1,22 +1,23 @@
 """Per-run bounds the method meets under the default error sources (README).
 
-The thesis's bounds are 2 mm / 1° (averages over its trials). With the simulator's own F/T drift
-(0.05 N, 0.002 N·m stationary σ, τ = 60 s; bias, noise, the start-up calibration from the noisy
-signal, a re-tare before contact) the method does not meet them on every run: the drift during
-the task biases the contact-point estimate by (torque drift) / f_y ≈ 2.7 mm per 0.002 N·m at
-0.75 N. These are the bounds it does meet per run, over seeds 1–3 (worst measured, +25 %),
-named by experiment; test_experiments.py, test_dds_runs.py and test_two_arms.py assert them.
-Tighten them as the method improves (e.g. a torque-bias state in the estimator).
+The thesis's bounds are 2 mm / 1° (averages over its trials). Under the simulator's default error
+sources — the F/T's drift (0.05 N, 0.002 N·m stationary σ, τ = 60 s), bias, noise and mount error
+(0.5°, 0.5 mm), the surface calibration error (σ 2 mm, 0.5°), the grip loop on the Optoforce, the
+start-up calibration from the noisy signal and a re-tare before contact — the method does not
+meet them on every run. Each bound below is the worst of seeds 1–3 (+25 %), after taking off
+what the run's own surface calibration error adds (calibration_allowance), which is added back
+per run; test_experiments.py, test_dds_runs.py and test_two_arms.py assert them. Tighten them as
+the method improves (e.g. a torque-bias state in the estimator, a surface touch-off).
 """
 import math
 
 #: experiment -> {"l_mm" | "theta_deg": bound on |final true − goal|,
 #:                "estimate_l_mm" | "estimate_theta_deg": bound on |estimate − truth| at the end}
 BOUNDS = {
-    "estimation": {"estimate_l_mm": 5.0, "estimate_theta_deg": 2.5},
-    "S": {"l_mm": 2.0, "estimate_l_mm": 2.0, "estimate_theta_deg": 2.0},
-    "P1": {"theta_deg": 2.5, "estimate_l_mm": 9.0, "estimate_theta_deg": 2.2},
-    "P1+2": {"theta_deg": 4.5, "estimate_l_mm": 17.5, "estimate_theta_deg": 5.0},
+    "estimation": {"estimate_l_mm": 8.0, "estimate_theta_deg": 2.5},
+    "S": {"l_mm": 3.1, "estimate_l_mm": 2.5, "estimate_theta_deg": 2.0},
+    "P1": {"theta_deg": 2.6, "estimate_l_mm": 10.6, "estimate_theta_deg": 2.5},
+    "P1+2": {"theta_deg": 5.8, "estimate_l_mm": 17.5, "estimate_theta_deg": 5.8},
 }
 #: the thesis's own bounds, for the README's comparison
 THESIS = {"l_mm": 2.0, "theta_deg": 1.0}

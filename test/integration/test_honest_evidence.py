@@ -10,7 +10,7 @@ from prehensile_push.scenarios import load_scenario, with_overrides
 from prehensile_push.system import SYSTEM
 from sim_bridge.scenario_world import world_config
 
-SHIPPED = ["p1_to_minus45", "p12_to_minus45", "s_to_6cm", "p1_pla_to_minus45",
+SHIPPED = ["p1_to_minus45", "p12_to_minus45", "s_to_6cm", "p12_pla_to_minus45",
            "estimate_theta_m20", "p1_perturbation"]
 #: What the launcher may tell a controller: the task and its bounds, never the physics.
 TASK_KEYS = {"primitive", "tolerance_l_m", "tolerance_theta_deg", "timeout_s",

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from sim_bridge.config import WorldConfig
+from sim_bridge.config import MATERIALS, WorldConfig
 from sim_bridge.world import SimWorld
 
 
@@ -62,15 +62,17 @@ def breakaway_torque(N: float, material: str = "wood") -> tuple:
 
 
 @pytest.mark.parametrize("material", ["wood", "pla"])
-def test_breakaway_torque_linear_in_grip(material):
+def test_breakaway_torque_follows_the_soft_finger_law(material):
+    """τ_max = μ_t·N^(1+γ) (config.py: γ = 1/4 from the tips' Hertzian patch), point by point."""
     grips = [10.0, 40.0, 80.0, 120.0]
     taus, models = zip(*[breakaway_torque(N, material) for N in grips])
     taus, models = np.array(taus), np.array(models)
-    slope = float(np.sum(taus * np.array(grips)) / np.sum(np.array(grips) ** 2))
-    print(f"\n[{material}] break-away torque {np.round(taus, 4)} N·m at N = {grips}; model {np.round(models, 4)};"
-          f" slope {slope * 1000:.3f} mN·m/N (model μ_t = {models[0] / grips[0] * 1000:.3f})")
-    np.testing.assert_allclose(taus, models, rtol=0.10)  # each point within 10 % of μ_t·N (γ = 0)
-    assert abs(slope / (models[0] / grips[0]) - 1.0) < 0.05
+    exponent = float(np.polyfit(np.log(grips), np.log(taus), 1)[0])
+    gamma = MATERIALS[material].torsion_gamma
+    print(f"\n[{material}] break-away torque {np.round(taus, 4)} N·m at N = {grips}; model "
+          f"{np.round(models, 4)}; fitted exponent {exponent:.3f} (model 1 + γ = {1 + gamma:.3f})")
+    np.testing.assert_allclose(taus, models, rtol=0.10)  # each point within 10 % of μ_t·N^(1+γ)
+    assert abs(exponent - (1.0 + gamma)) < 0.05
 
 
 # 2 ---------------------------------------------------------------------------------------------------
