@@ -1,4 +1,8 @@
-"""`prehensile-push bench transport | replay`: how fast the transport and the bag replay run.
+"""`prehensile-push bench [loops transport lockstep replay estimator] [--json OUT]`.
+
+The sections transport and replay are here; loops, lockstep and estimator in bench_run.py.
+With no section named, all run; ``--json`` writes each section's figures (with ``ratio`` where a
+limit was measured in the same run, and ``ratio_is`` saying which way round).
 
 transport: WrenchStamped at 1 kHz between two processes. Measures publish-to-callback latency
 (p50/p99) and the achieved rate through our layer, next to the same with bare cyclonedds (a
@@ -197,8 +201,8 @@ def _rosbags_read(bag_dir: Path, topics: set[str]) -> tuple[int, float, int, int
     return n, time.perf_counter() - started, first or 0, last or 0
 
 
-def bench_replay(bag: str | None) -> int:
-    """Print the replay benchmark (see the module docstring); 2 on a bad bag."""
+def bench_replay(bag: str | None) -> dict:
+    """Print the replay benchmark (see the module docstring); ``error`` on a bad bag."""
     from prehensile_push.bags.reader import BagError, resolve_mcap
     from prehensile_push.bags.replay import replay
 
@@ -208,7 +212,7 @@ def bench_replay(bag: str | None) -> int:
             mcap = resolve_mcap(_record_run(tmp) if bag is None else bag)
         except BagError as exc:
             print(f"error: {exc}", file=sys.stderr)
-            return 2
+            return {"error": str(exc)}
         bag_dir = mcap.parent              # rosbags opens bag directories
         runs = []
         try:
@@ -218,7 +222,7 @@ def bench_replay(bag: str | None) -> int:
                 runs.append((r, time.perf_counter() - started))
         except BagError as exc:
             print(f"error: {exc}", file=sys.stderr)
-            return 2
+            return {"error": str(exc)}
         r = runs[0][0]
         topics = set(r.fed_topics)
         loop_s = statistics.median(x.wall_s for x, _ in runs)
@@ -242,21 +246,57 @@ def bench_replay(bag: str | None) -> int:
     print(f"{'ratio replay / rosbags':34}{ours_rate / rb_rate:12.3f}")
     if n_rb != r.fed:
         print(f"note: rosbags read {n_rb} messages, replay fed {r.fed}")
-    return 0
+    return {"messages": r.fed, "bag_span_s": span_s, "replay_messages_per_s": ours_rate,
+            "replay_x_real_time": span_s / loop_s, "rosbags_messages_per_s": rb_rate,
+            "ratio": ours_rate / rb_rate, "ratio_is": "replay / rosbags"}
+
+
+SECTIONS = ("loops", "transport", "lockstep", "replay", "estimator")
 
 
 def bench_main(argv: list[str]) -> int:
-    parser = argparse.ArgumentParser(prog="prehensile-push bench")
-    parser.add_argument("what", choices=["transport", "replay"])
-    parser.add_argument("--duration", type=float, default=5.0, help="seconds per measurement")
-    parser.add_argument("--bag", help="for replay: a recorded run (default: record one)")
+    """Run the named sections (all when none is named); write them with ``--json``."""
+    parser = argparse.ArgumentParser(
+        prog="prehensile-push bench",
+        description="Measure parts of the stack against their limits; prints tables, asserts "
+                    "nothing (see bench.py and bench_run.py for what each section measures).")
+    parser.add_argument("what", nargs="*", metavar="SECTION",
+                        help=f"of {', '.join(SECTIONS)} (default: all)")
+    parser.add_argument("--duration", type=float, default=5.0,
+                        help="transport: seconds per measurement")
+    parser.add_argument("--bag", help="replay: a recorded run (default: record one)")
+    parser.add_argument("--backend", choices=["dds", "rclpy"], default="dds",
+                        help="loops: our DDS layer or real rclpy (a sourced Jazzy shell)")
+    parser.add_argument("--json", help="write the sections' figures here")
     args = parser.parse_args(argv)
-    if args.what == "replay":
-        return bench_replay(args.bag)
+    unknown = [name for name in args.what if name not in SECTIONS]
+    if unknown:
+        parser.error(f"unknown section(s) {', '.join(unknown)}; of {', '.join(SECTIONS)}")
+    from prehensile_push import bench_run
+    report = {}
+    for section in args.what or SECTIONS:
+        print(f"\n== {section} ==")
+        if section == "transport":
+            report[section] = _print_transport(args.duration)
+        elif section == "replay":
+            report[section] = bench_replay(args.bag)
+        elif section == "loops":
+            report[section] = bench_run.bench_loops(args.backend)
+        elif section == "lockstep":
+            report[section] = bench_run.bench_lockstep()
+        else:
+            report[section] = bench_run.bench_estimator()
+    if args.json:
+        Path(args.json).write_text(json.dumps(report, indent=2, default=float))
+        print(f"\nwritten: {args.json}")
+    return 2 if any("error" in section for section in report.values()) else 0
+
+
+def _print_transport(duration_s: float) -> dict:
     batch = os.environ.get("PREHENSILE_PUSH_DDS_BATCH_MS", "5")
-    print(f"WrenchStamped at {RATE_HZ:.0f} Hz, two processes, {args.duration:.0f} s each, "
+    print(f"WrenchStamped at {RATE_HZ:.0f} Hz, two processes, {duration_s:.0f} s each, "
           f"batch period {batch} ms")
-    result = bench_transport(args.duration)
+    result = bench_transport(duration_s)
     ours, bare = result["ours"], result["bare_cyclonedds"]
     print(f"{'':24}{'ours':>12}{'bare cyclonedds':>18}{'ratio':>10}")
     for key, label in [("rate_hz", "rate (Hz)"), ("latency_p50_ms", "latency p50 (ms)"),
@@ -264,7 +304,7 @@ def bench_main(argv: list[str]) -> int:
                        ("subscriber_cpu_percent", "subscriber CPU (%)")]:
         ratio = ours[key] / bare[key] if bare[key] else float("nan")
         print(f"{label:24}{ours[key]:12.3f}{bare[key]:18.3f}{ratio:10.2f}")
-    return 0
+    return result
 
 
 if __name__ == "__main__":

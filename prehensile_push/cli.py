@@ -5,10 +5,10 @@ Commands:
     prehensile-push launch --scenario FILE ...     the whole system (see `launch --help`)
     prehensile-push evaluate [--experiments ...]  Monte-Carlo trials of chapter 5, closed loop
                                                   vs open loop
-    prehensile-push batch [SCENARIO ...] --seeds … many runs in lockstep, one table
+    prehensile-push batch [SCENARIO ...] --seeds …  alias of `evaluate --fixed`: one table
     prehensile-push bag info|record|play ...       rosbag2-compatible MCAP bags
     prehensile-push replay BAG --node NODE ...     feed a bag into a node offline
-    prehensile-push bench transport|replay         print measured numbers
+    prehensile-push bench [SECTION ...] [--json F] loops transport lockstep replay estimator
 """
 import sys
 from importlib import metadata

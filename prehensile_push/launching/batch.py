@@ -1,9 +1,12 @@
-"""`prehensile-push batch`: many scenarios × seeds in lockstep, in parallel processes, one table.
+"""Fixed runs: scenarios as they are × seeds in lockstep, in parallel processes, one table.
 
-    prehensile-push batch [SCENARIO ...] [--seeds 1 2 3] [--jobs 2] [--out results/batch.json]
+    prehensile-push evaluate --fixed [SCENARIO ...] [--seeds 1 2 3] [--jobs 2] [--json OUT]
+    prehensile-push batch [SCENARIO ...] [--seeds 1 2 3] [--jobs 2] [--out OUT]   (the alias)
 
-With no scenario given, every file in config/scenarios/ runs. Prints a markdown table (one row
-per run) and a summary per scenario; writes all results as JSON.
+With no scenario given, every file in config/scenarios/ runs, from its own start (no
+randomization: that is what `evaluate`'s trials do). Prints a markdown table (one row per run)
+and a summary; writes all results as JSON (default results/batch.json). `batch` is kept as a
+thin alias of `evaluate --fixed` for the commands already written down.
 """
 import argparse
 import json
@@ -45,7 +48,29 @@ def table(results: list[dict]) -> str:
     return "\n".join(rows)
 
 
+def run_fixed(scenarios: list[str], seeds: list[int], jobs: int, out: str) -> int:
+    """Run each scenario on each seed; print the table; 0 if every run met its criteria."""
+    from prehensile_push.paths import scenario_file
+    paths = [str(scenario_file(s)) for s in scenarios] or sorted(
+        str(p) for p in (share_dir() / "config" / "scenarios").glob("*.yaml"))
+    runs = [(p, seed) for p in paths for seed in seeds]
+    from tqdm import tqdm
+    results = []
+    with ProcessPoolExecutor(max_workers=max(1, jobs)) as pool:
+        futures = [pool.submit(_one, run) for run in runs]
+        for future in tqdm(as_completed(futures), total=len(futures), desc="runs",
+                           file=sys.stderr):
+            results.append(future.result())
+    Path(out).parent.mkdir(parents=True, exist_ok=True)
+    Path(out).write_text(json.dumps(results, indent=2))
+    print(table(results))
+    passed = sum(r["success"] for r in results)
+    print(f"\n{passed}/{len(results)} runs met their success criteria; results in {out}")
+    return 0 if passed == len(results) else 1
+
+
 def batch_main(argv: list[str]) -> int:
+    """`prehensile-push batch`: the alias of `evaluate --fixed` (its old options kept)."""
     parser = argparse.ArgumentParser(prog="prehensile-push batch", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("scenarios", nargs="*",
@@ -54,20 +79,5 @@ def batch_main(argv: list[str]) -> int:
     parser.add_argument("--jobs", type=int, default=2, help="parallel processes")
     parser.add_argument("--out", default="results/batch.json")
     args = parser.parse_args(argv)
-    from prehensile_push.paths import scenario_file
-    paths = [str(scenario_file(s)) for s in args.scenarios] or sorted(
-        str(p) for p in (share_dir() / "config" / "scenarios").glob("*.yaml"))
-    jobs = [(p, seed) for p in paths for seed in args.seeds]
-    from tqdm import tqdm
-    results = []
-    with ProcessPoolExecutor(max_workers=max(1, args.jobs)) as pool:
-        futures = [pool.submit(_one, job) for job in jobs]
-        for future in tqdm(as_completed(futures), total=len(futures), desc="runs",
-                           file=sys.stderr):
-            results.append(future.result())
-    Path(args.out).parent.mkdir(parents=True, exist_ok=True)
-    Path(args.out).write_text(json.dumps(results, indent=2))
-    print(table(results))
-    passed = sum(r["success"] for r in results)
-    print(f"\n{passed}/{len(results)} runs met their success criteria; results in {args.out}")
-    return 0 if passed == len(results) else 1
+    print("batch = evaluate --fixed (the same runs)", file=sys.stderr)
+    return run_fixed(args.scenarios, args.seeds, args.jobs, args.out)

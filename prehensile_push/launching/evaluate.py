@@ -391,7 +391,17 @@ def evaluate_main(argv: list[str]) -> int:
     parser.add_argument(
         "--plots", default=None, help="write histograms and θ(t) figures into this directory"
     )
+    parser.add_argument(
+        "--fixed", nargs="*", default=None, metavar="SCENARIO",
+        help="instead of randomized trials: these scenarios (default: all shipped) as they are, "
+             "on --seeds, one table row per run (what `batch` runs)")
+    parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2],
+                        help="with --fixed: the seeds each scenario runs on")
     args = parser.parse_args(argv)
+    if args.fixed is not None:
+        from .batch import run_fixed
+        return run_fixed(args.fixed, args.seeds, max(1, args.jobs),
+                         args.json or "results/batch.json")
     if args.trials is not None and args.trials < 1:
         parser.error("--trials must be at least 1")
     started = time.monotonic()

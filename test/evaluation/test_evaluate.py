@@ -105,3 +105,20 @@ def test_small_evaluation_keys_and_reproducibility():
     again = run_trial(jobs_of(generate_trials(["perturbation"], seed=7, trials=1))[0])
     assert again["final_true"] == records[0]["final_true"]
     assert "perturbation" in table(doc)
+
+
+def test_fixed_runs_are_evaluate_fixed_and_batch_is_its_alias(tmp_path, capsys):
+    """`evaluate --fixed` runs a scenario as it is on each seed; `batch` is the same runs."""
+    import json
+
+    from prehensile_push.launching.batch import batch_main
+    from prehensile_push.launching.evaluate import evaluate_main
+    out_evaluate, out_batch = tmp_path / "evaluate.json", tmp_path / "batch.json"
+    code = evaluate_main(["--fixed", "estimate_theta_0", "--seeds", "2", "--jobs", "1",
+                          "--json", str(out_evaluate)])
+    batch_main(["estimate_theta_0", "--seeds", "2", "--jobs", "1", "--out", str(out_batch)])
+    ran, aliased = json.loads(out_evaluate.read_text()), json.loads(out_batch.read_text())
+    assert [(r["scenario"], r["seed"]) for r in ran] == [("estimate_theta_0", 2)]
+    assert code == (0 if ran[0]["success"] else 1)
+    assert aliased[0]["final_estimate"] == ran[0]["final_estimate"]  # lockstep: the same run
+    assert "| estimate_theta_0 | 2 |" in capsys.readouterr().out
