@@ -71,7 +71,7 @@ def bench_loops(backend: str = "dds") -> dict:
 
 
 def _bare_stepping(scenario, sim_s: float) -> tuple[float, float]:
-    """Return (× real time of SimWorld.step, of bare stepSimulation) over ``sim_s`` of the scene."""
+    """Return (× real time of SimWorld.step, of bare stepSimulation) over ``sim_s``."""
     import pybullet as p
 
     from sim_bridge.scenario_world import world_config
