@@ -9,11 +9,14 @@ Primitives (each moves one state variable, the other held):
   * P1+2 — P2 then P1 (5.3.3): sideways at 0.5 cm/s until θ passes the switch angle (30°) on the
     goal's side, then ẋ_d = 0.
 
-Sharpened applicability (static balance at the gripping point, METHOD.md), used when the grip's
-torsional limit τ_max(N) = μ_t·N^(1+γ) is given: P1 pivots only if
+Sharpened applicability (static balance at the gripping point, METHOD.md), with the grip's
+torsional limit τ_max(N) = μ_t·N^(1+γ): P1 pivots only if
 l·f_y·(sin|θ| − μ_s·cos θ) > τ_max(N_min); P2 only if l·f_y·(μ_s·cos θ − sin|θ|) > τ_max(N_min);
 S needs the push along the rod (≈ f_d,y) to exceed 2·μ_g·N_min (two fingertips) while the tip
-sticks (|θ| < α). Without it the conditions reduce to |θ| > α (P1), |θ| < α (P2), |θ| < α (S).
+sticks (|θ| < α). The planner does not use the two torque conditions: they need the grasp's
+torsional friction μ_t, which is physical truth that no node is given. The conditions it uses
+are |θ| > α (P1), |θ| < α (P2), |θ| < α (S), widened by ``angle_margin_rad`` around α
+(METHOD.md's "with margin"), and the S condition on μ_g when ``mu_g`` is given.
 """
 from __future__ import annotations
 
@@ -221,26 +224,6 @@ def check_progress(
 
 
 @dataclass(frozen=True)
-class TorsionLimit:
-    """Grip's torsional limit τ_max(N) = μ_t·N^(1+γ) [N·m] (3.6–3.7).
-
-    mu_t in N·m/N^(1+γ) (m for Coulomb, γ = 0), gamma ∈ [0, 1/3].
-    """
-
-    mu_t: float
-    gamma: float = 0.0
-
-    def __post_init__(self) -> None:
-        _checks.non_negative("mu_t", self.mu_t, "N·m/N^(1+γ)")
-        g = _checks.finite("gamma", self.gamma)
-        if not 0.0 <= g <= 1.0 / 3.0 + 1e-12:
-            raise ValueError(f"gamma must lie in [0, 1/3], got {g}")
-
-    def tau_max_nm(self, grip_n: float) -> float:
-        return self.mu_t * _checks.non_negative("grip_n", grip_n, "N") ** (1.0 + self.gamma)
-
-
-@dataclass(frozen=True)
 class PlanStep:
     """Run ``primitive`` until the rod reaches (l_goal_m [m], theta_goal_rad [rad])."""
 
@@ -263,19 +246,6 @@ class Plan:
 class Unreachable:
     reason: str
     reachable: bool = False
-
-
-def p1_torque_margin_nm(l_m: float, theta_rad: float, f_y_n: float, mu_s: float) -> float:
-    """Net pivoting torque of P1 [N·m], l·f_y·(sin|θ| − μ_s·cos θ).
-
-    The normal force's torque less that of the surface friction holding the tip (METHOD.md).
-    """
-    return l_m * f_y_n * (math.sin(abs(theta_rad)) - mu_s * math.cos(theta_rad))
-
-
-def p2_torque_margin_nm(l_m: float, theta_rad: float, f_y_n: float, mu_s: float) -> float:
-    """Net pivoting torque of P2 [N·m], l·f_y·(μ_s·cos θ − sin|θ|)."""
-    return -p1_torque_margin_nm(l_m, theta_rad, f_y_n, mu_s)
 
 
 def slide_shortens(l_m: float, l_d_m: float) -> bool:
@@ -317,7 +287,6 @@ def plan_primitives(
     goal: tuple[float, float],
     mu_s: float,
     *,
-    torsion: TorsionLimit | None = None,
     mu_g: float | None = None,
     params: dict[Primitive, PrimitiveParams] | None = None,
     l_tol_m: float = 0.002,
@@ -331,10 +300,10 @@ def plan_primitives(
     Unreachable with the reason.
 
     Order: l first (S works only near θ = 0, and no primitive brings |θ| back below α once it is
-    above), then θ with l held. ``torsion`` (with each pivot's f_d,y and N_min from ``params``)
-    and ``mu_g`` enable the sharpened static-balance conditions; without them the angle
-    conditions use ``angle_margin_rad`` [rad] around α. ``min_clearance_m``: reject goals whose
-    gripping-point height l_d·cos θ_d [m] is below it.
+    above), then θ with l held. ``mu_g`` (with S's f_d,y and N_min from ``params``) enables the
+    sharpened S condition; the angle conditions use ``angle_margin_rad`` [rad] around α (the
+    torque conditions need μ_t, which no node knows: module docstring). ``min_clearance_m``:
+    reject goals whose gripping-point height l_d·cos θ_d [m] is below it.
     """
     l_m = _checks.positive("l_m (state)", state[0], "m")
     th = _checks.finite("theta_rad (state)", state[1], "rad")
@@ -359,17 +328,11 @@ def plan_primitives(
             f"minimum clearance {min_clearance_m * 100:.1f} cm"
         )
 
-    def p1_ok(length: float, angle: float) -> bool:
-        if torsion is None:
-            return abs(angle) > alpha + margin
-        p = prm[Primitive.P1]
-        return p1_torque_margin_nm(length, angle, p.f_d_y_n, mu) > torsion.tau_max_nm(p.n_min_n)
+    def p1_ok(angle: float) -> bool:
+        return abs(angle) > alpha + margin
 
-    def p2_ok(length: float, angle: float) -> bool:
-        if torsion is None:
-            return abs(angle) < alpha - margin
-        p = prm[Primitive.P2]
-        return p2_torque_margin_nm(length, angle, p.f_d_y_n, mu) > torsion.tau_max_nm(p.n_min_n)
+    def p2_ok(angle: float) -> bool:
+        return abs(angle) < alpha - margin
 
     steps: list[PlanStep] = []
     if abs(l_d - l_m) > l_tol_m:
@@ -395,11 +358,11 @@ def plan_primitives(
 
     if abs(th_d - th) > theta_tol_rad:
         same_side = th * th_d > 0.0
-        if p1_raises(th, th_d) and p1_ok(l_m, th):
+        if p1_raises(th, th_d) and p1_ok(th):
             steps.append(PlanStep(Primitive.P1, l_m, th_d))  # (4.2)
-        elif p2_ok(l_m, th) and p2_ok(l_m, th_d):
+        elif p2_ok(th) and p2_ok(th_d):
             steps.append(PlanStep(Primitive.P2, l_m, th_d))  # (4.3)
-        elif p2_ok(l_m, th) and p1_ok(l_m, th_d) and (not same_side or abs(th_d) > abs(th)):
+        elif p2_ok(th) and p1_ok(th_d) and (not same_side or abs(th_d) > abs(th)):
             steps.append(PlanStep(Primitive.P1_2, l_m, th_d))  # 5.3.3
         elif same_side and abs(th_d) < abs(th):
             return Unreachable(
@@ -407,12 +370,12 @@ def plan_primitives(
                 "|θ| (4.2) and P2 works only inside the friction cone "
                 f"(|θ| < α = {deg(alpha):.1f}°, 4.3)"
             )
-        elif not same_side and not p2_ok(l_m, th):
+        elif not same_side and not p2_ok(th):
             return Unreachable(
                 f"θ must cross 0 (from {deg(th):.1f}° to {deg(th_d):.1f}°), which only P2 does, "
                 f"and P2 needs |θ| < α = {deg(alpha):.1f}° (4.3)"
             )
-        elif not p1_ok(l_m, th) and not p2_ok(l_m, th):
+        elif not p1_ok(th) and not p2_ok(th):
             return Unreachable(
                 f"at θ = {deg(th):.1f}° neither pivot primitive overcomes the grip's torsional "
                 f"limit at N_min (|θ| ≈ α = {deg(alpha):.1f}°): the loop would stall at s = 0"

@@ -11,7 +11,6 @@ from prehensile_push.core import (
     Primitive,
     ProcessModel,
     Progress,
-    TorsionLimit,
     check_progress,
     default_params,
     goal_height,
@@ -112,14 +111,9 @@ def test_unreachable_goals_say_why(state, goal, words):
     assert not res.reachable and words in res.reason
 
 
-def test_sharpened_p1_stall_condition_from_measured():
-    # MEASURED.md: μ_t 0.0005 m sphere tips (×1.65), μ_s 0.21, N_min 5 N ⇒ τ_max ≈ 0.004 N·m.
-    torsion = TorsionLimit(mu_t=1.65 * 0.0005)
-    stall = plan_primitives((0.156, D(-13.2)), (0.156, D(-45)), MU_S, torsion=torsion)
-    assert not stall.reachable and "stall" in stall.reason
-    plan = plan_primitives((0.156, D(-20)), (0.156, D(-45)), MU_S, torsion=torsion)
-    assert plan.primitives == (Primitive.P1,)
-    # Without the torsional information only |θ| > α is required: −13.2° passes.
+def test_p1_needs_only_the_rod_beyond_the_cone():
+    # Without the torsional information (no node knows μ_t) only |θ| > α is required: −13.2°
+    # (α ≈ 11.9°) passes.
     assert plan_primitives((0.156, D(-13.2)), (0.156, D(-45)), MU_S).reachable
 
 
