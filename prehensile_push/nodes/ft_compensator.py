@@ -24,7 +24,8 @@ import sys
 import numpy as np
 
 import prehensile_push.ros as ros
-from prehensile_push.core import FTCalibration, calibrate, quat_from_axis_angle, quat_multiply, quat_to_matrix
+from prehensile_push.core import (FTCalibration, calibrate, quat_from_axis_angle, quat_multiply,
+                                  quat_normalize, quat_to_matrix)
 from prehensile_push.core.ft_calibration import STANDARD_GRAVITY_W
 from prehensile_push.nodes.task_geometry import MOUNT_PARAMS, mount_from
 from prehensile_push.ros.convert import all_finite, pose_arrays, set_pose, wrench_arrays
@@ -61,7 +62,7 @@ def _slerp(q0: np.ndarray, q1: np.ndarray, fraction: float) -> np.ndarray:
     s = fraction * fraction * (3.0 - 2.0 * fraction)
     if dot > 0.9995:
         q = q0 + s * (q1 - q0)
-        return q / np.linalg.norm(q)
+        return quat_normalize(q)
     angle = math.acos(dot)
     return (math.sin((1 - s) * angle) * q0 + math.sin(s * angle) * q1) / math.sin(angle)
 
@@ -109,10 +110,10 @@ class FtCompensatorNode(ros.Node):
     def on_pose(self, message) -> None:
         position, quat = pose_arrays(message.pose)
         if all_finite(position, quat) and np.linalg.norm(quat) > 0.5:
-            self.rotation_ws = quat_to_matrix(quat / np.linalg.norm(quat)) @ self.mount.rotation_tool_sensor
+            self.rotation_ws = quat_to_matrix(quat) @ self.mount.rotation_tool_sensor
             self.offset = None  # the gravity terms change with the orientation only (100 Hz)
             if self.start_pose is None:
-                self.start_pose = (position, quat / np.linalg.norm(quat))
+                self.start_pose = (position, quat_normalize(quat))
 
     def on_raw(self, message) -> None:
         force, torque = wrench_arrays(message.wrench)

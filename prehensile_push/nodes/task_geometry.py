@@ -9,7 +9,8 @@ import math
 import numpy as np
 
 import prehensile_push.ros as ros
-from prehensile_push.core import TaskFrame, WrenchLowPass, WrenchLowPassParams, quat_to_matrix
+from prehensile_push.core import (TaskFrame, WrenchLowPass, WrenchLowPassParams, quat_normalize,
+                                  quat_to_matrix)
 from prehensile_push.ros.convert import all_finite, pose_arrays, stamp_ns, wrench_finite
 from prehensile_push.ros.declare import Param
 
@@ -40,7 +41,7 @@ class TaskGeometry:
     def on_surface(self, message) -> None:
         position, quat = pose_arrays(message.pose)
         if all_finite(position, quat) and np.linalg.norm(quat) > 0.5:
-            self._surface = (position, quat / np.linalg.norm(quat))
+            self._surface = (position, quat_normalize(quat))
             self.frame = None
             self._rebuild()
 
@@ -48,7 +49,7 @@ class TaskGeometry:
         position, quat = pose_arrays(message.pose)
         if not all_finite(position, quat) or np.linalg.norm(quat) < 0.5:
             return
-        rotation = quat_to_matrix(quat / np.linalg.norm(quat))
+        rotation = quat_to_matrix(quat)
         # The planar map depends on orientations only (t is fixed in the sensor frame), which
         # stay put during a task: rebuild it only when the gripper turns.
         if self.gripper_rotation_w is None \
@@ -164,7 +165,7 @@ class SensorMount:
                              f"quaternion 4 (x, y, z, w), got {offset.tolist()} and "
                              f"{quat.tolist()}")
         self.offset_s_m = offset
-        self.rotation_tool_sensor = quat_to_matrix(quat / np.linalg.norm(quat))
+        self.rotation_tool_sensor = quat_to_matrix(quat)
 
 
 #: The two parameters every wrench-reading node declares for the sensor mount.
