@@ -21,8 +21,6 @@ FLAKE8_ARGS = ["--max-line-length", "99", "--extend-ignore",
 PEP257_IGNORE = "D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404"
 
 FLAKE8_DEBT = {
-    "prehensile_push/core/estimator.py",
-    "prehensile_push/core/grasp.py",
     "prehensile_push/nodes/admittance_controller.py",
     "prehensile_push/nodes/ft_compensator.py",
     "prehensile_push/nodes/grasp_controller.py",
@@ -44,8 +42,6 @@ FLAKE8_DEBT = {
 }
 
 PEP257_DEBT = {
-    "prehensile_push/core/estimator.py",
-    "prehensile_push/core/grasp.py",
     "sim_bridge/config.py",
     "sim_bridge/gripper.py",
     "sim_bridge/node.py",

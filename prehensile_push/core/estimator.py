@@ -73,10 +73,13 @@ _MODE = {ProcessModel.SLIDING: HandMode.SLIDING, ProcessModel.PIVOTING: HandMode
 
 @dataclass(frozen=True)
 class EstimatorParams:
-    """w_m2 [m²]: variance of z at the reaction w_reference_force_n [N]; q_*_m2_per_s [m²/s]:
+    """Noise model, prior and contact threshold of :class:`ContactEstimator`.
+
+    w_m2 [m²]: variance of z at the reaction w_reference_force_n [N]; q_*_m2_per_s [m²/s]:
     process noise intensities (STATIC; SLIDING and PIVOTING); sigma0_m2 [m²], r_x0_m [m]: prior;
     contact_threshold_n [N]: no update below this reaction. See the module docstring for the
-    units and the noise model behind the defaults."""
+    units and the noise model behind the defaults.
+    """
 
     w_m2: float = 2e-5
     q_static_m2_per_s: float = 2e-7
@@ -122,11 +125,14 @@ class ContactEstimate:
 
 
 def virtual_measurement(f_x_n: float, f_y_n: float, tau_nm: float, r_y_m: float) -> float:
-    """z = (τ + r_y·f_x)/f_y [m] (4.26): forces [N], torque at the gripping point [N·m],
-    r_y [m]. Requires f_y > 0 (in contact)."""
+    """Return the virtual measurement z = (τ + r_y·f_x)/f_y [m] (4.26).
+
+    Forces [N], torque at the gripping point [N·m], r_y [m]. Requires f_y > 0 (in contact).
+    """
     fx = _checks.finite("f_x_n", f_x_n, "N")
     fy = _checks.positive("f_y_n", f_y_n, "N")
-    return (_checks.finite("tau_nm", tau_nm, "N·m") + _checks.finite("r_y_m", r_y_m, "m") * fx) / fy
+    return (_checks.finite("tau_nm", tau_nm, "N·m")
+            + _checks.finite("r_y_m", r_y_m, "m") * fx) / fy
 
 
 class ContactEstimator:
@@ -143,10 +149,13 @@ class ContactEstimator:
         self.reset()
 
     def reset(self, r_x0_m: float | None = None, variance_m2: float | None = None) -> None:
-        """Restart from r̂_x = ``r_x0_m`` [m] with variance ``variance_m2`` [m²] (defaults:
-        the parameters' r_x0 and σ₀)."""
+        """Restart from r̂_x = ``r_x0_m`` [m] with variance ``variance_m2`` [m²].
+
+        Defaults: the parameters' r_x0 and σ₀.
+        """
         r0 = self.params.r_x0_m if r_x0_m is None else _checks.finite("r_x0_m", r_x0_m, "m")
-        s0 = self.params.sigma0_m2 if variance_m2 is None else _checks.positive("variance_m2", variance_m2, "m²")
+        s0 = (self.params.sigma0_m2 if variance_m2 is None
+              else _checks.positive("variance_m2", variance_m2, "m²"))
         self._kf.x = np.array([[r0]])
         self._kf.P = np.array([[s0]])
         self._prev_gripper = None
@@ -202,7 +211,8 @@ class ContactEstimator:
                 delta = moved.state.r_x_m - self.r_x_m
             else:
                 used = ProcessModel.STATIC
-        q_rate = self.params.q_static_m2_per_s if used is ProcessModel.STATIC else self.params.q_kinematic_m2_per_s
+        q_rate = (self.params.q_static_m2_per_s if used is ProcessModel.STATIC
+                  else self.params.q_kinematic_m2_per_s)
         self._kf.predict(u=np.array([[delta]]), Q=np.array([[q_rate * dt]]))
         self._prev_gripper = (x_g, y_g)
 

@@ -29,11 +29,14 @@ from . import _checks
 
 @dataclass(frozen=True)
 class GraspParams:
-    """f_d_y_n: desired reaction f_d,y > 0 [N]; y_dot_d_m_per_s: approach velocity ẏ_d < 0 [m/s]
+    """Set points, gains and grip range of :class:`GraspController`.
+
+    f_d_y_n: desired reaction f_d,y > 0 [N]; y_dot_d_m_per_s: approach velocity ẏ_d < 0 [m/s]
     (the admittance controller's); beta_per_s: decay β > 0 [1/s] of the height trajectory;
     k_p_n_per_n: K_p ≥ 0 [N/N]; k_i_per_s: K_i ≥ 0 [N/(N·s)]; n_min_n, n_max_n: grip range [N];
     n_0_n: initial grip [N] (None: N_max, the thesis's rigid start).
-    Defaults: Table 5.1, P1."""
+    Defaults: Table 5.1, P1.
+    """
 
     f_d_y_n: float = 0.75
     y_dot_d_m_per_s: float = -0.02
@@ -59,7 +62,8 @@ class GraspParams:
         if self.n_0_n is not None:
             n0 = _checks.finite("n_0_n", self.n_0_n, "N")
             if not lo <= n0 <= hi:
-                raise ValueError(f"n_0_n ({n0} N) must lie in [n_min_n, n_max_n] = [{lo}, {hi}] N")
+                raise ValueError(
+                    f"n_0_n ({n0} N) must lie in [n_min_n, n_max_n] = [{lo}, {hi}] N")
 
     @property
     def initial_grip_n(self) -> float:
@@ -67,25 +71,32 @@ class GraspParams:
 
 
 def reference_force(
-    f_d_y_n: float, beta_per_s: float, y_dot_d_m_per_s: float, goal_height_m: float, height_m: float
+    f_d_y_n: float, beta_per_s: float, y_dot_d_m_per_s: float, goal_height_m: float,
+    height_m: float,
 ) -> float:
-    """Reference reaction f_r,y [N] (4.18–4.19), clamped to [0, f_d,y]: heights [m] of the goal
-    ȳ_d and of the gripping point y, β [1/s], ẏ_d < 0 [m/s]."""
+    """Return the reference reaction f_r,y [N] (4.18–4.19), clamped to [0, f_d,y].
+
+    Heights [m] of the goal ȳ_d and of the gripping point y, β [1/s], ẏ_d < 0 [m/s].
+    """
     f_d = _checks.positive("f_d_y_n", f_d_y_n, "N")
     beta = _checks.positive("beta_per_s", beta_per_s, "1/s")
     v_d = _checks.finite("y_dot_d_m_per_s", y_dot_d_m_per_s, "m/s")
     if v_d == 0.0:
         raise ValueError("y_dot_d_m_per_s must be non-zero [m/s]")
-    e_y = _checks.finite("goal_height_m", goal_height_m, "m") - _checks.finite("height_m", height_m, "m")
+    e_y = (_checks.finite("goal_height_m", goal_height_m, "m")
+           - _checks.finite("height_m", height_m, "m"))
     f_r = f_d * (1.0 - beta * e_y / v_d)  # (4.19)
     return min(max(f_r, 0.0), f_d)
 
 
 @dataclass(frozen=True)
 class GraspOutput:
-    """grip_force_n N [N] to command; reference_force_n f_r,y [N]; force_error_n e_f [N];
+    """The output of one :meth:`GraspController.step`.
+
+    grip_force_n N [N] to command; reference_force_n f_r,y [N]; force_error_n e_f [N];
     desired_height_rate_m_per_s β·(ȳ_d − y) [m/s] (None while holding); saturated: N at a
-    bound; holding: N_max held because no estimate/goal was given."""
+    bound; holding: N_max held because no estimate/goal was given.
+    """
 
     grip_force_n: float
     reference_force_n: float | None
@@ -153,4 +164,3 @@ class GraspController:
         self._u_i, self._last = u_i, n
         rate = p.beta_per_s * (y_goal - y)  # (4.18)
         return GraspOutput(n, f_r, e_f, rate, n != n_unsat, False)
-
