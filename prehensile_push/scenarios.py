@@ -1,11 +1,13 @@
 """The scenario schema (config/scenarios/*.yaml): load, validate, defaults. This schema is public.
 
     name: p12_to_minus45
-    object: {length_m: 0.30, material: wood}      # wood | pla | {mu_grip: .., mu_torsion: .., gamma: ..}
+    object: {length_m: 0.30, material: wood}      # wood | pla |
+                                                  #   {mu_grip: .., mu_torsion: .., gamma: ..}
     surface: {mu: 0.21}                           # optional: tilt_deg (the true table's),
                                                   #   calibration_error: {height_mm, tilt_deg}
     sensor: {drift_sigma_force_n: 0.05}           # optional: the error sources (SensorSettings)
-    initial: {l_m: 0.156, theta_deg: 5.0}         # gripping point to the rod's lower tip, and its angle
+    initial: {l_m: 0.156, theta_deg: 5.0}         # gripping point to the rod's lower tip,
+                                                  #   and its angle
     goal: {l_m: null, theta_deg: -45.0}           # null: leave that variable free
     primitive: P1+2                               # S | P1 | P2 | P1+2 | auto | none
     perturbations:                                # optional; force on the rod tip, task frame
@@ -15,9 +17,10 @@
     seed: 1
     timeout_s: 40
 
-A perturbation starts at ``t_s`` (sim time) or, with ``at_progress`` instead, when the true state has
-gone that fraction of the way from the initial state to the goal (θ if the goal sets θ, else l): the
-simulator triggers it from the ground truth it owns (sim_bridge/node.py); nothing else sees it.
+A perturbation starts at ``t_s`` (sim time) or, with ``at_progress`` instead, when the true state
+has gone that fraction of the way from the initial state to the goal (θ if the goal sets θ, else
+l): the simulator triggers it from the ground truth it owns (sim_bridge/node.py); nothing else
+sees it.
 
 Error sources left out are the simulator's defaults (sim_bridge parameters; README "Error
 sources"): the sensor's bias, drift, noise and mount error, and the surface calibration error,
@@ -42,7 +45,10 @@ class ScenarioError(ValueError):
 
 @dataclass(frozen=True)
 class Material:
-    """A preset name, or custom fingertip friction: mu_grip (translational), mu_torsion (m), gamma."""
+    """A preset name, or custom fingertip friction.
+
+    mu_grip (translational), mu_torsion (m), gamma.
+    """
 
     preset: str | None = "wood"
     mu_grip: float | None = None
@@ -54,7 +60,8 @@ class Material:
 class Perturbation:
     t_s: float | None  # None: triggered by progress (at_progress)
     duration_s: float
-    force_n: tuple[float, float, float]  # task frame: x̂ along the surface, ŷ its normal, ẑ grasp axis
+    # task frame: x̂ along the surface, ŷ its normal, ẑ grasp axis
+    force_n: tuple[float, float, float]
     at_progress: float | None = None  # fraction of the way initial → goal that triggers it
 
 
@@ -133,11 +140,13 @@ class Scenario:
             "initial": {"l_m": self.initial_l_m, "theta_deg": math.degrees(self.initial_theta_rad),
                         "gripper_vs_normal_deg": math.degrees(self.initial_gripper_vs_normal_rad)},
             "goal": {"l_m": self.goal_l_m,
-                     "theta_deg": None if self.goal_theta_rad is None else math.degrees(self.goal_theta_rad)},
+                     "theta_deg": (None if self.goal_theta_rad is None
+                                   else math.degrees(self.goal_theta_rad))},
             "primitive": self.primitive,
             "perturbations": [
                 {**({"t_s": p.t_s} if p.at_progress is None else {"at_progress": p.at_progress}),
-                 "duration_s": p.duration_s, "force_n": list(p.force_n)} for p in self.perturbations],
+                 "duration_s": p.duration_s, "force_n": list(p.force_n)}
+                for p in self.perturbations],
             "tolerances": {"l_mm": self.tolerance_l_m * 1e3,
                            "theta_deg": math.degrees(self.tolerance_theta_rad)},
             "seed": self.seed,
@@ -160,7 +169,8 @@ def _mapping(where: str, value: Any, allowed: set[str]) -> dict:
         raise ScenarioError(f"{where}: expected a mapping, got {value!r}")
     unknown = set(value) - allowed
     if unknown:
-        raise ScenarioError(f"{where}: unknown key(s) {sorted(unknown)}; allowed: {sorted(allowed)}")
+        raise ScenarioError(
+            f"{where}: unknown key(s) {sorted(unknown)}; allowed: {sorted(allowed)}")
     return value
 
 
@@ -179,8 +189,8 @@ def parse_scenario(document: Any, source: str = "<scenario>") -> Scenario:
     raw_material = obj.get("material", "wood")
     if isinstance(raw_material, str):
         if raw_material.lower() not in MATERIALS:
-            raise ScenarioError(f"{w('object.material')}: '{raw_material}' is not one of {MATERIALS} "
-                                "or a mapping {mu_grip, mu_torsion, gamma}")
+            raise ScenarioError(f"{w('object.material')}: '{raw_material}' is not one of "
+                                f"{MATERIALS} or a mapping {{mu_grip, mu_torsion, gamma}}")
         material = Material(preset=raw_material.lower())
     else:
         m = _mapping(w("object.material"), raw_material, {"mu_grip", "mu_torsion", "gamma"})
@@ -233,9 +243,11 @@ def parse_scenario(document: Any, source: str = "<scenario>") -> Scenario:
         if ("t_s" in p) == ("at_progress" in p):
             raise ScenarioError(f"{where}: give exactly one of t_s [s] and at_progress [fraction]")
         if "at_progress" in p and th_d is None and l_d is None:
-            raise ScenarioError(f"{where}.at_progress: needs a goal (progress is measured towards it)")
+            raise ScenarioError(
+                f"{where}.at_progress: needs a goal (progress is measured towards it)")
         perturbations.append(Perturbation(
-            t_s=None if "t_s" not in p else _number(f"{where}.t_s", p.get("t_s"), 0.0, 3600.0, "s"),
+            t_s=(None if "t_s" not in p
+                 else _number(f"{where}.t_s", p.get("t_s"), 0.0, 3600.0, "s")),
             at_progress=None if "at_progress" not in p
             else _number(f"{where}.at_progress", p.get("at_progress"), 0.0, 1.0, ""),
             duration_s=_number(f"{where}.duration_s", p.get("duration_s"), 0.0, 60.0, "s"),

@@ -26,7 +26,6 @@ FLAKE8_DEBT = {
     "prehensile_push/nodes/grasp_controller.py",
     "prehensile_push/nodes/state_estimator.py",
     "prehensile_push/nodes/trajectory_planner.py",
-    "prehensile_push/scenarios.py",
     "sim_bridge/arm.py",
     "sim_bridge/config.py",
     "sim_bridge/gripper.py",
