@@ -21,11 +21,6 @@ FLAKE8_ARGS = ["--max-line-length", "99", "--extend-ignore",
 PEP257_IGNORE = "D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404"
 
 FLAKE8_DEBT = {
-    "prehensile_push/nodes/admittance_controller.py",
-    "prehensile_push/nodes/ft_compensator.py",
-    "prehensile_push/nodes/grasp_controller.py",
-    "prehensile_push/nodes/state_estimator.py",
-    "prehensile_push/nodes/trajectory_planner.py",
     "sim_bridge/arm.py",
     "sim_bridge/config.py",
     "sim_bridge/gripper.py",

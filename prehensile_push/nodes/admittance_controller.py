@@ -1,15 +1,15 @@
 """admittance_controller (100 Hz): force control along the surface normal, pose along the surface.
 
-    in   /wrist_ft/wrench          geometry_msgs/WrenchStamped  compensated, sensor frame (1 kHz)
-         /arm/pose                 geometry_msgs/PoseStamped    gripping point, world
-         /surface/pose             geometry_msgs/PoseStamped    latched surface frame (+z = normal)
-         /planner/pose_desired     geometry_msgs/PoseStamped    desired gripping-point pose, world
-         /planner/twist_desired    geometry_msgs/TwistStamped   (ẋ_d, ẏ_d) in the task frame [m/s]
-         /planner/wrench_desired   geometry_msgs/WrenchStamped  f_d,y in the task frame [N]
-    out  /arm/pose_command         geometry_msgs/PoseStamped    for the arm's Cartesian controller
+    in   /wrist_ft/wrench        geometry_msgs/WrenchStamped  compensated, sensor frame (1 kHz)
+         /arm/pose               geometry_msgs/PoseStamped    gripping point, world
+         /surface/pose           geometry_msgs/PoseStamped    latched surface frame (+z = normal)
+         /planner/pose_desired   geometry_msgs/PoseStamped    desired gripping-point pose, world
+         /planner/twist_desired  geometry_msgs/TwistStamped   (ẋ_d, ẏ_d) in the task frame [m/s]
+         /planner/wrench_desired geometry_msgs/WrenchStamped  f_d,y in the task frame [N]
+    out  /arm/pose_command       geometry_msgs/PoseStamped    for the arm's Cartesian controller
 
-Along ŷ the core's damping-control admittance (K = 0, D = −f_d,y/ẏ_d) turns the force error into
-ẏ_r; along x̂ and ẑ and in orientation the command is the planner's desired pose. Safe holds
+Along ŷ the core's damping-control admittance (K = 0, D = −f_d,y/ẏ_d) turns the force error
+into ẏ_r; along x̂ and ẑ and in orientation the command is the planner's desired pose. Safe holds
 (the reference is frozen where it is, never sent below the minimum clearance): a wrench older
 than ``wrench_timeout_s`` or NaN, planner set points older than ``planner_timeout_s``, ẏ_d = 0
 (the planner's stop). Nothing is commanded before the first complete set of inputs.
@@ -30,12 +30,19 @@ from prehensile_push.ros.runner import run_node
 
 PARAMS = [
     Param("rate_hz", 100.0, "control rate [Hz]", 10.0, 1000.0, live=False),
-    Param("filter_gamma_per_s", 30.0, "wrench low-pass bandwidth γ [1/s] (thesis 5.1: 3, which lags the force loop into a limit cycle)", 0.1, 500.0, live=False),
-    Param("min_clearance_m", 0.02, "the gripping point is never commanded lower than this above the surface [m]", 0.0, 0.5),
+    Param("filter_gamma_per_s", 30.0,
+          "wrench low-pass bandwidth γ [1/s] (thesis 5.1: 3, which lags the force loop into a "
+          "limit cycle)", 0.1, 500.0, live=False),
+    Param("min_clearance_m", 0.02,
+          "the gripping point is never commanded lower than this above the surface [m]",
+          0.0, 0.5),
     Param("max_speed_m_per_s", 0.1, "limit on |ẏ_r| [m/s]", 0.001, 1.0),
-    Param("virtual_mass_kg", 0.0, "virtual mass M of the admittance (0: pure damping) [kg]", 0.0, 100.0),
-    Param("wrench_timeout_s", 0.05, "hold the pose when the wrench is older than this [s]", 0.001, 5.0),
-    Param("planner_timeout_s", 0.5, "hold the pose when the planner's set points are older than this [s]", 0.01, 60.0),
+    Param("virtual_mass_kg", 0.0, "virtual mass M of the admittance (0: pure damping) [kg]",
+          0.0, 100.0),
+    Param("wrench_timeout_s", 0.05, "hold the pose when the wrench is older than this [s]",
+          0.001, 5.0),
+    Param("planner_timeout_s", 0.5,
+          "hold the pose when the planner's set points are older than this [s]", 0.01, 60.0),
     *MOUNT_PARAMS,
 ]
 
@@ -45,7 +52,8 @@ class AdmittanceControllerNode(ros.Node):
         super().__init__("admittance_controller", **kwargs)
         self.p = declare(self, PARAMS)
         self.geometry = TaskGeometry(mount_from(self.get_name(), self.p))
-        self.wrench = FilteredPlanarWrench(self.geometry, self.p["filter_gamma_per_s"], components=(1,))
+        self.wrench = FilteredPlanarWrench(self.geometry, self.p["filter_gamma_per_s"],
+                                           components=(1,))
         self.controller: AdmittanceController | None = None
         self.desired_pose = None
         self.desired_twist = None
@@ -113,7 +121,8 @@ class AdmittanceControllerNode(ros.Node):
             self.controller.params = AdmittanceParams.damping_control(
                 f_d, min(y_dot_d, -1e-6), y_min_m=self.p["min_clearance_m"],
                 v_max_m_per_s=self.p["max_speed_m_per_s"], mass_kg=self.p["virtual_mass_kg"])
-        out = self.controller.step(self.period_s, f_y, min(y_dot_d, 0.0), float(desired_t[0]), hold=hold)
+        out = self.controller.step(self.period_s, f_y, min(y_dot_d, 0.0), float(desired_t[0]),
+                                   hold=hold)
         target_t = np.array([out.x_r_m, out.y_r_m, desired_t[2]])
         if self.hold_reason is not None or self.diagnostics.level != OK:
             self.diagnostics.set_state(OK, "commanding")

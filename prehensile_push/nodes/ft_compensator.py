@@ -1,15 +1,19 @@
 """ft_compensator (1 kHz): bias and gravity compensation of the wrist F/T sensor.
 
-    in   /wrist_ft/wrench_raw  geometry_msgs/WrenchStamped  sensor frame, as the ATI Mini45 gives it
-         /arm/pose             geometry_msgs/PoseStamped    gripping point (the sensor's orientation)
-    out  /wrist_ft/wrench      geometry_msgs/WrenchStamped  external wrench on the tool, sensor frame,
-                                                            torque about the sensor origin
+    in   /wrist_ft/wrench_raw  geometry_msgs/WrenchStamped  sensor frame, as the ATI Mini45
+                                                            gives it
+         /arm/pose             geometry_msgs/PoseStamped    gripping point (the sensor's
+                                                            orientation)
+    out  /wrist_ft/wrench      geometry_msgs/WrenchStamped  external wrench on the tool, sensor
+                                                            frame, torque about the sensor origin
          /arm/pose_command     geometry_msgs/PoseStamped    only during a calibration
          /diagnostics          diagnostic_msgs/DiagnosticArray  state, output rate, rejects (1 Hz)
-    srv  ~/retare              std_srvs/Trigger   re-estimate the bias at the current pose, keeping the
-                                                  payload fit (before contact, as practitioners do)
-         ~/recalibrate         std_srvs/Trigger   run the start-up calibration again (turns the wrist;
-                                                  refused while a task is estimating or executing)
+    srv  ~/retare              std_srvs/Trigger   re-estimate the bias at the current pose,
+                                                  keeping the payload fit (before contact, as
+                                                  practitioners do)
+         ~/recalibrate         std_srvs/Trigger   run the start-up calibration again (turns the
+                                                  wrist; refused while a task is estimating or
+                                                  executing)
 
 Calibration (Kubus et al., as the thesis's setup ran before every experiment): with
 ``calibration: startup`` the node turns the wrist through a few static orientations about the
@@ -35,17 +39,26 @@ from prehensile_push.interfaces import TaskStatus
 from prehensile_push.ros.runner import run_node
 
 PARAMS = [
-    Param("calibration", "startup", "startup: fit at start over static poses; stored: use the values below", live=False),
+    Param("calibration", "startup",
+          "startup: fit at start over static poses; stored: use the values below", live=False),
     Param("retare_max_force_n", 3.0, "refuse a re-tare when the compensated force exceeds this "
           "(the tool is probably in contact) [N]", 0.0, 100.0),
-    Param("force_bias_n", [0.0, 0.0, 0.0], "stored calibration: force bias, sensor frame [N]", live=False),
-    Param("torque_bias_nm", [0.0, 0.0, 0.0], "stored calibration: torque bias, sensor frame [N·m]", live=False),
-    Param("payload_mass_kg", 0.0, "stored calibration: mass beyond the sensor [kg]", 0.0, 20.0, live=False),
-    Param("payload_com_m", [0.0, 0.0, 0.0], "stored calibration: centre of mass, sensor frame [m]", live=False),
-    Param("calibration_tilt_deg", 10.0, "start-up: tilt of the wrist per calibration pose [deg]", 5.0, 45.0, live=False),
-    Param("calibration_move_s", 0.6, "start-up: time to turn smoothly to each pose [s]", 0.05, 10.0, live=False),
-    Param("calibration_settle_s", 0.4, "start-up: wait after each move before averaging [s]", 0.0, 10.0, live=False),
-    Param("calibration_average_s", 0.3, "start-up: averaging window per pose [s]", 0.05, 10.0, live=False),
+    Param("force_bias_n", [0.0, 0.0, 0.0], "stored calibration: force bias, sensor frame [N]",
+          live=False),
+    Param("torque_bias_nm", [0.0, 0.0, 0.0],
+          "stored calibration: torque bias, sensor frame [N·m]", live=False),
+    Param("payload_mass_kg", 0.0, "stored calibration: mass beyond the sensor [kg]", 0.0, 20.0,
+          live=False),
+    Param("payload_com_m", [0.0, 0.0, 0.0],
+          "stored calibration: centre of mass, sensor frame [m]", live=False),
+    Param("calibration_tilt_deg", 10.0,
+          "start-up: tilt of the wrist per calibration pose [deg]", 5.0, 45.0, live=False),
+    Param("calibration_move_s", 0.6, "start-up: time to turn smoothly to each pose [s]",
+          0.05, 10.0, live=False),
+    Param("calibration_settle_s", 0.4, "start-up: wait after each move before averaging [s]",
+          0.0, 10.0, live=False),
+    Param("calibration_average_s", 0.3, "start-up: averaging window per pose [s]", 0.05, 10.0,
+          live=False),
     *MOUNT_PARAMS,
 ]
 
@@ -78,11 +91,13 @@ class FtCompensatorNode(ros.Node):
         self.mount = mount_from(self.get_name(), self.p)
         self.pub = self.create_publisher(ros.WrenchStamped, "wrist_ft/wrench", 10)
         self.pose_pub = self.create_publisher(ros.PoseStamped, "arm/pose_command", 10)
-        self.create_subscription(ros.WrenchStamped, "wrist_ft/wrench_raw", self.on_raw, ros.QoSProfile(
-            depth=50, reliability=ros.ReliabilityPolicy.BEST_EFFORT))  # sensor data, as the bridge offers it
+        self.create_subscription(ros.WrenchStamped, "wrist_ft/wrench_raw", self.on_raw,
+                                 ros.QoSProfile(  # sensor data, as the bridge offers it
+                                     depth=50, reliability=ros.ReliabilityPolicy.BEST_EFFORT))
         self.create_subscription(ros.PoseStamped, "arm/pose", self.on_pose, 10)
         self.task_phase: str | None = None
-        self.create_subscription(ros.String, "task/status", self.on_status, ros.qos_profile_latched)
+        self.create_subscription(ros.String, "task/status", self.on_status,
+                                 ros.qos_profile_latched)
         self.create_service(ros.Trigger, "~/retare", self.on_retare)
         self.create_service(ros.Trigger, "~/recalibrate", self.on_recalibrate)
         self.tare: list | None = None  # compensated samples being averaged for a re-tare
@@ -138,8 +153,10 @@ class FtCompensatorNode(ros.Node):
         t = torque + self.offset[3:]
         out = self.out
         out.header = message.header
-        out.wrench.force.x, out.wrench.force.y, out.wrench.force.z = float(f[0]), float(f[1]), float(f[2])
-        out.wrench.torque.x, out.wrench.torque.y, out.wrench.torque.z = float(t[0]), float(t[1]), float(t[2])
+        out.wrench.force.x, out.wrench.force.y, out.wrench.force.z = (
+            float(f[0]), float(f[1]), float(f[2]))
+        out.wrench.torque.x, out.wrench.torque.y, out.wrench.torque.z = (
+            float(t[0]), float(t[1]), float(t[2]))
         self.pub.publish(out)
         self.diagnostics.count("wrench out")
 
@@ -175,12 +192,15 @@ class FtCompensatorNode(ros.Node):
                 f"retare_max_force_n = {self.p['retare_max_force_n']:g} N): in contact?")
             return
         c = self.calibration
-        self.calibration = FTCalibration(c.force_bias_n + residual[:3], c.torque_bias_nm + residual[3:],
+        self.calibration = FTCalibration(c.force_bias_n + residual[:3],
+                                         c.torque_bias_nm + residual[3:],
                                          c.mass_kg, c.com_m, c.gravity_w)
         self.offset = None
-        self.get_logger().info(f"re-tared: bias changed by {np.round(residual[:3], 4).tolist()} N, "
-                               f"{np.round(residual[3:], 5).tolist()} N·m")
-        self.diagnostics.values["last re-tare change [N]"] = round(float(np.linalg.norm(residual[:3])), 4)
+        self.get_logger().info(
+            f"re-tared: bias changed by {np.round(residual[:3], 4).tolist()} N, "
+            f"{np.round(residual[3:], 5).tolist()} N·m")
+        self.diagnostics.values["last re-tare change [N]"] = round(
+            float(np.linalg.norm(residual[:3])), 4)
 
     def on_recalibrate(self, _request, response):
         if self.task_phase in ("estimating", "executing"):
@@ -195,10 +215,11 @@ class FtCompensatorNode(ros.Node):
             self.samples, self.readings = [], []
             self.calibration_timer = self.create_timer(0.01, self.calibration_step)
             self.diagnostics.set_state(WARN, "calibrating")
-            response.success, response.message = True, "calibrating (the wrist turns for a few seconds)"
+            response.success, response.message = (
+                True, "calibrating (the wrist turns for a few seconds)")
         return response
 
-    # -- start-up calibration (100 Hz until done) --------------------------------------------------
+    # -- start-up calibration (100 Hz until done) -------------------------------------------------
     def calibration_step(self) -> None:
         if self.start_pose is None:
             return
@@ -237,14 +258,15 @@ class FtCompensatorNode(ros.Node):
         axis = _POSE_AXES[index]
         if axis is None:
             return quat
-        return quat_multiply(quat, quat_from_axis_angle(np.array(axis), math.radians(self.p["calibration_tilt_deg"])))
+        return quat_multiply(quat, quat_from_axis_angle(
+            np.array(axis), math.radians(self.p["calibration_tilt_deg"])))
 
     def finish_calibration(self) -> None:
         self.destroy_timer(self.calibration_timer)
         if len(self.readings) < 3:
             self.get_logger().error(
-                f"calibration got {len(self.readings)} of 3 poses (no raw wrench on /wrist_ft/wrench_raw?); "
-                "restarting it")
+                f"calibration got {len(self.readings)} of 3 poses (no raw wrench on "
+                "/wrist_ft/wrench_raw?); restarting it")
             self.pose_index, self.pose_started_ns, self.readings = 0, None, []
             self.calibration_timer = self.create_timer(0.01, self.calibration_step)
             return
@@ -254,16 +276,18 @@ class FtCompensatorNode(ros.Node):
         try:
             self.calibration = calibrate(forces, torques, rotations)
         except ValueError as exc:
-            self.get_logger().error(f"calibration failed ({exc}); publishing raw minus first reading")
-            self.calibration = FTCalibration(forces[0], torques[0], 0.0, np.zeros(3), STANDARD_GRAVITY_W)
+            self.get_logger().error(
+                f"calibration failed ({exc}); publishing raw minus first reading")
+            self.calibration = FTCalibration(forces[0], torques[0], 0.0, np.zeros(3),
+                                             STANDARD_GRAVITY_W)
             return
         c = self.calibration
         self.offset = None
         self.diagnostics.set_state(OK, f"compensating (calibrated: {c.mass_kg:.3f} kg payload)")
         self.get_logger().info(
             "calibrated over {} poses: mass {:.3f} kg, com {} m, residual {:.3f} N / {:.4f} N·m; "
-            "to reuse: calibration: stored, force_bias_n: {}, torque_bias_nm: {}, payload_mass_kg: {:.5f}, "
-            "payload_com_m: {}".format(
+            "to reuse: calibration: stored, force_bias_n: {}, torque_bias_nm: {}, "
+            "payload_mass_kg: {:.5f}, payload_com_m: {}".format(
                 len(forces), c.mass_kg, np.round(c.com_m, 4).tolist(), c.rms_force_residual_n,
                 c.rms_torque_residual_nm, np.round(c.force_bias_n, 5).tolist(),
                 np.round(c.torque_bias_nm, 6).tolist(), c.mass_kg, np.round(c.com_m, 5).tolist()))

@@ -1,19 +1,23 @@
 """grasp_controller (50 Hz): PI on the gripping force, braking the slip (thesis 4.13–4.23).
 
     in   /wrist_ft/wrench          geometry_msgs/WrenchStamped  compensated, sensor frame (1 kHz)
-         /arm/pose, /surface/pose  geometry_msgs/PoseStamped    to express the wrench in the task frame
-         /object/state             geometry_msgs/PoseWithCovarianceStamped  the estimate (l̂, θ̂)
+         /arm/pose, /surface/pose  geometry_msgs/PoseStamped    to express the wrench in the
+                                                                task frame
+         /object/state             geometry_msgs/PoseWithCovarianceStamped
+                                                                the estimate (l̂, θ̂)
          /task/status              std_msgs/String (JSON)       running primitive and its goal
-         /planner/twist_desired, /planner/wrench_desired        ẏ_d [m/s], f_d,y [N] of the primitive
+         /planner/twist_desired, /planner/wrench_desired        ẏ_d [m/s], f_d,y [N] of the
+                                                                primitive
     out  /gripper/force_command    std_msgs/Float64             grip force N [N]
-         /grasp/reference_force    geometry_msgs/WrenchStamped  force.y = f_r,y, force.x = filtered f_y,
-                                                                torque.z = N (task frame, for plots)
+         /grasp/reference_force    geometry_msgs/WrenchStamped  force.y = f_r,y, force.x =
+                                                                filtered f_y, torque.z = N
+                                                                (task frame, for plots)
 
 While a primitive runs, the core's GraspController tracks the reference reaction f_r,y of the
 exponential height trajectory (β) with its gains from Table 5.1 (per primitive, overridable as
-parameters ``<primitive>.k_p`` ...). Otherwise — before the task, while estimating, without a
-fresh estimate (> ``estimate_timeout_s``) or wrench, or if the planner is silent — it holds N_max:
-the rigid grasp. When the task is done it keeps the grip it has. The command never leaves
+parameters ``<primitive>.k_p`` ...). Otherwise — before the task, while estimating, without a fresh
+estimate (> ``estimate_timeout_s``) or wrench, or if the planner is silent — it holds N_max: the
+rigid grasp. When the task is done it keeps the grip it has. The command never leaves
 [N_min, N_max] and the gripper is never told to open.
 """
 import math
@@ -39,21 +43,30 @@ def _gain_params() -> list[Param]:
         d = default_params(primitive)
         key = primitive.param_key
         specs += [
-            Param(f"{key}.k_p", d.k_p_n_per_n, f"{primitive.value}: proportional gain K_p [N/N]", 0.0, 1e4),
-            Param(f"{key}.k_i", d.k_i_per_s, f"{primitive.value}: integral gain K_i [1/s]", 0.0, 1e5),
-            Param(f"{key}.n_min_n", d.n_min_n, f"{primitive.value}: minimum grip N_min [N]", 0.0, 200.0),
-            Param(f"{key}.n_max_n", d.n_max_n, f"{primitive.value}: maximum and initial grip N_max [N]", 1.0, 200.0),
-            Param(f"{key}.beta_per_s", d.beta_per_s, f"{primitive.value}: height-trajectory decay β [1/s]", 0.01, 20.0),
+            Param(f"{key}.k_p", d.k_p_n_per_n,
+                  f"{primitive.value}: proportional gain K_p [N/N]", 0.0, 1e4),
+            Param(f"{key}.k_i", d.k_i_per_s, f"{primitive.value}: integral gain K_i [1/s]",
+                  0.0, 1e5),
+            Param(f"{key}.n_min_n", d.n_min_n, f"{primitive.value}: minimum grip N_min [N]",
+                  0.0, 200.0),
+            Param(f"{key}.n_max_n", d.n_max_n,
+                  f"{primitive.value}: maximum and initial grip N_max [N]", 1.0, 200.0),
+            Param(f"{key}.beta_per_s", d.beta_per_s,
+                  f"{primitive.value}: height-trajectory decay β [1/s]", 0.01, 20.0),
         ]
     return specs
 
 
 PARAMS = [
     Param("rate_hz", 50.0, "control rate [Hz]", 1.0, 1000.0, live=False),
-    Param("filter_gamma_per_s", 3.0, "low-pass bandwidth γ of the normal force (thesis 5.1) [1/s]", 0.1, 500.0, live=False),
-    Param("estimate_timeout_s", 0.1, "hold N_max when the estimate is older than this [s]", 0.01, 10.0),
-    Param("wrench_timeout_s", 0.05, "hold N_max when the wrench is older than this [s]", 0.001, 5.0),
-    Param("planner_timeout_s", 0.5, "hold N_max when the planner's set points are older than this [s]", 0.05, 60.0),
+    Param("filter_gamma_per_s", 3.0,
+          "low-pass bandwidth γ of the normal force (thesis 5.1) [1/s]", 0.1, 500.0, live=False),
+    Param("estimate_timeout_s", 0.1, "hold N_max when the estimate is older than this [s]",
+          0.01, 10.0),
+    Param("wrench_timeout_s", 0.05, "hold N_max when the wrench is older than this [s]",
+          0.001, 5.0),
+    Param("planner_timeout_s", 0.5,
+          "hold N_max when the planner's set points are older than this [s]", 0.05, 60.0),
     *MOUNT_PARAMS,
     *_gain_params(),
 ]
@@ -76,7 +89,8 @@ class GraspControllerNode(ros.Node):
         if reason:
             raise ros.ParameterError(f"node 'grasp_controller', {reason}")
         self.geometry = TaskGeometry(mount_from(self.get_name(), self.p))
-        self.wrench = FilteredPlanarWrench(self.geometry, self.p["filter_gamma_per_s"], components=(1,))
+        self.wrench = FilteredPlanarWrench(self.geometry, self.p["filter_gamma_per_s"],
+                                           components=(1,))
         self.estimate = None
         self.estimate_ns: int | None = None
         self.status = TaskStatus()
@@ -93,10 +107,13 @@ class GraspControllerNode(ros.Node):
         self.create_subscription(ros.PoseStamped, "arm/pose", self.geometry.on_arm_pose, 10)
         self.create_subscription(ros.PoseStamped, "surface/pose", self.geometry.on_surface,
                                  ros.qos_profile_latched)
-        self.create_subscription(ros.PoseWithCovarianceStamped, "object/state", self.on_estimate, 10)
-        self.create_subscription(ros.String, "task/status", self.on_status, ros.qos_profile_latched)
+        self.create_subscription(ros.PoseWithCovarianceStamped, "object/state", self.on_estimate,
+                                 10)
+        self.create_subscription(ros.String, "task/status", self.on_status,
+                                 ros.qos_profile_latched)
         self.create_subscription(ros.TwistStamped, "planner/twist_desired", self.on_twist, 10)
-        self.create_subscription(ros.WrenchStamped, "planner/wrench_desired", self.on_wrench_desired, 10)
+        self.create_subscription(ros.WrenchStamped, "planner/wrench_desired",
+                                 self.on_wrench_desired, 10)
         self.create_timer(self.period_s, self.step)
         self.diagnostics = NodeDiagnostics(self, {"step": self.p["rate_hz"]})
 
@@ -149,7 +166,8 @@ class GraspControllerNode(ros.Node):
                              k_p_n_per_n=self.p[f"{k}.k_p"], k_i_per_s=self.p[f"{k}.k_i"],
                              n_min_n=self.p[f"{k}.n_min_n"], n_max_n=self.p[f"{k}.n_max_n"],
                              beta_per_s=self.p[f"{k}.beta_per_s"],
-                             n_0_n=min(max(self.grip_n, self.p[f"{k}.n_min_n"]), self.p[f"{k}.n_max_n"]))
+                             n_0_n=min(max(self.grip_n, self.p[f"{k}.n_min_n"]),
+                                       self.p[f"{k}.n_max_n"]))
             self.controller, self.controller_key = GraspController(params), key
         return self.controller
 
@@ -165,7 +183,8 @@ class GraspControllerNode(ros.Node):
         self.diagnostics.count("step")
         now = self.get_clock().now().nanoseconds
         primitive = self._primitive()
-        n_max = self._limits(primitive)[1] if primitive else float(default_params(Primitive.P1).n_max_n)
+        n_max = (self._limits(primitive)[1] if primitive
+                 else float(default_params(Primitive.P1).n_max_n))
         phase = self.status.phase
         f_y = None if self.wrench.value is None else float(self.wrench.value[0])
         fresh = lambda t, limit: t is not None and (now - t) * 1e-9 <= limit  # noqa: E731
@@ -176,7 +195,8 @@ class GraspControllerNode(ros.Node):
             and fresh(self.planner_ns, self.p["planner_timeout_s"])
             and fresh(self.estimate_ns, self.p["estimate_timeout_s"])
             and self.wrench.age_s(now) <= self.p["wrench_timeout_s"]
-            and self.f_d is not None and self.f_d > 0 and self.y_dot_d is not None and self.y_dot_d < 0
+            and self.f_d is not None and self.f_d > 0
+            and self.y_dot_d is not None and self.y_dot_d < 0
             and f_y is not None)
         if not runnable:
             self.controller = None

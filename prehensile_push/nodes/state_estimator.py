@@ -37,16 +37,24 @@ from prehensile_push.ros.runner import run_node
 _DEFAULTS = EstimatorParams()
 PARAMS = [
     Param("rate_hz", 100.0, "filter rate [Hz]", 1.0, 1000.0, live=False),
-    Param("filter_gamma_per_s", 30.0, "wrench low-pass bandwidth γ [1/s] (thesis 5.1: 3, which lags a pivoting rod by degrees)", 0.1, 500.0, live=False),
-    Param("measurement_variance_m2", _DEFAULTS.w_m2, "w: variance of z = r_x at the reference force [m²]", 1e-12, 1.0, live=False),
-    Param("process_noise_static_m2_per_s", _DEFAULTS.q_static_m2_per_s, "q with the static model [m²/s]", 0.0, 1.0, live=False),
-    Param("process_noise_kinematic_m2_per_s", _DEFAULTS.q_kinematic_m2_per_s, "q with the sliding/pivoting models [m²/s]", 0.0, 1.0, live=False),
+    Param("filter_gamma_per_s", 30.0,
+          "wrench low-pass bandwidth γ [1/s] (thesis 5.1: 3, which lags a pivoting rod by "
+          "degrees)", 0.1, 500.0, live=False),
+    Param("measurement_variance_m2", _DEFAULTS.w_m2,
+          "w: variance of z = r_x at the reference force [m²]", 1e-12, 1.0, live=False),
+    Param("process_noise_static_m2_per_s", _DEFAULTS.q_static_m2_per_s,
+          "q with the static model [m²/s]", 0.0, 1.0, live=False),
+    Param("process_noise_kinematic_m2_per_s", _DEFAULTS.q_kinematic_m2_per_s,
+          "q with the sliding/pivoting models [m²/s]", 0.0, 1.0, live=False),
     Param("initial_variance_m2", _DEFAULTS.sigma0_m2, "σ₀ [m²]", 1e-12, 10.0, live=False),
     Param("initial_r_x_m", 0.0, "initial guess r̂_x₀ [m]", -1.0, 1.0, live=False),
-    Param("initial_r_x_random_m", 0.0, "if > 0: r̂_x₀ drawn uniformly in ±this (thesis: ±0.16 m) [m]", 0.0, 1.0, live=False),
+    Param("initial_r_x_random_m", 0.0,
+          "if > 0: r̂_x₀ drawn uniformly in ±this (thesis: ±0.16 m) [m]", 0.0, 1.0, live=False),
     Param("seed", 0, "seed of the random initial guess", 0, 2**31 - 1, live=False),
-    Param("contact_threshold_n", _DEFAULTS.contact_threshold_n, "no update below this normal force [N]", 0.001, 100.0, live=False),
-    Param("wrench_timeout_s", 0.05, "skip updates when the wrench is older than this [s]", 0.001, 5.0),
+    Param("contact_threshold_n", _DEFAULTS.contact_threshold_n,
+          "no update below this normal force [N]", 0.001, 100.0, live=False),
+    Param("wrench_timeout_s", 0.05, "skip updates when the wrench is older than this [s]",
+          0.001, 5.0),
     *MOUNT_PARAMS,
 ]
 
@@ -76,7 +84,8 @@ class StateEstimatorNode(ros.Node):
         self.create_subscription(ros.PoseStamped, "arm/pose", self.geometry.on_arm_pose, 10)
         self.create_subscription(ros.PoseStamped, "surface/pose", self.geometry.on_surface,
                                  ros.qos_profile_latched)
-        self.create_subscription(ros.String, "task/status", self.on_status, ros.qos_profile_latched)
+        self.create_subscription(ros.String, "task/status", self.on_status,
+                                 ros.qos_profile_latched)
         self.create_timer(self.period_s, self.step)
         self.diagnostics = NodeDiagnostics(self, {"step": self.p["rate_hz"]})
 
@@ -107,8 +116,10 @@ class StateEstimatorNode(ros.Node):
             return
         wrench = self.wrench.value
         stale = self.wrench.age_s(now) > self.p["wrench_timeout_s"]
-        f_x, f_y, tau = (math.nan, math.nan, math.nan) if wrench is None or stale else map(float, wrench)
-        self.diagnostics.set_state(WARN if stale else OK, "predicting only: wrench stale or missing"
+        f_x, f_y, tau = ((math.nan, math.nan, math.nan) if wrench is None or stale
+                         else map(float, wrench))
+        self.diagnostics.set_state(WARN if stale else OK,
+                                   "predicting only: wrench stale or missing"
                                    if stale else f"estimating ({self.model.value} model)")
         estimate = self.estimator.update(self.period_s, float(gripper[0]), float(gripper[1]),
                                          f_x, f_y, tau, self.model)

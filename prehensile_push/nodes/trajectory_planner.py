@@ -4,12 +4,13 @@
          /arm/pose, /surface/pose geometry_msgs/PoseStamped
          /object/contact_wrench   geometry_msgs/WrenchStamped  (f_x, f_y) [N] for the μ_s fit
          /task/goal               geometry_msgs/PoseStamped (grasp_task convention, latched):
-                                  l_d = |position| (NaN position: l free), θ_d = rotation about ẑ
-                                  (NaN quaternion: θ free)
+                                  l_d = |position| (NaN position: l free), θ_d = rotation about
+                                  ẑ (NaN quaternion: θ free)
     out  /planner/pose_desired    geometry_msgs/PoseStamped   world: x_d moves along x̂ for P2
          /planner/twist_desired   geometry_msgs/TwistStamped  task frame: (ẋ_d, ẏ_d) [m/s]
          /planner/wrench_desired  geometry_msgs/WrenchStamped task frame: force.y = f_d,y [N]
-         /task/status             std_msgs/String, latched: JSON {phase, primitive, step, goal, reason, ...}
+         /task/status             std_msgs/String, latched: JSON {phase, primitive, step, goal,
+                                  reason, ...}
          /surface/mu_estimate     std_msgs/Float64  μ_s fitted from the tip's slides (NaN until it
                                   has slid; 1 Hz), the value planned with (core OnlineFriction)
 
@@ -37,13 +38,23 @@ from prehensile_push.ros.runner import run_node
 
 PARAMS = [
     Param("rate_hz", 100.0, "planner rate [Hz]", 1.0, 1000.0, live=False),
-    Param("primitive", "auto", "S | P1 | P2 | P1+2 | auto (planned from the goal) | none (estimate, then hold)", live=False),
-    Param("goal_l_m", math.nan, "goal l_d [m] if no /task/goal is published (NaN: free / wait for the topic)", live=False),
-    Param("goal_theta_deg", math.nan, "goal θ_d [deg] if no /task/goal is published (NaN: free / wait for the topic)", live=False),
-    Param("estimation_primitive", "P1", "whose f_d,y, ẏ_d are used while estimating when primitive is auto/none", live=False),
-    Param("sigma_threshold_m2", 5e-6, "estimation has converged when σ of r̂_x is below this [m²]", 1e-12, 1.0),
-    Param("min_estimation_s", 2.0, "estimate at least this long in contact before moving [s]", 0.0, 60.0),
-    Param("min_clearance_m", 0.02, "stop (failed) when the gripping point comes this close to the surface [m]", 0.0, 0.5),
+    Param("primitive", "auto",
+          "S | P1 | P2 | P1+2 | auto (planned from the goal) | none (estimate, then hold)",
+          live=False),
+    Param("goal_l_m", math.nan,
+          "goal l_d [m] if no /task/goal is published (NaN: free / wait for the topic)",
+          live=False),
+    Param("goal_theta_deg", math.nan,
+          "goal θ_d [deg] if no /task/goal is published (NaN: free / wait for the topic)",
+          live=False),
+    Param("estimation_primitive", "P1",
+          "whose f_d,y, ẏ_d are used while estimating when primitive is auto/none", live=False),
+    Param("sigma_threshold_m2", 5e-6,
+          "estimation has converged when σ of r̂_x is below this [m²]", 1e-12, 1.0),
+    Param("min_estimation_s", 2.0,
+          "estimate at least this long in contact before moving [s]", 0.0, 60.0),
+    Param("min_clearance_m", 0.02,
+          "stop (failed) when the gripping point comes this close to the surface [m]", 0.0, 0.5),
     Param("retare_before_contact", True, "ask ft_compensator to re-tare (~/retare) before the "
           "task touches the surface, as practitioners do (the thesis blames F/T bias and drift "
           "for its estimation errors, 6.1)", live=False),
@@ -57,11 +68,16 @@ PARAMS = [
     Param("surface_mu_prior", 0.21, "surface friction μ_s assumed until the tip has slid "
           "(then fitted online, thesis 5.3.3; 0.21: the thesis's table) [-]", 0.0, 2.0),
     Param("tolerance_l_m", 0.002, "goal reached when |l̂ − l_d| is below this [m]", 1e-5, 0.1),
-    Param("tolerance_theta_deg", 1.0, "goal reached when |θ̂ − θ_d| is below this [deg]", 0.01, 30.0),
-    Param("stop_tolerance_l_m", 0.0005, "stop S when |l̂ − l_d| is below this [m] (tighter than the goal's tolerance: the estimate has noise)", 1e-6, 0.1),
-    Param("stop_tolerance_theta_deg", 0.3, "stop a pivot when |θ̂ − θ_d| is below this [deg]", 0.01, 30.0),
-    Param("settle_s", 1.0, "also stop when within the goal's tolerance and the variable has not moved for this long [s]", 0.1, 60.0),
-    Param("stall_timeout_s", 8.0, "failed when the primitive's variable has not moved for this long [s]", 0.5, 600.0),
+    Param("tolerance_theta_deg", 1.0, "goal reached when |θ̂ − θ_d| is below this [deg]",
+          0.01, 30.0),
+    Param("stop_tolerance_l_m", 0.0005, "stop S when |l̂ − l_d| is below this [m] (tighter "
+          "than the goal's tolerance: the estimate has noise)", 1e-6, 0.1),
+    Param("stop_tolerance_theta_deg", 0.3, "stop a pivot when |θ̂ − θ_d| is below this [deg]",
+          0.01, 30.0),
+    Param("settle_s", 1.0, "also stop when within the goal's tolerance and the variable has not "
+          "moved for this long [s]", 0.1, 60.0),
+    Param("stall_timeout_s", 8.0,
+          "failed when the primitive's variable has not moved for this long [s]", 0.5, 600.0),
     Param("timeout_s", 120.0, "failed when the task takes longer than this [s]", 1.0, 3600.0),
     Param("estimate_timeout_s", 0.2, "hold when the estimate is older than this [s]", 0.01, 10.0),
 ]
@@ -72,7 +88,8 @@ class TrajectoryPlannerNode(ros.Node):
         super().__init__("trajectory_planner", **kwargs)
         self.p = declare(self, PARAMS)
         for key in ("primitive", "estimation_primitive"):
-            if self.p[key] not in PRIMITIVE_CHOICES or (key == "estimation_primitive" and self.p[key] in ("auto", "none")):
+            if self.p[key] not in PRIMITIVE_CHOICES or (key == "estimation_primitive"
+                                                        and self.p[key] in ("auto", "none")):
                 raise ros.ParameterError(f"node 'trajectory_planner', parameter '{key}': "
                                          f"{self.p[key]!r} is not one of {PRIMITIVE_CHOICES}")
         self.geometry = TaskGeometry()
@@ -81,7 +98,8 @@ class TrajectoryPlannerNode(ros.Node):
         goal = None
         if math.isfinite(self.p["goal_l_m"]) or math.isfinite(self.p["goal_theta_deg"]):
             goal = (self.p["goal_l_m"] if math.isfinite(self.p["goal_l_m"]) else None,
-                    math.radians(self.p["goal_theta_deg"]) if math.isfinite(self.p["goal_theta_deg"]) else None)
+                    math.radians(self.p["goal_theta_deg"])
+                    if math.isfinite(self.p["goal_theta_deg"]) else None)
         self.task = TaskPlan(goal)
         self.friction = OnlineFriction(self.p["surface_mu_prior"])
         # re-tare before contact: None (not asked yet), a (future, asked at [ns]) pair, or True
@@ -97,11 +115,13 @@ class TrajectoryPlannerNode(ros.Node):
         self.wrench_pub = self.create_publisher(ros.WrenchStamped, "planner/wrench_desired", 10)
         self.diagnostics = NodeDiagnostics(self, {"step": self.p["rate_hz"]})
         self.status_pub = self.create_publisher(ros.String, "task/status", ros.qos_profile_latched)
-        self.create_subscription(ros.PoseWithCovarianceStamped, "object/state", self.on_estimate, 10)
+        self.create_subscription(ros.PoseWithCovarianceStamped, "object/state", self.on_estimate,
+                                 10)
         self.create_subscription(ros.PoseStamped, "arm/pose", self.geometry.on_arm_pose, 10)
         self.create_subscription(ros.PoseStamped, "surface/pose", self.geometry.on_surface,
                                  ros.qos_profile_latched)
-        self.create_subscription(ros.PoseStamped, "task/goal", self.on_goal, ros.qos_profile_latched)
+        self.create_subscription(ros.PoseStamped, "task/goal", self.on_goal,
+                                 ros.qos_profile_latched)
         self.create_subscription(ros.WrenchStamped, "object/contact_wrench",
                                  lambda m: setattr(self, "contact_wrench", m), 10)
         self.mu_pub = self.create_publisher(ros.Float64, "surface/mu_estimate", 10)
@@ -120,7 +140,8 @@ class TrajectoryPlannerNode(ros.Node):
             primitive=p["primitive"], estimation_primitive=p["estimation_primitive"],
             sigma_threshold_m2=p["sigma_threshold_m2"], min_estimation_s=p["min_estimation_s"],
             min_clearance_m=p["min_clearance_m"], surface_mu=self.friction.mu_for_planning,
-            tolerance_l_m=p["tolerance_l_m"], tolerance_theta_rad=math.radians(p["tolerance_theta_deg"]),
+            tolerance_l_m=p["tolerance_l_m"],
+            tolerance_theta_rad=math.radians(p["tolerance_theta_deg"]),
             stop_tolerance_l_m=p["stop_tolerance_l_m"],
             stop_tolerance_theta_rad=math.radians(p["stop_tolerance_theta_deg"]),
             settle_s=p["settle_s"], stall_timeout_s=p["stall_timeout_s"], timeout_s=p["timeout_s"],
@@ -135,8 +156,9 @@ class TrajectoryPlannerNode(ros.Node):
     def on_goal(self, message) -> None:
         goal = decode_goal(message)
         if self.task.set_goal(goal):
-            self.get_logger().info(f"goal: l_d = {goal[0]}, θ_d = "
-                                   f"{None if goal[1] is None else round(math.degrees(goal[1]), 2)}°")
+            self.get_logger().info(
+                f"goal: l_d = {goal[0]}, θ_d = "
+                f"{None if goal[1] is None else round(math.degrees(goal[1]), 2)}°")
         else:
             self.get_logger().warning("a goal arrived while a task runs: ignored")
 
@@ -237,7 +259,8 @@ class TrajectoryPlannerNode(ros.Node):
         self.diagnostics.count("step")
         now = self.get_clock().now().nanoseconds
         state = self._state()
-        fresh = self.estimate_ns is not None and (now - self.estimate_ns) * 1e-9 <= self.p["estimate_timeout_s"]
+        fresh = (self.estimate_ns is not None
+                 and (now - self.estimate_ns) * 1e-9 <= self.p["estimate_timeout_s"])
         if not self.geometry.ready:
             return
         if self.x_d is None:
@@ -245,8 +268,9 @@ class TrajectoryPlannerNode(ros.Node):
             self.x_d, self.z_d = float(gripper_t[0]), float(gripper_t[2])
             self.orientation = matrix_to_quat(self.geometry.gripper_rotation_w)
         self._feed_friction(fresh)
-        if self.tare is not True and (self.task.goal is not None or self.p["primitive"] == "none") \
-                and not self._tared(now):
+        if (self.tare is not True
+                and (self.task.goal is not None or self.p["primitive"] == "none")
+                and not self._tared(now)):
             self._publish_set_points(0.0, 0.0, 0.0)
             return self._publish_status(waiting_for="re-tare of the F/T sensor")
         params = self._plan_params()
