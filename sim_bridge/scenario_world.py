@@ -11,6 +11,7 @@ from .config import (
 )
 from .task_frame import task_axes
 
+
 def world_config(scenario: Scenario, ati: AtiConfig | None = None) -> WorldConfig:
     """Build the simulator's world for a scenario.
 

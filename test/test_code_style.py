@@ -25,7 +25,6 @@ FLAKE8_DEBT = {
     "sim_bridge/config.py",
     "sim_bridge/gripper.py",
     "sim_bridge/node.py",
-    "sim_bridge/scenario_world.py",
     "sim_bridge/sensors.py",
     "sim_bridge/urdf/generate.py",
     "sim_bridge/world.py",
