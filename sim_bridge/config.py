@@ -1,17 +1,18 @@
 """Configuration of the simulated world: dataclasses with SI units and documented defaults.
 
-Friction assignment (MEASURED.md, "PyBullet friction is combined per contact"): Bullet combines each
-contact's coefficients from both bodies — lateral μ = μ_A·μ_B, spinning = s_A·μ_B + s_B·μ_A. So the rod
-carries lateral friction 1 and spinning/rolling friction 0; the table carries μ_s; each fingertip carries
-μ_g (lateral) and the torsional coefficient (spinning). Every pair then gets exactly the value meant
-for it: tip–rod lateral μ_g, tip–rod spinning = tip's value, rod–table lateral μ_s, rod–table spinning 0.
+Friction assignment (MEASURED.md, "PyBullet friction is combined per contact"): Bullet combines
+each contact's coefficients from both bodies — lateral μ = μ_A·μ_B, spinning = s_A·μ_B + s_B·μ_A.
+So the rod carries lateral friction 1 and spinning/rolling friction 0; the table carries μ_s; each
+fingertip carries μ_g (lateral) and the torsional coefficient (spinning). Every pair then gets
+exactly the value meant for it: tip–rod lateral μ_g, tip–rod spinning = tip's value, rod–table
+lateral μ_s, rod–table spinning 0.
 
-Material presets describe the *fingertip–rod* pair (that is what differs between the thesis's wood and
-PLA rods, section 5.4.2) plus the rod's density.
+Material presets describe the *fingertip–rod* pair (that is what differs between the thesis's wood
+and PLA rods, section 5.4.2) plus the rod's density.
 
-Torsional friction law (METHOD.md, contact mechanics): the grasp as a whole resists a torque about the
-grasp axis up to τ_max = μ_t·N^(1+γ) (N the grip force; γ = 0 is Coulomb, γ ∈ (0, 1/3] the soft-finger
-law). ``torsion_coeff`` is that grasp-level μ_t (units m·N^-γ; plain metres for γ = 0).
+Torsional friction law (METHOD.md, contact mechanics): the grasp as a whole resists a torque about
+the grasp axis up to τ_max = μ_t·N^(1+γ) (N the grip force; γ = 0 is Coulomb, γ ∈ (0, 1/3] the
+soft-finger law). ``torsion_coeff`` is that grasp-level μ_t (units m·N^-γ; plain metres for γ = 0).
 μ_t is a prediction, not a fit (issue 9): it comes from the fingertips' own contact model
 (FingertipConfig: a hemispherical dome of radius R with f = k·Δx², seed 003) and the torsional
 friction of a Hertzian contact patch, τ_max = (3π/16)·μ_g·a·N per tip (Howe & Cutkosky's soft
@@ -44,26 +45,31 @@ class Material:
 
 @dataclass
 class RodConfig:
-    """A thin rod with a rounded (hemispherical) lower tip: the rounded tip removes the corner-contact bias
-    between the contact vector r and the rod axis (MEASURED.md).
+    """A thin rod with a rounded (hemispherical) lower tip.
+
+    The rounded tip removes the corner-contact bias between the contact vector r and the rod axis
+    (MEASURED.md).
 
     ``section`` is its cross-section where the fingertips hold it:
-    - "square": a 2r × 2r square bar (length L − 2r, centred) with flat faces towards the fingertips and a
-      sphere of radius r at its lower end (a fixed link: the table contact; tip to tip still L). A sphere tip
-      on a flat face pushes along the face normal wherever it touches it, so the pinch is neutral to a
-      sideways shift of the rod. Used for the sliding primitive (scenario_world.py). OPEN (measured, not yet good enough to be the default): at the
-      pivoting primitives' 0.75 N the rod–table wrench is noisier than the capsule's (per-sample f_x std
-      0.06–0.08 N at θ = −40° and 0° against 0.004 N; Bullet reports two contact points for the one sphere),
-      so test_low_force_push's 1 mm bound on z fails at those angles (1.1–1.25 mm), and a 20° wrist turn across
-      the grasp axis leaves it 3.2° out of the grasp plane (capsule: < 1.5°).
-    - "round": a capsule (cylinder with hemispherical ends). Pinched between two spherical tips it is
-      *unstable* sideways while it slides in the grasp (squeeze-out, rod.py): each tip pushes along the
-      line of centres, so a sideways offset δ of the rod gives a force 2N·δ/(R_tip + r) that pushes it further
-      out, and while the rod slips along its axis, Coulomb friction resists a sideways motion only with the
-      slip's sideways share, not with a stiffness — the offset grows by e every ≈ μ_g·(R_tip + r) of slide
-      (Coulomb estimate 12 mm for wood; 6–8 mm measured, 3.5 mm for PLA). Sliding S drops the rod after a
-      few centimetres (test_sliding.py). The default, for the pivoting primitives (calibrated with it).
+    - "square": a 2r × 2r square bar (length L − 2r, centred) with flat faces towards the
+      fingertips and a sphere of radius r at its lower end (a fixed link: the table contact; tip to
+      tip still L). A sphere tip on a flat face pushes along the face normal wherever it touches
+      it, so the pinch is neutral to a sideways shift of the rod. Used for the sliding primitive
+      (scenario_world.py). OPEN (measured, not yet good enough to be the default): at the pivoting
+      primitives' 0.75 N the rod–table wrench is noisier than the capsule's (per-sample f_x std
+      0.06–0.08 N at θ = −40° and 0° against 0.004 N; Bullet reports two contact points for the one
+      sphere), so test_low_force_push's 1 mm bound on z fails at those angles (1.1–1.25 mm), and a
+      20° wrist turn across the grasp axis leaves it 3.2° out of the grasp plane (capsule: < 1.5°).
+    - "round": a capsule (cylinder with hemispherical ends). Pinched between two spherical tips it
+      is *unstable* sideways while it slides in the grasp (squeeze-out, rod.py): each tip pushes
+      along the line of centres, so a sideways offset δ of the rod gives a force 2N·δ/(R_tip + r)
+      that pushes it further out, and while the rod slips along its axis, Coulomb friction resists
+      a sideways motion only with the slip's sideways share, not with a stiffness — the offset
+      grows by e every ≈ μ_g·(R_tip + r) of slide (Coulomb estimate 12 mm for wood; 6–8 mm
+      measured, 3.5 mm for PLA). Sliding S drops the rod after a few centimetres (test_sliding.py).
+      The default, for the pivoting primitives (calibrated with it).
     """
+
     length_m: float = 0.22  # overall, tip to tip
     radius_m: float = 0.005  # half-width of the section (square) / radius (round): 1 cm across
     section: str = "round"  # "round" (capsule) or "square" (the sliding scenarios)
@@ -74,11 +80,12 @@ class RodConfig:
 class TableConfig:
     mu_s: float = 0.21  # rod–table friction (thesis fig. 5.11)
     collision: str = "box"  # "box" or "plane" (an infinite plane at the table top)
-    friction_anchor: bool = True  # Bullet frictionAnchor on the rod–table contacts (tip sticks; P2 works)
-    # Soft rod–table contact: rigid contact chatters (0 / 2f every other step) between the
-    # stiff arm servo and the table; 5000 N/m with 50 N·s/m is smooth (measured; 3000/30 too, 10000/100
-    # and 5000/150 chatter). The rod sinks f/k: 0.15 mm at 0.75 N, 0.8 mm at 4 N. (The chatter at 0.75 N
-    # that remained was the arm's compliance loop, fixed in arm.py and sensors.py.)
+    # Bullet frictionAnchor on the rod–table contacts (tip sticks; P2 works)
+    friction_anchor: bool = True
+    # Soft rod–table contact: rigid contact chatters (0 / 2f every other step) between the stiff
+    # arm servo and the table; 5000 N/m with 50 N·s/m is smooth (measured; 3000/30 too, 10000/100
+    # and 5000/150 chatter). The rod sinks f/k: 0.15 mm at 0.75 N, 0.8 mm at 4 N. (The chatter at
+    # 0.75 N that remained was the arm's compliance loop, fixed in arm.py and sensors.py.)
     contact_stiffness_n_m: Optional[float] = 5000.0  # None: rigid
     contact_damping_n_s_m: float = 50.0
     height_m: float = 0.45  # table top above the floor (the robot base is on the floor)
@@ -93,19 +100,29 @@ class TableConfig:
 
 @dataclass
 class FingertipConfig:
-    """Soft hemispherical tips after seed 003: normal force f = k·Δx² with viscous damping ξ(Δx)·Δẋ,
-    ξ = c·Δx. k: OMD-20 domes deflect about 2.5 mm at their 200 N range (assumed) → k = 200/0.0025²."""
+    """Soft hemispherical tips after seed 003.
+
+    Normal force f = k·Δx² with viscous damping ξ(Δx)·Δẋ, ξ = c·Δx. k: OMD-20 domes deflect about
+    2.5 mm at their 200 N range (assumed) → k = 200/0.0025².
+    """
+
     radius_m: float = 0.010
     k_quadratic_n_m2: float = 3.2e7  # f = k·Δx²
-    c_damping_n_s_m2: float = 3.0e4  # ξ = c·Δx  (critically damps the rod between the tips at ~70 N)
-    spin_viscosity_n_m_s: float = 5e-4  # seed 003's c_t: viscous torque about the grasp axis per tip
-    stiffness_refresh_tol: float = 0.1  # re-create an anchored tip contact when its stiffness is 10 % off
-    # ... or when its (frozen, world-fixed) normal is this far from the actual sphere–rod normal (gripper.py)
+    # ξ = c·Δx  (critically damps the rod between the tips at ~70 N)
+    c_damping_n_s_m2: float = 3.0e4
+    # seed 003's c_t: viscous torque about the grasp axis per tip
+    spin_viscosity_n_m_s: float = 5e-4
+    # re-create an anchored tip contact when its stiffness is 10 % off
+    stiffness_refresh_tol: float = 0.1
+    # ... or when its (frozen, world-fixed) normal is this far from the actual sphere–rod normal
+    # (gripper.py)
     normal_refresh_tol_rad: float = 0.0175  # 1°
-    min_force_for_stiffness_n: float = 1.0  # the secant stiffness √(k·N) is evaluated at max(N_cmd, this)
+    # the secant stiffness √(k·N) is evaluated at max(N_cmd, this)
+    min_force_for_stiffness_n: float = 1.0
 
 
-def soft_finger_torsion(tip_mu_g: float, tip: "FingertipConfig | None" = None) -> tuple[float, float]:
+def soft_finger_torsion(tip_mu_g: float,
+                        tip: "FingertipConfig | None" = None) -> tuple[float, float]:
     """Return (μ_t [m·N^-γ], γ) of the two-tip grasp from the tips' contact model (module doc)."""
     tip = tip or FingertipConfig()
     return (2.0 * (3.0 * np.pi / 16.0) * tip_mu_g * np.sqrt(tip.radius_m)
@@ -113,7 +130,7 @@ def soft_finger_torsion(tip_mu_g: float, tip: "FingertipConfig | None" = None) -
 
 
 def soft_finger_material(name: str, density_kg_m3: float, tip_mu_g: float) -> Material:
-    """A rod material whose torsional friction follows from μ_g and the default tips."""
+    """Return a rod material whose torsional friction follows from μ_g and the default tips."""
     mu_t, gamma = soft_finger_torsion(tip_mu_g)
     return Material(name, density_kg_m3=density_kg_m3, tip_mu_g=tip_mu_g,
                     torsion_coeff=float(mu_t), torsion_gamma=gamma)
@@ -127,15 +144,19 @@ MATERIALS = {
 
 @dataclass
 class GripperConfig:
-    force_range_n: Tuple[float, float] = (0.5, 200.0)  # commanded grip clamped here; never opens on its own
-    # The force loop runs at 1 kHz on the fingertip Optoforce readings (thesis 5.1.1: a 1 kHz PID on
-    # the gripper's position controller; the Optoforce OMD samples at 100 Hz, its noise included), as
-    # the real robot senses its grip. "true": on the tips' true normal forces (physics tests).
+    # commanded grip clamped here; never opens on its own
+    force_range_n: Tuple[float, float] = (0.5, 200.0)
+    # The force loop runs at 1 kHz on the fingertip Optoforce readings (thesis 5.1.1: a 1 kHz PID
+    # on the gripper's position controller; the Optoforce OMD samples at 100 Hz, its noise
+    # included), as the real robot senses its grip. "true": on the tips' true normal forces
+    # (physics tests).
     force_feedback: str = "optoforce"
-    # response time, gain-scheduled on the tip stiffness: on the 100 Hz readings the loop holds each
-    # sample 10 ms, so it is kept 3× slower than that (0.004 s, stable on 1 kHz true forces, rings)
+    # response time, gain-scheduled on the tip stiffness: on the 100 Hz readings the loop holds
+    # each sample 10 ms, so it is kept 3× slower than that (0.004 s, stable on 1 kHz true forces,
+    # rings)
     time_constant_s: float = 0.03
-    ki: float = 0.0  # 1/s, extra integral action (the finger position already integrates the velocity)
+    # 1/s, extra integral action (the finger position already integrates the velocity)
+    ki: float = 0.0
     integral_limit_n_s: float = 0.05
     max_speed_m_s: float = 0.05  # finger closing/opening speed limit
     max_effort_n: float = 250.0  # finger servo effort limit
@@ -148,44 +169,53 @@ class ArmConfig:
     ik_residual_m: float = 1e-6
     position_gain: float = 0.5  # PyBullet motor positionGain (servo = "motor" only)
     velocity_gain: float = 1.0
-    # joint servo: "pd" = explicit PD torques + inverse-dynamics feed-forward (a compliant arm, like the
-    # PR2's), "motor" = PyBullet's implicit position motors (rigid; see arm.py for why not the default)
+    # joint servo: "pd" = explicit PD torques + inverse-dynamics feed-forward (a compliant arm,
+    # like the PR2's), "motor" = PyBullet's implicit position motors (rigid; see arm.py for why not
+    # the default)
     servo: str = "motor"
     kp: Tuple[float, ...] = (1000.0, 1000.0, 200.0, 500.0, 50.0, 100.0, 20.0)  # N·m/rad
     kd: Tuple[float, ...] = (10.0, 10.0, 1.0, 5.0, 0.3, 1.0, 0.1)  # N·m·s/rad
-    max_cartesian_speed_m_s: float = 0.5  # target rate limit (a safety net like the PR2 controller's)
-    # orientation reference: velocity- and acceleration-limited tracking of the commanded quaternion, as a
-    # real Cartesian controller's interpolator (arm.py: a 100 Hz command stream or a step would otherwise
-    # jerk the wrist hard enough to turn the rod in the grasp, or drop it)
+    # target rate limit (a safety net like the PR2 controller's)
+    max_cartesian_speed_m_s: float = 0.5
+    # orientation reference: velocity- and acceleration-limited tracking of the commanded
+    # quaternion, as a real Cartesian controller's interpolator (arm.py: a 100 Hz command stream or
+    # a step would otherwise jerk the wrist hard enough to turn the rod in the grasp, or drop it)
     max_angular_speed_rad_s: float = 1.0
     max_angular_accel_rad_s2: float = 20.0
     # IK is re-solved only when its target moved by more than this since the last solve
     ik_tolerance_m: float = 1e-7
     ik_tolerance_rad: float = 1e-6
-    # translational compliance of the Cartesian controller (the PR2's real-time Cartesian controller is a
-    # PD on pose, not a rigid position source): the gripping point yields to external forces as a
-    # mass-spring-damper with this stiffness, natural frequency and damping ratio. None: rigid.
+    # translational compliance of the Cartesian controller (the PR2's real-time Cartesian
+    # controller is a PD on pose, not a rigid position source): the gripping point yields to
+    # external forces as a mass-spring-damper with this stiffness, natural frequency and damping
+    # ratio. None: rigid.
     cartesian_stiffness_n_m: Optional[float] = 1000.0
     compliance_natural_hz: float = 20.0
     compliance_damping_ratio: float = 1.0
-    # first-order low-pass on the compliance's force input (arm.py: without it the explicit virtual mass
-    # oscillated through the table contact at low force); None: unfiltered
+    # first-order low-pass on the compliance's force input (arm.py: without it the explicit virtual
+    # mass oscillated through the table contact at low force); None: unfiltered
     compliance_force_filter_hz: Optional[float] = 50.0
-    # warm-start the IK from the previous joint targets, not the measured joints (arm.py: the latter fed the
-    # servo's tracking error back into the targets and kept the arm vibrating in contact)
+    # warm-start the IK from the previous joint targets, not the measured joints (arm.py: the
+    # latter fed the servo's tracking error back into the targets and kept the arm vibrating in
+    # contact)
     ik_seed_from_targets: bool = True
 
 
 @dataclass
 class AtiConfig:
-    """ATI Mini45 (SI-145-5 calibration). Noise σ = the published resolution (1/16 N Fxy, 1/8 N Fz,
-    1/752 N·m Txy, 1/1504 N·m Tz... the DAQ-dependent 'resolution' is taken as 1σ white noise).
-    Range ±145 N (Fxy), ±290 N (Fz), ±5 N·m."""
+    """ATI Mini45 (SI-145-5 calibration).
+
+    Noise σ = the published resolution (1/16 N Fxy, 1/8 N Fz, 1/752 N·m Txy, 1/1504 N·m Tz... the
+    DAQ-dependent 'resolution' is taken as 1σ white noise). Range ±145 N (Fxy), ±290 N (Fz),
+    ±5 N·m.
+    """
+
     noise_force_n: Tuple[float, float, float] = (1 / 16, 1 / 16, 1 / 8)
     noise_torque_nm: Tuple[float, float, float] = (1 / 752, 1 / 752, 1 / 1504)
     range_force_n: Tuple[float, float, float] = (145.0, 145.0, 290.0)
     range_torque_nm: Tuple[float, float, float] = (5.0, 5.0, 5.0)
-    bias_force_n: Optional[Tuple[float, float, float]] = None  # None: drawn from the seed (σ below)
+    # None: drawn from the seed (σ below)
+    bias_force_n: Optional[Tuple[float, float, float]] = None
     bias_torque_nm: Optional[Tuple[float, float, float]] = None
     bias_sigma_force_n: float = 2.0
     bias_sigma_torque_nm: float = 0.1
@@ -199,16 +229,20 @@ class AtiConfig:
     # plate (no published figure for the PR2's): 0.5° and 0.5 mm (README "Error sources").
     mount_error_rad: float = float(np.radians(0.5))
     mount_error_m: float = 0.0005
-    # the links' inertial wrench (−m·a of palm and fingers) passes a first-order low-pass at this cut-off
-    # (sensors.py: keeps the inertia of commanded motion, drops the arm servo's sub-µm 400–500 Hz jitter);
-    # None: unfiltered; 0: no inertia term (weights only)
+    # the links' inertial wrench (−m·a of palm and fingers) passes a first-order low-pass at this
+    # cut-off (sensors.py: keeps the inertia of commanded motion, drops the arm servo's sub-µm
+    # 400–500 Hz jitter); None: unfiltered; 0: no inertia term (weights only)
     inertia_filter_hz: Optional[float] = 10.0
 
 
 @dataclass
 class OptoforceConfig:
-    """Optoforce OMD-20-FE-200N, 3 axes at 100 Hz. Noise and lateral range assumed (datasheet not at hand):
-    σ 0.05 N lateral, 0.1 N normal; Fz range 0–200 N, Fxy ±50 N."""
+    """Optoforce OMD-20-FE-200N, 3 axes at 100 Hz.
+
+    Noise and lateral range assumed (datasheet not at hand): σ 0.05 N lateral, 0.1 N normal; Fz
+    range 0–200 N, Fxy ±50 N.
+    """
+
     rate_hz: float = 100.0
     noise_n: Tuple[float, float, float] = (0.05, 0.05, 0.1)
     range_xy_n: float = 50.0
@@ -219,6 +253,7 @@ class OptoforceConfig:
 @dataclass
 class Perturbation:
     """A scripted external force on the rod's lower tip (thesis 5.4.1, the manual push)."""
+
     start_s: float
     duration_s: float
     force_world_n: Tuple[float, float, float]
@@ -240,8 +275,8 @@ class WorldConfig:
     initial_clearance_m: float = 0.02  # lowest rod point above the table at the start
     initial_x_m: float = 0.6  # gripping point, world x (reach)
     initial_grip_n: float = 120.0  # N_0
-    # gripper orientation: angle between the approach axis and −(surface normal), about the grasp axis
-    # (Table 5.1: 45° for S, 0° for P1/P1+2)
+    # gripper orientation: angle between the approach axis and −(surface normal), about the grasp
+    # axis (Table 5.1: 45° for S, 0° for P1/P1+2)
     gripper_vs_normal_rad: float = 0.0
     # grasp axis direction in the surface plane: angle of the task x̂ from the surface x axis
     grasp_yaw_rad: float = 0.0
@@ -254,10 +289,11 @@ class WorldConfig:
     surface_calibration_sigma: Tuple[float, float] = (0.002, float(np.radians(0.5)))
     gravity_m_s2: float = 9.81
     dt_s: float = 0.001
-    settle_s: float = 0.4  # grasp settling before t = 0 (rod held by a temporary weld for the first half)
-    # PGS iterations. Bullet does not warm-start the spinning-friction rows, so the torsion the grasp
-    # holds in one step grows with them; fewer failed measured tests (50: break-away torque 0.043
-    # instead of 0.10 N·m at 120 N; 75, 125: the rod crept 0.9°, 3.3° in 2 s of hold at 45°).
+    # grasp settling before t = 0 (rod held by a temporary weld for the first half)
+    settle_s: float = 0.4
+    # PGS iterations. Bullet does not warm-start the spinning-friction rows, so the torsion the
+    # grasp holds in one step grows with them; fewer failed measured tests (50: break-away torque
+    # 0.043 instead of 0.10 N·m at 120 N; 75, 125: the rod crept 0.9°, 3.3° in 2 s of hold at 45°).
     solver_iterations: int = 150
     seed: int = 0
 
@@ -268,16 +304,18 @@ class WorldConfig:
         if self.rod.mass_kg is not None:
             return self.rod.mass_kg
         r, L = self.rod.radius_m, self.rod.length_m
-        if self.rod.section == "square":  # bar of length L − 2r centred on the rod + the tip's lower hemisphere
+        # square: a bar of length L − 2r centred on the rod + the tip's lower hemisphere
+        if self.rod.section == "square":
             vol = 4.0 * r * r * (L - 2 * r) + 2.0 / 3.0 * np.pi * r ** 3
         else:
             vol = np.pi * r * r * (L - 2 * r) + 4.0 / 3.0 * np.pi * r ** 3
         return float(vol * self.material_preset().density_kg_m3)
 
     def noiseless(self) -> "WorldConfig":
-        """A copy with every error source off: sensor noise, bias, drift, mount (physics tests).
+        """Return a copy with every error source off (physics tests).
 
-        The surface calibration error is the published pose's, not the world's: unchanged.
+        Off: sensor noise, bias, drift, mount. The surface calibration error is the published
+        pose's, not the world's: unchanged.
         """
         import copy
         c = copy.deepcopy(self)
