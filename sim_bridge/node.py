@@ -4,31 +4,36 @@ Topic names are relative (the node's namespace, or ``<arm>/…`` for each of ``a
 per arm, see arm_channel.py); ``/clock`` is global. Per arm:
 
     out  /clock                          rosgraph_msgs/Clock         1 kHz   sim time
-         /wrist_ft/wrench_raw            geometry_msgs/WrenchStamped 1 kHz   ATI Mini45, frame l_force_torque_link
+         /wrist_ft/wrench_raw            geometry_msgs/WrenchStamped 1 kHz
+             ATI Mini45, frame l_force_torque_link
          /fingertips/{left,right}/wrench geometry_msgs/WrenchStamped 100 Hz  Optoforce, tip frames
          /gripper/joint_states, /joint_states  sensor_msgs/JointState 100 Hz
          /arm/pose                       geometry_msgs/PoseStamped   100 Hz  gripping point, world
-         /surface/pose                   geometry_msgs/PoseStamped   latched the calibrated surface frame
-         /sim/object_state_true          geometry_msgs/PoseStamped   100 Hz  ground truth (grasp_task convention;
-                                                                             from the contact point while in contact)
-         /sim/rod_axis_true              geometry_msgs/PoseStamped   100 Hz  the rod axis angle (orientation about ẑ)
-         /sim/contact_force_true         geometry_msgs/WrenchStamped 100 Hz  table force on the rod, task frame
+         /surface/pose                   geometry_msgs/PoseStamped   latched
+             the calibrated surface frame
+         /sim/object_state_true          geometry_msgs/PoseStamped   100 Hz
+             ground truth (grasp_task convention; from the contact point while in contact)
+         /sim/rod_axis_true              geometry_msgs/PoseStamped   100 Hz
+             the rod axis angle (orientation about ẑ)
+         /sim/contact_force_true         geometry_msgs/WrenchStamped 100 Hz
+             table force on the rod, task frame
          /sim/object_dropped             std_msgs/Bool               100 Hz
-         /sim/surface_pose_true          geometry_msgs/PoseStamped   latched the true surface (scoring only)
-    in   /arm/pose_command               geometry_msgs/PoseStamped   the gripping point's target, world
+         /sim/surface_pose_true          geometry_msgs/PoseStamped   latched
+             the true surface (scoring only)
+    in   /arm/pose_command               geometry_msgs/PoseStamped
+             the gripping point's target, world
          /gripper/force_command          std_msgs/Float64            grip force [N]
 
-Also ``/diagnostics`` (1 Hz). The physics steps 1 ms per call of a 1 kHz timer on the node's (wall) clock: over DDS that paces
-it to real time (the achieved real-time factor is logged); in the lockstep backend the clock is
-virtual and the run goes as fast as the CPU allows. Ground truth is for tests and plots only.
+Also ``/diagnostics`` (1 Hz). The physics steps 1 ms per call of a 1 kHz timer on the node's
+(wall) clock: over DDS that paces it to real time (the achieved real-time factor is logged); in
+the lockstep backend the clock is virtual and the run goes as fast as the CPU allows. Ground truth
+is for tests and plots only.
 """
 import math
 import sys
 import time
 from dataclasses import replace
 from pathlib import Path
-
-import numpy as np
 
 import prehensile_push.ros as ros
 from prehensile_push.ros.declare import Param, declare
@@ -44,19 +49,24 @@ DEFAULT_SCENARIO = {"name": "default", "object": {"length_m": 0.30, "material": 
                     "initial": {"l_m": 0.16, "theta_deg": 0.0}, "primitive": "none"}
 
 PARAMS = [
-    Param("scenario", "", "scenario file or name in config/scenarios ('' = a wood rod held above the table)", live=False),
+    Param("scenario", "",
+          "scenario file or name in config/scenarios ('' = a wood rod held above the table)",
+          live=False),
     Param("gui", False, "open the PyBullet window (needs a display)", live=False),
-    Param("camera_dir", "", "if set, save PNG frames here (start, every camera_period_s, end)", live=False),
+    Param("camera_dir", "",
+          "if set, save PNG frames here (start, every camera_period_s, end)", live=False),
     Param("camera_period_s", 5.0, "period of saved camera frames [s]", 0.1, 3600.0, live=False),
     Param("seed", -1, "noise seed (-1: the scenario's)", -1, 2**31 - 1, live=False),
-    Param("ati_noise_scale", 1.0, "ATI Mini45 white noise, × its published resolution (1σ)", 0.0, 100.0, live=False),
+    Param("ati_noise_scale", 1.0, "ATI Mini45 white noise, × its published resolution (1σ)",
+          0.0, 100.0, live=False),
     # the simulator's own defaults (sim_bridge/config.py AtiConfig; sources in the README)
     Param("ati_drift_force_n", 0.05, "ATI slow drift, stationary σ of the force [N]", 0.0, 10.0,
           live=False),
     Param("ati_drift_torque_nm", 0.002, "ATI slow drift, stationary σ of the torque [N·m]", 0.0,
           1.0, live=False),
     Param("ati_drift_tau_s", 60.0, "ATI drift correlation time [s]", 0.1, 1e5, live=False),
-    Param("grip_friction_scale", 1.0, "× the material's fingertip friction (μ_g and the torsional μ_t): "
+    Param("grip_friction_scale", 1.0,
+          "× the material's fingertip friction (μ_g and the torsional μ_t): "
           "a trial's friction draw (prehensile-push evaluate)", 0.1, 10.0, live=False),
     Param("arms", "", "comma-separated arm namespaces, each its own world and topics under "
           "<arm>/… (e.g. 'left_arm,right_arm'; '' = one arm in the node's namespace)",
@@ -69,8 +79,8 @@ class SimBridgeNode(ros.Node):
         super().__init__("sim_bridge", **kwargs)
         self.p = declare(self, PARAMS)
         if self.get_clock().ros_time_is_active:
-            raise ros.ParameterError("node 'sim_bridge', parameter 'use_sim_time': the bridge is the "
-                                     "clock source and cannot itself use sim time")
+            raise ros.ParameterError("node 'sim_bridge', parameter 'use_sim_time': the bridge is "
+                                     "the clock source and cannot itself use sim time")
         from .scenario_world import world_config
         from .world import SimWorld
         try:
@@ -95,13 +105,14 @@ class SimBridgeNode(ros.Node):
         if self.p["seed"] >= 0:
             config.seed = self.p["seed"]
         arms = [a.strip() for a in self.p["arms"].split(",") if a.strip()] or [""]
-        if len(set(arms)) != len(arms) or any(not a.replace("_", "").isalnum() for a in arms
-                                               if a):
+        if len(set(arms)) != len(arms) or any(not a.replace("_", "").isalnum()
+                                              for a in arms if a):
             raise ros.ParameterError(f"node 'sim_bridge', parameter 'arms': {self.p['arms']!r} "
                                      "must be distinct names of letters, digits and '_'")
         self.arms = []
         from .scenario_world import ProgressTriggers
-        self.triggers = []  # per arm: the perturbations started by progress (scenario at_progress)
+        # per arm: the perturbations started by progress (scenario at_progress)
+        self.triggers = []
         for index, arm in enumerate(arms):
             arm_config = config if index == 0 else replace(config, seed=config.seed + index)
             world = SimWorld(arm_config, gui=self.p["gui"] and index == 0)
@@ -119,8 +130,10 @@ class SimBridgeNode(ros.Node):
         self._publish_surface()
         self.get_logger().info(
             f"scenario '{self.scenario.name}': {self.scenario.material.preset or 'custom'} rod "
-            f"{self.scenario.length_m * 100:.0f} cm at l = {self.scenario.initial_l_m * 100:.1f} cm, "
-            f"θ = {math.degrees(self.scenario.initial_theta_rad):.1f}°, table μ = {self.scenario.surface_mu}")
+            f"{self.scenario.length_m * 100:.0f} cm at "
+            f"l = {self.scenario.initial_l_m * 100:.1f} cm, "
+            f"θ = {math.degrees(self.scenario.initial_theta_rad):.1f}°, "
+            f"table μ = {self.scenario.surface_mu}")
         self.create_timer(self.world.dt_s, self.on_timer)
         self.diagnostics = NodeDiagnostics(self, {"physics step": 1.0 / self.world.dt_s})
         self.diagnostics.set_state(OK, "simulating")
@@ -145,14 +158,16 @@ class SimBridgeNode(ros.Node):
         granularity, the other processes); without catching up, sim time would fall behind wall
         time. At most ``max_catch_up`` steps per call, so an overloaded machine slows the
         simulation (the real-time factor in the log drops) instead of freezing it. In lockstep the
-        clock is virtual and this is always exactly one step."""
+        clock is virtual and this is always exactly one step.
+        """
         now = self.get_clock().now().nanoseconds
         if self.clock_start_ns is None:
             self.clock_start_ns = now - int(self.world.dt_s * 1e9)
         due = int((now - self.clock_start_ns) // int(self.world.dt_s * 1e9))
         for _ in range(max(1, min(due - self.step_count, self.max_catch_up))):
             self.step()
-        if due - self.step_count > self.max_catch_up:  # hopelessly behind: stop trying to catch up
+        # hopelessly behind: stop trying to catch up
+        if due - self.step_count > self.max_catch_up:
             self.clock_start_ns = now - int(self.step_count * self.world.dt_s * 1e9)
 
     def step(self) -> None:
@@ -174,14 +189,16 @@ class SimBridgeNode(ros.Node):
         for arm, triggers in zip(self.arms, self.triggers):
             if triggers.pending:
                 for index, t, progress in triggers.update(arm.world, arm.world.ground_truth()):
-                    self.get_logger().info(f"{arm.arm or 'the'} rod: perturbation {index} started at "
-                                           f"t = {t:.2f} s, progress {progress:.2f}")
+                    self.get_logger().info(
+                        f"{arm.arm or 'the'} rod: perturbation {index} started at "
+                        f"t = {t:.2f} s, progress {progress:.2f}")
 
     def _housekeeping(self) -> None:
         sim_s = self.world.time_s
         if sim_s >= self.next_rtf_report:
             wall = time.monotonic() - self.wall_start
-            self.get_logger().info(f"sim {sim_s:.1f} s, real-time factor {sim_s / max(wall, 1e-9):.2f}")
+            self.get_logger().info(
+                f"sim {sim_s:.1f} s, real-time factor {sim_s / max(wall, 1e-9):.2f}")
             self.next_rtf_report += 5.0
         if self.camera_dir is not None and sim_s >= self.next_camera:
             self.save_frame(f"t{sim_s:06.2f}")
