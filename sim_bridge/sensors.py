@@ -1,39 +1,42 @@
 """Sensor models: the ATI Mini45 wrist F/T sensor and the Optoforce OMD 3-axis fingertips.
 
 The *true* wrench (:class:`WristWrench`, called by world.py each step) is computed from the
-physics, never from PyBullet's joint reaction forces (``enableJointForceTorqueSensor`` reports wrong values for multibodies, bullet3 #3204):
+physics, never from PyBullet's joint reaction forces (``enableJointForceTorqueSensor`` reports
+wrong values for multibodies, bullet3 #3204):
 
     wrench on the sensor = Σ (external forces on everything beyond the sensor, rod included)
-                         = the rod's other loads: the table contacts (getContactPoints, each force at its
-                           point), the rod's weight at its centre, perturbations and tool forces at their
-                           points (and pure torques)
-                         + weight of palm, fingers and frames (known link masses, each at its centre of mass)
+                         = the rod's other loads: the table contacts (getContactPoints, each
+                           force at its point), the rod's weight at its centre, perturbations
+                           and tool forces at their points (and pure torques)
+                         + weight of palm, fingers and frames (known link masses, each at its
+                           centre of mass)
                          − their inertia Σ m_k·a_k (low-passed, below)
                          + any contact of the gripper links with the table (normally none)
-  all moments about the sensor origin. The seed-003 viscous spin torque is a rod/palm pair: internal, it
-  cancels.
+  all moments about the sensor origin. The seed-003 viscous spin torque is a rod/palm pair:
+  internal, it cancels.
 
 Quasi-static rod (why, measured): the rod's mass is ~14 g, its inertial force at the speeds of the
-experiments is far below the sensor's resolution, so F_grasp→rod = −(F_table + m·g + F_ext) and the torque
-likewise from the table contact points and the perturbation point. A first model used the rod's full
-Newton–Euler balance instead (m·Δv/Δt, I·Δω/Δt by differences of the rod's velocities, minus the
-contacts). Its pieces come from different moments of the step: getContactPoints reports the impulse the
-solver applied this step next to the contact distance *after* it (−0.028 mm / force 0, +0.032 mm / force
-0.99 N in alternate steps), and any sub-µm vibration of the rod in the grasp becomes m·Δv/Δt. At
-f_y ≈ 0.75 N the rod and the arm ran a period-2 limit cycle (contact present every other step) and the
-per-sample f_y had a std of 20–48 N with the right mean; a γ = 30 1/s low-pass of it was biased (|f_x|/f_y
-outside the friction cone, the virtual measurement z off r_x by centimetres). The same quasi-static
-force also drives the arm's Cartesian compliance (arm.py), where the rod's m·Δv/Δt fed the oscillation.
+experiments is far below the sensor's resolution, so F_grasp→rod = −(F_table + m·g + F_ext) and the
+torque likewise from the table contact points and the perturbation point. A first model used the
+rod's full Newton–Euler balance instead (m·Δv/Δt, I·Δω/Δt by differences of the rod's velocities,
+minus the contacts). Its pieces come from different moments of the step: getContactPoints reports
+the impulse the solver applied this step next to the contact distance *after* it (−0.028 mm / force
+0, +0.032 mm / force 0.99 N in alternate steps), and any sub-µm vibration of the rod in the grasp
+becomes m·Δv/Δt. At f_y ≈ 0.75 N the rod and the arm ran a period-2 limit cycle (contact present
+every other step) and the per-sample f_y had a std of 20–48 N with the right mean; a γ = 30 1/s
+low-pass of it was biased (|f_x|/f_y outside the friction cone, the virtual measurement z off r_x
+by centimetres). The same quasi-static force also drives the arm's Cartesian compliance (arm.py),
+where the rod's m·Δv/Δt fed the oscillation.
 
-Link inertia: the links beyond the sensor (palm 0.58 kg, fingers 0.1 kg each) carry −m_k·a_k with a_k by
-differences of each link's velocity, through a first-order low-pass at ``inertia_filter_hz`` (10 Hz by
-default; None: unfiltered, 0: weights only). Unfiltered, the position-servoed arm's 400–500 Hz jitter
-(≈ 0.05 m/s², nanometres) adds ±0.04 N per sample and, through the compliance's 20 Hz response to
-friction events, up to 1 mm of z error after the controllers' filter; at 10 Hz that is < 0.2 mm, while
-the inertia of commanded (rate-limited) motion, e.g. a wrist turn, is kept with a 16 ms lag.
-Quasi-static consequence, as the method assumes: once the gripper's weight and the rod's weight are
-compensated, the wrist force equals the surface force on the rod sample by sample (up to the links'
-inertia), not only on average.
+Link inertia: the links beyond the sensor (palm 0.58 kg, fingers 0.1 kg each) carry −m_k·a_k with
+a_k by differences of each link's velocity, through a first-order low-pass at ``inertia_filter_hz``
+(10 Hz by default; None: unfiltered, 0: weights only). Unfiltered, the position-servoed arm's
+400–500 Hz jitter (≈ 0.05 m/s², nanometres) adds ±0.04 N per sample and, through the compliance's
+20 Hz response to friction events, up to 1 mm of z error after the controllers' filter; at 10 Hz
+that is < 0.2 mm, while the inertia of commanded (rate-limited) motion, e.g. a wrist turn, is kept
+with a 16 ms lag. Quasi-static consequence, as the method assumes: once the gripper's weight and
+the rod's weight are compensated, the wrist force equals the surface force on the rod sample by
+sample (up to the links' inertia), not only on average.
 
 Reading convention: the wrench that the tool side exerts on the sensor, in the sensor frame
 (``l_force_torque_link``: z along the approach axis out of the tool plate, x along the grasp axis
@@ -42,14 +45,16 @@ onto the table reads the table's reaction (f along +normal).
 
 ATI model (this module): raw = true + bias + drift + noise, clipped at the calibrated range.
   bias: constant, drawn once from the seed (or given), as an unbiased sensor would show it;
-  drift: a slow first-order Gauss–Markov process (time constant ``drift_tau_s``), the thermal drift;
+  drift: a slow first-order Gauss–Markov process (time constant ``drift_tau_s``), the thermal
+    drift;
   noise: white Gaussian with σ = the published resolution per axis;
   saturation: clip at the range (±145 N Fxy, ±290 N Fz, ±5 N·m for the SI-145-5 calibration).
-Optoforce model: 3-axis force on each dome in its own frame (z = inward normal, compression positive),
-sampled at 100 Hz (held in between), white noise, clipped at the range. KNOWN ISSUE: with the tips'
-friction anchors the reported *lateral* (x, y) components carry a locked-in internal shear (±5–20 N in
-opposite directions on the two tips, not in equilibrium with the rod's weight) and the rod settles
-tilted ~2.5° out of the task plane; the normal (z) components are right. Use z only.
+Optoforce model: 3-axis force on each dome in its own frame (z = inward normal, compression
+positive), sampled at 100 Hz (held in between), white noise, clipped at the range. KNOWN ISSUE:
+with the tips' friction anchors the reported *lateral* (x, y) components carry a locked-in internal
+shear (±5–20 N in opposite directions on the two tips, not in equilibrium with the rod's weight)
+and the rod settles tilted ~2.5° out of the task plane; the normal (z) components are right. Use z
+only.
 """
 from itertools import chain
 from typing import Tuple
@@ -199,9 +204,10 @@ def mount_error(angle_rad: float, offset_m: float, rng: np.random.Generator):
 
 
 def payload_wrench(items, s_pos: np.ndarray, s_quat, gravity: np.ndarray):
-    """Static weight wrench in the sensor frame of ``items`` [(mass [kg], centre of mass)].
+    """Return the static weight wrench of ``items`` in the sensor frame.
 
-    What an ideal Kubus-style compensation subtracts (tests; controllers estimate it).
+    ``items``: [(mass [kg], centre of mass)]. What an ideal Kubus-style compensation subtracts
+    (tests; controllers estimate it).
     """
     F, T = np.zeros(3), np.zeros(3)
     for m, com in items:
@@ -214,15 +220,19 @@ def payload_wrench(items, s_pos: np.ndarray, s_quat, gravity: np.ndarray):
 class AtiMini45:
     def __init__(self, cfg, rng: np.random.Generator, dt_s: float):
         self.cfg, self.rng, self.dt = cfg, rng, dt_s
-        bf = cfg.bias_force_n if cfg.bias_force_n is not None else rng.normal(0, cfg.bias_sigma_force_n, 3)
-        bt = cfg.bias_torque_nm if cfg.bias_torque_nm is not None else rng.normal(0, cfg.bias_sigma_torque_nm, 3)
+        bf = (cfg.bias_force_n if cfg.bias_force_n is not None
+              else rng.normal(0, cfg.bias_sigma_force_n, 3))
+        bt = (cfg.bias_torque_nm if cfg.bias_torque_nm is not None
+              else rng.normal(0, cfg.bias_sigma_torque_nm, 3))
         self.bias = np.concatenate([np.asarray(bf, float), np.asarray(bt, float)])
         self.drift = np.zeros(6)
         self.sigma = np.concatenate([cfg.noise_force_n, cfg.noise_torque_nm]).astype(float)
         self.range = np.concatenate([cfg.range_force_n, cfg.range_torque_nm]).astype(float)
-        self.drift_sigma = np.array([cfg.drift_sigma_force_n] * 3 + [cfg.drift_sigma_torque_nm] * 3)
+        self.drift_sigma = np.array([cfg.drift_sigma_force_n] * 3
+                                    + [cfg.drift_sigma_torque_nm] * 3)
         self.last = np.zeros(6)
-        # per-step path (update_floats): drift and noise from pre-drawn blocks of standard normals, plain floats
+        # per-step path (update_floats): drift and noise from pre-drawn blocks of standard
+        # normals, plain floats
         self._a = float(np.exp(-dt_s / cfg.drift_tau_s))
         self._b = float(np.sqrt(1 - self._a * self._a))
         self._drift_l = [0.0] * 6
@@ -233,9 +243,13 @@ class AtiMini45:
         self._block, self._k = [], 0
 
     def update_floats(self, true_force, true_torque) -> Tuple[np.ndarray, np.ndarray]:
-        """Same model as ``update`` for plain 3-sequences (the 1 kHz path: no numpy on 6-vectors). The
-        standard normals come from the same generator, drawn 1024 steps at a time."""
-        w = [true_force[0], true_force[1], true_force[2], true_torque[0], true_torque[1], true_torque[2]]
+        """Run the same model as ``update`` on plain 3-sequences.
+
+        The 1 kHz path: no numpy on 6-vectors. The standard normals come from the same generator,
+        drawn 1024 steps at a time.
+        """
+        w = [true_force[0], true_force[1], true_force[2],
+             true_torque[0], true_torque[1], true_torque[2]]
         if self.cfg.enabled_noise:
             if self._k >= len(self._block):
                 self._block, self._k = self.rng.standard_normal((1024, 12)).tolist(), 0
@@ -252,11 +266,13 @@ class AtiMini45:
         self.last = np.array(w)  # (the drift state of this path lives in _drift_l)
         return self.last[:3], self.last[3:]
 
-    def update(self, true_force: np.ndarray, true_torque: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
+    def update(self, true_force: np.ndarray,
+               true_torque: np.ndarray) -> Tuple[np.ndarray, np.ndarray]:
         w = np.concatenate([true_force, true_torque])
         if self.cfg.enabled_noise:
             a = np.exp(-self.dt / self.cfg.drift_tau_s)
-            self.drift = a * self.drift + np.sqrt(1 - a * a) * self.drift_sigma * self.rng.standard_normal(6)
+            self.drift = (a * self.drift
+                          + np.sqrt(1 - a * a) * self.drift_sigma * self.rng.standard_normal(6))
             w = w + self.drift + self.sigma * self.rng.standard_normal(6)
         w = np.clip(w + self.bias, -self.range, self.range)
         self.last = w
