@@ -39,7 +39,8 @@ from .floats import mat as _mat, mul_t as _mulT, rot as _rot
 from .sensors import AtiMini45, Optoforce, WristWrench, mount_error, payload_wrench
 from .task_frame import gripper_quaternion, task_axes, task_frame_rows  # noqa: F401 (re-exported)
 
-URDF_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "urdf", "pr2_left_arm_gripper.urdf")
+URDF_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "urdf",
+                         "pr2_left_arm_gripper.urdf")
 
 
 class SimWorld:
@@ -55,45 +56,53 @@ class SimWorld:
         c = self.c
         p.resetSimulation(physicsClientId=c)
         p.setGravity(0, 0, -config.gravity_m_s2, physicsClientId=c)
-        p.setPhysicsEngineParameter(fixedTimeStep=self.dt_s, numSolverIterations=config.solver_iterations,
+        p.setPhysicsEngineParameter(fixedTimeStep=self.dt_s,
+                                    numSolverIterations=config.solver_iterations,
                                     numSubSteps=0, physicsClientId=c)
         self.gravity = np.array([0.0, 0.0, -config.gravity_m_s2])
         self.material = config.material_preset()
 
-        # --- table -------------------------------------------------------------------------------------
+        # --- table -------------------------------------------------------------------------------
         tc = config.table
         half = [tc.size_xy_m[0] / 2, tc.size_xy_m[1] / 2, tc.height_m / 2]
         # the true surface: the table top, turned by its tilt about the surface origin
-        self.surface_pos = np.array([tc.surface_origin_xy_m[0], tc.surface_origin_xy_m[1], tc.height_m])
+        self.surface_pos = np.array([tc.surface_origin_xy_m[0], tc.surface_origin_xy_m[1],
+                                     tc.height_m])
         self.surface_quat = np.array([0.0, np.sin(tc.tilt_rad / 2), 0.0, np.cos(tc.tilt_rad / 2)])
         S = _rot(self.surface_quat)
-        table_center = self.surface_pos + S @ (np.array([tc.center_xy_m[0], tc.center_xy_m[1], tc.height_m / 2])
+        table_center = self.surface_pos + S @ (np.array([tc.center_xy_m[0], tc.center_xy_m[1],
+                                                         tc.height_m / 2])
                                                - self.surface_pos)
         if tc.collision == "plane":
             col = p.createCollisionShape(p.GEOM_PLANE, planeNormal=[0, 0, 1],
                                          collisionFramePosition=[0, 0, half[2]], physicsClientId=c)
         else:
             col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
-        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.4, 0.25, 1], physicsClientId=c)
-        self.table = p.createMultiBody(0, col, vis, table_center.tolist(), self.surface_quat.tolist(),
-                                       physicsClientId=c)
-        # frictionAnchor on the table, not the rod: without it the tip creeps along with a sideways-moving
-        # gripper and P2 does not happen (MEASURED.md); on the rod see gripper.py
-        p.changeDynamics(self.table, -1, lateralFriction=tc.mu_s, spinningFriction=0.0, rollingFriction=0.0,
-                         frictionAnchor=int(tc.friction_anchor), physicsClientId=c)
+        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.4, 0.25, 1],
+                                  physicsClientId=c)
+        self.table = p.createMultiBody(0, col, vis, table_center.tolist(),
+                                       self.surface_quat.tolist(), physicsClientId=c)
+        # frictionAnchor on the table, not the rod: without it the tip creeps along with a
+        # sideways-moving gripper and P2 does not happen (MEASURED.md); on the rod see gripper.py
+        p.changeDynamics(self.table, -1, lateralFriction=tc.mu_s, spinningFriction=0.0,
+                         rollingFriction=0.0, frictionAnchor=int(tc.friction_anchor),
+                         physicsClientId=c)
         if tc.contact_stiffness_n_m:
             p.changeDynamics(self.table, -1, contactStiffness=tc.contact_stiffness_n_m,
                              contactDamping=tc.contact_damping_n_s_m, physicsClientId=c)
         self.surface_calibration_error = surface_calibration_error(config)
 
-        # --- arm + gripper --------------------------------------------------------------------------------
+        # --- arm + gripper -----------------------------------------------------------------------
         self.robot = p.loadURDF(URDF_PATH, [0, 0, 0], useFixedBase=True,
                                 flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
         self.arm = Arm(c, self.robot, config.arm, self.dt_s)
         self.gripper = Gripper(c, self.robot, config.gripper, config.tip, self.material, self.dt_s)
-        # links beyond the F/T sensor: the sensor's own link frame onwards (palm, fingers, tool and tip frames)
-        self.beyond_links = [j for j in range(p.getNumJoints(self.robot, physicsClientId=c)) if j >= self.arm.ft_link]
-        self.beyond_mass = np.array([p.getDynamicsInfo(self.robot, j, physicsClientId=c)[0] for j in self.beyond_links])
+        # links beyond the F/T sensor: the sensor's own link frame onwards (palm, fingers, tool and
+        # tip frames)
+        self.beyond_links = [j for j in range(p.getNumJoints(self.robot, physicsClientId=c))
+                             if j >= self.arm.ft_link]
+        self.beyond_mass = np.array([p.getDynamicsInfo(self.robot, j, physicsClientId=c)[0]
+                                     for j in self.beyond_links])
         # one batched getLinkStates per step serves every pose the world needs (see _post_step)
         li = {j: k for k, j in enumerate(self.beyond_links)}
         self._i_tool, self._i_ft = li[self.arm.tool_link], li[self.arm.ft_link]
@@ -101,20 +110,22 @@ class SimWorld:
         self._i_tipf = [li[j] for j in self.gripper.tip_frames]
         self._tip_of_link = {j: i for i, j in enumerate(self.gripper.finger_links)}
         self._finger_dof = [self.arm.dofs.index(j) for j in self.gripper.joints]
-        self._ls = None  # link states of the last step (beyond_links order) and the arm reset they belong to
+        # link states of the last step (beyond_links order) and the arm reset they belong to
+        self._ls = None
         self._ls_reset = -1
         self._g = (0.0, 0.0, -float(config.gravity_m_s2))
         self._n_surf = tuple(float(v) for v in _rot(self.surface_quat)[:, 2])
         self._cos_normal_tol = float(np.cos(config.tip.normal_refresh_tol_rad))
         self._stale = [False, False]
 
-        # --- initial pose -------------------------------------------------------------------------------
+        # --- initial pose ------------------------------------------------------------------------
         rc = config.rod
         self.rod_radius, self.rod_length = rc.radius_m, rc.length_m
         self.rod_mass = config.rod_mass_kg()
         l0, th0 = config.initial_l_m, config.initial_theta_rad
         g_height = height_map(l0, th0) + config.initial_clearance_m
-        self.home_quat = gripper_quaternion(self.surface_quat, config.gripper_vs_normal_rad, config.grasp_yaw_rad)
+        self.home_quat = gripper_quaternion(self.surface_quat, config.gripper_vs_normal_rad,
+                                            config.grasp_yaw_rad)
         on_surface = self.surface_pos + S[:, 0] * (config.initial_x_m - self.surface_pos[0]) \
             + S[:, 1] * (tc.center_xy_m[1] - self.surface_pos[1])
         g0 = on_surface + S[:, 2] * g_height
@@ -122,17 +133,17 @@ class SimWorld:
         self._update_task_frame(tuple(float(v) for v in _rot(self.arm.tool_pose()[1])[:, 1]))
         g_pos, _ = self.arm.tool_pose()
 
-        # --- rod ----------------------------------------------------------------------------------------
+        # --- rod ---------------------------------------------------------------------------------
         rgba = [0.8, 0.6, 0.3, 1] if config.material == "wood" else [0.2, 0.5, 0.9, 1]
-        self.rod_model = Rod(c, rc, self.rod_mass, config.material_preset().density_kg_m3, rgba, g_pos, l0,
-                             th0, self.T)
+        self.rod_model = Rod(c, rc, self.rod_mass, config.material_preset().density_kg_m3, rgba,
+                             g_pos, l0, th0, self.T)
         self.rod, self.rod_section = self.rod_model.body, rc.section
         self._rod_com_z = self.rod_model.com_z
         rod_pos, rod_quat = self.rod_model.start_pos, self.rod_model.start_quat
         self.rod_inertia_diag = self.rod_model.inertia_diag
         self.rod_model.touch_only(self.robot, self.gripper.finger_links)  # and the table
 
-        # --- sensors ------------------------------------------------------------------------------------
+        # --- sensors -----------------------------------------------------------------------------
         self.ati = AtiMini45(config.ati, self.rng, self.dt_s)
         self.opto = [Optoforce(config.optoforce, self.rng), Optoforce(config.optoforce, self.rng)]
         self.true_wrench_sensor = (np.zeros(3), np.zeros(3))
@@ -145,25 +156,29 @@ class SimWorld:
         self.applied_torque = np.zeros(3)
         self.user_force = None  # (force_world, point_world) for the next step only (tests, tools)
         self.user_torque = None
-        self.wrench = WristWrench(self.beyond_mass, self._g, config.ati.inertia_filter_hz, self.dt_s)
+        self.wrench = WristWrench(self.beyond_mass, self._g, config.ati.inertia_filter_hz,
+                                  self.dt_s)
         self.wrench.mount = mount_error(config.ati.mount_error_rad, config.ati.mount_error_m,
                                         np.random.default_rng([config.seed, 1]))
         self._last_tip_normals, self._last_tip_depths = (0.0, 0.0), (0.0, 0.0)
         self._rod_state = None  # (pos, quat) after the last step
         self.rod_inertia = tuple(float(v) for v in self.rod_inertia_diag)
 
-        # --- settle the grasp ---------------------------------------------------------------------------
+        # --- settle the grasp --------------------------------------------------------------------
         n_first = max(1.0, 0.1 * config.initial_grip_n)
         for k, j in enumerate(self.gripper.joints):
-            p.resetJointState(self.robot, j, rc.radius_m - self.gripper.deformation(n_first), physicsClientId=c)
-        weld = p.createConstraint(self.rod, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0], list(rod_pos),
-                                  childFrameOrientation=list(rod_quat), physicsClientId=c)
+            p.resetJointState(self.robot, j, rc.radius_m - self.gripper.deformation(n_first),
+                              physicsClientId=c)
+        weld = p.createConstraint(self.rod, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0],
+                                  list(rod_pos), childFrameOrientation=list(rod_quat),
+                                  physicsClientId=c)
         p.changeConstraint(weld, maxForce=1000.0, physicsClientId=c)
         self.command_pose(g_pos, self.home_quat)
         n_settle = max(2, int(round(config.settle_s / self.dt_s)))
         self.gripper.anchors = False
         for i in range(n_settle):
-            # grip ramps up over the first quarter while the rod is welded in place; weld off at half time
+            # grip ramps up over the first quarter while the rod is welded in place; weld off at
+            # half time
             ramp = min(1.0, (i + 1) / max(1, n_settle // 4))
             self.command_grip_force(n_first + ramp * (config.initial_grip_n - n_first))
             if i == n_settle // 2:
@@ -175,9 +190,12 @@ class SimWorld:
         for o in self.opto:
             o.next_t = 0.0
 
-    # --- geometry -----------------------------------------------------------------------------------------
+    # --- geometry --------------------------------------------------------------------------------
     def _update_task_frame(self, grasp_axis) -> None:
-        """The task frame for the tool's grasp axis (world): ẑ is its projection on the surface."""
+        """Set the task frame for the tool's grasp axis (world).
+
+        ẑ is the grasp axis's projection on the surface.
+        """
         self._T_rows, self._T_np = task_frame_rows(grasp_axis, self._n_surf), None
 
     def rod_pose(self) -> Tuple[np.ndarray, np.ndarray]:
@@ -189,15 +207,19 @@ class SimWorld:
     def rod_tip_point(self) -> np.ndarray:
         return self.rod_model.tip_point(self.T[:, 1])
 
-    # --- commands -----------------------------------------------------------------------------------------
+    # --- commands --------------------------------------------------------------------------------
     def command_pose(self, position_m: np.ndarray, quaternion_xyzw: np.ndarray) -> None:
         self.arm.command(position_m, quaternion_xyzw)
 
     def command_grip_force(self, force_n: float) -> None:
         self.gripper.command_force(force_n)
 
-    def set_gripper_orientation(self, gripper_vs_normal_rad: float, grasp_yaw_rad: float = None) -> np.ndarray:
-        """Keep the commanded position, turn the gripper to ``gripper_vs_normal_rad`` (Table 5.1); returns the quat."""
+    def set_gripper_orientation(self, gripper_vs_normal_rad: float,
+                                grasp_yaw_rad: float = None) -> np.ndarray:
+        """Keep the commanded position, turn the gripper to ``gripper_vs_normal_rad`` (Table 5.1).
+
+        Returns the quat.
+        """
         yaw = self.cfg.grasp_yaw_rad if grasp_yaw_rad is None else grasp_yaw_rad
         q = gripper_quaternion(self.surface_quat, gripper_vs_normal_rad, yaw)
         pos = self.arm.cmd_pos if self.arm.cmd_pos is not None else self.arm.tool_pose()[0]
@@ -205,12 +227,13 @@ class SimWorld:
         return q
 
     def apply_external_force(self, force_world, point_world=None, torque_world=None) -> None:
-        """An extra force (and torque) on the rod for the next step only (tests, tools)."""
+        """Apply an extra force (and torque) on the rod for the next step only (tests, tools)."""
         self.user_force = (np.asarray(force_world, float),
-                           np.asarray(point_world if point_world is not None else self.rod_pose()[0], float))
+                           np.asarray(point_world if point_world is not None
+                                      else self.rod_pose()[0], float))
         self.user_torque = None if torque_world is None else np.asarray(torque_world, float)
 
-    # --- per-step results, turned into numpy arrays only when asked for -----------------------------------
+    # --- per-step results, turned into numpy arrays only when asked for --------------------------
     @property
     def T(self) -> np.ndarray:
         """Columns x̂, ŷ, ẑ (world) of the task frame of the last step."""
@@ -242,13 +265,18 @@ class SimWorld:
     def applied_force(self, value) -> None:
         self._applied_force = value
 
-    # --- stepping -----------------------------------------------------------------------------------------
-    # The hot path (step, _post_step) works on plain floats and tuples: numpy costs microseconds per call on
-    # 3-vectors, more than the arithmetic. Each step it makes one call per kind of query (rod pose and
-    # velocity, all link states beyond the sensor, contact lists, joint states) and reuses the results.
+    # --- stepping --------------------------------------------------------------------------------
+    # The hot path (step, _post_step) works on plain floats and tuples: numpy costs microseconds
+    # per call on 3-vectors, more than the arithmetic. Each step it makes one call per kind of
+    # query (rod pose and velocity, all link states beyond the sensor, contact lists, joint states)
+    # and reuses the results.
     def _tip_contacts(self):
-        """Per tip: normal force sum, force on the tip (world), force-weighted point, max depth; also flags a
-        tip whose (frozen) contact normal is off the actual sphere–rod normal (gripper.py, second trap)."""
+        """Return the tips' contact sums.
+
+        Per tip: normal force sum, force on the tip (world), force-weighted point, max depth; also
+        flags a tip whose (frozen) contact normal is off the actual sphere–rod normal
+        (gripper.py, second trap).
+        """
         normals, depths = [0.0, 0.0], [0.0, 0.0]
         forces = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
         psum = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
@@ -259,9 +287,11 @@ class SimWorld:
             R = _mat(rod_q)
             ls = self._ls
             geo = []
-            for k in self._i_tipf:  # actual normal: tip centre minus the nearest point of the rod's core
+            # actual normal: tip centre minus the nearest point of the rod's core
+            for k in self._i_tipf:
                 cen = ls[k][4]
-                e = self.rod_model.core_offset((cen[0] - rod_pos[0], cen[1] - rod_pos[1], cen[2] - rod_pos[2]), R)
+                e = self.rod_model.core_offset(
+                    (cen[0] - rod_pos[0], cen[1] - rod_pos[1], cen[2] - rod_pos[2]), R)
                 en = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) ** 0.5 or 1.0
                 geo.append((e[0] / en, e[1] / en, e[2] / en))
             cos_tol = self._cos_normal_tol
@@ -271,8 +301,9 @@ class SimWorld:
                     continue
                 n = cp[9]
                 nb, d1, f1, d2, f2 = cp[7], cp[11], cp[10], cp[13], cp[12]
-                # force on body A (the tip): normal along contactNormalOnB (B→A); the reported lateral friction
-                # impulses act on A *against* lateralFrictionDir1/2 (checked: a pushed box on a table)
+                # force on body A (the tip): normal along contactNormalOnB (B→A); the reported
+                # lateral friction impulses act on A *against* lateralFrictionDir1/2 (checked: a
+                # pushed box on a table)
                 F = forces[i]
                 F[0] += n * nb[0] - f1 * d1[0] - f2 * d2[0]
                 F[1] += n * nb[1] - f1 * d1[1] - f2 * d2[1]
@@ -304,7 +335,10 @@ class SimWorld:
         return out
 
     def _cached_links(self):
-        """Link states (beyond_links order) of the current state, from the last step if still valid."""
+        """Return the link states (beyond_links order) of the current state.
+
+        From the last step if still valid.
+        """
         if self._ls is None or self._ls_reset != self.arm.reset_count:
             self._ls = p.getLinkStates(self.robot, self.beyond_links, computeLinkVelocity=1,
                                        computeForwardKinematics=1, physicsClientId=self.c)
@@ -313,25 +347,28 @@ class SimWorld:
 
     def step(self) -> None:
         c = self.c
-        # perturbation windows and one-shot user forces on the rod; kept with their points of application
-        # (and pure torques) for the wrist wrench (_post_step)
+        # perturbation windows and one-shot user forces on the rod; kept with their points of
+        # application (and pure torques) for the wrist wrench (_post_step)
         fx = fy = fz = 0.0
         t = self.time_s
         for pert in self.cfg.perturbations:
             if pert.start_s <= t < pert.start_s + pert.duration_s:
-                fx, fy, fz = fx + pert.force_world_n[0], fy + pert.force_world_n[1], fz + pert.force_world_n[2]
+                fx, fy, fz = (fx + pert.force_world_n[0], fy + pert.force_world_n[1],
+                              fz + pert.force_world_n[2])
         ext = []  # (point, force) on the rod, world frame
         tau_ext = (0.0, 0.0, 0.0)
         if self._rod_state is None:
             self._rod_state = p.getBasePositionAndOrientation(self.rod, physicsClientId=c)
         if fx or fy or fz:
             P_ext = tuple(float(v) for v in self.rod_tip_point())
-            p.applyExternalForce(self.rod, -1, [fx, fy, fz], list(P_ext), p.WORLD_FRAME, physicsClientId=c)
+            p.applyExternalForce(self.rod, -1, [fx, fy, fz], list(P_ext), p.WORLD_FRAME,
+                                 physicsClientId=c)
             ext.append((P_ext, (fx, fy, fz)))
         F_tot = (fx, fy, fz)
         if self.user_force is not None:
             F_user, P_user = self.user_force
-            p.applyExternalForce(self.rod, -1, list(F_user), list(P_user), p.WORLD_FRAME, physicsClientId=c)
+            p.applyExternalForce(self.rod, -1, list(F_user), list(P_user), p.WORLD_FRAME,
+                                 physicsClientId=c)
             ext.append((tuple(float(v) for v in P_user), tuple(float(v) for v in F_user)))
             F_tot = (fx + float(F_user[0]), fy + float(F_user[1]), fz + float(F_user[2]))
             self.user_force = None
@@ -339,19 +376,21 @@ class SimWorld:
             tau_ext = tuple(float(v) for v in self.user_torque)
             p.applyExternalTorque(self.rod, -1, list(tau_ext), p.WORLD_FRAME, physicsClientId=c)
             self.user_torque = None
-        # seed 003's viscous spinning damping about the grasp axis (grasp-internal: torque pair rod/palm)
+        # seed 003's viscous spinning damping about the grasp axis (grasp-internal: torque pair
+        # rod/palm)
         v_rod, w_rod = p.getBaseVelocity(self.rod, physicsClientId=c)
         if self.gripper.measured_grip() > 0.1:
             ls = self._cached_links()
             wp = ls[self._i_palm][7]
             Rg = _mat(ls[self._i_tool][5])
             zg = (Rg[0][1], Rg[1][1], Rg[2][1])  # the grasp axis (tool y)
-            w_rel = (w_rod[0] - wp[0]) * zg[0] + (w_rod[1] - wp[1]) * zg[1] + (w_rod[2] - wp[2]) * zg[2]
+            w_rel = ((w_rod[0] - wp[0]) * zg[0] + (w_rod[1] - wp[1]) * zg[1]
+                     + (w_rod[2] - wp[2]) * zg[2])
             k = -2.0 * self.cfg.tip.spin_viscosity_n_m_s * w_rel
             tv = [k * zg[0], k * zg[1], k * zg[2]]
             p.applyExternalTorque(self.rod, -1, tv, p.WORLD_FRAME, physicsClientId=c)
-            p.applyExternalTorque(self.robot, self.gripper.palm_link, [-tv[0], -tv[1], -tv[2]], p.WORLD_FRAME,
-                                  physicsClientId=c)
+            p.applyExternalTorque(self.robot, self.gripper.palm_link, [-tv[0], -tv[1], -tv[2]],
+                                  p.WORLD_FRAME, physicsClientId=c)
         self._applied_force = F_tot
 
         # 1 kHz loops (one joint-state query serves both)
@@ -368,7 +407,8 @@ class SimWorld:
 
     def _post_step(self, ext, tau_ext) -> None:
         c = self.c
-        rod_pos, rod_q = self._rod_state = p.getBasePositionAndOrientation(self.rod, physicsClientId=c)
+        rod_pos, rod_q = self._rod_state = p.getBasePositionAndOrientation(self.rod,
+                                                                           physicsClientId=c)
         ls = self._ls = p.getLinkStates(self.robot, self.beyond_links, computeLinkVelocity=1,
                                         computeForwardKinematics=1, physicsClientId=c)
         self._ls_reset = self.arm.reset_count
@@ -384,11 +424,11 @@ class SimWorld:
         grip_table = self._table_contacts_of(self.robot)
         self.table_contacts = [(np.array(pt), np.array(f), lk) for pt, f, lk in rod_table]
 
-        # wrist wrench (sensors.py): the quasi-static rod's loads drive the Cartesian compliance, the
-        # links' weights and inertia are added for the sensor
+        # wrist wrench (sensors.py): the quasi-static rod's loads drive the Cartesian compliance,
+        # the links' weights and inertia are added for the sensor
         s_pos, s_quat = ls[self._i_ft][4], ls[self._i_ft][5]
-        F, Tq = self.wrench.rod_load(s_pos, rod_pos, rod_q, self.rod_mass, self._rod_com_z, rod_table, ext,
-                                     grip_table, tau_ext)
+        F, Tq = self.wrench.rod_load(s_pos, rod_pos, rod_q, self.rod_mass, self._rod_com_z,
+                                     rod_table, ext, grip_table, tau_ext)
         self.arm.external_force = (F[0], F[1], F[2])
         self.wrench.add_links(F, Tq, s_pos, ls, self.arm.reset_count)
         f_s, t_s = self.wrench.in_sensor_frame(F, Tq, s_quat, mounted=True)
@@ -401,9 +441,10 @@ class SimWorld:
                 tf = tip_forces[i]
                 o.update(self.time_s, _mulT(_mat(ls[k][5]), (-tf[0], -tf[1], -tf[2])))
         # dropped: no tip holds the rod for 50 ms
-        self.no_grasp_steps = self.no_grasp_steps + 1 if (normals[0] < 0.05 and normals[1] < 0.05) else 0
+        self.no_grasp_steps = (self.no_grasp_steps + 1
+                               if (normals[0] < 0.05 and normals[1] < 0.05) else 0)
 
-    # --- outputs ------------------------------------------------------------------------------------------
+    # --- outputs ---------------------------------------------------------------------------------
     def wrist_wrench_raw(self) -> Tuple[np.ndarray, np.ndarray]:
         return self.raw[0].copy(), self.raw[1].copy()
 
@@ -419,7 +460,7 @@ class SimWorld:
         return self._link_pose(self._i_ft)
 
     def payload_wrench(self, include_rod: bool = True) -> Tuple[np.ndarray, np.ndarray]:
-        """Static weight wrench of the gripper (and the rod at its pose) in the sensor frame.
+        """Return the static weight wrench of the gripper (and the rod at its pose), sensor frame.
 
         What an ideal Kubus-style compensation subtracts. For tests; controllers estimate it from
         static poses.
@@ -445,7 +486,7 @@ class SimWorld:
         return self._link_pose(self._i_tool)
 
     def table_pose(self) -> Tuple[np.ndarray, np.ndarray]:
-        """The table body's pose (its top is the true surface)."""
+        """Return the table body's pose (its top is the true surface)."""
         pos, quat = p.getBasePositionAndOrientation(self.table, physicsClientId=self.c)
         return np.array(pos), np.array(quat)
 
@@ -470,16 +511,22 @@ class SimWorld:
 
     def ground_truth(self) -> GroundTruth:
         g, gq = self.gripping_point_pose()
-        return ground_truth(self.table_contacts, self.T, g, gq, self.rod_model, self.no_grasp_steps)
+        return ground_truth(self.table_contacts, self.T, g, gq, self.rod_model,
+                            self.no_grasp_steps)
 
     def save_camera_png(self, path: str, width: int = 640, height: int = 480) -> None:
-        """A headless frame (TinyRenderer) looking at the grasp from the side of the task plane."""
+        """Save a headless frame (TinyRenderer) as a PNG.
+
+        It looks at the grasp from the side of the task plane.
+        """
         g, _ = self.arm.tool_pose()
         target = g - 0.06 * self.T[:, 1]
         eye = target - 0.55 * self.T[:, 2] + 0.1 * self.T[:, 1]
-        view = p.computeViewMatrix(list(eye), list(target), list(self.T[:, 1]), physicsClientId=self.c)
+        view = p.computeViewMatrix(list(eye), list(target), list(self.T[:, 1]),
+                                   physicsClientId=self.c)
         proj = p.computeProjectionMatrixFOV(50, width / height, 0.05, 5.0, physicsClientId=self.c)
-        img = p.getCameraImage(width, height, view, proj, renderer=p.ER_TINY_RENDERER, physicsClientId=self.c)
+        img = p.getCameraImage(width, height, view, proj, renderer=p.ER_TINY_RENDERER,
+                               physicsClientId=self.c)
         rgb = np.reshape(np.array(img[2], dtype=np.uint8), (height, width, 4))[:, :, :3]
         _write_png(path, rgb)
 
@@ -496,7 +543,10 @@ class SimWorld:
 
 
 def surface_calibration_error(config: WorldConfig) -> Tuple[float, float]:
-    """(height [m], tilt [rad]) of the published surface: the scenario's, or drawn from the seed."""
+    """Return (height [m], tilt [rad]) of the published surface.
+
+    The scenario's, or drawn from the seed.
+    """
     if config.surface_calibration_error is not None:
         return config.surface_calibration_error
     # its own generator: the sensors' draws from the world's stay what they were
@@ -512,8 +562,10 @@ def _write_png(path: str, rgb: np.ndarray) -> None:
     raw = b"".join(b"\x00" + rgb[y].tobytes() for y in range(h))
 
     def chunk(tag, data):
-        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
+        return (struct.pack(">I", len(data)) + tag + data
+                + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF))
 
     with open(path, "wb") as fh:
-        fh.write(b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
+        fh.write(b"\x89PNG\r\n\x1a\n"
+                 + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
                  + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))

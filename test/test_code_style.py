@@ -23,7 +23,6 @@ PEP257_IGNORE = "D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404"
 FLAKE8_DEBT = {
     "sim_bridge/arm.py",
     "sim_bridge/urdf/generate.py",
-    "sim_bridge/world.py",
     "test/sim/test_low_force_push.py",
     "test/sim/test_physics.py",
     "test/sim/test_sliding.py",
@@ -31,7 +30,6 @@ FLAKE8_DEBT = {
 }
 
 PEP257_DEBT = {
-    "sim_bridge/world.py",
 }
 
 
