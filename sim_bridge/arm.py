@@ -4,43 +4,47 @@ How it is realised in PyBullet, and why:
 - The arm is ``urdf/pr2_left_arm_gripper.urdf`` (written from the PR2 kinematics, see
   ``urdf/generate.py``), loaded with a fixed base at the origin; the gripper is part of the same
   multibody so the fingers ride on the wrist without a soft weld.
-- The PR2's real-time Cartesian pose controller is replaced by what it amounts to at 1 kHz: each step
-  the commanded gripping-point pose (``l_gripper_tool_frame``) is turned into joint targets by
-  ``calculateInverseKinematics`` (damped least squares, null space pulled towards the previous targets,
-  warm-started from them, so successive solutions are continuous: see below), the targets are
-  clamped to the PR2 joint limits, and PyBullet's joint position motors track them with a velocity
-  feed-forward (the IK solution's finite difference), which removes the lag of a pure position loop.
-  The finger joints are not on the chain to the tool frame, so IK never touches them.
+- The PR2's real-time Cartesian pose controller is replaced by what it amounts to at 1 kHz: each
+  step the commanded gripping-point pose (``l_gripper_tool_frame``) is turned into joint targets by
+  ``calculateInverseKinematics`` (damped least squares, null space pulled towards the previous
+  targets, warm-started from them, so successive solutions are continuous: see below), the targets
+  are clamped to the PR2 joint limits, and PyBullet's joint position motors track them with a
+  velocity feed-forward (the IK solution's finite difference), which removes the lag of a pure
+  position loop. The finger joints are not on the chain to the tool frame, so IK never touches
+  them.
 - Compliance: the PR2's Cartesian controller is a PD on the pose, so the gripper yields to contact
-  forces. A rigid position source would make any force loop on top of it (the admittance controller)
-  see an almost infinite contact stiffness. The gripping point therefore follows command + e, with e
-  the deflection of a virtual mass-spring-damper (``cartesian_stiffness_n_m``, ~20 Hz, critically
-  damped) driven by the external force on the gripper (rod and table contacts, from world.py).
-  Rotation stays stiff (the method assumes a constant, known gripper orientation).
-- The commanded pose is rate-limited, as a real Cartesian controller's trajectory interpolator does:
-  the position at ``max_cartesian_speed_m_s``, the orientation by a velocity- *and* acceleration-limited
-  tracker (``max_angular_speed_rad_s`` = 1 rad/s, ``max_angular_accel_rad_s2`` = 20 rad/s², time-optimal
-  braking towards the commanded quaternion). Why (measured): without it a wrist that obeys a 100 Hz
-  stream of orientation commands literally turns in 1–2 ms jerks every 10 ms (≈ 2000 rad/s² peaks at
-  50°/s); the rod's inertia about the grasp axis (≈ 6·10⁻⁵ kg·m² about the gripping point) then needs
-  ≈ 0.1 N·m — the torsional limit at 120 N — and a 20° calibration turn about the grasp axis left the rod
-  13° behind the fingers; an instantaneous 20° step dropped it. With the tracker the rod's inertial
-  torque stays below I·α_max ≈ 1·10⁻³ N·m and a smooth command (a slerp at ≤ 1 rad/s) is followed with
-  a lag of at most ω²/(2α) ≈ 1°, caught up when the command stops.
-- The IK is warm-started from the *previous joint targets* (``currentPositions``), which are also its
-  null-space rest posture, not from the measured joints (``ik_seed_from_targets``). Why (measured): seeded
-  from the measured joints, the solution inherits the servo's tracking error (within the 1 µm residual
-  the solver stops at), the velocity feed-forward differentiates it, and the arm, pressing the rod on the
-  table, kept itself vibrating at 400–500 Hz (palm 1–2 m/s² rms, ≈ 1 N on the wrist reading). Seeded from
-  the targets, the solution depends on the target alone.
-- The compliance's force input passes a first-order low-pass (``compliance_force_filter_hz`` = 50 Hz):
-  the virtual mass (k/ω² ≈ 63 g) integrated explicitly against a force measured one step late is unstable
-  against a stiff environment — the rod–table damping (50 N·s/m: c·dt/m ≈ 0.8) and the anchored friction
-  in x — and ran a period-2 limit cycle through the table contact at f_y ≈ 0.75 N (contact present every
-  other step). The 20 Hz response below stays as it was (the lag adds ≈ 20° of phase at 20 Hz).
+  forces. A rigid position source would make any force loop on top of it (the admittance
+  controller) see an almost infinite contact stiffness. The gripping point therefore follows
+  command + e, with e the deflection of a virtual mass-spring-damper (``cartesian_stiffness_n_m``,
+  ~20 Hz, critically damped) driven by the external force on the gripper (rod and table contacts,
+  from world.py). Rotation stays stiff (the method assumes a constant, known gripper orientation).
+- The commanded pose is rate-limited, as a real Cartesian controller's trajectory interpolator
+  does: the position at ``max_cartesian_speed_m_s``, the orientation by a velocity- *and*
+  acceleration-limited tracker (``max_angular_speed_rad_s`` = 1 rad/s,
+  ``max_angular_accel_rad_s2`` = 20 rad/s², time-optimal braking towards the commanded quaternion).
+  Why (measured): without it a wrist that obeys a 100 Hz stream of orientation commands literally
+  turns in 1–2 ms jerks every 10 ms (≈ 2000 rad/s² peaks at 50°/s); the rod's inertia about the
+  grasp axis (≈ 6·10⁻⁵ kg·m² about the gripping point) then needs ≈ 0.1 N·m — the torsional limit
+  at 120 N — and a 20° calibration turn about the grasp axis left the rod 13° behind the fingers;
+  an instantaneous 20° step dropped it. With the tracker the rod's inertial torque stays below
+  I·α_max ≈ 1·10⁻³ N·m and a smooth command (a slerp at ≤ 1 rad/s) is followed with a lag of at
+  most ω²/(2α) ≈ 1°, caught up when the command stops.
+- The IK is warm-started from the *previous joint targets* (``currentPositions``), which are also
+  its null-space rest posture, not from the measured joints (``ik_seed_from_targets``). Why
+  (measured): seeded from the measured joints, the solution inherits the servo's tracking error
+  (within the 1 µm residual the solver stops at), the velocity feed-forward differentiates it, and
+  the arm, pressing the rod on the table, kept itself vibrating at 400–500 Hz (palm 1–2 m/s²
+  rms, ≈ 1 N on the wrist reading). Seeded from the targets, the solution depends on the target
+  alone.
+- The compliance's force input passes a first-order low-pass
+  (``compliance_force_filter_hz`` = 50 Hz): the virtual mass (k/ω² ≈ 63 g) integrated explicitly
+  against a force measured one step late is unstable against a stiff environment — the rod–table
+  damping (50 N·s/m: c·dt/m ≈ 0.8) and the anchored friction in x — and ran a period-2 limit cycle
+  through the table contact at f_y ≈ 0.75 N (contact present every other step). The 20 Hz response
+  below stays as it was (the lag adds ≈ 20° of phase at 20 Hz).
 - IK is solved only when its target (reference + compliance deflection) has moved by more than
-  ``ik_tolerance_m``/``ik_tolerance_rad`` since the last solve; otherwise the joint targets are held
-  (a still arm costs no IK).
+  ``ik_tolerance_m``/``ik_tolerance_rad`` since the last solve; otherwise the joint targets are
+  held (a still arm costs no IK).
 - Tracking error is the distance between the commanded and the actual gripping point.
 - The real PR2 arm is spring-counterbalanced; here the motors' effort limits are raised instead
   (see the URDF generator) so that gravity does not sag the arm.
@@ -52,7 +56,8 @@ import numpy as np
 import pybullet as p
 
 ARM_JOINTS = [
-    "l_shoulder_pan_joint", "l_shoulder_lift_joint", "l_upper_arm_roll_joint", "l_elbow_flex_joint",
+    "l_shoulder_pan_joint", "l_shoulder_lift_joint", "l_upper_arm_roll_joint",
+    "l_elbow_flex_joint",
     "l_forearm_roll_joint", "l_wrist_flex_joint", "l_wrist_roll_joint",
 ]
 TOOL_LINK = "l_gripper_tool_frame"
@@ -99,7 +104,8 @@ class Arm:
         self.lower = np.array([i[8] for i in info])
         self.upper = np.array([i[9] for i in info])
         self.ranges = self.upper - self.lower
-        self.effort = np.array([p.getJointInfo(body, j, physicsClientId=client)[10] for j in self.joints])
+        self.effort = np.array([p.getJointInfo(body, j, physicsClientId=client)[10]
+                                for j in self.joints])
         self.q_target = self.joint_positions()
         self.cmd_pos: Optional[np.ndarray] = None
         self.cmd_quat: Optional[np.ndarray] = None
@@ -108,26 +114,31 @@ class Arm:
         self.last_efforts = np.zeros(7)
         self.reset_count = 0  # bumped by reset_to_pose (invalidates pose caches held by the world)
         if cfg.servo == "pd":
-            p.setJointMotorControlArray(body, self.joints, p.VELOCITY_CONTROL, forces=[0.0] * 7, physicsClientId=client)
+            p.setJointMotorControlArray(body, self.joints, p.VELOCITY_CONTROL, forces=[0.0] * 7,
+                                        physicsClientId=client)
         self._defl = [0.0, 0.0, 0.0]  # compliance deflection e and its rate
         self._defl_v = [0.0, 0.0, 0.0]
         self._comp_m = self._comp_d = None
         self.external_force = (0.0, 0.0, 0.0)
         self._f_filt = [0.0, 0.0, 0.0]
-        # plain lists for the per-step calls (numpy conversions cost more than the calls themselves)
-        self._lower_l, self._upper_l = [float(v) for v in self.lower], [float(v) for v in self.upper]
+        # plain lists for the per-step calls (numpy conversions cost more than the calls
+        # themselves)
+        self._lower_l, self._upper_l = ([float(v) for v in self.lower],
+                                        [float(v) for v in self.upper])
         self._ranges_l = [float(v) for v in self.ranges]
         self._effort_l = [float(v) for v in self.effort]
         self._kp_l, self._kv_l = [cfg.position_gain] * 7, [cfg.velocity_gain] * 7
         self._q_target_list = [float(v) for v in self.q_target]
-        self._ref_q = None  # orientation tracker state: reference quaternion and its angular velocity
+        # orientation tracker state: reference quaternion and its angular velocity
+        self._ref_q = None
         self._ref_w = (0.0, 0.0, 0.0)
         self._ik_target = None  # (x, y, z, qx, qy, qz, qw) of the last IK solve
         self._v_ff_nonzero = False
 
-    # --- state -------------------------------------------------------------------------------------
+    # --- state -----------------------------------------------------------------------------------
     def joint_positions(self) -> np.ndarray:
-        return np.array([s[0] for s in p.getJointStates(self.body, self.joints, physicsClientId=self.c)])
+        return np.array([s[0] for s in p.getJointStates(self.body, self.joints,
+                                                        physicsClientId=self.c)])
 
     def joint_states(self) -> Tuple[List[str], np.ndarray, np.ndarray, np.ndarray]:
         st = p.getJointStates(self.body, self.joints, physicsClientId=self.c)
@@ -149,20 +160,25 @@ class Arm:
             return 0.0
         return float(np.linalg.norm(self.tool_pose()[0] - self.cmd_pos))
 
-    # --- IK ------------------------------------------------------------------------------------------
+    # --- IK --------------------------------------------------------------------------------------
     def _ik(self, pos, quat, iters: int, rest: np.ndarray) -> np.ndarray:
         sol = p.calculateInverseKinematics(
             self.body, self.tool_link, list(pos), list(quat),
-            lowerLimits=list(self.lower), upperLimits=list(self.upper), jointRanges=list(self.ranges),
+            lowerLimits=list(self.lower), upperLimits=list(self.upper),
+            jointRanges=list(self.ranges),
             restPoses=list(rest), maxNumIterations=iters, residualThreshold=self.cfg.ik_residual_m,
             physicsClientId=self.c)
         return np.clip(np.array(sol), self.lower, self.upper)
 
     def _all_dof_positions(self) -> np.ndarray:
-        return np.array([s[0] for s in p.getJointStates(self.body, self.dofs, physicsClientId=self.c)])
+        return np.array([s[0] for s in p.getJointStates(self.body, self.dofs,
+                                                        physicsClientId=self.c)])
 
     def reset_to_pose(self, pos, quat) -> float:
-        """Teleport the arm to a joint configuration reaching (pos, quat); returns the residual (m, rad)."""
+        """Teleport the arm to a joint configuration reaching (pos, quat).
+
+        Returns the residual (m, rad).
+        """
         best = (np.inf, None)
         for seed in SEED_POSTURES:
             q_all = self._all_dof_positions()
@@ -191,7 +207,7 @@ class Arm:
         self.reset_count += 1
         return best[0]
 
-    # --- control -------------------------------------------------------------------------------------
+    # --- control ---------------------------------------------------------------------------------
     def command(self, pos, quat) -> None:
         x, y, z, w = (float(v) for v in quat)
         n = math.sqrt(x * x + y * y + z * z + w * w)
@@ -199,7 +215,7 @@ class Arm:
         self.cmd_quat = np.array([x / n, y / n, z / n, w / n])
 
     def _track_orientation(self) -> None:
-        """Velocity- and acceleration-limited tracking of cmd_quat by ref_quat (world-frame rates)."""
+        """Track cmd_quat by ref_quat, velocity- and acceleration-limited (world-frame rates)."""
         cx, cy, cz, cw = self.cmd_quat
         rx, ry, rz, rw = self._ref_q
         # error rotation e = cmd ⊗ ref⁻¹ (world frame), shortest way
@@ -243,7 +259,10 @@ class Arm:
         self._ref_q = (qx / n, qy / n, qz / n, qw / n)
 
     def control_step(self, q_all=None) -> None:
-        """One 1 kHz step. ``q_all``: current positions of all movable DoFs (IK order), if the caller has them."""
+        """Run one 1 kHz step.
+
+        ``q_all``: current positions of all movable DoFs (IK order), if the caller has them.
+        """
         if self.cmd_pos is None:
             return
         if self.ref_pos is None:
@@ -296,8 +315,9 @@ class Arm:
         self._ik_target = target
         if q_all is None:
             q_all = [s[0] for s in p.getJointStates(self.body, self.dofs, physicsClientId=self.c)]
-        # warm start (and null-space rest posture) = the previous joint targets, not the measured joints: the
-        # solution then depends on the target only, never on the servo's tracking error (see the docstring)
+        # warm start (and null-space rest posture) = the previous joint targets, not the measured
+        # joints: the solution then depends on the target only, never on the servo's tracking error
+        # (see the docstring)
         seed = list(q_all)
         prev = self._q_target_list
         if self.cfg.ik_seed_from_targets:
@@ -318,13 +338,15 @@ class Arm:
             st = p.getJointStates(self.body, self.dofs, physicsClientId=self.c)
             q_all = [s[0] for s in st]
             qd_all = [s[1] for s in st]
-            # gravity feed-forward from the model (at the measured posture; velocities are slow here)
+            # gravity feed-forward from the model (at the measured posture; velocities are slow
+            # here)
             zeros = [0.0] * len(q_all)
             tau_ff = np.array(p.calculateInverseDynamics(self.body, q_all, zeros, zeros,
                                                          physicsClientId=self.c))[self.arm_dof_pos]
             q = np.array(q_all)[self.arm_dof_pos]
             qd = np.array(qd_all)[self.arm_dof_pos]
-            tau = tau_ff + np.asarray(self.cfg.kp) * (np.array(q_new) - q) + np.asarray(self.cfg.kd) * (np.array(v_ff) - qd)
+            tau = (tau_ff + np.asarray(self.cfg.kp) * (np.array(q_new) - q)
+                   + np.asarray(self.cfg.kd) * (np.array(v_ff) - qd))
             tau = np.clip(tau, -self.effort, self.effort)
             self.last_efforts = tau
             p.setJointMotorControlArray(self.body, self.joints, p.TORQUE_CONTROL, forces=list(tau),
@@ -336,7 +358,8 @@ class Arm:
     def _send_motor(self, q, v) -> None:
         p.setJointMotorControlArray(
             self.body, self.joints, p.POSITION_CONTROL, targetPositions=q, targetVelocities=v,
-            forces=self._effort_l, positionGains=self._kp_l, velocityGains=self._kv_l, physicsClientId=self.c)
+            forces=self._effort_l, positionGains=self._kp_l, velocityGains=self._kv_l,
+            physicsClientId=self.c)
 
     # compliance state as numpy (read-only views for inspection)
     @property
