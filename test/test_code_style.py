@@ -21,7 +21,6 @@ FLAKE8_ARGS = ["--max-line-length", "99", "--extend-ignore",
 PEP257_IGNORE = "D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404"
 
 FLAKE8_DEBT = {
-    "sim_bridge/urdf/generate.py",
     "test/sim/test_low_force_push.py",
     "test/sim/test_physics.py",
     "test/sim/test_sliding.py",

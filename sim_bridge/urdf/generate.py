@@ -1,10 +1,11 @@
 """Writes ``pr2_left_arm_gripper.urdf`` (run: ``python sim_bridge/urdf/generate.py``).
 
-A PR2-like left arm (pr2_description kinematics: shoulder pan at the torso +0.188 m lateral, shoulder
-lift 0.1 m further, upper arm 0.4 m, forearm 0.321 m to the wrist flex; PR2 joint limits), an ATI
-Mini45 wrist F/T sensor between the wrist roll link and the palm, and a parallel gripper with two
-prismatic fingers (opening 0-0.09 m) carrying hemispherical soft fingertips (Optoforce OMD-20 domes,
-radius 10 mm). The gripping point (``l_gripper_tool_frame``) is 0.18 m past the palm, as on the PR2.
+A PR2-like left arm (pr2_description kinematics: shoulder pan at the torso +0.188 m lateral,
+shoulder lift 0.1 m further, upper arm 0.4 m, forearm 0.321 m to the wrist flex; PR2 joint
+limits), an ATI Mini45 wrist F/T sensor between the wrist roll link and the palm, and a parallel
+gripper with two prismatic fingers (opening 0-0.09 m) carrying hemispherical soft fingertips
+(Optoforce OMD-20 domes, radius 10 mm). The gripping point (``l_gripper_tool_frame``) is 0.18 m
+past the palm, as on the PR2.
 
 Link masses are PR2-like but lighter than the real arm: the real PR2 arm is gravity-counterbalanced
 by springs; here the position motors simply carry the weight. Only the gripper links have collision
@@ -19,13 +20,20 @@ TOOL_X = 0.18  # m, palm -> gripping point (PR2 l_gripper_tool_frame)
 TORSO_Z = 0.051 + 0.739675 + 0.20  # base_footprint->base_link + base->torso + 0.20 m torso lift
 
 ARM = [  # name, parent, child, xyz, axis, lower, upper, effort (N·m), velocity
-    ("l_shoulder_pan_joint", "torso_lift_link", "l_shoulder_pan_link", (0, 0.188, 0), (0, 0, 1), -0.714602, 2.285398, 300, 2.088),
-    ("l_shoulder_lift_joint", "l_shoulder_pan_link", "l_shoulder_lift_link", (0.1, 0, 0), (0, 1, 0), -0.5236, 1.3963, 300, 2.082),
-    ("l_upper_arm_roll_joint", "l_shoulder_lift_link", "l_upper_arm_roll_link", (0, 0, 0), (1, 0, 0), -0.8, 3.9, 200, 3.27),
-    ("l_elbow_flex_joint", "l_upper_arm_roll_link", "l_elbow_flex_link", (0.4, 0, 0), (0, 1, 0), -2.3213, 0.0, 200, 3.3),
-    ("l_forearm_roll_joint", "l_elbow_flex_link", "l_forearm_roll_link", (0, 0, 0), (1, 0, 0), -6.2832, 6.2832, 100, 3.6),
-    ("l_wrist_flex_joint", "l_forearm_roll_link", "l_wrist_flex_link", (0.321, 0, 0), (0, 1, 0), -2.18, 0.0, 100, 3.078),
-    ("l_wrist_roll_joint", "l_wrist_flex_link", "l_wrist_roll_link", (0, 0, 0), (1, 0, 0), -6.2832, 6.2832, 100, 3.6),
+    ("l_shoulder_pan_joint", "torso_lift_link", "l_shoulder_pan_link",
+     (0, 0.188, 0), (0, 0, 1), -0.714602, 2.285398, 300, 2.088),
+    ("l_shoulder_lift_joint", "l_shoulder_pan_link", "l_shoulder_lift_link",
+     (0.1, 0, 0), (0, 1, 0), -0.5236, 1.3963, 300, 2.082),
+    ("l_upper_arm_roll_joint", "l_shoulder_lift_link", "l_upper_arm_roll_link",
+     (0, 0, 0), (1, 0, 0), -0.8, 3.9, 200, 3.27),
+    ("l_elbow_flex_joint", "l_upper_arm_roll_link", "l_elbow_flex_link",
+     (0.4, 0, 0), (0, 1, 0), -2.3213, 0.0, 200, 3.3),
+    ("l_forearm_roll_joint", "l_elbow_flex_link", "l_forearm_roll_link",
+     (0, 0, 0), (1, 0, 0), -6.2832, 6.2832, 100, 3.6),
+    ("l_wrist_flex_joint", "l_forearm_roll_link", "l_wrist_flex_link",
+     (0.321, 0, 0), (0, 1, 0), -2.18, 0.0, 100, 3.078),
+    ("l_wrist_roll_joint", "l_wrist_flex_link", "l_wrist_roll_link",
+     (0, 0, 0), (1, 0, 0), -6.2832, 6.2832, 100, 3.6),
 ]
 # link name -> (mass kg, visual: (kind, size, xyz), colour)
 LINKS = {
@@ -40,7 +48,8 @@ LINKS = {
 
 
 def inertia_box(m, sx, sy, sz):
-    return (m * (sy * sy + sz * sz) / 12, m * (sx * sx + sz * sz) / 12, m * (sx * sx + sy * sy) / 12)
+    return (m * (sy * sy + sz * sz) / 12, m * (sx * sx + sz * sz) / 12,
+            m * (sx * sx + sy * sy) / 12)
 
 
 def f(v):
@@ -50,7 +59,8 @@ def f(v):
 def inertial(m, com=(0, 0, 0), box=(0.05, 0.05, 0.05)):
     ixx, iyy, izz = inertia_box(m, *box)
     return (f'    <inertial><origin xyz="{f(com)}"/><mass value="{m:.6g}"/>'
-            f'<inertia ixx="{ixx:.6g}" ixy="0" ixz="0" iyy="{iyy:.6g}" iyz="0" izz="{izz:.6g}"/></inertial>\n')
+            f'<inertia ixx="{ixx:.6g}" ixy="0" ixz="0" iyy="{iyy:.6g}" iyz="0" '
+            f'izz="{izz:.6g}"/></inertial>\n')
 
 
 def geom(kind, size):
@@ -63,63 +73,84 @@ def geom(kind, size):
 
 def visual(kind, size, xyz, colour):
     rpy = "0 1.570796 0" if kind == "cylinder_x" else "0 0 0"
-    return (f'    <visual><origin xyz="{f(xyz)}" rpy="{rpy}"/><geometry>{geom(kind, size)}</geometry>'
+    return (f'    <visual><origin xyz="{f(xyz)}" rpy="{rpy}"/>'
+            f'<geometry>{geom(kind, size)}</geometry>'
             f'<material name="{colour}"/></visual>\n')
 
 
 def collision(kind, size, xyz):
-    return f'    <collision><origin xyz="{f(xyz)}"/><geometry>{geom(kind, size)}</geometry></collision>\n'
+    return (f'    <collision><origin xyz="{f(xyz)}"/>'
+            f'<geometry>{geom(kind, size)}</geometry></collision>\n')
 
 
 def main():
-    out = ['<?xml version="1.0"?>\n<!-- generated by generate.py: do not edit -->\n<robot name="pr2_left_arm_gripper">\n',
+    out = ['<?xml version="1.0"?>\n<!-- generated by generate.py: do not edit -->\n'
+           '<robot name="pr2_left_arm_gripper">\n',
            '  <material name="grey"><color rgba="0.5 0.5 0.5 1"/></material>\n',
            '  <material name="white"><color rgba="0.9 0.9 0.9 1"/></material>\n',
            '  <material name="dark"><color rgba="0.2 0.2 0.2 1"/></material>\n',
            '  <material name="orange"><color rgba="1.0 0.55 0.1 1"/></material>\n']
     # The base is fixed; an inertial keeps Bullet from warning about it on every load.
-    out.append('  <link name="base_link">\n' + inertial(50.0) + visual("box", (0.6, 0.6, 0.3), (0, 0, 0.2), "grey")
+    out.append('  <link name="base_link">\n' + inertial(50.0)
+               + visual("box", (0.6, 0.6, 0.3), (0, 0, 0.2), "grey")
                + '  </link>\n')
     out.append('  <link name="torso_lift_link">\n' + inertial(10.0) +
                visual("box", (0.3, 0.3, 0.6), (-0.05, 0, -0.3), "white") + '  </link>\n')
-    out.append(f'  <joint name="torso_lift_joint" type="fixed"><parent link="base_link"/><child link="torso_lift_link"/>'
+    out.append(f'  <joint name="torso_lift_joint" type="fixed"><parent link="base_link"/>'
+               f'<child link="torso_lift_link"/>'
                f'<origin xyz="-0.05 0 {TORSO_Z:.6g}"/></joint>\n')
     for name, parent, child, xyz, axis, lo, hi, eff, vel in ARM:
         m, (kind, size, vxyz), col = LINKS[child]
-        out.append(f'  <link name="{child}">\n' + inertial(m, vxyz) + visual(kind, size, vxyz, col) + '  </link>\n')
-        out.append(f'  <joint name="{name}" type="revolute"><parent link="{parent}"/><child link="{child}"/>'
+        out.append(f'  <link name="{child}">\n' + inertial(m, vxyz)
+                   + visual(kind, size, vxyz, col) + '  </link>\n')
+        out.append(f'  <joint name="{name}" type="revolute"><parent link="{parent}"/>'
+                   f'<child link="{child}"/>'
                    f'<origin xyz="{f(xyz)}"/><axis xyz="{f(axis)}"/>'
-                   f'<limit lower="{lo}" upper="{hi}" effort="{eff}" velocity="{vel}"/><dynamics damping="0.0" friction="0.0"/></joint>\n')
-    # ATI Mini45: the measuring frame sits on the tool plate; z along the tool axis (ATI convention), so
-    # z_s = x_palm, x_s = y_palm, y_s = z_palm  (rpy below). Everything from here on is "beyond the sensor".
+                   f'<limit lower="{lo}" upper="{hi}" effort="{eff}" velocity="{vel}"/>'
+                   f'<dynamics damping="0.0" friction="0.0"/></joint>\n')
+    # ATI Mini45: the measuring frame sits on the tool plate; z along the tool axis (ATI
+    # convention), so z_s = x_palm, x_s = y_palm, y_s = z_palm  (rpy below). Everything from here
+    # on is "beyond the sensor".
     out.append('  <link name="l_force_torque_link">\n' + inertial(0.001) +
-               visual("cylinder", (0.0225, MINI45_THICKNESS), (0, 0, -MINI45_THICKNESS / 2), "dark") + '  </link>\n')
-    out.append(f'  <joint name="l_force_torque_joint" type="fixed"><parent link="l_wrist_roll_link"/><child link="l_force_torque_link"/>'
+               visual("cylinder", (0.0225, MINI45_THICKNESS), (0, 0, -MINI45_THICKNESS / 2),
+                      "dark") + '  </link>\n')
+    out.append(f'  <joint name="l_force_torque_joint" type="fixed">'
+               f'<parent link="l_wrist_roll_link"/><child link="l_force_torque_link"/>'
                f'<origin xyz="{MINI45_THICKNESS:.6g} 0 0" rpy="1.570796 0 1.570796"/></joint>\n')
     palm_box = (0.09, 0.08, 0.05)
     out.append('  <link name="l_gripper_palm_link">\n' + inertial(0.58, (0.05, 0, 0), palm_box) +
-               visual("box", palm_box, (0.045, 0, 0), "grey") + collision("box", palm_box, (0.045, 0, 0)) + '  </link>\n')
+               visual("box", palm_box, (0.045, 0, 0), "grey")
+               + collision("box", palm_box, (0.045, 0, 0)) + '  </link>\n')
     # palm frame = wrist roll frame translated by the sensor's thickness (x along the approach)
-    out.append('  <joint name="l_gripper_palm_joint" type="fixed"><parent link="l_force_torque_link"/><child link="l_gripper_palm_link"/>'
+    out.append('  <joint name="l_gripper_palm_joint" type="fixed">'
+               '<parent link="l_force_torque_link"/><child link="l_gripper_palm_link"/>'
                '<origin xyz="0 0 0" rpy="-1.570796 -1.570796 0"/></joint>\n')
     out.append('  <link name="l_gripper_tool_frame">\n' + inertial(0.001) + '  </link>\n')
-    out.append(f'  <joint name="l_gripper_tool_joint" type="fixed"><parent link="l_gripper_palm_link"/><child link="l_gripper_tool_frame"/>'
+    out.append(f'  <joint name="l_gripper_tool_joint" type="fixed">'
+               f'<parent link="l_gripper_palm_link"/><child link="l_gripper_tool_frame"/>'
                f'<origin xyz="{TOOL_X} 0 0"/></joint>\n')
     for side, s in (("l", 1), ("r", -1)):
         # joint value q = distance from the gripping point to this tip's apex along the grasp axis
         bar = (0.10, 0.012, 0.02)
-        out.append(f'  <link name="l_gripper_{side}_finger_link">\n' + inertial(0.1, (0, s * (TIP_R + 0.006), 0), bar) +
+        out.append(f'  <link name="l_gripper_{side}_finger_link">\n'
+                   + inertial(0.1, (0, s * (TIP_R + 0.006), 0), bar) +
                    visual("box", bar, (-0.045, s * (TIP_R + 0.012), 0), "white") +
                    visual("sphere", (TIP_R,), (0, s * TIP_R, 0), "orange") +
                    collision("sphere", (TIP_R,), (0, s * TIP_R, 0)) + '  </link>\n')
-        out.append(f'  <joint name="l_gripper_{side}_finger_joint" type="prismatic"><parent link="l_gripper_palm_link"/>'
-                   f'<child link="l_gripper_{side}_finger_link"/><origin xyz="{TOOL_X} 0 0"/><axis xyz="0 {s} 0"/>'
-                   f'<limit lower="0" upper="0.045" effort="200" velocity="0.2"/><dynamics damping="0.0" friction="0.0"/></joint>\n')
+        out.append(f'  <joint name="l_gripper_{side}_finger_joint" type="prismatic">'
+                   f'<parent link="l_gripper_palm_link"/>'
+                   f'<child link="l_gripper_{side}_finger_link"/><origin xyz="{TOOL_X} 0 0"/>'
+                   f'<axis xyz="0 {s} 0"/>'
+                   f'<limit lower="0" upper="0.045" effort="200" velocity="0.2"/>'
+                   f'<dynamics damping="0.0" friction="0.0"/></joint>\n')
         # Optoforce sensor frame at the dome centre: z = inward normal (towards the other finger)
-        out.append(f'  <link name="l_gripper_{side}_tip_frame">\n' + inertial(0.001) + '  </link>\n')
+        out.append(f'  <link name="l_gripper_{side}_tip_frame">\n' + inertial(0.001)
+                   + '  </link>\n')
         rpy = "1.570796 0 0" if s > 0 else "-1.570796 0 0"
-        out.append(f'  <joint name="l_gripper_{side}_tip_joint" type="fixed"><parent link="l_gripper_{side}_finger_link"/>'
-                   f'<child link="l_gripper_{side}_tip_frame"/><origin xyz="0 {s * TIP_R} 0" rpy="{rpy}"/></joint>\n')
+        out.append(f'  <joint name="l_gripper_{side}_tip_joint" type="fixed">'
+                   f'<parent link="l_gripper_{side}_finger_link"/>'
+                   f'<child link="l_gripper_{side}_tip_frame"/>'
+                   f'<origin xyz="0 {s * TIP_R} 0" rpy="{rpy}"/></joint>\n')
     out.append('</robot>\n')
     path = os.path.join(os.path.dirname(os.path.abspath(__file__)), "pr2_left_arm_gripper.urdf")
     with open(path, "w") as fh:
