@@ -7,7 +7,8 @@ extend-ignore C816, D100-D107, D203, D212, D404, I202) and pep257 as ament_pep25
 The files listed under ``*_DEBT`` did not pass when the checks were introduced (mostly lines of
 100-130 characters and one-line docstring style). They are the debt to pay off, not an
 exemption: a listed file that passes fails the test until it is taken off the list, so the list
-only shrinks, and every file not listed (all new files among them) must pass.
+only shrinks, and every file not listed (all new files among them) must pass. The debt is paid:
+both lists are empty, so every file must pass.
 """
 import subprocess
 import sys
@@ -20,15 +21,9 @@ FLAKE8_ARGS = ["--max-line-length", "99", "--extend-ignore",
                "C816,D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404,I202"]
 PEP257_IGNORE = "D100,D101,D102,D103,D104,D105,D106,D107,D203,D212,D404"
 
-FLAKE8_DEBT = {
-    "test/sim/test_low_force_push.py",
-    "test/sim/test_physics.py",
-    "test/sim/test_sliding.py",
-    "test/sim/test_wrist_turn.py",
-}
+FLAKE8_DEBT: set[str] = set()
 
-PEP257_DEBT = {
-}
+PEP257_DEBT: set[str] = set()
 
 
 def _python_files() -> list[str]:

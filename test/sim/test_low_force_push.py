@@ -1,9 +1,12 @@
-"""The rod pushing on the table at the pivoting primitives' low force (f_y ≈ 0.75 N), noiseless: the wrist
-wrench the estimator works from must be steady and consistent with the contact (world.py, sensors.py).
+"""The rod pushing on the table at the pivoting primitives' low force (f_y ≈ 0.75 N), noiseless.
 
-Before the fix (seed 6a856da) the rod–table contact chattered (present every other 1 ms step) at some angles,
-the per-sample wrench had a std of 20–48 N on f_y, and a γ = 30 1/s low-pass of it — what the controllers
-use — left the friction cone and put the virtual measurement z = (τ + r_y·f_x)/f_y centimetres off r_x.
+The wrist wrench the estimator works from must be steady and consistent with the contact
+(world.py, sensors.py).
+
+Before the fix (seed 6a856da) the rod–table contact chattered (present every other 1 ms step) at
+some angles, the per-sample wrench had a std of 20–48 N on f_y, and a γ = 30 1/s low-pass of it —
+what the controllers use — left the friction cone and put the virtual measurement
+z = (τ + r_y·f_x)/f_y centimetres off r_x.
 """
 import math
 
@@ -20,8 +23,11 @@ F_D = 0.75  # N
 
 
 def planar_wrench(w: SimWorld):
-    """Compensated wrist wrench (true minus the static payload) as the planar (f_x, f_y, τ) at the gripping
-    point, in the task frame built from the surface and the tool's y axis."""
+    """Return the compensated wrist wrench as the planar (f_x, f_y, τ) at the gripping point.
+
+    Compensated: true minus the static payload; in the task frame built from the surface and the
+    tool's y axis.
+    """
     f, t = w.wrist_wrench_true()
     fp, tp = w.payload_wrench(True)
     s_pos, s_q = w.wrist_sensor_pose()
@@ -45,7 +51,8 @@ def test_low_force_push_wrench_is_steady_and_consistent(theta_deg):
     n = w.task_frame()[:, 1]
     cmd = g.copy()
     filt = np.zeros(3)
-    # descend on the filtered wrist f_y (the damping law of the primitives, ≤ 2 cm/s), command every step
+    # descend on the filtered wrist f_y (the damping law of the primitives, ≤ 2 cm/s), command
+    # every step
     for _ in range(4000):
         filt += a * (planar_wrench(w) - filt)
         cmd = cmd - 0.02 * float(np.clip(1.0 - filt[1] / F_D, -1.0, 1.0)) * n * dt
@@ -71,9 +78,10 @@ def test_low_force_push_wrench_is_steady_and_consistent(theta_deg):
     last = slice(-500, None)
     z_f = (fl[last, 2] + ry[last] * fl[last, 0]) / fl[last, 1]
     cone = np.abs(fl[last, 0]) / fl[last, 1]
-    print(f"\nθ = {theta_deg:+.0f}°: contact fraction {contact.mean():.3f}; f_y mean {fy:.4f} N, per-sample std "
-          f"f_x {s[:, 0].std():.4f} N, f_y {s[:, 1].std():.4f} N, τ {s[:, 2].std():.5f} N·m; z_avg − r_x "
-          f"{1000 * (z_avg - rx.mean()):+.4f} mm; filtered: max |f_x|/f_y {cone.max():.3f} (μ_s {mu}), "
+    print(f"\nθ = {theta_deg:+.0f}°: contact fraction {contact.mean():.3f}; f_y mean {fy:.4f} N, "
+          f"per-sample std f_x {s[:, 0].std():.4f} N, f_y {s[:, 1].std():.4f} N, "
+          f"τ {s[:, 2].std():.5f} N·m; z_avg − r_x {1000 * (z_avg - rx.mean()):+.4f} mm; "
+          f"filtered: max |f_x|/f_y {cone.max():.3f} (μ_s {mu}), "
           f"max |z − r_x| {1000 * np.max(np.abs(z_f - rx[last])):.4f} mm")
     assert contact.mean() > 0.99
     assert abs(fy - F_D) < 0.05

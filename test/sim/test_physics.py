@@ -1,5 +1,7 @@
-"""Physics validation of the simulated world (issue 4). Each test asserts a measured number and prints it
-(run with ``-s`` to see them)."""
+"""Physics validation of the simulated world (issue 4).
+
+Each test asserts a measured number and prints it (run with ``-s`` to see them).
+"""
 import numpy as np
 import pytest
 
@@ -16,10 +18,13 @@ def make(rigid_arm: bool = False, **kw) -> SimWorld:
     return SimWorld(cfg)
 
 
-def push_to_force(w: SimWorld, f_d: float, y_dot: float = -0.02, x_dot: float = 0.0, seconds: float = 1.5,
-                  gamma: float = 20.0, log=None):
-    """A minimal 100 Hz damping-control loop on the (pre-filtered) true contact force, equilibrium law
-    ẏ = ẏ_d(1 − f_y/f_d) (METHOD.md), plus a constant sideways rate — for physics tests only."""
+def push_to_force(w: SimWorld, f_d: float, y_dot: float = -0.02, x_dot: float = 0.0,
+                  seconds: float = 1.5, gamma: float = 20.0, log=None):
+    """Run a minimal 100 Hz damping-control loop on the (pre-filtered) true contact force.
+
+    Equilibrium law ẏ = ẏ_d(1 − f_y/f_d) (METHOD.md), plus a constant sideways rate — for physics
+    tests only.
+    """
     g, q = w.gripping_point_pose()
     T = w.task_frame()
     cmd = g.copy()
@@ -43,7 +48,7 @@ def hold(w, cmd, q, seconds):
         w.step()
 
 
-# 1 ---------------------------------------------------------------------------------------------------
+# 1 -----------------------------------------------------------------------------------------------
 def breakaway_torque(N: float, material: str = "wood") -> tuple:
     w = make(rigid_arm=True, gravity_m_s2=0.0, initial_grip_n=N, material=material, settle_s=0.2)
     z = w.task_frame()[:, 2]
@@ -75,14 +80,15 @@ def test_breakaway_torque_follows_the_soft_finger_law(material):
     assert abs(exponent - (1.0 + gamma)) < 0.05
 
 
-# 2 ---------------------------------------------------------------------------------------------------
+# 2 -----------------------------------------------------------------------------------------------
 @pytest.mark.parametrize("N", [5.0, 40.0])
 def test_translational_breakaway_is_2_mu_N(N):
     w = make(rigid_arm=True, gravity_m_s2=0.0, initial_grip_n=N, settle_s=0.2)
     d = -w.task_frame()[:, 1]  # along the (vertical) rod, out of the grasp
     model = 2 * w.material.tip_mu_g * N
     rate = 2.0 * model
-    s0 = w.ground_truth().grasp_slide_m  # rod relative to the gripper (the arm itself is compliant)
+    # rod relative to the gripper (the arm itself is compliant)
+    s0 = w.ground_truth().grasp_slide_m
     F = 0.0
     for i in range(1500):
         F = rate * i * w.dt_s
@@ -91,11 +97,12 @@ def test_translational_breakaway_is_2_mu_N(N):
         if abs(w.ground_truth().grasp_slide_m - s0) > 0.0002:
             break
     w.close()
-    print(f"\nN = {N}: translational break-away {F:.3f} N, 2·μ_g·N = {model:.3f} N (ratio {F / model:.3f})")
+    print(f"\nN = {N}: translational break-away {F:.3f} N, 2·μ_g·N = {model:.3f} N "
+          f"(ratio {F / model:.3f})")
     assert abs(F / model - 1.0) < 0.10
 
 
-# 3 ---------------------------------------------------------------------------------------------------
+# 3 -----------------------------------------------------------------------------------------------
 def test_static_push_wrench_matches_contact_and_eq_4_24():
     w = make(initial_theta_rad=np.radians(-10.0), initial_grip_n=120.0)
     cmd, q = push_to_force(w, 2.0, y_dot=-0.02, seconds=1.5)
@@ -122,14 +129,15 @@ def test_static_push_wrench_matches_contact_and_eq_4_24():
         acc.append([f_task[0], f_task[1], fx, fy, t_task[2], tau_w, tau_g])
     a = np.mean(np.array(acc), axis=0)
     w.close()
-    print(f"\nstatic push: wrist f = ({a[0]:.4f}, {a[1]:.4f}) N, table f = ({a[2]:.4f}, {a[3]:.4f}) N; "
+    print(f"\nstatic push: wrist f = ({a[0]:.4f}, {a[1]:.4f}) N, "
+          f"table f = ({a[2]:.4f}, {a[3]:.4f}) N; "
           f"wrist τ_z = {a[4]:.5f} N·m, (4.24)+(4.25) = {a[5]:.5f} N·m (τ at g = {a[6]:.5f})")
     assert a[3] > 1.0
     assert np.hypot(a[0] - a[2], a[1] - a[3]) < 0.05 * np.hypot(a[2], a[3])
     assert abs(a[4] - a[5]) < 0.05 * abs(a[5])
 
 
-# 4 ---------------------------------------------------------------------------------------------------
+# 4 -----------------------------------------------------------------------------------------------
 def test_rod_held_at_n_max_under_p1_force_and_in_free_space():
     w = make(initial_theta_rad=np.radians(-45.0), initial_grip_n=120.0)
     gt0 = w.ground_truth()
@@ -149,8 +157,9 @@ def test_rod_held_at_n_max_under_p1_force_and_in_free_space():
     slide = 1000 * abs(gt3.grasp_slide_m - gt2.grasp_slide_m)
     depth = w.gripper.tip_depth.mean()
     w.close()
-    print(f"\nfree space 2 s at 120 N: {free_ang:.4f}°, {free_slide:.4f} mm; P1 push (f_y = {fy:.3f} N, θ = "
-          f"{np.degrees(gt3.theta_rad):.2f}°) 5 s at 120 N: {ang:.4f}°, {slide:.4f} mm; tip deformation "
+    print(f"\nfree space 2 s at 120 N: {free_ang:.4f}°, {free_slide:.4f} mm; "
+          f"P1 push (f_y = {fy:.3f} N, θ = {np.degrees(gt3.theta_rad):.2f}°) 5 s at 120 N: "
+          f"{ang:.4f}°, {slide:.4f} mm; tip deformation "
           f"{depth * 1000:.3f} mm vs √(N/k) = {np.sqrt(120 / 3.2e7) * 1000:.3f} mm")
     assert abs(fy - 0.75) < 0.05
     assert ang < 0.2 and slide < 0.5
@@ -170,7 +179,7 @@ def test_free_space_no_drift_at_light_grip():
     assert ang < 0.2 and slide < 0.5
 
 
-# 5 ---------------------------------------------------------------------------------------------------
+# 5 -----------------------------------------------------------------------------------------------
 def test_cartesian_controller_tracks_2cm_s_ramp():
     w = make()
     g, q = w.gripping_point_pose()
@@ -183,18 +192,20 @@ def test_cartesian_controller_tracks_2cm_s_ramp():
         errs.append(w.tracking_error_m())
     w.close()
     errs = np.array(errs)
-    print(f"\nramp 2 cm/s along ŷ: max tracking error {errs[50:].max() * 1000:.4f} mm, mean {errs[50:].mean() * 1000:.4f} mm")
+    print(f"\nramp 2 cm/s along ŷ: max tracking error {errs[50:].max() * 1000:.4f} mm, "
+          f"mean {errs[50:].mean() * 1000:.4f} mm")
     assert errs[50:].max() < 0.001
 
 
-# 6 ---------------------------------------------------------------------------------------------------
+# 6 -----------------------------------------------------------------------------------------------
 def test_p1_pivots_toward_larger_theta_with_light_grip():
     w = make(initial_theta_rad=np.radians(25.0), initial_grip_n=5.0)
     th0 = w.ground_truth().theta_rad
     push_to_force(w, 0.75, y_dot=-0.02, seconds=2.5)
     gt = w.ground_truth()
     w.close()
-    print(f"\nP1 physics: θ {np.degrees(th0):.2f}° → {np.degrees(gt.theta_rad):.2f}° (axis {np.degrees(gt.axis_theta_rad):.2f}°),"
+    print(f"\nP1 physics: θ {np.degrees(th0):.2f}° → {np.degrees(gt.theta_rad):.2f}° "
+          f"(axis {np.degrees(gt.axis_theta_rad):.2f}°),"
           f" f_y = {gt.contact_force[1]:.3f} N, grip 5 N")
     assert gt.in_contact
     assert np.degrees(gt.theta_rad - th0) > 5.0
@@ -210,8 +221,10 @@ def test_p2_pivots_through_zero_inside_friction_cone():
     gt = w.ground_truth()
     w.close()
     th = np.degrees([g.theta_rad for g in log])
-    tip_slip = 1000 * abs(np.dot(gt.contact_point_world - gt0.contact_point_world, [1.0, 0.0, 0.0]))
-    print(f"\nP2 physics: θ {np.degrees(gt0.theta_rad):.2f}° → {th[-1]:.2f}° (α = {alpha:.1f}°), tip slip on the table"
+    tip_slip = 1000 * abs(np.dot(gt.contact_point_world - gt0.contact_point_world,
+                                 [1.0, 0.0, 0.0]))
+    print(f"\nP2 physics: θ {np.degrees(gt0.theta_rad):.2f}° → {th[-1]:.2f}° "
+          f"(α = {alpha:.1f}°), tip slip on the table"
           f" {tip_slip:.2f} mm over a 25 mm sideways motion")
     assert np.degrees(gt0.theta_rad) > 2.0 and th[-1] < -2.0 and np.max(np.abs(th)) < alpha
     assert tip_slip < 3.0

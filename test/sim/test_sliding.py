@@ -1,15 +1,17 @@
-"""Sliding S at the physics level (noiseless, no nodes): the rod pushed along its axis against the table with
-the gripper at 45° (Table 5.1) and a light grip slides in the grasp, its tip stuck on the table, without
-tilting or dropping.
+"""Sliding S at the physics level (noiseless, no nodes).
 
-The failure this guards against (s_to_10cm / s_to_6cm before the fix): with the grip at N_min = 1 N the rod
-slid from 15.6 to 11.3 cm, then its axis tilted (−6°) and the world reported object_dropped. Cause: a *round*
-rod pinched between two spherical tips squeezes out sideways while it slides (config.RodConfig, world.py):
-each tip pushes along the line of centres, so a sideways offset δ gives 2N·δ/(R_tip + r) outwards, and
-during the axial slip Coulomb friction opposes a sideways motion only with the slip's sideways share — the
-offset grows by e every few millimetres of slide, independent of N and of the speed. The rod now has a
-square section where it is held (flat faces to the tips: a sphere on a face pushes along the face normal,
-the pinch is neutral) and keeps its rounded tip for the table contact.
+The rod pushed along its axis against the table with the gripper at 45° (Table 5.1) and a light
+grip slides in the grasp, its tip stuck on the table, without tilting or dropping.
+
+The failure this guards against (s_to_10cm / s_to_6cm before the fix): with the grip at
+N_min = 1 N the rod slid from 15.6 to 11.3 cm, then its axis tilted (−6°) and the world reported
+object_dropped. Cause: a *round* rod pinched between two spherical tips squeezes out sideways
+while it slides (config.RodConfig, world.py): each tip pushes along the line of centres, so a
+sideways offset δ gives 2N·δ/(R_tip + r) outwards, and during the axial slip Coulomb friction
+opposes a sideways motion only with the slip's sideways share — the offset grows by e every few
+millimetres of slide, independent of N and of the speed. The rod now has a square section where
+it is held (flat faces to the tips: a sphere on a face pushes along the face normal, the pinch is
+neutral) and keeps its rounded tip for the table contact.
 """
 import math
 
@@ -24,13 +26,17 @@ Y_DOT = -0.04  # m/s
 
 
 def _world(section: str) -> SimWorld:
-    cfg = WorldConfig(rod=RodConfig(length_m=0.30, section=section), initial_l_m=0.156, initial_theta_rad=0.0,
-                      gripper_vs_normal_rad=math.radians(45.0), initial_grip_n=50.0).noiseless()
+    cfg = WorldConfig(rod=RodConfig(length_m=0.30, section=section), initial_l_m=0.156,
+                      initial_theta_rad=0.0, gripper_vs_normal_rad=math.radians(45.0),
+                      initial_grip_n=50.0).noiseless()
     return SimWorld(cfg)
 
 
 def _push(w: SimWorld, seconds: float, cmd, q, l_stop: float = 0.0, log=None):
-    """Damping control on the (pre-filtered) true f_y at 100 Hz: ẏ = ẏ_d·(1 − f_y/f_d) (METHOD.md)."""
+    """Push under damping control on the (pre-filtered) true f_y at 100 Hz.
+
+    ẏ = ẏ_d·(1 − f_y/f_d) (METHOD.md).
+    """
     n = w.task_frame()[:, 1]
     f_hat, v = 0.0, 0.0
     if log is not None and log:
@@ -72,21 +78,26 @@ def test_s_rod_slides_in_grasp_without_tilting_or_dropping(grip_n):
     slid = 1000 * (gt0.l_m - gt1.l_m)
     dropped = any(g_.object_dropped for g_ in log)
     mu_g = 0.8
-    print(f"\nS physics, grip {grip_n} N, gripper 45°: l {100 * gt0.l_m:.2f} → {100 * gt1.l_m:.2f} cm (slid {slid:.1f} mm),"
-          f" max axis tilt {tilt:.3f}°, f_y {f_y:.2f} N (2·μ_g·N = {2 * mu_g * grip_n:.2f} N), dropped {dropped}")
+    print(f"\nS physics, grip {grip_n} N, gripper 45°: l {100 * gt0.l_m:.2f} → "
+          f"{100 * gt1.l_m:.2f} cm (slid {slid:.1f} mm),"
+          f" max axis tilt {tilt:.3f}°, f_y {f_y:.2f} N (2·μ_g·N = {2 * mu_g * grip_n:.2f} N), "
+          f"dropped {dropped}")
     assert gt0.in_contact and abs(gt0.contact_force[1] - F_D) < 0.2
     assert not dropped and gt1.in_contact
     assert tilt < 1.0
-    if 2 * mu_g * grip_n < F_D - 0.5:  # the push exceeds the grasp's translational limit: it slides
+    # the push exceeds the grasp's translational limit: it slides
+    if 2 * mu_g * grip_n < F_D - 0.5:
         assert slid > (50.0 if grip_n <= 1.0 else 10.0)
     else:  # 3 N: 2·μ_g·N = 4.8 N > the 4 N push: the grasp holds
         assert abs(slid) < 1.0
 
 
 def test_round_rod_squeezes_out_of_spherical_tips_while_sliding():
-    """The mechanism, kept on record: the capsule rod (section "round") at 1 N tilts out of the grasp within a
-    few centimetres of slide (measured before the fix: off-axis offset e-folding every 6–8 mm of slide)."""
+    """The mechanism, kept on record: the capsule rod (section "round") at 1 N tilts out of the
+    grasp within a few centimetres of slide (measured before the fix: off-axis offset e-folding
+    every 6–8 mm of slide)."""
     gt0, gt1, tilt, f_y, log = _slide("round", 1.0, seconds=3.5)
     dropped = any(g_.object_dropped for g_ in log)
-    print(f"\nround rod, 1 N: l {100 * gt0.l_m:.2f} → {100 * gt1.l_m:.2f} cm, max axis tilt {tilt:.2f}°, dropped {dropped}")
+    print(f"\nround rod, 1 N: l {100 * gt0.l_m:.2f} → {100 * gt1.l_m:.2f} cm, "
+          f"max axis tilt {tilt:.2f}°, dropped {dropped}")
     assert tilt > 1.0 or dropped
