@@ -8,6 +8,8 @@
 - ``task_frame.py``: the task frame (METHOD.md), built from the gripper each step;
 - ``sensors.py``: the wrist wrench and link-inertia model, the ATI Mini45 and Optoforce models;
 - ``truth.py``: the ground truth (l, θ) from the actual contact;
+- ``table.py``: the table and the true surface, the published surface's calibration error;
+- ``contacts.py``: the fingertip and table contact sums of a step; ``camera.py``: PNG frames;
 - ``floats.py``: the plain-float helpers of the hot path; ``config.py``: every parameter.
 
 Scene (world frame, REP 103, SI units, quaternions xyzw): the arm's base on the floor at the
@@ -31,12 +33,15 @@ import pybullet as p
 from prehensile_push.core import height_map
 
 from .arm import Arm
+from .camera import save_camera_png
 from .config import WorldConfig
+from .contacts import table_contacts, tip_contacts
 from .gripper import Gripper
 from .truth import GroundTruth, ground_truth
 from .rod import Rod
 from .floats import mat as _mat, mul_t as _mulT, rot as _rot
 from .sensors import AtiMini45, Optoforce, WristWrench, mount_error, payload_wrench
+from .table import build_table, surface_calibration_error  # noqa: F401 (re-exported)
 from .task_frame import gripper_quaternion, task_axes, task_frame_rows  # noqa: F401 (re-exported)
 
 URDF_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "urdf",
@@ -62,34 +67,9 @@ class SimWorld:
         self.gravity = np.array([0.0, 0.0, -config.gravity_m_s2])
         self.material = config.material_preset()
 
-        # --- table -------------------------------------------------------------------------------
-        tc = config.table
-        half = [tc.size_xy_m[0] / 2, tc.size_xy_m[1] / 2, tc.height_m / 2]
-        # the true surface: the table top, turned by its tilt about the surface origin
-        self.surface_pos = np.array([tc.surface_origin_xy_m[0], tc.surface_origin_xy_m[1],
-                                     tc.height_m])
-        self.surface_quat = np.array([0.0, np.sin(tc.tilt_rad / 2), 0.0, np.cos(tc.tilt_rad / 2)])
+        # --- table: the true surface (table.py) ---------------------------------------------
+        self.table, self.surface_pos, self.surface_quat = build_table(c, config.table)
         S = _rot(self.surface_quat)
-        table_center = self.surface_pos + S @ (np.array([tc.center_xy_m[0], tc.center_xy_m[1],
-                                                         tc.height_m / 2])
-                                               - self.surface_pos)
-        if tc.collision == "plane":
-            col = p.createCollisionShape(p.GEOM_PLANE, planeNormal=[0, 0, 1],
-                                         collisionFramePosition=[0, 0, half[2]], physicsClientId=c)
-        else:
-            col = p.createCollisionShape(p.GEOM_BOX, halfExtents=half, physicsClientId=c)
-        vis = p.createVisualShape(p.GEOM_BOX, halfExtents=half, rgbaColor=[0.55, 0.4, 0.25, 1],
-                                  physicsClientId=c)
-        self.table = p.createMultiBody(0, col, vis, table_center.tolist(),
-                                       self.surface_quat.tolist(), physicsClientId=c)
-        # frictionAnchor on the table, not the rod: without it the tip creeps along with a
-        # sideways-moving gripper and P2 does not happen (MEASURED.md); on the rod see gripper.py
-        p.changeDynamics(self.table, -1, lateralFriction=tc.mu_s, spinningFriction=0.0,
-                         rollingFriction=0.0, frictionAnchor=int(tc.friction_anchor),
-                         physicsClientId=c)
-        if tc.contact_stiffness_n_m:
-            p.changeDynamics(self.table, -1, contactStiffness=tc.contact_stiffness_n_m,
-                             contactDamping=tc.contact_damping_n_s_m, physicsClientId=c)
         self.surface_calibration_error = surface_calibration_error(config)
 
         # --- arm + gripper -----------------------------------------------------------------------
@@ -127,7 +107,7 @@ class SimWorld:
         self.home_quat = gripper_quaternion(self.surface_quat, config.gripper_vs_normal_rad,
                                             config.grasp_yaw_rad)
         on_surface = self.surface_pos + S[:, 0] * (config.initial_x_m - self.surface_pos[0]) \
-            + S[:, 1] * (tc.center_xy_m[1] - self.surface_pos[1])
+            + S[:, 1] * (config.table.center_xy_m[1] - self.surface_pos[1])
         g0 = on_surface + S[:, 2] * g_height
         self.ik_residual = self.arm.reset_to_pose(g0, self.home_quat)
         self._update_task_frame(tuple(float(v) for v in _rot(self.arm.tool_pose()[1])[:, 1]))
@@ -271,68 +251,12 @@ class SimWorld:
     # query (rod pose and velocity, all link states beyond the sensor, contact lists, joint states)
     # and reuses the results.
     def _tip_contacts(self):
-        """Return the tips' contact sums.
-
-        Per tip: normal force sum, force on the tip (world), force-weighted point, max depth; also
-        flags a tip whose (frozen) contact normal is off the actual sphere–rod normal
-        (gripper.py, second trap).
-        """
-        normals, depths = [0.0, 0.0], [0.0, 0.0]
-        forces = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
-        psum = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
-        stale = [False, False]
-        cps = p.getContactPoints(self.robot, self.rod, physicsClientId=self.c)
-        if cps:
-            rod_pos, rod_q = self._rod_state
-            R = _mat(rod_q)
-            ls = self._ls
-            geo = []
-            # actual normal: tip centre minus the nearest point of the rod's core
-            for k in self._i_tipf:
-                cen = ls[k][4]
-                e = self.rod_model.core_offset(
-                    (cen[0] - rod_pos[0], cen[1] - rod_pos[1], cen[2] - rod_pos[2]), R)
-                en = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) ** 0.5 or 1.0
-                geo.append((e[0] / en, e[1] / en, e[2] / en))
-            cos_tol = self._cos_normal_tol
-            for cp in cps:
-                i = self._tip_of_link.get(cp[3])
-                if i is None:
-                    continue
-                n = cp[9]
-                nb, d1, f1, d2, f2 = cp[7], cp[11], cp[10], cp[13], cp[12]
-                # force on body A (the tip): normal along contactNormalOnB (B→A); the reported
-                # lateral friction impulses act on A *against* lateralFrictionDir1/2 (checked: a
-                # pushed box on a table)
-                F = forces[i]
-                F[0] += n * nb[0] - f1 * d1[0] - f2 * d2[0]
-                F[1] += n * nb[1] - f1 * d1[1] - f2 * d2[1]
-                F[2] += n * nb[2] - f1 * d1[2] - f2 * d2[2]
-                pa, P = cp[5], psum[i]
-                P[0] += n * pa[0]
-                P[1] += n * pa[1]
-                P[2] += n * pa[2]
-                normals[i] += n
-                if -cp[8] > depths[i]:
-                    depths[i] = -cp[8]
-                gn = geo[i]
-                if nb[0] * gn[0] + nb[1] * gn[1] + nb[2] * gn[2] < cos_tol:
-                    stale[i] = True
-        points = [None, None]
-        for i in range(2):
-            if normals[i] > 0:
-                points[i] = np.array(psum[i]) / normals[i]
-        return normals, forces, points, depths, stale
+        """Return the tips' contact sums (contacts.py)."""
+        return tip_contacts(self.c, self.robot, self.rod, self._rod_state, self._ls, self._i_tipf,
+                            self._tip_of_link, self.rod_model, self._cos_normal_tol)
 
     def _table_contacts_of(self, body, link=-2):
-        out = []
-        kw = {} if link == -2 else {"linkIndexA": link}
-        for cp in p.getContactPoints(body, self.table, physicsClientId=self.c, **kw):
-            n, nb, d1, f1, d2, f2 = cp[9], cp[7], cp[11], cp[10], cp[13], cp[12]
-            f = (n * nb[0] - f1 * d1[0] - f2 * d2[0], n * nb[1] - f1 * d1[1] - f2 * d2[1],
-                 n * nb[2] - f1 * d1[2] - f2 * d2[2])
-            out.append((cp[6], f, cp[3]))  # point on the table, force on `body`, link
-        return out
+        return table_contacts(self.c, body, self.table, link)
 
     def _cached_links(self):
         """Return the link states (beyond_links order) of the current state.
@@ -515,20 +439,8 @@ class SimWorld:
                             self.no_grasp_steps)
 
     def save_camera_png(self, path: str, width: int = 640, height: int = 480) -> None:
-        """Save a headless frame (TinyRenderer) as a PNG.
-
-        It looks at the grasp from the side of the task plane.
-        """
-        g, _ = self.arm.tool_pose()
-        target = g - 0.06 * self.T[:, 1]
-        eye = target - 0.55 * self.T[:, 2] + 0.1 * self.T[:, 1]
-        view = p.computeViewMatrix(list(eye), list(target), list(self.T[:, 1]),
-                                   physicsClientId=self.c)
-        proj = p.computeProjectionMatrixFOV(50, width / height, 0.05, 5.0, physicsClientId=self.c)
-        img = p.getCameraImage(width, height, view, proj, renderer=p.ER_TINY_RENDERER,
-                               physicsClientId=self.c)
-        rgb = np.reshape(np.array(img[2], dtype=np.uint8), (height, width, 4))[:, :, :3]
-        _write_png(path, rgb)
+        """Save a headless frame of the grasp as a PNG (camera.py)."""
+        save_camera_png(self.c, self.arm.tool_pose()[0], self.T, path, width, height)
 
     def close(self) -> None:
         if self.c is not None and p.isConnected(self.c):
@@ -540,32 +452,3 @@ class SimWorld:
 
     def __exit__(self, *a):
         self.close()
-
-
-def surface_calibration_error(config: WorldConfig) -> Tuple[float, float]:
-    """Return (height [m], tilt [rad]) of the published surface.
-
-    The scenario's, or drawn from the seed.
-    """
-    if config.surface_calibration_error is not None:
-        return config.surface_calibration_error
-    # its own generator: the sensors' draws from the world's stay what they were
-    height, tilt = np.random.default_rng([config.seed, 2]).normal(0.0, 1.0, 2)
-    sigma_height, sigma_tilt = config.surface_calibration_sigma
-    return float(height * sigma_height), float(tilt * sigma_tilt)
-
-
-def _write_png(path: str, rgb: np.ndarray) -> None:
-    import struct
-    import zlib
-    h, w, _ = rgb.shape
-    raw = b"".join(b"\x00" + rgb[y].tobytes() for y in range(h))
-
-    def chunk(tag, data):
-        return (struct.pack(">I", len(data)) + tag + data
-                + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF))
-
-    with open(path, "wb") as fh:
-        fh.write(b"\x89PNG\r\n\x1a\n"
-                 + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
-                 + chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b""))
