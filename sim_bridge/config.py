@@ -233,6 +233,9 @@ class AtiConfig:
     # cut-off (sensors.py: keeps the inertia of commanded motion, drops the arm servo's sub-µm
     # 400–500 Hz jitter); None: unfiltered; 0: no inertia term (weights only)
     inertia_filter_hz: Optional[float] = 10.0
+    # the rod's own inertia (−m·a, −I·α, low-passed as the links') in the sensor's reading
+    # (sensors.py add_rod_inertia); False: the quasi-static rod alone
+    rod_inertia: bool = True
 
 
 @dataclass

@@ -15,6 +15,10 @@ wrong values for multibodies, bullet3 #3204):
   all moments about the sensor origin. The seed-003 viscous spin torque is a rod/palm pair:
   internal, it cancels.
 
+The rod's own inertia (−m·a_c at its centre of mass, −I·α) is added to the sensor's reading
+only, through the links' low-pass (``add_rod_inertia``; tested against the rod's measured
+acceleration, test/sim/test_rod_inertia.py); the arm's compliance keeps the quasi-static rod:
+
 Quasi-static rod (why, measured): the rod's mass is ~14 g, its inertial force at the speeds of the
 experiments is far below the sensor's resolution, so F_grasp→rod = −(F_table + m·g + F_ext) and the
 torque likewise from the table contact points and the perturbation point. A first model used the
@@ -61,7 +65,7 @@ from typing import Tuple
 
 import numpy as np
 
-from .floats import cross, cx, mat, mul_t, rot
+from .floats import cross, cx, mat, mul, mul_t, rot
 
 
 class WristWrench:
@@ -83,6 +87,8 @@ class WristWrench:
         self.inertia = [0.0] * 6  # filtered inertial wrench of the links (world, about the sensor)
         self._v_prev, self._v_reset = None, -1  # link velocities of the last step
         self.mount = None  # mount error (mount_error()): None = the sensor is where the model says
+        self.rod_inertia = [0.0] * 6  # the rod's filtered inertial wrench (add_rod_inertia)
+        self._rod_prev = None  # (v, w, reset count) of the rod after the last step
 
     def rod_load(self, s_pos, rod_pos, rod_q, rod_mass: float, rod_com_z: float, rod_table, ext,
                  grip_table, tau_ext):
@@ -169,6 +175,50 @@ class WristWrench:
             Tq[0] += wi[3]
             Tq[1] += wi[4]
             Tq[2] += wi[5]
+
+    def add_rod_inertia(self, F, Tq, s_pos, rod_pos, rod_q, rod_com_z: float, v, w,
+                        inertia_diag, mass: float, reset_count: int) -> None:
+        """Add the rod's low-passed inertia to the sensor's ``F``, ``Tq`` (in place).
+
+        −m·a_c at the rod's centre of mass and −I·α (world frame, I from the body's principal
+        inertia ``inertia_diag`` turned by ``rod_q``), a_c and α by differences of the rod's
+        velocities ``v`` (base, world) and ``w`` after the step, through the same low-pass as the
+        links' inertia (``inertia_filter_hz``), as a real sensor's bandwidth smooths them. The
+        arm's compliance does not see this term (see the module docstring: the rod's m·Δv/Δt
+        fed the arm's oscillation); the sensor does.
+        """
+        R = mat(rod_q)
+        if rod_com_z:
+            d = (R[0][2] * rod_com_z, R[1][2] * rod_com_z, R[2][2] * rod_com_z)
+            rc = (rod_pos[0] + d[0], rod_pos[1] + d[1], rod_pos[2] + d[2])
+            wd = cx(w, d)
+            v = (v[0] + wd[0], v[1] + wd[1], v[2] + wd[2])  # the centre of mass's velocity
+        else:
+            rc = rod_pos
+        prev = self._rod_prev
+        self._rod_prev, first = (v, w, reset_count), prev is None or prev[2] != reset_count
+        if not self.inertia_on or first:
+            self.rod_inertia = [0.0] * 6
+            return
+        inv_dt = 1.0 / self.dt_s
+        v0, w0 = prev[0], prev[1]
+        f = (-mass * (v[0] - v0[0]) * inv_dt, -mass * (v[1] - v0[1]) * inv_dt,
+             -mass * (v[2] - v0[2]) * inv_dt)
+        alpha_body = mul_t(R, ((w[0] - w0[0]) * inv_dt, (w[1] - w0[1]) * inv_dt,
+                               (w[2] - w0[2]) * inv_dt))
+        i_alpha = mul(R, (inertia_diag[0] * alpha_body[0], inertia_diag[1] * alpha_body[1],
+                          inertia_diag[2] * alpha_body[2]))
+        mm = cx((rc[0] - s_pos[0], rc[1] - s_pos[1], rc[2] - s_pos[2]), f)
+        raw = (f[0], f[1], f[2], mm[0] - i_alpha[0], mm[1] - i_alpha[1], mm[2] - i_alpha[2])
+        wi, ai = self.rod_inertia, self.inertia_a
+        for i in range(6):
+            wi[i] += ai * (raw[i] - wi[i])
+        F[0] += wi[0]
+        F[1] += wi[1]
+        F[2] += wi[2]
+        Tq[0] += wi[3]
+        Tq[1] += wi[4]
+        Tq[2] += wi[5]
 
     def in_sensor_frame(self, F, Tq, s_quat, mounted: bool = False):
         """(force, torque) tuples in the sensor frame of orientation ``s_quat``.

@@ -355,6 +355,11 @@ class SimWorld:
                                      rod_table, ext, grip_table, tau_ext)
         self.arm.external_force = (F[0], F[1], F[2])
         self.wrench.add_links(F, Tq, s_pos, ls, self.arm.reset_count)
+        if self.cfg.ati.rod_inertia:
+            v_rod, w_rod = p.getBaseVelocity(self.rod, physicsClientId=c)
+            self.wrench.add_rod_inertia(F, Tq, s_pos, rod_pos, rod_q, self._rod_com_z, v_rod,
+                                        w_rod, self.rod_inertia, self.rod_mass,
+                                        self.arm.reset_count)
         f_s, t_s = self.wrench.in_sensor_frame(F, Tq, s_quat, mounted=True)
         self._true_wrench = (f_s, t_s)
         self.raw = self.ati.update_floats(f_s, t_s)
