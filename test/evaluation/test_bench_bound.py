@@ -43,5 +43,6 @@ def test_z_noise_sigma_matches_monte_carlo_through_the_core():
         planar = frame.planar_wrench_at_gripping_point(f_w, t_w, s_pos, g_pos)
         z.append(virtual_measurement(planar.f_x_n, planar.f_y_n, planar.tau_nm, r_y))
     measured = float(np.std(z))
-    print(f"\nσ_z per sample: linearised {sigma_z * 1e3:.2f} mm, Monte Carlo {measured * 1e3:.2f} mm")
+    print(f"\nσ_z per sample: linearised {sigma_z * 1e3:.2f} mm, "
+          f"Monte Carlo {measured * 1e3:.2f} mm")
     assert abs(measured / sigma_z - 1.0) < 0.05
