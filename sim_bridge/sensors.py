@@ -162,19 +162,26 @@ class WristWrench:
                 Ti[2] += mm[2]
         self._v_prev, self._v_reset = lv, reset_count
         if self.inertia_on:
-            wi, ai = self.inertia, self.inertia_a
             if first:
-                wi[:] = [0.0] * 6
-            else:
-                for i in range(3):
-                    wi[i] += ai * (Fi[i] - wi[i])
-                    wi[3 + i] += ai * (Ti[i] - wi[3 + i])
-            F[0] += wi[0]
-            F[1] += wi[1]
-            F[2] += wi[2]
-            Tq[0] += wi[3]
-            Tq[1] += wi[4]
-            Tq[2] += wi[5]
+                self.inertia[:] = [0.0] * 6
+            self._low_pass_add(self.inertia, None if first else Fi + Ti, F, Tq)
+
+    def _low_pass_add(self, state: list, raw, F, Tq) -> None:
+        """Low-pass ``raw`` (6 floats, None: hold) into ``state``; add ``state`` to F, Tq.
+
+        The first-order filter at ``inertia_filter_hz`` that the links' and the rod's inertia
+        share (plain floats: the 1 kHz path).
+        """
+        if raw is not None:
+            ai = self.inertia_a
+            for i in range(6):
+                state[i] += ai * (raw[i] - state[i])
+        F[0] += state[0]
+        F[1] += state[1]
+        F[2] += state[2]
+        Tq[0] += state[3]
+        Tq[1] += state[4]
+        Tq[2] += state[5]
 
     def add_rod_inertia(self, F, Tq, s_pos, rod_pos, rod_q, rod_com_z: float, v, w,
                         inertia_diag, mass: float, reset_count: int) -> None:
@@ -210,15 +217,7 @@ class WristWrench:
                           inertia_diag[2] * alpha_body[2]))
         mm = cx((rc[0] - s_pos[0], rc[1] - s_pos[1], rc[2] - s_pos[2]), f)
         raw = (f[0], f[1], f[2], mm[0] - i_alpha[0], mm[1] - i_alpha[1], mm[2] - i_alpha[2])
-        wi, ai = self.rod_inertia, self.inertia_a
-        for i in range(6):
-            wi[i] += ai * (raw[i] - wi[i])
-        F[0] += wi[0]
-        F[1] += wi[1]
-        F[2] += wi[2]
-        Tq[0] += wi[3]
-        Tq[1] += wi[4]
-        Tq[2] += wi[5]
+        self._low_pass_add(self.rod_inertia, raw, F, Tq)
 
     def in_sensor_frame(self, F, Tq, s_quat, mounted: bool = False):
         """(force, torque) tuples in the sensor frame of orientation ``s_quat``.

@@ -93,8 +93,7 @@ def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) ->
         else round(monitor.surface_mu_estimate, 4),
         "surface_mu_true": scenario.surface_mu,
         # the published /surface/pose against the simulator's true surface (scoring only)
-        "surface_calibration_error": monitor.surface_calibration_error()
-        if hasattr(monitor, "surface_calibration_error") else None,
+        "surface_calibration_error": monitor.surface_calibration_error(),
         "max_grip_n": max(grips) if grips else None,
         "min_grip_n": min(grips) if grips else None,
         "min_commanded_clearance_m": None if math.isinf(monitor.min_commanded_clearance_m)
