@@ -1,8 +1,10 @@
 """`prehensile-push bench loops | lockstep | estimator`: the running system against its limits.
 
 loops [--backend dds|rclpy]: the main job (config/scenarios/p1_to_minus45.yaml) in real time, one
-process per node: per node the achieved rate against the nominal one and the period p99 (sim
-time, and wall time over DDS), CPU % per process and in total, the run's real-time factor.
+process per node: per node the achieved rate against the nominal one and the period p50/p99/max
+(sim time, and wall time over DDS), CPU % per process and in total, the run's real-time factor,
+and the wrench-to-/arm/pose_command latency p50/p99/max (the admittance controller measures it:
+the newest wrench sample's stamp to the command's publish time, sim time).
 
 lockstep: × real time of the in-process closed loop on the same scenario, next to the simulator
 stepping the same scene with no nodes (``SimWorld.step``: physics plus the sensor models) and
@@ -51,23 +53,39 @@ def bench_loops(backend: str = "dds") -> dict:
         rate = result["loop_rate_hz"].get(node)
         nodes[node] = {"rate_hz": rate, "nominal_hz": nominal,
                        "ratio": None if not rate else round(rate / nominal, 3),
-                       "period_p99_ms": result["period_p99_ms"].get(node),
-                       "wall_period_p99_ms": (result.get("wall_period_p99_ms") or {}).get(node),
+                       "period_ms": result["period_ms"].get(node),
+                       "wall_period_ms": (result.get("wall_period_ms") or {}).get(node),
                        "cpu_percent": result.get("cpu_percent", {}).get(node)}
     cpu = result.get("cpu_percent", {})
+    control_period_ms = 1e3 / NOMINAL_HZ["admittance_controller"]
     out = {"backend": result["backend"], "real_time_factor": result["real_time_factor"],
            "cpu_percent_total": round(sum(cpu.values()), 1), "nodes": nodes,
+           "wrench_to_command_latency_ms": result.get("wrench_to_command_latency_ms"),
+           "control_period_ms": control_period_ms,
            "goal_reached": result["phase"] == "done"}
     print(f"main job ({MAIN_JOB}) over {out['backend']}: × {out['real_time_factor']} real time, "
           f"CPU {out['cpu_percent_total']} % of one core in total")
-    print(f"{'node':22}{'rate':>8}{'nominal':>9}{'ratio':>7}{'p99 sim':>9}{'p99 wall':>10}"
-          f"{'CPU %':>7}")
+    print(f"{'':38}{'period, sim [ms]':^24}{'period, wall [ms]':^24}")
+    stat_heads = f"{'p50':>8}{'p99':>8}{'max':>8}"
+    print(f"{'node':16}{'rate':>8}{'nominal':>8}{'ratio':>6}{stat_heads * 2}{'CPU %':>7}")
     for node, n in nodes.items():
-        print(f"{node:22}{n['rate_hz'] or float('nan'):8.1f}{n['nominal_hz']:9.0f}"
-              f"{n['ratio'] or float('nan'):7.3f}{n['period_p99_ms'] or float('nan'):9.1f}"
-              f"{n['wall_period_p99_ms'] or float('nan'):10.1f}"
-              f"{n['cpu_percent'] or float('nan'):7.1f}")
+        print(f"{node[:16]:16}{_num(n['rate_hz']):>8}{n['nominal_hz']:8.0f}"
+              f"{_num(n['ratio'], 3):>6}{_stats(n['period_ms'])}{_stats(n['wall_period_ms'])}"
+              f"{_num(n['cpu_percent']):>7}")
+    latency = out["wrench_to_command_latency_ms"] or {}
+    print(f"wrench to /arm/pose_command latency [ms]: p50 {_num(latency.get('p50'), 2)}, "
+          f"p99 {_num(latency.get('p99'), 2)}, max {_num(latency.get('max'), 2)} "
+          f"(one control period: {control_period_ms:g} ms)")
     return out
+
+
+def _num(value, digits: int = 1) -> str:
+    return "-" if value is None else f"{value:.{digits}f}"
+
+
+def _stats(stats: dict | None) -> str:
+    stats = stats or {}
+    return "".join(f"{_num(stats.get(k), 2):>8}" for k in ("p50", "p99", "max"))
 
 
 def _bare_stepping(scenario, sim_s: float) -> tuple[float, float]:

@@ -17,7 +17,9 @@ from prehensile_push.core import state_from_contact_vector
 from prehensile_push.interfaces import (
     GraspReference, TaskStatus, decode_object_state, encode_goal, yaw_from_quat_about_z,
 )
+from prehensile_push.nodes.admittance_controller import WRENCH_TO_COMMAND
 from prehensile_push.ros.convert import pose_arrays, stamp_ns
+from prehensile_push.ros.diagnostics import latency_key
 from prehensile_push.scenarios import Scenario
 
 #: Each node's periodic output, whose stamps give its achieved loop rate.
@@ -29,6 +31,12 @@ RATE_TOPICS = {
     "grasp_controller": ("grasp/reference_force", ros.WrenchStamped),
     "admittance_controller": ("arm/pose_command", ros.PoseStamped),
 }
+
+
+def _period_stats(periods_ms: np.ndarray) -> dict[str, float]:
+    p50, p99 = np.percentile(periods_ms, [50, 99])
+    return {"p50": round(float(p50), 3), "p99": round(float(p99), 3),
+            "max": round(float(periods_ms.max()), 3)}
 
 
 def goal_message(scenario: Scenario) -> "ros.PoseStamped":
@@ -74,6 +82,10 @@ class RunMonitor(ros.Node):
         sub(ros.PoseStamped, "sim/surface_pose_true",
             lambda m: setattr(self, "surface_true", m), ros.qos_profile_latched)
         self.min_commanded_clearance_m = math.inf
+        #: The admittance controller's wrench-to-command latency {p50, p99, max} [ms], as its
+        #: newest /diagnostics said (once a second, so up to 1 s of the run's end is not in it).
+        self.command_latency_ms: dict[str, float] = {}
+        sub(ros.DiagnosticArray, "/diagnostics", self.on_diagnostics, 50)
         for node, (topic, msg_type) in RATE_TOPICS.items():
             if node in ("grasp_controller", "state_estimator"):
                 continue  # recorded by their own callbacks below
@@ -161,6 +173,16 @@ class RunMonitor(ros.Node):
         return {"height_mm": round(float(true_normal @ (origin - true_origin)) * 1e3, 4),
                 "tilt_deg": round(math.degrees(tilt), 4)}
 
+    def on_diagnostics(self, message) -> None:
+        for status in message.status:
+            if status.name != "admittance_controller: state":
+                continue
+            values = {kv.key: kv.value for kv in status.values}
+            for stat in ("p50", "p99", "max"):
+                value = values.get(latency_key(WRENCH_TO_COMMAND, stat))
+                if value is not None:
+                    self.command_latency_ms[stat] = float(value)
+
     def on_dropped(self, message) -> None:
         self.dropped = self.dropped or bool(message.data)
 
@@ -185,20 +207,19 @@ class RunMonitor(ros.Node):
     def rates(self) -> tuple[dict, dict, dict]:
         """Return the loop rates per node.
 
-        Per node: achieved rate [Hz] over sim time, p99 period [ms] of stamps and of wall arrivals.
+        Per node: achieved rate [Hz] over sim time, and {p50, p99, max} of the period [ms] between
+        the output's stamps and between its wall-clock arrivals here.
         """
-        rate, p99, wall_p99 = {}, {}, {}
+        rate, period, wall_period = {}, {}, {}
         for node, stamps in self.stamps.items():
             if len(stamps) < 3:
                 continue
             s = np.array(stamps, dtype=np.int64)
             span = (s[-1] - s[0]) * 1e-9
-            periods = np.diff(s) * 1e-6
             rate[node] = round((len(s) - 1) / span, 2) if span > 0 else 0.0
-            p99[node] = round(float(np.percentile(periods, 99)), 3)
-            wall = np.diff(np.array(self.arrivals[node])) * 1e3
-            wall_p99[node] = round(float(np.percentile(wall, 99)), 3)
-        return rate, p99, wall_p99
+            period[node] = _period_stats(np.diff(s) * 1e-6)
+            wall_period[node] = _period_stats(np.diff(np.array(self.arrivals[node])) * 1e3)
+        return rate, period, wall_period
 
     def summary_json(self) -> str:
         return json.dumps({"status": self.status, "phases": self.phases})

@@ -103,10 +103,13 @@ def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) ->
                    for t, ph, pr in monitor.phases],
         "model_residual": model_residual(monitor.series),
     }
-    rate, p99, wall_p99 = monitor.rates()
-    result["loop_rate_hz"], result["period_p99_ms"] = rate, p99
+    rate, period, wall_period = monitor.rates()
+    result["loop_rate_hz"], result["period_ms"] = rate, period
+    result["period_p99_ms"] = {node: stats["p99"] for node, stats in period.items()}
     if backend == "dds":
-        result["wall_period_p99_ms"] = wall_p99
+        result["wall_period_ms"] = wall_period
+    # the newest wrench sample's stamp to the admittance command that used it (its /diagnostics)
+    result["wrench_to_command_latency_ms"] = dict(monitor.command_latency_ms) or None
     error, estimate_error = {}, {}
     if truth is not None:
         if scenario.goal_l_m is not None:

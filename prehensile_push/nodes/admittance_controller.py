@@ -13,6 +13,10 @@ into ẏ_r; along x̂ and ẑ and in orientation the command is the planner's de
 (the reference is frozen where it is, never sent below the minimum clearance): a wrench older
 than ``wrench_timeout_s`` or NaN, planner set points older than ``planner_timeout_s``, ẏ_d = 0
 (the planner's stop). Nothing is commanded before the first complete set of inputs.
+
+/diagnostics carries ``wrench_to_command latency p50/p99/max [ms]``: from the stamp of the newest
+wrench sample a command used (the sensor's sample time, kept by ft_compensator) to the command's
+publish time, on the node's clock, since the start.
 """
 import sys
 
@@ -27,6 +31,9 @@ from prehensile_push.ros.convert import all_finite, pose_arrays, set_pose
 from prehensile_push.ros.declare import Param, declare
 from prehensile_push.ros.diagnostics import OK, WARN, NodeDiagnostics
 from prehensile_push.ros.runner import run_node
+
+#: The latency in /diagnostics: the newest wrench sample's stamp to the command's publish time.
+WRENCH_TO_COMMAND = "wrench_to_command"
 
 PARAMS = [
     Param("rate_hz", 100.0, "control rate [Hz]", 10.0, 1000.0, live=False),
@@ -87,8 +94,14 @@ class AdmittanceControllerNode(ros.Node):
             self.hold_reason = reason
             self.diagnostics.set_state(WARN, f"holding pose: {reason}")
         if self.controller is not None:
-            self.command.header.stamp = self.get_clock().now().to_msg()
-            self.pub.publish(self.command)
+            self._publish()
+
+    def _publish(self) -> None:
+        """Send the command; its latency counts from the stamp of the newest wrench it used."""
+        now = self.get_clock().now()
+        self.command.header.stamp = now.to_msg()
+        self.pub.publish(self.command)
+        self.diagnostics.latency(WRENCH_TO_COMMAND, self.wrench.age_s(now.nanoseconds))
 
     def step(self) -> None:
         self.diagnostics.count("step")
@@ -127,9 +140,8 @@ class AdmittanceControllerNode(ros.Node):
         if self.hold_reason is not None or self.diagnostics.level != OK:
             self.diagnostics.set_state(OK, "commanding")
         self.hold_reason = None
-        self.command.header.stamp = self.get_clock().now().to_msg()
         set_pose(self.command.pose, frame.point_to_world(target_t), quat_d)
-        self.pub.publish(self.command)
+        self._publish()
 
 
 def main(args: list[str] | None = None) -> int:

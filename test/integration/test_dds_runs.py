@@ -39,3 +39,8 @@ def test_experiment_over_dds(own_domain, name):
     # Every node ran at its rate in sim time (1 kHz streams may lose a few samples to batching).
     assert result["loop_rate_hz"]["admittance_controller"] == pytest.approx(100.0, rel=0.05)
     assert result["loop_rate_hz"]["grasp_controller"] == pytest.approx(50.0, rel=0.05)
+    # the controller measured its wrench-to-command latency (bench loops reports its size)
+    latency = result["wrench_to_command_latency_ms"]
+    assert 0.0 <= latency["p50"] <= latency["p99"] <= latency["max"] < 1e3, latency
+    period = result["wall_period_ms"]["ft_compensator"]
+    assert period["p50"] <= period["p99"] <= period["max"], period

@@ -42,7 +42,12 @@ def test_sliding_reaches_the_length(closed_loop, name, seed):
 @pytest.mark.parametrize("name", ["p1_to_minus45", "p1_to_minus60"])
 def test_pivoting_p1_reaches_the_angle(closed_loop, name, seed):
     """5.3.2: final |θ − θ_d| ≤ 1°, estimate within 1°."""
-    assert_reached(closed_loop(name, seed))
+    result = closed_loop(name, seed)
+    assert_reached(result)
+    # In lockstep the admittance step at t uses the wrench sampled at t (the executor delivers
+    # a step's messages before its timers): no latency, every command counted.
+    assert result["wrench_to_command_latency_ms"] == {"p50": 0.0, "p99": 0.0, "max": 0.0}
+    assert result["period_ms"]["admittance_controller"] == {"p50": 10.0, "p99": 10.0, "max": 10.0}
 
 
 @pytest.mark.parametrize("seed", SEEDS)
