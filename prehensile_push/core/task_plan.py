@@ -17,6 +17,7 @@ import math
 from dataclasses import dataclass
 
 from .estimator import ProcessModel
+from .geometry import height_map
 from .primitives import (
     P12Switch, PlanStep, Primitive, Progress, Unreachable, check_progress, default_params,
     plan_primitives, plan_single, process_model_for, sideways_velocity,
@@ -52,6 +53,17 @@ class TaskPlanParams:
     #: how far [rad] the grasp's orientation may be from the one a primitive requires (Table 5.1:
     #: S at 45° to the normal, the pivots at 0°) before the plan is refused
     orientation_tolerance_rad: float = math.radians(10.0)
+    #: P1 (alone or in P1+2) pushes harder when the gripping point has not descended by
+    #: ``stall_push_descent_m`` for ``stall_push_after_s``: f_d,y × the factor, up to
+    #: ``stall_push_max_factor`` × the primitive's (0 s: never). Near the friction cone's edge
+    #: the table's torque about the grasp, f_y·l·sin(|θ| − α)/cos α, is too small to turn the rod
+    #: even at N_min; it grows with f_y, the grip's torsional limit does not. The descent, not θ̂,
+    #: tells the stall: P1 lowers the gripper as it turns the rod (h = l·cos θ), and a stuck rod
+    #: leaves the estimate free to wander in the pivoting model (measured: ±6° over 30 s).
+    stall_push_after_s: float = 1.5
+    stall_push_factor: float = 1.5
+    stall_push_max_factor: float = 4.0
+    stall_push_descent_m: float = 0.0005
 
     def __post_init__(self) -> None:
         if self.primitive not in PRIMITIVE_CHOICES:
@@ -93,6 +105,9 @@ class TaskPlan:
         self._step_start: tuple[float, float] | None = None
         self._progress_ref: tuple[float, int] | None = None
         self._settle_ref: tuple[float, int] | None = None
+        #: × the running step's f_d,y (raised on a pivot's stall, see TaskPlanParams)
+        self.push_scale = 1.0
+        self._push_ref: tuple[float, int] | None = None
 
     # -- state for the status ----------------------------------------------------------------
     @property
@@ -173,7 +188,7 @@ class TaskPlan:
                 return self._end(FAILED, f"refused: {mismatch}")
             self.phase, self.step_index = EXECUTING, 0
             self._begin_step(l_hat, theta_hat)
-        return self._execute(now_ns, params, l_hat, theta_hat)
+        return self._execute(now_ns, params, l_hat, theta_hat, height_m)
 
     # -- the plan ----------------------------------------------------------------------------
     def _end(self, phase: str, reason: str) -> SetPoint:
@@ -204,13 +219,15 @@ class TaskPlan:
     def _begin_step(self, l_hat: float, theta_hat: float) -> None:
         step = self.plan[self.step_index]
         self._step_start = (l_hat, theta_hat)
-        self._progress_ref = self._settle_ref = None
+        self._progress_ref = self._settle_ref = self._push_ref = None
+        self.push_scale = 1.0
         self.switch = P12Switch(default_params(step.primitive), step.theta_goal_rad) \
             if step.primitive is Primitive.P1_2 else None
 
     def _execute(self, now_ns: int, params: TaskPlanParams, l_hat: float,
-                 theta_hat: float) -> SetPoint:
+                 theta_hat: float, height_m: float) -> SetPoint:
         step = self.plan[self.step_index]
+        self._push_on_stall(step, params, l_hat, height_m, now_ns)
         if not params.stop_on_estimate:
             return self._command(step, params, theta_hat)
         progress = self._progress(step, l_hat, theta_hat, now_ns, params)
@@ -227,12 +244,39 @@ class TaskPlan:
         sliding = step.primitive is Primitive.S
         moving = l_hat if sliding else theta_hat
         scale = params.tolerance_l_m if sliding else params.tolerance_theta_rad
-        if self._progress_ref is None or abs(moving - self._progress_ref[0]) > 0.5 * scale:
+        if self._progress_ref is None or abs(moving - self._progress_ref[0]) > 0.5 * scale \
+                or self._can_push_harder(step, params):  # a stall counts at the highest push
             self._progress_ref = (moving, now_ns)
         elif (now_ns - self._progress_ref[1]) * 1e-9 > params.stall_timeout_s:
             return self._end(FAILED, f"stalled: {step.primitive.value} made no progress for "
                                      f"{params.stall_timeout_s:.0f} s")
         return self._command(step, params, theta_hat)
+
+    def _can_push_harder(self, step: PlanStep, params: TaskPlanParams) -> bool:
+        in_p1 = step.primitive is Primitive.P1 or (step.primitive is Primitive.P1_2
+                                                   and self.p1_phase)
+        return in_p1 and params.stall_push_after_s > 0.0 \
+            and self.push_scale < params.stall_push_max_factor
+
+    def _push_on_stall(self, step: PlanStep, params: TaskPlanParams, l_hat: float,
+                       height_m: float, now_ns: int) -> None:
+        """Raise P1's push when the gripping point has not descended for a while.
+
+        Only above the goal's height g(l̂, θ_d) (4.16) by 4 × the descent: at the goal the grip
+        holds the rod still on purpose (the brake, with or without the estimate's stop).
+        """
+        above_goal = height_m - height_map(l_hat, step.theta_goal_rad) \
+            > 4.0 * params.stall_push_descent_m
+        if not above_goal or not self._can_push_harder(step, params):
+            self._push_ref = None
+            return
+        ref = self._push_ref
+        if ref is None or ref[0] - height_m > params.stall_push_descent_m:
+            self._push_ref = (height_m, now_ns)
+        elif (now_ns - ref[1]) * 1e-9 >= params.stall_push_after_s:
+            self.push_scale = min(self.push_scale * params.stall_push_factor,
+                                  params.stall_push_max_factor)
+            self._push_ref = (height_m, now_ns)
 
     def _command(self, step: PlanStep, params: TaskPlanParams, theta_hat: float) -> SetPoint:
         """Return the running step's set point (Table 5.1; P1+2's switch; P2's speed)."""
@@ -244,7 +288,7 @@ class TaskPlan:
             x_dot_d = sideways_velocity(theta_hat, step.theta_goal_rad, primitive.x_dot_d_m_per_s)
         self.process_model = process_model_for(step.primitive, self.p1_phase, theta_hat,
                                                params.surface_mu)
-        return SetPoint(x_dot_d, primitive.y_dot_d_m_per_s, primitive.f_d_y_n)
+        return SetPoint(x_dot_d, primitive.y_dot_d_m_per_s, primitive.f_d_y_n * self.push_scale)
 
     def _progress(self, step: PlanStep, l_hat: float, theta_hat: float, now_ns: int,
                   params: TaskPlanParams) -> Progress:

@@ -78,6 +78,13 @@ PARAMS = [
           "moved for this long [s]", 0.1, 60.0),
     Param("stall_timeout_s", 8.0,
           "failed when the primitive's variable has not moved for this long [s]", 0.5, 600.0),
+    Param("stall_push_after_s", 1.5, "P1 pushes harder (f_d,y × stall_push_factor) when the "
+          "gripping point has not descended by stall_push_descent_m for this long (0: never) "
+          "[s]", 0.0, 60.0),
+    Param("stall_push_descent_m", 0.0005, "the descent that counts as P1 turning the rod [m]",
+          1e-5, 0.05),
+    Param("stall_push_factor", 1.5, "how much harder each time [-]", 1.0, 10.0),
+    Param("stall_push_max_factor", 4.0, "at most this × the primitive's f_d,y [-]", 1.0, 20.0),
     Param("timeout_s", 120.0, "failed when the task takes longer than this [s]", 1.0, 3600.0),
     Param("estimate_timeout_s", 0.2, "hold when the estimate is older than this [s]", 0.01, 10.0),
 ]
@@ -146,6 +153,9 @@ class TrajectoryPlannerNode(ros.Node):
             stop_tolerance_theta_rad=math.radians(p["stop_tolerance_theta_deg"]),
             settle_s=p["settle_s"], stall_timeout_s=p["stall_timeout_s"], timeout_s=p["timeout_s"],
             stop_on_estimate=p["stop_on_estimate"],
+            stall_push_after_s=p["stall_push_after_s"], stall_push_factor=p["stall_push_factor"],
+            stall_push_max_factor=p["stall_push_max_factor"],
+            stall_push_descent_m=p["stall_push_descent_m"],
             orientation_tolerance_rad=math.radians(p["orientation_tolerance_deg"]))
 
     # -- inputs ------------------------------------------------------------------------------
@@ -274,7 +284,7 @@ class TrajectoryPlannerNode(ros.Node):
             self._publish_set_points(0.0, 0.0, 0.0)
             return self._publish_status(waiting_for="re-tare of the F/T sensor")
         params = self._plan_params()
-        before = self.task.phase
+        before, push_before = self.task.phase, self.task.push_scale
         height = float(self.geometry.gripper_in_task()[1])
         approach_w = self.geometry.gripper_rotation_w @ APPROACH_AXIS_IN_TOOL
         out = self.task.update(now, params, state, fresh, height,
@@ -282,6 +292,11 @@ class TrajectoryPlannerNode(ros.Node):
         if self.task.phase != before and self.task.phase in (DONE, FAILED):
             log = self.get_logger().info if self.task.phase == DONE else self.get_logger().error
             log(f"task {self.task.phase}: {self.task.reason}")
+        if self.task.push_scale > push_before:
+            self.get_logger().warning(
+                f"the pivot stalls: pushing harder, f_d,y = {out.f_d_y_n:.2f} N "
+                f"(× {self.task.push_scale:.2f})")
+            self.diagnostics.values["stall push × f_d,y"] = round(self.task.push_scale, 3)
         if out.x_dot_d_m_per_s:
             self.x_d += out.x_dot_d_m_per_s * self.period_s
         self._publish_set_points(out.x_dot_d_m_per_s, out.y_dot_d_m_per_s, out.f_d_y_n)

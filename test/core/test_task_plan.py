@@ -114,13 +114,44 @@ def test_overshoot_beyond_the_goal_tolerance_fails():
 
 
 def test_no_progress_for_the_stall_timeout_fails():
-    params = TaskPlanParams(primitive="P1", min_estimation_s=0.1, stall_timeout_s=1.0)
+    params = TaskPlanParams(primitive="P1", min_estimation_s=0.1, stall_timeout_s=1.0,
+                            stall_push_after_s=0.0)
     task = TaskPlan((None, DEG(-45.0)))
     _, t = estimated(task, params)
     _, t = run(task, params, [(0.156, DEG(-30.0), 1e-8)] * 100, t)
     assert task.phase == "executing"
     run(task, params, [(0.156, DEG(-30.0), 1e-8)] * 2, t)
     assert (task.phase, task.reason) == ("failed", "stalled: P1 made no progress for 1 s")
+
+
+def test_a_stalled_pivot_pushes_harder_before_it_is_called_stalled():
+    params = TaskPlanParams(primitive="P1", min_estimation_s=0.1, stall_timeout_s=1.0)
+    task = TaskPlan((None, DEG(-45.0)))
+    _, t = estimated(task, params)
+    f_d = default_params(Primitive.P1).f_d_y_n
+    pushes = []
+    for _ in range(800):  # 8 s without θ̂ moving
+        out, t = run(task, params, [(0.156, DEG(-30.0), 1e-8)], t)
+        if task.phase != "executing":
+            break
+        pushes.append(out.f_d_y_n)
+    # × 1.5 every 1.5 s up to × 4, then the stall timeout (1 s) runs out
+    assert sorted(set(round(p / f_d, 4) for p in pushes)) == [1.0, 1.5, 2.25, 3.375, 4.0]
+    assert (task.phase, task.reason) == ("failed", "stalled: P1 made no progress for 1 s")
+    assert 0.99 <= len(pushes) * 0.01 - 4 * 1.5 <= 1.03
+    # a gripping point descending by more than 0.5 mm per 1.5 s keeps the primitive's push,
+    # whatever θ̂ does (a stuck rod leaves θ̂ to wander)
+    task = TaskPlan((None, DEG(-45.0)))
+    _, t = estimated(task, params)
+    for i in range(300):
+        out, t = run(task, params, [(0.156, DEG(-30.0), 1e-8)], t, height=HIGH - 4e-4 * i / 100)
+    assert task.phase == "executing" and out.f_d_y_n == pytest.approx(f_d)
+    # at the goal's height (g(l̂, θ_d), 4.16) the rod is held still on purpose: no harder push
+    task = TaskPlan((None, DEG(-45.0)))
+    _, t = estimated(task, params)
+    out, _ = run(task, TaskPlanParams(primitive="P1", stop_on_estimate=False),
+                 [(0.156, DEG(-44.0), 1e-8)] * 400, t, height=0.156 * math.cos(DEG(-45.0)))
+    assert task.phase == "executing" and out.f_d_y_n == pytest.approx(f_d)
 
 
 def test_timeout_and_clearance_end_the_task():
