@@ -16,7 +16,7 @@ S needs the push along the rod (≈ f_d,y) to exceed 2·μ_g·N_min (two fingert
 sticks (|θ| < α). The planner does not use the two torque conditions: they need the grasp's
 torsional friction μ_t, which is physical truth that no node is given. The conditions it uses
 are |θ| > α (P1), |θ| < α (P2), |θ| < α (S), widened by ``angle_margin_rad`` around α
-(METHOD.md's "with margin"), and the S condition on μ_g when ``mu_g`` is given.
+(METHOD.md's "with margin").
 """
 from __future__ import annotations
 
@@ -287,8 +287,6 @@ def plan_primitives(
     goal: tuple[float, float],
     mu_s: float,
     *,
-    mu_g: float | None = None,
-    params: dict[Primitive, PrimitiveParams] | None = None,
     l_tol_m: float = 0.002,
     theta_tol_rad: float = math.radians(1.0),
     angle_margin_rad: float = 0.0,
@@ -300,10 +298,10 @@ def plan_primitives(
     Unreachable with the reason.
 
     Order: l first (S works only near θ = 0, and no primitive brings |θ| back below α once it is
-    above), then θ with l held. ``mu_g`` (with S's f_d,y and N_min from ``params``) enables the
-    sharpened S condition; the angle conditions use ``angle_margin_rad`` [rad] around α (the
-    torque conditions need μ_t, which no node knows: module docstring). ``min_clearance_m``:
-    reject goals whose gripping-point height l_d·cos θ_d [m] is below it.
+    above), then θ with l held. The angle conditions use ``angle_margin_rad`` [rad] around α;
+    the sharpened conditions of METHOD.md (S: f_d,y > 2·μ_g·N_min; the pivots' torques against
+    τ_max(N_min)) need the fingertips' μ_g and μ_t, which no node is told (module docstring).
+    ``min_clearance_m``: reject goals whose gripping-point height l_d·cos θ_d [m] is below it.
     """
     l_m = _checks.positive("l_m (state)", state[0], "m")
     th = _checks.finite("theta_rad (state)", state[1], "rad")
@@ -317,8 +315,6 @@ def plan_primitives(
                 f"{name} must lie in (−90°, 90°) (rod above the surface), "
                 f"got {math.degrees(v):.1f}°"
             )
-    prm = {p: default_params(p) for p in Primitive}
-    prm.update(params or {})
     alpha = friction_cone_rad(mu)
     deg = math.degrees
 
@@ -346,12 +342,6 @@ def plan_primitives(
                 "S needs the tip to stick under the push along the rod, "
                 f"|θ| < α = {deg(alpha):.1f}°, but θ = {deg(th):.1f}°; no primitive brings |θ| "
                 "back inside the friction cone"
-            )
-        s = prm[Primitive.S]
-        if mu_g is not None and s.f_d_y_n <= 2.0 * mu_g * s.n_min_n:
-            return Unreachable(
-                f"S cannot break the grasp: push f_d,y = {s.f_d_y_n} N ≤ 2·μ_g·N_min = "
-                f"{2.0 * mu_g * s.n_min_n:.2f} N"
             )
         steps.append(PlanStep(Primitive.S, l_d, th))
         l_m = l_d

@@ -64,6 +64,9 @@ class TaskPlanParams:
     stall_push_factor: float = 1.5
     stall_push_max_factor: float = 4.0
     stall_push_descent_m: float = 0.0005
+    #: plan P1 only beyond α + this, P2 and S only inside α − this [rad] (the cone's edge, where
+    #: neither pivot's torque is large, METHOD.md "with margin"; α from the planner's μ_s)
+    cone_margin_rad: float = 0.0
 
     def __post_init__(self) -> None:
         if self.primitive not in PRIMITIVE_CHOICES:
@@ -206,7 +209,8 @@ class TaskPlan:
                 result = plan_primitives((l_hat, theta_hat), goal, params.surface_mu,
                                          l_tol_m=params.tolerance_l_m,
                                          theta_tol_rad=params.tolerance_theta_rad,
-                                         min_clearance_m=params.min_clearance_m)
+                                         min_clearance_m=params.min_clearance_m,
+                                         angle_margin_rad=params.cone_margin_rad)
             except ValueError as exc:
                 result = Unreachable(str(exc))
         else:

@@ -85,6 +85,8 @@ PARAMS = [
           1e-5, 0.05),
     Param("stall_push_factor", 1.5, "how much harder each time [-]", 1.0, 10.0),
     Param("stall_push_max_factor", 4.0, "at most this × the primitive's f_d,y [-]", 1.0, 20.0),
+    Param("cone_margin_deg", 0.0, "plan P1 only beyond the friction cone's angle α + this, P2 "
+          "and S only inside α − this (auto) [deg]", 0.0, 30.0),
     Param("timeout_s", 120.0, "failed when the task takes longer than this [s]", 1.0, 3600.0),
     Param("estimate_timeout_s", 0.2, "hold when the estimate is older than this [s]", 0.01, 10.0),
 ]
@@ -156,6 +158,7 @@ class TrajectoryPlannerNode(ros.Node):
             stall_push_after_s=p["stall_push_after_s"], stall_push_factor=p["stall_push_factor"],
             stall_push_max_factor=p["stall_push_max_factor"],
             stall_push_descent_m=p["stall_push_descent_m"],
+            cone_margin_rad=math.radians(p["cone_margin_deg"]),
             orientation_tolerance_rad=math.radians(p["orientation_tolerance_deg"]))
 
     # -- inputs ------------------------------------------------------------------------------

@@ -117,9 +117,14 @@ def test_p1_needs_only_the_rod_beyond_the_cone():
     assert plan_primitives((0.156, D(-13.2)), (0.156, D(-45)), MU_S).reachable
 
 
-def test_sliding_needs_to_break_the_grasp():
-    res = plan_primitives((0.156, 0.0), (0.10, 0.0), MU_S, mu_g=3.0)  # 2·3·1 N > 4 N
-    assert not res.reachable and "break the grasp" in res.reason
+def test_a_cone_margin_keeps_the_pivots_off_the_cones_edge():
+    # α ≈ 11.9° at μ_s = 0.21: −13.2° is 1.3° beyond it, not the 3° the margin asks for
+    assert plan_primitives((0.156, D(-13.2)), (0.156, D(-45)), MU_S,
+                           angle_margin_rad=D(1.0)).reachable
+    res = plan_primitives((0.156, D(-13.2)), (0.156, D(-45)), MU_S, angle_margin_rad=D(3.0))
+    assert not res.reachable and "torsional limit" in res.reason
+    res = plan_primitives((0.156, D(10.0)), (0.10, D(10.0)), MU_S, angle_margin_rad=D(3.0))
+    assert not res.reachable and "S needs the tip to stick" in res.reason
 
 
 def test_min_clearance_and_input_validation():
