@@ -119,6 +119,10 @@ class FingertipConfig:
     normal_refresh_tol_rad: float = 0.0175  # 1°
     # the secant stiffness √(k·N) is evaluated at max(N_cmd, this)
     min_force_for_stiffness_n: float = 1.0
+    # on a round rod the tip's contact patch (radius √(R·Δx)) pushes along the dome's axis while
+    # the rod's axis lies on it (tip_patch.py); False: Bullet's rigid-sphere normal alone, with
+    # which a sliding round rod squeezes out of the grasp (kept to measure that, test_sliding.py)
+    flat_patch: bool = True
 
 
 def soft_finger_torsion(tip_mu_g: float,

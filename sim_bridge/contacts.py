@@ -15,10 +15,14 @@ def tip_contacts(c: int, robot: int, rod: int, rod_state, link_states, tip_frame
 
     Per tip: normal force sum, force on the tip (world), force-weighted point, max depth; also
     flags a tip whose (frozen) contact normal is off the actual sphere–rod normal
-    (gripper.py, second trap).
+    (gripper.py, second trap). Then, for the patch model (tip_patch.py), per tip: the normal
+    force alone as a vector on the tip (Bullet's normals, frozen or not), and the tip centre's
+    offset from the nearest point of the rod's core (world; None without contacts).
     """
     normals, depths = [0.0, 0.0], [0.0, 0.0]
     forces = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    nvecs = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
+    offsets = [None, None]
     psum = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
     stale = [False, False]
     cps = p.getContactPoints(robot, rod, physicsClientId=c)
@@ -34,6 +38,7 @@ def tip_contacts(c: int, robot: int, rod: int, rod_state, link_states, tip_frame
                 (cen[0] - rod_pos[0], cen[1] - rod_pos[1], cen[2] - rod_pos[2]), R)
             en = (e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) ** 0.5 or 1.0
             geo.append((e[0] / en, e[1] / en, e[2] / en))
+            offsets[len(geo) - 1] = e
         cos_tol = cos_normal_tol
         for cp in cps:
             i = tip_of_link.get(cp[3])
@@ -48,6 +53,10 @@ def tip_contacts(c: int, robot: int, rod: int, rod_state, link_states, tip_frame
             F[0] += n * nb[0] - f1 * d1[0] - f2 * d2[0]
             F[1] += n * nb[1] - f1 * d1[1] - f2 * d2[1]
             F[2] += n * nb[2] - f1 * d1[2] - f2 * d2[2]
+            V = nvecs[i]
+            V[0] += n * nb[0]
+            V[1] += n * nb[1]
+            V[2] += n * nb[2]
             pa, P = cp[5], psum[i]
             P[0] += n * pa[0]
             P[1] += n * pa[1]
@@ -62,7 +71,7 @@ def tip_contacts(c: int, robot: int, rod: int, rod_state, link_states, tip_frame
     for i in range(2):
         if normals[i] > 0:
             points[i] = np.array(psum[i]) / normals[i]
-    return normals, forces, points, depths, stale
+    return normals, forces, points, depths, stale, nvecs, offsets
 
 
 def table_contacts(c: int, body: int, table: int, link: int = -2):

@@ -39,6 +39,7 @@ from .contacts import table_contacts, tip_contacts
 from .gripper import Gripper
 from .truth import GroundTruth, ground_truth
 from .rod import Rod
+from .tip_patch import patch_force_on_rod
 from .floats import mat as _mat, mul_t as _mulT, rot as _rot
 from .sensors import AtiMini45, Optoforce, WristWrench, mount_error, payload_wrench
 from .table import build_table, surface_calibration_error  # noqa: F401 (re-exported)
@@ -97,6 +98,8 @@ class SimWorld:
         self._n_surf = tuple(float(v) for v in _rot(self.surface_quat)[:, 2])
         self._cos_normal_tol = float(np.cos(config.tip.normal_refresh_tol_rad))
         self._stale = [False, False]
+        # the tips' patch correction of the last step: [(point, force on the rod)] (tip_patch.py)
+        self._patch = []
 
         # --- initial pose ------------------------------------------------------------------------
         rc = config.rod
@@ -316,6 +319,14 @@ class SimWorld:
             p.applyExternalTorque(self.robot, self.gripper.palm_link, [-tv[0], -tv[1], -tv[2]],
                                   p.WORLD_FRAME, physicsClientId=c)
         self._applied_force = F_tot
+        # the soft tips' patch on a round rod (tip_patch.py): a force pair rod/finger, internal
+        # to the grasp like the spin damping, so not in ``ext``
+        for (pt, f), link in zip(self._patch, self.gripper.finger_links):
+            if f is not None:
+                p.applyExternalForce(self.rod, -1, list(f), list(pt), p.WORLD_FRAME,
+                                     physicsClientId=c)
+                p.applyExternalForce(self.robot, link, [-f[0], -f[1], -f[2]], list(pt),
+                                     p.WORLD_FRAME, physicsClientId=c)
 
         # 1 kHz loops (one joint-state query serves both)
         st = p.getJointStates(self.robot, self.arm.dofs, physicsClientId=c)
@@ -340,7 +351,24 @@ class SimWorld:
         Rg = _mat(ls[self._i_tool][5])
         self._update_task_frame((Rg[0][1], Rg[1][1], Rg[2][1]))
 
-        normals, tip_forces, tip_points, depths, stale = self._tip_contacts()
+        normals, tip_forces, tip_points, depths, stale, nvecs, offsets = self._tip_contacts()
+        self._patch = []
+        # not while the grasp is being formed (anchors off, rod welded): with it on then, the
+        # settled grasp crept 0.13 mm/s at 5 N afterwards (measured; 0 without)
+        if self.rod_section == "round" and self.cfg.tip.flat_patch and self.gripper.anchors:
+            zg = (Rg[0][1], Rg[1][1], Rg[2][1])
+            Rr = _mat(rod_q)
+            ur = (Rr[0][2], Rr[1][2], Rr[2][2])
+            tc = self.cfg.tip
+            for i in range(2):
+                f = patch_force_on_rod(normals[i], nvecs[i], offsets[i], zg, ur, tc.radius_m,
+                                       self.rod_radius, tc.k_quadratic_n_m2)
+                if f is not None and tip_points[i] is not None:
+                    self._patch.append((tuple(float(v) for v in tip_points[i]), f))
+                    tf = tip_forces[i]  # the patch's reaction is on the tip too (Optoforce)
+                    tf[0], tf[1], tf[2] = tf[0] - f[0], tf[1] - f[1], tf[2] - f[2]
+                else:
+                    self._patch.append((None, None))
         self._last_tip_normals, self._last_tip_depths, self._stale = normals, depths, stale
         self._tip_force_world = tip_forces
         self.tip_points = tip_points
