@@ -54,25 +54,27 @@ class RodConfig:
     - "square": a 2r × 2r square bar (length L − 2r, centred) with flat faces towards the
       fingertips and a sphere of radius r at its lower end (a fixed link: the table contact; tip to
       tip still L). A sphere tip on a flat face pushes along the face normal wherever it touches
-      it, so the pinch is neutral to a sideways shift of the rod. Used for the sliding primitive
-      (scenario_world.py). OPEN (measured, not yet good enough to be the default): at the pivoting
+      it, so the pinch is neutral to a sideways shift of the rod. A scenario choice (the S
+      scenarios used it before the tips' patch model). OPEN (measured, not good enough to be the
+      default): at the pivoting
       primitives' 0.75 N the rod–table wrench is noisier than the capsule's (per-sample f_x std
       0.06–0.08 N at θ = −40° and 0° against 0.004 N; Bullet reports two contact points for the one
       sphere), so test_low_force_push's 1 mm bound on z fails at those angles (1.1–1.25 mm), and a
       20° wrist turn across the grasp axis leaves it 3.2° out of the grasp plane (capsule: < 1.5°).
-    - "round": a capsule (cylinder with hemispherical ends). Pinched between two spherical tips it
-      is *unstable* sideways while it slides in the grasp (squeeze-out, rod.py): each tip pushes
-      along the line of centres, so a sideways offset δ of the rod gives a force 2N·δ/(R_tip + r)
-      that pushes it further out, and while the rod slips along its axis, Coulomb friction resists
-      a sideways motion only with the slip's sideways share, not with a stiffness — the offset
-      grows by e every ≈ μ_g·(R_tip + r) of slide (Coulomb estimate 12 mm for wood; 6–8 mm
-      measured, 3.5 mm for PLA). Sliding S drops the rod after a few centimetres (test_sliding.py).
-      The default, for the pivoting primitives (calibrated with it).
+    - "round": a capsule (cylinder with hemispherical ends), the default and every scenario's.
+      Pinched between two *rigid* spherical tips it is unstable sideways while it slides in the
+      grasp (squeeze-out): each tip pushes along the line of centres, so a sideways offset δ of
+      the rod gives a force 2N·δ/(R_tip + r) that pushes it further out, and while the rod slips
+      along its axis, Coulomb friction resists a sideways motion only with the slip's sideways
+      share, not with a stiffness — the offset grows by e every ≈ μ_g·(R_tip + r)/2 of slide
+      (6–8 mm measured for wood, 3.5 mm for PLA) and S dropped the rod after 5 cm. The soft tips'
+      contact patch (FingertipConfig.flat_patch, tip_patch.py) pushes along the dome's axis while
+      the rod lies on it, which keeps it in (test_sliding.py).
     """
 
     length_m: float = 0.22  # overall, tip to tip
     radius_m: float = 0.005  # half-width of the section (square) / radius (round): 1 cm across
-    section: str = "round"  # "round" (capsule) or "square" (the sliding scenarios)
+    section: str = "round"  # "round" (capsule) or "square" (a scenario choice)
     mass_kg: Optional[float] = None  # None: from the material's density
 
 

@@ -2,13 +2,16 @@
 
 Two sections (``RodConfig.section``, config.py):
 
-- "round": a capsule. The rounded tip means the contact point and the rod axis differ only by
-  the tip's radius, not by a corner (MEASURED.md).
-- "square" (the sliding scenarios): a 2r × 2r bar where the tips hold it, flat faces towards
-  them, with a sphere of radius r as a fixed link at its lower end (the table contact). A
-  capsule pinched between two spherical tips is unstable sideways while it slides in the grasp
-  (the squeeze-out, config.RodConfig and test_sliding.py). The sphere is a link of its own, not
-  an offset child of a compound shape: as a compound child the anchored table contact
+- "round" (the default, every scenario's): a capsule. The rounded tip means the contact point
+  and the rod axis differ only by the tip's radius, not by a corner (MEASURED.md). Pinched
+  between two rigid spherical tips it would squeeze out sideways while it slides in the grasp;
+  the tips' contact model keeps it in (the soft tips' flat patch, tip_patch.py; measured in
+  test_sliding.py: 0.2 mm of sideways drift over the whole S slide at 1 N, 4.8 mm and a drop
+  without it).
+- "square" (a scenario choice): a 2r × 2r bar where the tips hold it, flat faces towards them,
+  with a sphere of radius r as a fixed link at its lower end (the table contact). A sphere tip
+  on a flat face is neutral sideways without any patch model. The sphere is a link of its own,
+  not an offset child of a compound shape: as a compound child the anchored table contact
   stick–slipped (f_x ±μ_s·f_y every few steps at θ = −20°, measured).
 
 The rod's own lateral friction is 1 and its spinning/rolling friction 0: the table carries μ_s

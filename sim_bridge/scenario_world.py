@@ -27,8 +27,7 @@ def world_config(scenario: Scenario, ati: AtiConfig | None = None) -> WorldConfi
             "custom", density_kg_m3=MATERIALS["wood"].density_kg_m3, tip_mu_g=material.mu_grip,
             torsion_coeff=material.mu_torsion_m, torsion_gamma=material.gamma)
     # The world is the scenario's, whatever primitive will run: the rod's section and the
-    # gripper's orientation are initial conditions (the S scenarios declare a square rod at 45°:
-    # a round rod squeezes out of the two spherical tips while it slides, test_sliding.py).
+    # gripper's orientation are initial conditions (the S scenarios: the round rod at 45°).
     config = WorldConfig(
         rod=RodConfig(length_m=scenario.length_m, section=scenario.section),
         material=material_name,

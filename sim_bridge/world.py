@@ -9,7 +9,8 @@
 - ``sensors.py``: the wrist wrench and link-inertia model, the ATI Mini45 and Optoforce models;
 - ``truth.py``: the ground truth (l, θ) from the actual contact;
 - ``table.py``: the table and the true surface, the published surface's calibration error;
-- ``contacts.py``: the fingertip and table contact sums of a step; ``camera.py``: PNG frames;
+- ``contacts.py``: the fingertip and table contact sums of a step; ``tip_patch.py``: the soft
+  tips' contact patch on a round rod (a force pair rod/finger); ``camera.py``: PNG frames;
 - ``floats.py``: the plain-float helpers of the hot path; ``config.py``: every parameter.
 
 Scene (world frame, REP 103, SI units, quaternions xyzw): the arm's base on the floor at the
