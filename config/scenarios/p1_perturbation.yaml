@@ -7,6 +7,8 @@ initial: {l_m: 0.156, theta_deg: -20.0}
 goal: {l_m: null, theta_deg: -45.0}
 primitive: P1
 perturbations:
-  - {t_s: 10.0, duration_s: 0.5, force_n: [0.6, 0.0, 0.0]}   # along +x̂: against the pivot (P1 runs 8.6–13 s)
+# 1.3 N for 0.5 s pushes the rod back from about −31° to −20°, its start, as the thesis's user did
+# (seed 1, measured); 0.6 N moved it 0.0°, 1.0 N 4.4°, 2.0 N turned it over (115°).
+  - {t_s: 10.0, duration_s: 0.5, force_n: [1.3, 0.0, 0.0]}   # along +x̂: against the pivot (P1 runs 8.6–17 s)
 seed: 1
 timeout_s: 40

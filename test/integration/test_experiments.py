@@ -126,6 +126,6 @@ def test_goal_reached_after_a_perturbation(closed_loop_run):
     reference = dict((round(t, 3), th) for t, _l, th in ref_monitor.series["true"])
     pushed_back = [th - reference[round(t, 3)] for t, _l, th in monitor.series["true"]
                    if push_s <= t <= push_end_s + 0.5 and round(t, 3) in reference]
-    assert pushed_back and max(pushed_back) > math.radians(0.5), \
-        "the push (along +x̂, against the pivot) held θ back"
+    assert pushed_back and max(pushed_back) > math.radians(5.0), \
+        "the push (along +x̂, against the pivot) turned θ back most of the way to its start"
     assert_reached(result)
