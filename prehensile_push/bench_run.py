@@ -58,13 +58,22 @@ def bench_loops(backend: str = "dds") -> dict:
                        "cpu_percent": result.get("cpu_percent", {}).get(node)}
     cpu = result.get("cpu_percent", {})
     control_period_ms = 1e3 / NOMINAL_HZ["admittance_controller"]
+    cpu_s = sum(result.get("cpu_s", {}).values())
     out = {"backend": result["backend"], "real_time_factor": result["real_time_factor"],
-           "cpu_percent_total": round(sum(cpu.values()), 1), "nodes": nodes,
+           "real_time_factor_with_startup": result.get("real_time_factor_with_startup"),
+           "wall_time_s": result["wall_time_s"], "duration_s": result["duration_s"],
+           "cpu_percent_total": round(sum(cpu.values()), 1), "cpu_s_total": round(cpu_s, 1),
+           # load-independent: CPU seconds of all nodes per simulated second, start-up included
+           "cpu_s_per_sim_s": round(cpu_s / result["duration_s"], 3)
+           if result["duration_s"] else None, "nodes": nodes,
            "wrench_to_command_latency_ms": result.get("wrench_to_command_latency_ms"),
            "control_period_ms": control_period_ms,
            "goal_reached": result["phase"] == "done"}
     print(f"main job ({MAIN_JOB}) over {out['backend']}: × {out['real_time_factor']} real time, "
           f"CPU {out['cpu_percent_total']} % of one core in total")
+    print(f"  (× {out['real_time_factor_with_startup']} with start-up; {out['wall_time_s']} s "
+          f"wall for {out['duration_s']} s simulated; {out['cpu_s_total']} CPU s, "
+          f"{out['cpu_s_per_sim_s']} CPU s per simulated s)")
     print(f"{'':38}{'period, sim [ms]':^24}{'period, wall [ms]':^24}")
     stat_heads = f"{'p50':>8}{'p99':>8}{'max':>8}"
     print(f"{'node':16}{'rate':>8}{'nominal':>8}{'ratio':>6}{stat_heads * 2}{'CPU %':>7}")

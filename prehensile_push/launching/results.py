@@ -58,6 +58,18 @@ def model_residual(series: dict) -> dict | None:
             "z_mean_mm": round(float(np.mean(z - r_x)) * 1e3, 3)}
 
 
+def _running_real_time_factor(monitor, wall_s: float) -> float | None:
+    """Return sim time over wall time from the first /clock the monitor saw to the last.
+
+    The running system's pace: start-up (a second or more of imports and URDF loading per
+    process before the first step) is not the loop keeping up with real time.
+    """
+    stamps, arrivals = monitor.stamps.get("sim_bridge"), monitor.arrivals.get("sim_bridge")
+    if not stamps or len(stamps) < 2 or arrivals[-1] <= arrivals[0]:
+        return round(monitor.now_s() / wall_s, 2) if wall_s > 0 else None
+    return round((stamps[-1] - stamps[0]) * 1e-9 / (arrivals[-1] - arrivals[0]), 2)
+
+
 def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) -> dict:
     status = monitor.task
     end_s = monitor.end_time_s if monitor.end_time_s is not None else monitor.now_s()
@@ -85,7 +97,10 @@ def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) ->
             "variance_m2": estimate[3]},
         "duration_s": round(end_s, 3),
         "wall_time_s": round(wall_s, 2),
-        "real_time_factor": round(monitor.now_s() / wall_s, 2) if wall_s > 0 else None,
+        "real_time_factor": _running_real_time_factor(monitor, wall_s),
+        # the same over the whole wall time, process start-up (imports, URDF loading) included
+        "real_time_factor_with_startup": round(monitor.now_s() / wall_s, 2) if wall_s > 0
+        else None,
         "object_dropped": bool(monitor.dropped),
         # the planner's own fit (NaN → None: the tip never slid), next to the table's true μ_s
         "surface_mu_estimate":

@@ -184,6 +184,8 @@ def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
         cpu = {name: _cpu_seconds(child.pid) for name, child in children.items()}
         result["cpu_percent"] = {name: round(100.0 * c / wall, 1) for name, c in cpu.items()
                                  if c is not None}
+        # CPU seconds too: per cent of the wall time moves with how long start-up took
+        result["cpu_s"] = {name: round(c, 2) for name, c in cpu.items() if c is not None}
         result["nodes_exited"] = died
         result["logs"] = str(log_dir)
         return result, monitor
