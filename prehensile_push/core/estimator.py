@@ -55,7 +55,6 @@ from dataclasses import dataclass
 from enum import Enum
 
 import numpy as np
-from filterpy.kalman import KalmanFilter
 
 from . import _checks
 from .geometry import RodState
@@ -139,6 +138,10 @@ class ContactEstimator:
     """Scalar Kalman filter on r_x (4.27–4.39); call :meth:`update` at the estimator rate."""
 
     def __init__(self, params: EstimatorParams) -> None:
+        # Imported here, not at the top: filterpy pulls in scipy.stats (≈ 1 s of CPU), which every
+        # node process importing the core would pay at start-up; only the estimator needs it.
+        from filterpy.kalman import KalmanFilter
+
         self.params = params
         self._kf = KalmanFilter(dim_x=1, dim_z=1)
         self._kf.F = np.eye(1)
