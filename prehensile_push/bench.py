@@ -267,6 +267,8 @@ def bench_main(argv: list[str]) -> int:
     parser.add_argument("--bag", help="replay: a recorded run (default: record one)")
     parser.add_argument("--backend", choices=["dds", "rclpy"], default="dds",
                         help="loops: our DDS layer or real rclpy (a sourced Jazzy shell)")
+    parser.add_argument("--layout", choices=["processes", "containers"], default="processes",
+                        help="loops: one process per node, or the controllers in one container")
     parser.add_argument("--json", help="write the sections' figures here")
     args = parser.parse_args(argv)
     unknown = [name for name in args.what if name not in SECTIONS]
@@ -281,7 +283,7 @@ def bench_main(argv: list[str]) -> int:
         elif section == "replay":
             report[section] = bench_replay(args.bag)
         elif section == "loops":
-            report[section] = bench_run.bench_loops(args.backend)
+            report[section] = bench_run.bench_loops(args.backend, args.layout)
         elif section == "lockstep":
             report[section] = bench_run.bench_lockstep()
         else:

@@ -42,11 +42,11 @@ def _scenario(name: str):
     return load_scenario(path), path
 
 
-def bench_loops(backend: str = "dds") -> dict:
-    """Run the main job with one process per node; report rates, periods and CPU."""
+def bench_loops(backend: str = "dds", layout: str = "processes") -> dict:
+    """Run the main job with one process per node (or per container); report rates and CPU."""
     scenario, path = _scenario(MAIN_JOB)
     options = RunOptions(backend="dds", rclpy_nodes=tuple(NOMINAL_HZ) if backend == "rclpy"
-                         else ())
+                         else (), layout=layout)
     result, _ = run_dds(scenario, path, options)
     nodes = {}
     for node, nominal in NOMINAL_HZ.items():
@@ -62,6 +62,7 @@ def bench_loops(backend: str = "dds") -> dict:
     out = {"backend": result["backend"], "real_time_factor": result["real_time_factor"],
            "real_time_factor_with_startup": result.get("real_time_factor_with_startup"),
            "wall_time_s": result["wall_time_s"], "duration_s": result["duration_s"],
+           "layout": layout, "cpu_percent_by_process": cpu,
            "cpu_percent_total": round(sum(cpu.values()), 1), "cpu_s_total": round(cpu_s, 1),
            # load-independent: CPU seconds of all nodes per simulated second, start-up included
            "cpu_s_per_sim_s": round(cpu_s / result["duration_s"], 3)
@@ -69,8 +70,9 @@ def bench_loops(backend: str = "dds") -> dict:
            "wrench_to_command_latency_ms": result.get("wrench_to_command_latency_ms"),
            "control_period_ms": control_period_ms,
            "goal_reached": result["phase"] == "done"}
-    print(f"main job ({MAIN_JOB}) over {out['backend']}: × {out['real_time_factor']} real time, "
-          f"CPU {out['cpu_percent_total']} % of one core in total")
+    print(f"main job ({MAIN_JOB}) over {out['backend']} ({layout}): × {out['real_time_factor']} "
+          f"real time, CPU {out['cpu_percent_total']} % of one core in total "
+          f"({', '.join(f'{name} {c:g}' for name, c in cpu.items())})")
     print(f"  (× {out['real_time_factor_with_startup']} with start-up; {out['wall_time_s']} s "
           f"wall for {out['duration_s']} s simulated; {out['cpu_s_total']} CPU s, "
           f"{out['cpu_s_per_sim_s']} CPU s per simulated s)")

@@ -2,6 +2,8 @@
 
 Commands:
     prehensile-push run NODE [--ros-args ...]      like `ros2 run prehensile_push NODE`
+    prehensile-push container --node NODE [--ros-args ...] --node NODE ...
+                                                   several nodes in one process (one executor)
     prehensile-push launch --scenario FILE ...     the whole system (see `launch --help`)
     prehensile-push evaluate [--experiments ...]  Monte-Carlo trials of chapter 5, closed loop
                                                   vs open loop
@@ -20,7 +22,7 @@ DISTRIBUTION = "prehensile_push"
 #: Commands that run on our own layer (the lockstep executor or our Cyclone DDS layer) whatever
 #: the shell: in a sourced ROS 2 shell they interoperate with rclpy nodes over DDS, they do not
 #: use rclpy.
-OUR_LAYER_COMMANDS = ("launch", "evaluate", "batch", "bag", "replay", "bench")
+OUR_LAYER_COMMANDS = ("launch", "evaluate", "batch", "bag", "replay", "bench", "container")
 
 
 def node_executables() -> dict[str, metadata.EntryPoint]:
@@ -65,6 +67,9 @@ def main(argv: list[str] | None = None) -> int:
                   "DDS/in-process layer (ROS 2 wire-compatible), not on rclpy", file=sys.stderr)
     if command == "run":
         return _run(rest)
+    if command == "container":
+        from .launching.container import container_main
+        return container_main(rest)
     if command == "launch":
         from .launching.cli import launch_main
         return launch_main(rest)

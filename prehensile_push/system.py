@@ -67,6 +67,16 @@ def node_spec(executable: str) -> NodeSpec:
     raise KeyError(executable)
 
 
+#: ``--layout containers``: processes by name, each running these nodes on one executor. The
+#: bridge stays alone (its 1 kHz physics must keep real time); the five controllers share one
+#: process, so the 1 kHz /clock and wrench streams between them never touch the network.
+CONTAINERS: dict[str, tuple[str, ...]] = {
+    "sim_bridge": ("sim_bridge",),
+    "controllers": ("ft_compensator", "state_estimator", "trajectory_planner",
+                    "grasp_controller", "admittance_controller"),
+}
+
+
 #: The open-loop baseline (prehensile-push evaluate, issue 10): one node with a trajectory planned
 #: before the run from the nominal start replaces the estimator, planner, grasp and admittance
 #: controllers; the bridge and the compensator are unchanged.

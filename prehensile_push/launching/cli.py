@@ -36,6 +36,9 @@ def launch_main(argv: list[str]) -> int:
     parser.add_argument("--linger", type=float, default=0.0, metavar="S",
                         help="dds: keep the nodes running S seconds after the task ends (to look "
                              "at them with ros2 node/topic/param)")
+    parser.add_argument("--layout", choices=["processes", "containers"], default="processes",
+                        help="dds: one OS process per node, or the controllers in one process "
+                             "on one executor, as a ROS 2 component container (system.py)")
     args = parser.parse_args(argv)
     from prehensile_push.ros.runner import configure_logging
     configure_logging()
@@ -68,7 +71,7 @@ def launch_main(argv: list[str]) -> int:
     log_dir = str(Path(args.results).with_suffix("")) + "_logs" if args.results else None
     options = RunOptions(backend=args.backend, seed=args.seed, gui=args.gui,
                          camera_dir=args.camera_dir, record=args.record, rclpy_nodes=rclpy_nodes,
-                         linger_s=args.linger, log_dir=log_dir)
+                         linger_s=args.linger, log_dir=log_dir, layout=args.layout)
     where = args.backend + (f" (on rclpy: {', '.join(rclpy_nodes)})" if rclpy_nodes and
                             args.backend != "rclpy" else "")
     print(f"running '{scenario.name}' on the {where} backend "

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import prehensile_push.ros as ros
 from prehensile_push.scenarios import Scenario
-from prehensile_push.system import SYSTEM, SYSTEMS, NodeSpec
+from prehensile_push.system import CONTAINERS, SYSTEM, SYSTEMS, NodeSpec, node_spec
 
 from prehensile_push.ros.discovery import discovery_range_in_use
 
@@ -36,6 +36,7 @@ class RunOptions:
     rclpy_nodes: tuple[str, ...] = ()  # dds: these run on real rclpy
     linger_s: float = 0.0  # dds: keep running after the end
     system: str = "closed_loop"  # inproc: a prehensile_push.system.SYSTEMS key
+    layout: str = "processes"  # dds: one process per node, or "containers" (system.CONTAINERS)
 
 
 def scenario_parameters(scenario: Scenario, scenario_path: str,
@@ -114,6 +115,31 @@ def run_inproc(scenario: Scenario, scenario_path: str,
         ros.shutdown(context)
 
 
+def _process_commands(options: RunOptions, params: dict) -> list[tuple[str, list[str]]]:
+    """Return (process name, prehensile-push arguments) for each OS process of a dds run."""
+    if options.layout == "processes":
+        return [(spec.executable, ["run", spec.executable,
+                                   *spec.ros_arguments(params.get(spec.executable))])
+                for spec in SYSTEM]
+    if options.layout != "containers":
+        raise ValueError(f"unknown layout {options.layout!r} (processes or containers)")
+    if options.rclpy_nodes or options.kill_at_s:
+        raise ValueError("--layout containers runs our own layer only and cannot kill one node")
+    commands = []
+    for name, executables in CONTAINERS.items():
+        if len(executables) == 1:
+            spec = node_spec(executables[0])
+            commands.append((name, ["run", spec.executable,
+                                    *spec.ros_arguments(params.get(spec.executable))]))
+            continue
+        command = ["container"]
+        for executable in executables:
+            spec = node_spec(executable)
+            command += ["--node", executable, *spec.ros_arguments(params.get(executable))]
+        commands.append((name, command))
+    return commands
+
+
 def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
             progress=None) -> tuple[dict, RunMonitor]:
     scenario = replace(scenario, seed=scenario.seed if options.seed is None else options.seed)
@@ -133,14 +159,13 @@ def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
         recorder = Recorder(options.record, context=context)
     started = time.monotonic()
     try:
-        for spec in SYSTEM:
-            log = open(log_dir / f"{spec.executable}.log", "w")
-            children[spec.executable] = subprocess.Popen(
-                [sys.executable, "-m", "prehensile_push.cli", "run", spec.executable,
-                 *spec.ros_arguments(params.get(spec.executable))],
+        for name, command in _process_commands(options, params):
+            log = open(log_dir / f"{name}.log", "w")
+            children[name] = subprocess.Popen(
+                [sys.executable, "-m", "prehensile_push.cli", *command],
                 stdout=log, stderr=subprocess.STDOUT,
                 env=dict(env, PREHENSILE_PUSH_BACKEND="rclpy")
-                if spec.executable in options.rclpy_nodes else env)
+                if name in options.rclpy_nodes else env)
         pending_kills = dict(options.kill_at_s)
         wall_limit = 60.0 + 4.0 * scenario.timeout_s
         died: list[str] = []

@@ -21,11 +21,17 @@ def own_domain(monkeypatch, tmp_path):
     return tmp_path
 
 
-@pytest.mark.parametrize("name", ["p1_to_minus45", "estimate_theta_m20"])
-def test_experiment_over_dds(own_domain, name):
+@pytest.mark.parametrize("name, layout", [("p1_to_minus45", "processes"),
+                                          ("estimate_theta_m20", "processes"),
+                                          ("p1_to_minus45", "containers")])
+def test_experiment_over_dds(own_domain, name, layout):
     path = scenario_file(name)
     result, _monitor = run_dds(load_scenario(path), str(path),
-                               RunOptions(log_dir=str(own_domain / "logs")))
+                               RunOptions(log_dir=str(own_domain / "logs"), layout=layout))
+    processes = {"processes": {"sim_bridge", "ft_compensator", "state_estimator",
+                               "trajectory_planner", "grasp_controller", "admittance_controller"},
+                 "containers": {"sim_bridge", "controllers"}}[layout]
+    assert set(result["cpu_s"]) == processes
     logs = own_domain / "logs"
     assert not result["nodes_exited"], {p.name: p.read_text()[-2000:] for p in logs.iterdir()}
     assert not result["object_dropped"]
