@@ -265,6 +265,19 @@ class DdsContext(Context):
                for t in n.timers if not t.canceled]
         return min(due) if due else None
 
+    def _sim_time_to_next_sim_timer_s(self) -> float | None:
+        """Return the sim time until the next sim-time timer is due, in seconds.
+
+        It ends the batch pause early: a timer on sim time fires when the /clock sample that
+        makes it due is delivered, so sleeping a whole batch period past that sample made 10 ms
+        timers fire up to a batch period late (period p99 15 ms). Over DDS sim time runs at most
+        about as fast as wall time (the bridge paces it), so waking after this long finds that
+        sample about a millisecond later; if the run is slower, the next pause is shorter.
+        """
+        due = [t.next_call_ns - n.get_clock().now_ns() for n in self.nodes
+               if n.get_clock().ros_time_is_active for t in n.timers if not t.canceled]
+        return max(0.0, min(due) * 1e-9) if due else None
+
     def spin_once(self, timeout_s: float = 0.1) -> None:
         next_wall = self._next_wall_timer_ns()
         wait_s = timeout_s
@@ -283,6 +296,9 @@ class DdsContext(Context):
             next_wall = self._next_wall_timer_ns()
             if next_wall is not None:
                 pause = min(pause, (next_wall - time.time_ns()) * 1e-9)
+            next_sim = self._sim_time_to_next_sim_timer_s()
+            if next_sim is not None:
+                pause = min(pause, next_sim)
             if pause > 0:
                 time.sleep(pause)
 
