@@ -108,7 +108,7 @@ class Gripper:
         self.applied = np.zeros(2)  # motor force of each finger joint (opening positive)
         self.tip_depth = np.zeros(2)
         self.frozen = [None, None]  # (stiffness, spin) the anchored contact points carry
-        # off while the grasp is being formed (world.py), so no shear is locked in
+        # off while the grasp is being formed (scene.py), so no shear is locked in
         self.anchors = True
         self.refreshes = 0  # count of tip-contact refreshes (diagnostics)
         self._grip = 0.0

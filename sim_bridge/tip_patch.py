@@ -28,6 +28,8 @@ faces the patch lies on the face, and Bullet's face normal is already the patch'
 """
 import math
 
+from .floats import mat as _mat
+
 
 def patch_force_on_rod(normal_n: float, normal_vec, offset, axis, rod_axis,
                        tip_radius_m: float, rod_radius_m: float, k_quadratic: float):
@@ -58,3 +60,26 @@ def patch_force_on_rod(normal_n: float, normal_vec, offset, axis, rod_axis,
     if abs(delta) > a:
         f -= normal_n * math.copysign(abs(delta) - a, delta) / (tip_radius_m + rod_radius_m)
     return (f * sx, f * sy, f * sz)
+
+
+def patch_corrections(normals, nvecs, offsets, tip_points, tip_forces, grasp_axis, rod_q, tc,
+                      rod_radius_m: float):
+    """Return both tips' corrections of a step: [(point, force on the rod) or (None, None)].
+
+    From the tips' contact sums (contacts.py); ``grasp_axis`` (world), ``rod_q`` the rod's
+    quaternion, ``tc`` the ``FingertipConfig``. The patch's reaction is on the tip too (the
+    Optoforce feels it): it is taken off ``tip_forces`` in place.
+    """
+    Rr = _mat(rod_q)
+    ur = (Rr[0][2], Rr[1][2], Rr[2][2])
+    out = []
+    for i in range(2):
+        f = patch_force_on_rod(normals[i], nvecs[i], offsets[i], grasp_axis, ur, tc.radius_m,
+                               rod_radius_m, tc.k_quadratic_n_m2)
+        if f is not None and tip_points[i] is not None:
+            out.append((tuple(float(v) for v in tip_points[i]), f))
+            tf = tip_forces[i]
+            tf[0], tf[1], tf[2] = tf[0] - f[0], tf[1] - f[1], tf[2] - f[2]
+        else:
+            out.append((None, None))
+    return out

@@ -2,6 +2,9 @@
 
 :class:`SimWorld` builds the scene and steps it; the rooms around it:
 
+- ``scene.py``: the set-up's steps (physics client, robot, start pose, settling the grasp);
+- ``outputs.py``: :class:`WorldOutputs`, SimWorld's base, its read-only accessors (poses,
+  the last step's results, the sensors' outputs, ground truth, camera frames);
 - ``arm.py``, ``gripper.py``: the PR2-like left arm (compliant Cartesian control) and the
   parallel gripper with soft fingertips (seed 003);
 - ``rod.py``: the rod (capsule, or square bar with a sphere tip), its placement in the grasp;
@@ -23,75 +26,51 @@ frame, as the manual push of thesis 5.4.1), seed 003's viscous spin torque as a 
 about the grasp axis, the arm's and gripper's 1 kHz loops, stepSimulation, then one query per
 kind (link states, contacts, joint states) serves the task frame, the wrench, the fingertips
 and the outputs. The set-up welds the rod at the requested (l, θ) while the grip builds up,
-releases it and lets it settle; only then does the clock start (``time_s`` = 0).
+releases it and lets it settle (scene.py); only then does the clock start (``time_s`` = 0).
 """
-import os
 from typing import List, Tuple
 
 import numpy as np
 import pybullet as p
 
-from prehensile_push.core import height_map
-
 from .arm import Arm
-from .camera import save_camera_png
 from .config import WorldConfig
 from .contacts import table_contacts, tip_contacts
 from .gripper import Gripper
-from .truth import GroundTruth, ground_truth
+from .outputs import WorldOutputs
 from .rod import Rod
-from .tip_patch import patch_force_on_rod
+from .scene import URDF_PATH  # noqa: F401 (re-exported)
+from .scene import connect, hand_links, load_robot, settle_grasp, start_pose
+from .tip_patch import patch_corrections
 from .floats import mat as _mat, mul_t as _mulT, rot as _rot
-from .sensors import AtiMini45, Optoforce, WristWrench, mount_error, payload_wrench
+from .sensors import AtiMini45, Optoforce, WristWrench, mount_error
 from .table import build_table, surface_calibration_error  # noqa: F401 (re-exported)
 from .task_frame import gripper_quaternion, task_axes, task_frame_rows  # noqa: F401 (re-exported)
 
-URDF_PATH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "urdf",
-                         "pr2_left_arm_gripper.urdf")
 
-
-class SimWorld:
+class SimWorld(WorldOutputs):
     def __init__(self, config: WorldConfig, gui: bool = False):
         self.cfg = config
         self.dt_s = float(config.dt_s)
         self.time_s = 0.0
         self.rng = np.random.default_rng(config.seed)
-        mode = p.DIRECT
-        if gui and os.environ.get("DISPLAY"):
-            mode = p.GUI
-        self.c = p.connect(mode)
-        c = self.c
-        p.resetSimulation(physicsClientId=c)
-        p.setGravity(0, 0, -config.gravity_m_s2, physicsClientId=c)
-        p.setPhysicsEngineParameter(fixedTimeStep=self.dt_s,
-                                    numSolverIterations=config.solver_iterations,
-                                    numSubSteps=0, physicsClientId=c)
+        self.c = c = connect(config, gui)  # scene.py
         self.gravity = np.array([0.0, 0.0, -config.gravity_m_s2])
         self.material = config.material_preset()
 
         # --- table: the true surface (table.py) ---------------------------------------------
         self.table, self.surface_pos, self.surface_quat = build_table(c, config.table)
-        S = _rot(self.surface_quat)
         self.surface_calibration_error = surface_calibration_error(config)
 
         # --- arm + gripper -----------------------------------------------------------------------
-        self.robot = p.loadURDF(URDF_PATH, [0, 0, 0], useFixedBase=True,
-                                flags=p.URDF_USE_INERTIA_FROM_FILE, physicsClientId=c)
+        self.robot = load_robot(c)
         self.arm = Arm(c, self.robot, config.arm, self.dt_s)
         self.gripper = Gripper(c, self.robot, config.gripper, config.tip, self.material, self.dt_s)
-        # links beyond the F/T sensor: the sensor's own link frame onwards (palm, fingers, tool and
-        # tip frames)
-        self.beyond_links = [j for j in range(p.getNumJoints(self.robot, physicsClientId=c))
-                             if j >= self.arm.ft_link]
-        self.beyond_mass = np.array([p.getDynamicsInfo(self.robot, j, physicsClientId=c)[0]
-                                     for j in self.beyond_links])
-        # one batched getLinkStates per step serves every pose the world needs (see _post_step)
-        li = {j: k for k, j in enumerate(self.beyond_links)}
-        self._i_tool, self._i_ft = li[self.arm.tool_link], li[self.arm.ft_link]
-        self._i_palm = li[self.gripper.palm_link]
-        self._i_tipf = [li[j] for j in self.gripper.tip_frames]
-        self._tip_of_link = {j: i for i, j in enumerate(self.gripper.finger_links)}
-        self._finger_dof = [self.arm.dofs.index(j) for j in self.gripper.joints]
+        # links beyond the F/T sensor; one batched getLinkStates per step serves every pose the
+        # world needs (see _post_step)
+        (self.beyond_links, self.beyond_mass, self._i_tool, self._i_ft, self._i_palm,
+         self._i_tipf, self._tip_of_link, self._finger_dof) = hand_links(c, self.robot, self.arm,
+                                                                         self.gripper)
         # link states of the last step (beyond_links order) and the arm reset they belong to
         self._ls = None
         self._ls_reset = -1
@@ -106,13 +85,7 @@ class SimWorld:
         rc = config.rod
         self.rod_radius, self.rod_length = rc.radius_m, rc.length_m
         self.rod_mass = config.rod_mass_kg()
-        l0, th0 = config.initial_l_m, config.initial_theta_rad
-        g_height = height_map(l0, th0) + config.initial_clearance_m
-        self.home_quat = gripper_quaternion(self.surface_quat, config.gripper_vs_normal_rad,
-                                            config.grasp_yaw_rad)
-        on_surface = self.surface_pos + S[:, 0] * (config.initial_x_m - self.surface_pos[0]) \
-            + S[:, 1] * (config.table.center_xy_m[1] - self.surface_pos[1])
-        g0 = on_surface + S[:, 2] * g_height
+        g0, self.home_quat = start_pose(config, self.surface_pos, self.surface_quat)
         self.ik_residual = self.arm.reset_to_pose(g0, self.home_quat)
         self._update_task_frame(tuple(float(v) for v in _rot(self.arm.tool_pose()[1])[:, 1]))
         g_pos, _ = self.arm.tool_pose()
@@ -120,10 +93,9 @@ class SimWorld:
         # --- rod ---------------------------------------------------------------------------------
         rgba = [0.8, 0.6, 0.3, 1] if config.material == "wood" else [0.2, 0.5, 0.9, 1]
         self.rod_model = Rod(c, rc, self.rod_mass, config.material_preset().density_kg_m3, rgba,
-                             g_pos, l0, th0, self.T)
+                             g_pos, config.initial_l_m, config.initial_theta_rad, self.T)
         self.rod, self.rod_section = self.rod_model.body, rc.section
         self._rod_com_z = self.rod_model.com_z
-        rod_pos, rod_quat = self.rod_model.start_pos, self.rod_model.start_quat
         self.rod_inertia_diag = self.rod_model.inertia_diag
         self.rod_model.touch_only(self.robot, self.gripper.finger_links)  # and the table
 
@@ -148,31 +120,8 @@ class SimWorld:
         self._rod_state = None  # (pos, quat) after the last step
         self.rod_inertia = tuple(float(v) for v in self.rod_inertia_diag)
 
-        # --- settle the grasp --------------------------------------------------------------------
-        n_first = max(1.0, 0.1 * config.initial_grip_n)
-        for k, j in enumerate(self.gripper.joints):
-            p.resetJointState(self.robot, j, rc.radius_m - self.gripper.deformation(n_first),
-                              physicsClientId=c)
-        weld = p.createConstraint(self.rod, -1, -1, -1, p.JOINT_FIXED, [0, 0, 0], [0, 0, 0],
-                                  list(rod_pos), childFrameOrientation=list(rod_quat),
-                                  physicsClientId=c)
-        p.changeConstraint(weld, maxForce=1000.0, physicsClientId=c)
-        self.command_pose(g_pos, self.home_quat)
-        n_settle = max(2, int(round(config.settle_s / self.dt_s)))
-        self.gripper.anchors = False
-        for i in range(n_settle):
-            # grip ramps up over the first quarter while the rod is welded in place; weld off at
-            # half time
-            ramp = min(1.0, (i + 1) / max(1, n_settle // 4))
-            self.command_grip_force(n_first + ramp * (config.initial_grip_n - n_first))
-            if i == n_settle // 2:
-                p.removeConstraint(weld, physicsClientId=c)
-            if i == n_settle // 4 + 5:
-                self.gripper.anchors = True
-            self.step()
-        self.time_s = 0.0
-        for o in self.opto:
-            o.next_t = 0.0
+        # --- settle the grasp (scene.py); the clock starts after it ------------------------------
+        settle_grasp(self, self.rod_model.start_pos, self.rod_model.start_quat, g_pos)
 
     # --- geometry --------------------------------------------------------------------------------
     def _update_task_frame(self, grasp_axis) -> None:
@@ -181,15 +130,6 @@ class SimWorld:
         ẑ is the grasp axis's projection on the surface.
         """
         self._T_rows, self._T_np = task_frame_rows(grasp_axis, self._n_surf), None
-
-    def rod_pose(self) -> Tuple[np.ndarray, np.ndarray]:
-        return self.rod_model.pose()
-
-    def rod_lowest_point(self) -> np.ndarray:
-        return self.rod_model.lowest_point(self.T[:, 1])
-
-    def rod_tip_point(self) -> np.ndarray:
-        return self.rod_model.tip_point(self.T[:, 1])
 
     # --- commands --------------------------------------------------------------------------------
     def command_pose(self, position_m: np.ndarray, quaternion_xyzw: np.ndarray) -> None:
@@ -216,38 +156,6 @@ class SimWorld:
                            np.asarray(point_world if point_world is not None
                                       else self.rod_pose()[0], float))
         self.user_torque = None if torque_world is None else np.asarray(torque_world, float)
-
-    # --- per-step results, turned into numpy arrays only when asked for --------------------------
-    @property
-    def T(self) -> np.ndarray:
-        """Columns x̂, ŷ, ẑ (world) of the task frame of the last step."""
-        if self._T_np is None:
-            self._T_np = np.array(self._T_rows)
-        return self._T_np
-
-    @property
-    def true_wrench_sensor(self) -> Tuple[np.ndarray, np.ndarray]:
-        return np.array(self._true_wrench[0], float), np.array(self._true_wrench[1], float)
-
-    @true_wrench_sensor.setter
-    def true_wrench_sensor(self, value) -> None:
-        self._true_wrench = value
-
-    @property
-    def tip_force_world(self) -> List[np.ndarray]:
-        return [np.array(f, float) for f in self._tip_force_world]
-
-    @tip_force_world.setter
-    def tip_force_world(self, value) -> None:
-        self._tip_force_world = value
-
-    @property
-    def applied_force(self) -> np.ndarray:
-        return np.array(self._applied_force, float)
-
-    @applied_force.setter
-    def applied_force(self, value) -> None:
-        self._applied_force = value
 
     # --- stepping --------------------------------------------------------------------------------
     # The hot path (step, _post_step) works on plain floats and tuples: numpy costs microseconds
@@ -357,19 +265,10 @@ class SimWorld:
         # not while the grasp is being formed (anchors off, rod welded): with it on then, the
         # settled grasp crept 0.13 mm/s at 5 N afterwards (measured; 0 without)
         if self.rod_section == "round" and self.cfg.tip.flat_patch and self.gripper.anchors:
-            zg = (Rg[0][1], Rg[1][1], Rg[2][1])
-            Rr = _mat(rod_q)
-            ur = (Rr[0][2], Rr[1][2], Rr[2][2])
-            tc = self.cfg.tip
-            for i in range(2):
-                f = patch_force_on_rod(normals[i], nvecs[i], offsets[i], zg, ur, tc.radius_m,
-                                       self.rod_radius, tc.k_quadratic_n_m2)
-                if f is not None and tip_points[i] is not None:
-                    self._patch.append((tuple(float(v) for v in tip_points[i]), f))
-                    tf = tip_forces[i]  # the patch's reaction is on the tip too (Optoforce)
-                    tf[0], tf[1], tf[2] = tf[0] - f[0], tf[1] - f[1], tf[2] - f[2]
-                else:
-                    self._patch.append((None, None))
+            # the patch's reaction is taken off the tips' forces too (Optoforce)
+            self._patch = patch_corrections(normals, nvecs, offsets, tip_points, tip_forces,
+                                            (Rg[0][1], Rg[1][1], Rg[2][1]), rod_q, self.cfg.tip,
+                                            self.rod_radius)
         self._last_tip_normals, self._last_tip_depths, self._stale = normals, depths, stale
         self._tip_force_world = tip_forces
         self.tip_points = tip_points
@@ -401,80 +300,6 @@ class SimWorld:
         # dropped: no tip holds the rod for 50 ms
         self.no_grasp_steps = (self.no_grasp_steps + 1
                                if (normals[0] < 0.05 and normals[1] < 0.05) else 0)
-
-    # --- outputs ---------------------------------------------------------------------------------
-    def wrist_wrench_raw(self) -> Tuple[np.ndarray, np.ndarray]:
-        return self.raw[0].copy(), self.raw[1].copy()
-
-    def wrist_wrench_true(self) -> Tuple[np.ndarray, np.ndarray]:
-        """Noise-, bias- and drift-free wrench in the sensor frame (for validation only)."""
-        return self.true_wrench_sensor
-
-    def _link_pose(self, k: int) -> Tuple[np.ndarray, np.ndarray]:
-        st = self._cached_links()[k]
-        return np.array(st[4]), np.array(st[5])
-
-    def wrist_sensor_pose(self) -> Tuple[np.ndarray, np.ndarray]:
-        return self._link_pose(self._i_ft)
-
-    def payload_wrench(self, include_rod: bool = True) -> Tuple[np.ndarray, np.ndarray]:
-        """Return the static weight wrench of the gripper (and the rod at its pose), sensor frame.
-
-        What an ideal Kubus-style compensation subtracts. For tests; controllers estimate it from
-        static poses.
-        """
-        s_pos, s_quat = self.wrist_sensor_pose()
-        states = p.getLinkStates(self.robot, self.beyond_links, physicsClientId=self.c)
-        items = [(m, np.array(st[0])) for m, st in zip(self.beyond_mass, states)]
-        if include_rod:
-            pos, q = self.rod_pose()
-            items.append((self.rod_mass, pos + _rot(q)[:, 2] * self._rod_com_z))
-        return payload_wrench(items, s_pos, s_quat, self.gravity)
-
-    def fingertip_forces(self) -> Tuple[np.ndarray, np.ndarray]:
-        return self.opto[0].last.copy(), self.opto[1].last.copy()
-
-    def fingertip_stamp_s(self) -> float:
-        return self.opto[0].stamp
-
-    def fingertip_poses(self):
-        return [self._link_pose(k) for k in self._i_tipf]
-
-    def gripping_point_pose(self) -> Tuple[np.ndarray, np.ndarray]:
-        return self._link_pose(self._i_tool)
-
-    def table_pose(self) -> Tuple[np.ndarray, np.ndarray]:
-        """Return the table body's pose (its top is the true surface)."""
-        pos, quat = p.getBasePositionAndOrientation(self.table, physicsClientId=self.c)
-        return np.array(pos), np.array(quat)
-
-    def surface_pose(self) -> Tuple[np.ndarray, np.ndarray]:
-        return self.surface_pos.copy(), self.surface_quat.copy()
-
-    def task_frame(self) -> np.ndarray:
-        """Columns x̂, ŷ, ẑ (world) of the current task frame."""
-        return self.T.copy()
-
-    def arm_joint_states(self):
-        return self.arm.joint_states()
-
-    def gripper_joint_states(self):
-        return self.gripper.joint_states()
-
-    def grip_force_measured(self) -> float:
-        return self.gripper.measured_grip()
-
-    def tracking_error_m(self) -> float:
-        return self.arm.tracking_error_m()
-
-    def ground_truth(self) -> GroundTruth:
-        g, gq = self.gripping_point_pose()
-        return ground_truth(self.table_contacts, self.T, g, gq, self.rod_model,
-                            self.no_grasp_steps)
-
-    def save_camera_png(self, path: str, width: int = 640, height: int = 480) -> None:
-        """Save a headless frame of the grasp as a PNG (camera.py)."""
-        save_camera_png(self.c, self.arm.tool_pose()[0], self.T, path, width, height)
 
     def close(self) -> None:
         if self.c is not None and p.isConnected(self.c):
