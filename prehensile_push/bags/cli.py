@@ -1,8 +1,9 @@
 """Command-line entry points of the bag layer.
 
-``prehensile-push bag info|record|play ...`` (:func:`bag_main`) and ``prehensile-push replay``
-(:func:`replay_main`).  ``info`` needs no ROS transport; record, play and replay import theirs
-lazily, so ``prehensile_push.bags`` stays importable without one.
+``prehensile-push bag info|record|play|render ...`` (:func:`bag_main`) and
+``prehensile-push replay`` (:func:`replay_main`).  ``info`` needs no ROS transport; record, play
+and replay import theirs (render: matplotlib) lazily, so ``prehensile_push.bags`` stays
+importable without one.
 """
 from __future__ import annotations
 
@@ -21,6 +22,8 @@ commands:
                                                   record topics over DDS
   play BAG [--rate R] [--topics T ...] [--loop] [--clock [HZ]]
                                                   publish a bag over DDS with its timing and QoS
+  render BAG -o OUT.gif|OUT.mp4 [--fps N] [--speed X]
+                                                  animate the run's side view in the task plane
 
 `prehensile-push bag COMMAND --help` for the options of one."""
 
@@ -42,8 +45,39 @@ def info_main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def render_main(argv: list[str] | None = None) -> int:
+    """``prehensile-push bag render BAG -o OUT [--fps N] [--speed X]``; 0 if written, else 2."""
+    parser = argparse.ArgumentParser(
+        prog="prehensile-push bag render",
+        description="Animate a recorded run: the side view in the task plane (table, gripper, "
+                    "rod simulated and estimated, forces, grip, phase). GIF needs nothing more "
+                    "(Pillow); MP4 needs ffmpeg on PATH.")
+    parser.add_argument("bag", help="bag directory or .mcap file")
+    parser.add_argument("-o", "--output", required=True, metavar="OUT",
+                        help="output file, .gif or .mp4")
+    parser.add_argument("--fps", type=float, default=20.0, help="frames per second (20)")
+    parser.add_argument("--speed", type=float, default=1.0,
+                        help="run seconds per animation second (1: real time)")
+    parser.add_argument("--rod-length", type=float, default=0.30, metavar="M",
+                        help="drawn length of the simulated rod [m] (0.30; not in the bag)")
+    parser.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    args = parser.parse_args(argv)
+    from .render import render
+    try:
+        frames = render(args.bag, args.output, fps=args.fps, speed=args.speed,
+                        rod_length_m=args.rod_length, progress=not args.quiet)
+    except BagError as exc:  # RenderError included
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except OSError as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {args.output}: {frames} frames at {args.fps:g} fps")
+    return 0
+
+
 def bag_main(argv: list[str] | None = None) -> int:
-    """``prehensile-push bag info|record|play ...``."""
+    """``prehensile-push bag info|record|play|render ...``."""
     argv = list(sys.argv[1:] if argv is None else argv)
     if not argv or argv[0] in ("-h", "--help"):
         print(BAG_USAGE)
@@ -57,6 +91,8 @@ def bag_main(argv: list[str] | None = None) -> int:
     if command == "play":
         from .play import play_main
         return play_main(rest)
+    if command == "render":
+        return render_main(rest)
     print(f"error: unknown bag command '{command}'\n{BAG_USAGE}", file=sys.stderr)
     return 2
 
