@@ -179,22 +179,27 @@ def render(bag: str | Path, out: str | Path, *, fps: float = 20.0, speed: float 
     # Fixed limits over the whole run, so the camera does not move.
     points = [r["g"] for r in scene] + [p for r in scene if r["rod"] for p in r["rod"]]
     lo, hi = np.min(points, axis=0) - 0.04, np.max(points, axis=0) + 0.04
+    lo[1] = min(lo[1], -0.03)
+    # Equal scales, the data widened (not the axes shrunk) to the axes' 5.33 × 3.94 in box.
+    span = max(hi[0] - lo[0], (hi[1] - lo[1]) * 5.33 / 3.94)
+    lo[0], hi[0] = (lo[0] + hi[0] - span) / 2, (lo[0] + hi[0] + span) / 2
+    hi[1] = max(hi[1], lo[1] + span * 3.94 / 5.33)
     grips = [r["grip"][0] for r in scene if r["grip"] is not None]
     fig = plt.figure(figsize=(7.2, 4.8))
     ax = fig.add_axes([0.1, 0.1, 0.74, 0.82])
     bar_ax = fig.add_axes([0.9, 0.1, 0.035, 0.82])
-    ax.set_aspect("equal", adjustable="datalim")  # widen x to fill the box, not shrink it
+    ax.set_aspect("equal")
     ax.set_xlim(lo[0], hi[0])
-    ax.set_ylim(min(lo[1], -0.03), hi[1])
+    ax.set_ylim(lo[1], hi[1])
     ax.set_xlabel("x along the table [m]")
     ax.set_ylabel("height above the table [m]")
     ax.axhspan(-1.0, 0.0, color="0.85", zorder=0)
     ax.axhline(0.0, color="0.3", lw=1.5)
     wedge = ax.add_patch(patches.Wedge((0, 0), 0.1, 0, 0, color="C0", alpha=0.25, lw=0,
-                                       label="θ̂ ± 2σ"))
+                                       label=r"$\hat\theta \pm 2\sigma$"))
     rod_line, = ax.plot([], [], color="saddlebrown", lw=4, solid_capstyle="round",
                         label="rod (simulated)")
-    est_line, = ax.plot([], [], "C0--", lw=2, label="rod (estimated l̂, θ̂)")
+    est_line, = ax.plot([], [], "C0--", lw=2, label=r"rod (estimated $\hat l$, $\hat\theta$)")
     finger = ax.add_patch(patches.Polygon(np.zeros((4, 2)), color="0.35", zorder=3))
     palm = ax.add_patch(patches.Polygon(np.zeros((4, 2)), color="0.55", zorder=3))
     grip_dot, = ax.plot([], [], "o", color="gold", ms=5, zorder=4, label="gripping point")
@@ -228,7 +233,7 @@ def render(bag: str | Path, out: str | Path, *, fps: float = 20.0, speed: float 
         est, anchor = row["estimate"], row["rod"][0] if row["rod"] else g
         lines = [f"t = {t:6.2f} s"]
         if row["rod"]:
-            lines.append(f"θ  = {math.degrees(row['theta']):6.1f}°")
+            lines.append(f"θ sim = {math.degrees(row['theta']):6.1f}°")
         if est is not None:
             l_hat, th_hat, sigma = est
             tip = g + l_hat * np.array([math.sin(th_hat), -math.cos(th_hat)])
@@ -238,7 +243,7 @@ def render(bag: str | Path, out: str | Path, *, fps: float = 20.0, speed: float 
             wedge.set(center=tuple(g), radius=l_hat, theta1=centre - spread,
                       theta2=centre + spread, visible=True)
             anchor = tip
-            lines.append(f"θ̂  = {math.degrees(th_hat):6.1f}° ± {math.degrees(2 * sigma):.1f}°")
+            lines.append(f"θ est = {math.degrees(th_hat):6.1f}° ± {math.degrees(2 * sigma):.1f}°")
         else:
             est_line.set_data([], [])
             wedge.set_visible(False)
