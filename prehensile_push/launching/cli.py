@@ -39,6 +39,13 @@ def launch_main(argv: list[str]) -> int:
     parser.add_argument("--layout", choices=["processes", "containers"], default="processes",
                         help="dds: one OS process per node, or the controllers in one process "
                              "on one executor, as a ROS 2 component container (system.py)")
+    parser.add_argument("--netns", action="store_true",
+                        help="dds: two hosts on this machine (root): the bridge and the F/T "
+                             "compensator in network namespace robot-*, the other nodes and the "
+                             "monitor in pc-*, over a veth link (README \"Two machines\")")
+    parser.add_argument("--only", choices=["robot", "pc"],
+                        help="dds: start one host's side only, the other machine runs the other "
+                             "(needs ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET or ROS_STATIC_PEERS)")
     args = parser.parse_args(argv)
     from prehensile_push.ros.runner import configure_logging
     configure_logging()
@@ -71,7 +78,11 @@ def launch_main(argv: list[str]) -> int:
     log_dir = str(Path(args.results).with_suffix("")) + "_logs" if args.results else None
     options = RunOptions(backend=args.backend, seed=args.seed, gui=args.gui,
                          camera_dir=args.camera_dir, record=args.record, rclpy_nodes=rclpy_nodes,
-                         linger_s=args.linger, log_dir=log_dir, layout=args.layout)
+                         linger_s=args.linger, log_dir=log_dir, layout=args.layout,
+                         netns=args.netns, only=args.only)
+    if (args.netns or args.only) and args.backend == "inproc":
+        print("error: --netns / --only need separate processes: --backend dds", file=sys.stderr)
+        return 2
     where = args.backend + (f" (on rclpy: {', '.join(rclpy_nodes)})" if rclpy_nodes and
                             args.backend != "rclpy" else "")
     print(f"running '{scenario.name}' on the {where} backend "
@@ -79,7 +90,14 @@ def launch_main(argv: list[str]) -> int:
     if args.backend == "inproc":
         result, monitor = run_inproc(scenario, str(path), options)
     else:
-        result, monitor = run_dds(scenario, str(path), options, progress=_progress_printer())
+        try:
+            result, monitor = run_dds(scenario, str(path), options,
+                                      progress=_progress_printer())
+        except (ValueError, RuntimeError) as exc:  # a setting that cannot work, said up front
+            if not (args.netns or args.only):
+                raise
+            print(f"error: {exc}", file=sys.stderr)
+            return 2
         print()
     from .results import summary
     if args.results:

@@ -45,7 +45,8 @@ def goal_message(scenario: Scenario) -> "ros.PoseStamped":
 
 
 class RunMonitor(ros.Node):
-    def __init__(self, scenario: Scenario, settle_after_end_s: float = 0.5, **kwargs) -> None:
+    def __init__(self, scenario: Scenario, settle_after_end_s: float = 0.5,
+                 publish_goal: bool = True, **kwargs) -> None:
         super().__init__("run_monitor", cli_args=["--ros-args", "-p", "use_sim_time:=true"],
                          **kwargs)
         self.scenario = scenario
@@ -60,8 +61,8 @@ class RunMonitor(ros.Node):
         self.arrivals: dict[str, list[float]] = defaultdict(list)
         self.goal_pub = self.create_publisher(ros.PoseStamped, "task/goal",
                                               ros.qos_profile_latched)
-        goal = goal_message(scenario)
-        self.goal_pub.publish(goal)
+        if publish_goal:
+            self.goal_pub.publish(goal_message(scenario))
         sub = self.create_subscription
         sub(ros.PoseStamped, "sim/object_state_true", lambda m: self._pose("true", m), 10)
         sub(ros.PoseStamped, "sim/rod_axis_true", lambda m: self._pose("axis", m), 10)

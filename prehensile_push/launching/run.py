@@ -2,11 +2,13 @@
 
 inproc: every node in this process on an InprocContext, lockstep on the bridge's clock.
 dds:    every node its own OS process (`prehensile-push run <node>`), this process runs the
-        monitor.
+        monitor. ``netns``: the robot's and the pc's nodes on two hosts made of network
+        namespaces (netns.py); ``only``: one side's nodes only, the other host runs the rest.
 """
 import importlib
 import os
 import signal
+import socket
 import subprocess
 import sys
 import time
@@ -17,8 +19,11 @@ import prehensile_push.ros as ros
 from prehensile_push.scenarios import Scenario
 from prehensile_push.system import CONTAINERS, SYSTEM, SYSTEMS, NodeSpec, node_spec
 
-from prehensile_push.ros.discovery import discovery_range_in_use
+from prehensile_push.ros.discovery import (
+    crossing_problem, discovery_range_in_use, interface_fragment,
+)
 
+from . import netns
 from .monitor import RunMonitor
 from .results import compute_results
 
@@ -37,6 +42,8 @@ class RunOptions:
     linger_s: float = 0.0  # dds: keep running after the end
     system: str = "closed_loop"  # inproc: a prehensile_push.system.SYSTEMS key
     layout: str = "processes"  # dds: one process per node, or "containers" (system.CONTAINERS)
+    netns: bool = False  # dds: robot and pc nodes in two network namespaces (netns.py)
+    only: str | None = None  # dds: "robot" or "pc": this host's side only (netns.side_of)
 
 
 def scenario_parameters(scenario: Scenario, scenario_path: str,
@@ -140,32 +147,101 @@ def _process_commands(options: RunOptions, params: dict) -> list[tuple[str, list
     return commands
 
 
+def _process_executables(name: str) -> tuple[str, ...]:
+    return CONTAINERS.get(name, (name,))
+
+
+def _side_environment(env: dict, host: "netns.Host | None") -> dict:
+    """Return a host's environment: discovery that crosses to the other host, on its link."""
+    env = dict(env)
+    if host is not None:
+        # the link is private to the run: ROS's own SUBNET default announces to nobody else
+        env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET")
+        env["CYCLONEDDS_URI"] = ",".join(
+            part for part in (interface_fragment(host.interface), env.get("CYCLONEDDS_URI"))
+            if part)
+    problem = crossing_problem(env)
+    if problem:
+        raise ValueError(f"two hosts: {problem}")
+    return env
+
+
 def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
             progress=None) -> tuple[dict, RunMonitor]:
+    """Run every node as its own process over DDS; this process runs the monitor.
+
+    With ``options.netns``, on two hosts made for the run and removed after it, however it ends.
+    """
+    if options.only not in (None, "robot", "pc"):
+        raise ValueError(f"only: robot or pc, not {options.only!r}")
+    if options.netns and options.only:
+        raise ValueError("--netns starts both hosts; --only is for one real host")
+    if not options.netns:
+        return _run_dds(scenario, scenario_path, options, progress, None)
+    problem = netns.unavailable()
+    if problem:
+        raise RuntimeError(f"--netns: {problem}")
+    with netns.two_hosts() as hosts:
+        return _run_dds(scenario, scenario_path, options, progress, hosts)
+
+
+def _run_dds(scenario: Scenario, scenario_path: str, options: RunOptions, progress,
+             hosts: "dict[str, netns.Host] | None") -> tuple[dict, RunMonitor]:
     scenario = replace(scenario, seed=scenario.seed if options.seed is None else options.seed)
     params = scenario_parameters(scenario, scenario_path, options)
     log_dir = Path(options.log_dir or "results/logs")
     log_dir.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, PREHENSILE_PUSH_BACKEND="dds", PYTHONUNBUFFERED="1")
-    # Every process of the run discovers the others the same way: rclpy children would otherwise
-    # take ROS's SUBNET default while our processes take LOCALHOST (ros/discovery.py).
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", discovery_range_in_use())
+    split = hosts is not None or options.only is not None
+    sides = {side: _side_environment(env, hosts[side] if hosts else None) if split else env
+             for side in ("robot", "pc")}
+    for side_env in sides.values():
+        # Every process of the run discovers the others the same way: rclpy children would
+        # otherwise take ROS's SUBNET default while our processes take LOCALHOST (discovery.py).
+        side_env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", discovery_range_in_use())
+    # The monitor is on the pc (the operator's machine) unless this host is the robot only.
+    monitor_side = "robot" if options.only == "robot" else "pc"
+    host_names = {side: hosts[side].namespace if hosts else socket.gethostname()
+                  for side in sides}
     children: dict[str, subprocess.Popen] = {}
-    context = ros.init([], backend="dds")
-    monitor = RunMonitor(scenario, context=context, use_global_arguments=False)
+    if hosts is not None:
+        # The launcher's DDS domain is made inside the pc namespace (netns.entered): its sockets
+        # stay there, so the monitor in this process is on the pc host; a fresh domain, as a
+        # previous run's one in this process would be on the wrong host.
+        from prehensile_push.ros import dds
+        dds.release_network()
+        with netns.entered(hosts["pc"]):
+            dds.configure_network(sides["pc"])
+            context = ros.init([], backend="dds")
+    else:
+        if split:
+            from prehensile_push.ros import dds
+            dds.configure_network(sides[monitor_side])
+        context = ros.init([], backend="dds")
+    # on the robot's host only, the pc's launcher sends the goal: one operator
+    monitor = RunMonitor(scenario, context=context, use_global_arguments=False,
+                         publish_goal=options.only != "robot")
     recorder = None
     if options.record:
         from prehensile_push.bags.record import Recorder
         recorder = Recorder(options.record, context=context)
     started = time.monotonic()
+    started_on: dict[str, str] = {"run_monitor": host_names[monitor_side]}
     try:
         for name, command in _process_commands(options, params):
+            side = netns.side_of(name)
+            if options.only is not None and side != options.only:
+                continue
+            argv = [sys.executable, "-m", "prehensile_push.cli", *command]
+            if hosts is not None:
+                argv = hosts[side].command(argv)
             log = open(log_dir / f"{name}.log", "w")
             children[name] = subprocess.Popen(
-                [sys.executable, "-m", "prehensile_push.cli", *command],
-                stdout=log, stderr=subprocess.STDOUT,
-                env=dict(env, PREHENSILE_PUSH_BACKEND="rclpy")
-                if name in options.rclpy_nodes else env)
+                argv, stdout=log, stderr=subprocess.STDOUT,
+                env=dict(sides[side], PREHENSILE_PUSH_BACKEND="rclpy")
+                if name in options.rclpy_nodes else sides[side])
+            started_on.update({executable: host_names[side]
+                               for executable in _process_executables(name)})
         pending_kills = dict(options.kill_at_s)
         wall_limit = 60.0 + 4.0 * scenario.timeout_s
         died: list[str] = []
@@ -213,6 +289,7 @@ def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
         result["cpu_s"] = {name: round(c, 2) for name, c in cpu.items() if c is not None}
         result["nodes_exited"] = died
         result["logs"] = str(log_dir)
+        result["hosts"] = started_on  # node -> the host (namespace) it ran on
         return result, monitor
     finally:
         if recorder is not None:
@@ -228,3 +305,6 @@ def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
                 child.kill()
                 child.wait()
         ros.shutdown(context)
+        if hosts is not None:
+            from prehensile_push.ros import dds
+            dds.release_network()  # its sockets would keep the removed pc namespace alive

@@ -36,18 +36,31 @@ _ANY = SampleState.Any | ViewState.Any | InstanceState.Any
 _DISCOVERY_QOS = QoSProfile(depth=1, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
-def configure_network() -> None:
+def configure_network(environ=None) -> None:
     """Create this process's DDS domain with ROS 2's discovery settings (discovery.py), once.
 
     As rmw_cyclonedds_cpp does, the domain is created explicitly with our fragment followed by the
     user's ``CYCLONEDDS_URI``; the environment is left as it was, so child processes compute
-    their own settings from the same variables.
+    their own settings from the same variables. ``environ``: settings other than this process's
+    (the launcher's monitor on the other side of a ``--netns`` link).
     """
     did = domain_id()
     if did in _domains:
         return
-    uri = cyclone_uri()
+    uri = cyclone_uri(environ)
     _domains[did] = Domain(did, uri) if uri else None
+
+
+def release_network() -> None:
+    """Delete the domains configure_network made, with their sockets and threads.
+
+    For a process that runs one configuration after another (a ``--netns`` run's sockets live in
+    a namespace that is removed after it); call it once no participant is left.
+    """
+    while _domains:
+        _, domain = _domains.popitem()
+        if domain is not None:
+            domain.__del__()
 
 
 #: domain id -> the Domain entity holding its configuration (kept alive for the process).

@@ -17,8 +17,9 @@ SYSTEM_DEFAULT  Cyclone's defaults untouched; static peers ignored
 Ours differs in one deliberate way: **unset means LOCALHOST, not ROS's SUBNET** (a simulator
 should not announce itself to the lab network unasked). With LOCALHOST we also bind Cyclone to
 the loopback interface, so the traffic stays on ``lo`` (rmw only stops multicast; its data may
-leave by the default interface); measured to interoperate with real rmw_cyclonedds_cpp on LOCALHOST
-(test/jazzy). ``PREHENSILE_PUSH_DDS_NETWORK=1`` is the deprecated spelling of SUBNET.
+leave by the default interface), unless static peers are given (they are other hosts); measured
+to interoperate with real rmw_cyclonedds_cpp on LOCALHOST (test/jazzy).
+``PREHENSILE_PUSH_DDS_NETWORK=1`` is the deprecated spelling of SUBNET.
 """
 import logging
 import os
@@ -83,7 +84,9 @@ def cyclone_fragment(range_: str, peers: list[str], pid: int | None = None,
     if not (localhost or (add_peers and peers) or no_multicast):
         return ""
     general = ""
-    if localhost and loopback_only:
+    # static peers are other hosts (ROS 2's recipe: LOCALHOST + ROS_STATIC_PEERS, unicast only):
+    # pinned to loopback, nothing could reach them
+    if localhost and loopback_only and not (add_peers and peers):
         general += '<Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>'
     if no_multicast:
         general += "<AllowMulticast>false</AllowMulticast>"
@@ -108,3 +111,23 @@ def cyclone_uri(environ=None) -> str:
                                 loopback_only=loopback)
     user = env.get("CYCLONEDDS_URI", "")
     return ",".join(part for part in (fragment, user) if part)
+
+
+def interface_fragment(interface: str) -> str:
+    """Return a ``CYCLONEDDS_URI`` fragment that puts Cyclone on one network interface.
+
+    On a host with several interfaces Cyclone picks one by itself; two hosts must each use the
+    interface of the link between them (``prehensile-push launch --netns``: each veth end).
+    """
+    return (f'<CycloneDDS><Domain><General><Interfaces><NetworkInterface name="{interface}"/>'
+            "</Interfaces></General></Domain></CycloneDDS>")
+
+
+def crossing_problem(environ=None) -> str | None:
+    """Return why these settings cannot reach another host, or None when they can."""
+    env = os.environ if environ is None else environ
+    range_, peers = discovery_range_in_use(env), static_peers(env)
+    if range_ in ("SUBNET", "SYSTEM_DEFAULT") or (range_ == "LOCALHOST" and peers):
+        return None
+    return (f"{RANGE_ENV}={range_} without {PEERS_ENV} keeps discovery on this host: set "
+            f"{RANGE_ENV}=SUBNET (multicast) or {PEERS_ENV}=<the other host's address> (unicast)")
