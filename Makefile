@@ -6,7 +6,7 @@ PYTHON  ?= python3
 PY      := $(VENV)/bin/python
 STAMP   := $(VENV)/.installed
 
-.PHONY: demo test test-jazzy bench setup clean
+.PHONY: demo test test-two-hosts test-jazzy bench setup clean
 
 $(STAMP): requirements.txt requirements-test.txt setup.py
 	$(PYTHON) -m venv $(VENV)
@@ -25,6 +25,11 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -q
+
+# The system split over two hosts made of network namespaces (launch --netns), once per
+# discovery mode; needs root (skipped, saying why, without). Left out of `make test` (setup.cfg).
+test-two-hosts: $(STAMP)
+	$(PY) -m pytest -q -s -m two_hosts test/integration/test_two_hosts.py
 
 # Tests on real ROS 2 Jazzy (test/jazzy/), then the whole suite again in a sourced Jazzy shell.
 # ROS_SETUP: the setup script to source; skipped, saying why, where none is found.

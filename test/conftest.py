@@ -11,6 +11,7 @@ backend.choose("dds")
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "slow: a closed-loop run (tens of seconds)")
+    config.addinivalue_line("markers", "two_hosts: network namespaces, root (make test-two-hosts)")
 
 
 # The tests on real ROS 2 Jazzy run under `make test-jazzy` only: `make test` stays ROS-free
