@@ -47,8 +47,9 @@ def launch_main(argv: list[str]) -> int:
                         help="dds: start one host's side only, the other machine runs the other "
                              "(needs ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET or ROS_STATIC_PEERS)")
     args = parser.parse_args(argv)
-    from prehensile_push.ros.runner import configure_logging
+    from prehensile_push.ros.runner import _sigterm_as_interrupt, configure_logging
     configure_logging()
+    _sigterm_as_interrupt()  # kill -TERM cleans up like Ctrl-C: child nodes, --netns namespaces
     path = scenario_file(args.scenario)
     try:
         scenario = load_scenario(path)
@@ -87,18 +88,22 @@ def launch_main(argv: list[str]) -> int:
                             args.backend != "rclpy" else "")
     print(f"running '{scenario.name}' on the {where} backend "
           f"(timeout {scenario.timeout_s:.0f} s simulated)…", flush=True)
-    if args.backend == "inproc":
-        result, monitor = run_inproc(scenario, str(path), options)
-    else:
-        try:
-            result, monitor = run_dds(scenario, str(path), options,
-                                      progress=_progress_printer())
-        except (ValueError, RuntimeError) as exc:  # a setting that cannot work, said up front
-            if not (args.netns or args.only):
-                raise
-            print(f"error: {exc}", file=sys.stderr)
-            return 2
-        print()
+    try:
+        if args.backend == "inproc":
+            result, monitor = run_inproc(scenario, str(path), options)
+        else:
+            try:
+                result, monitor = run_dds(scenario, str(path), options,
+                                          progress=_progress_printer())
+            except (ValueError, RuntimeError) as exc:  # a setting that cannot work
+                if not (args.netns or args.only):
+                    raise
+                print(f"error: {exc}", file=sys.stderr)
+                return 2
+            print()
+    except KeyboardInterrupt:  # Ctrl-C or SIGTERM: the runs' finally blocks have cleaned up
+        print("\ninterrupted: the nodes are stopped; no results written", file=sys.stderr)
+        return 130
     from .results import summary
     if args.results:
         Path(args.results).parent.mkdir(parents=True, exist_ok=True)
