@@ -59,11 +59,19 @@ def _ignore_stop_signals() -> None:
 
 
 def _sigterm_as_interrupt() -> None:
-    """SIGTERM ends spin like Ctrl-C on our backends (rclpy installs its own handler in init)."""
+    """SIGTERM ends spin like Ctrl-C on our backends (rclpy installs its own handler in init).
+
+    The first SIGINT or SIGTERM ignores the ones after it before it interrupts: under `ros2
+    launch` a Ctrl-C arrives twice, and on a loaded machine the second came before the clean-up
+    had reached its own ``_ignore_stop_signals`` (a traceback from inside ``except``).
+    """
     def handler(_signum, _frame):
+        _ignore_stop_signals()
         raise KeyboardInterrupt
     try:
         if signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None):
             signal.signal(signal.SIGTERM, handler)
+        if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+            signal.signal(signal.SIGINT, handler)
     except ValueError:  # not the main thread (embedded use): leave signals alone
         pass
