@@ -18,3 +18,13 @@ def pytest_configure(config):
 import os  # noqa: E402
 
 collect_ignore = [] if os.environ.get("PREHENSILE_PUSH_JAZZY_TESTS") == "1" else ["jazzy"]
+
+
+# Hypothesis profiles: HYPOTHESIS_PROFILE=long (`make fuzz`) runs the fuzz tests
+# (test/ros/test_fuzz_cdr.py, test/bags/test_fuzz_bags.py) with 200 times the examples and no
+# deadline; unset, hypothesis' defaults apply, as they always did in `make test`.
+from hypothesis import settings  # noqa: E402
+
+settings.register_profile("long", max_examples=20_000, deadline=None)
+if os.environ.get("HYPOTHESIS_PROFILE"):
+    settings.load_profile(os.environ["HYPOTHESIS_PROFILE"])

@@ -8,14 +8,86 @@ checked against cyclonedds and rosbags in test/ros/test_wire.py) in a few µs. T
 PoseStamped, TwistStamped and PoseWithCovarianceStamped (a header and then only doubles) cost
 ≈ 9 % of a lockstep run through cyclonedds (py-spy), so they have codecs too. Every other type
 goes through cyclonedds.
+
+Hostile input: every decoder here (the hand-written ones and :func:`decoder`'s cyclonedds
+fallback) raises :class:`MalformedMessage`, and nothing else, for bytes that are not one whole
+message of its type: a cut or extended buffer, an encapsulation other than plain CDR, a string or
+sequence length past the end of the buffer (checked before anything is allocated for it), a
+string without its NUL or not UTF-8. Doubles are taken as they come (NaN, Inf): refusing
+non-finite values is the receiving node's decision, not the wire's.
 """
 import struct
+
+from cyclonedds.idl._support import Buffer
 
 from . import messages as msg
 
 _HEADER = b"\x00\x01\x00\x00"
+_CDR_LE, _CDR_BE = b"\x00\x01", b"\x00\x00"
 _TIME = struct.Struct("<iI")
 _SIX = struct.Struct("<6d")
+_UINT32 = struct.Struct("<I")
+
+
+class MalformedMessage(ValueError):
+    """Bytes that are not one whole, well-formed CDR message of the decoder's type.
+
+    The one exception the decoders raise for bad input; the message says what was wrong. A
+    ValueError, as the bad-length error it replaces was.
+    """
+
+
+def _padding(data: bytes) -> int:
+    """Return the trailing padding (0-3 bytes) the encapsulation options announce.
+
+    XCDR lets a writer pad the payload to 4 bytes and say so in the options' low two bits (Fast
+    DDS does); cyclonedds never pads, so this is 0 for our peers.
+    """
+    return data[3] & 3 if len(data) >= 4 else 0
+
+
+def _check_length(data: bytes, end: int, type_name: str) -> None:
+    # Exact: a shorter buffer must not decode as zeros, a longer one is another layout (a
+    # PoseStamped's seven doubles on a WrenchStamped topic), not this type with bytes to spare.
+    if len(data) - _padding(data) != end:
+        raise MalformedMessage(f"malformed {type_name}: {len(data)} bytes, expected {end}"
+                               + (f" + {_padding(data)} padding" if _padding(data) else ""))
+
+
+class _BoundedBuffer(Buffer):
+    """cyclonedds' read buffer, refusing to read past its end.
+
+    Its ``read_bytes`` (strings, uint8 arrays) slices without a check, so an array past the end
+    read as fewer bytes, and a sequence<Gid> claiming 2**31 elements looped 2**31 times over
+    empty slices (a hang, then gigabytes of Gids). With every read checked, each element costs
+    at least one byte of the buffer, so a sequence can be no longer than the message.
+    """
+
+    def read_bytes(self, length: int) -> bytes:
+        if length < 0 or self._pos + length > self._size:
+            raise MalformedMessage(f"{length} bytes claimed at offset {self._pos} of "
+                                   f"{self._size}")
+        return super().read_bytes(length)
+
+
+def _checked_deserialize(msg_type: type):
+    """Return cyclonedds' decoder for ``msg_type``, raising MalformedMessage for bad bytes."""
+    idl, name = msg_type.__idl__, msg_type.__name__
+
+    def decode(data: bytes):
+        if len(data) < 4 or data[:2] not in (_CDR_LE, _CDR_BE):
+            # cyclonedds would read any header (an odd second byte as little endian, above 3 as
+            # XCDR2); our types are final structs, which ROS 2 sends as plain CDR only.
+            raise MalformedMessage(f"malformed {name}: encapsulation {bytes(data[:4]).hex()} "
+                                   "is not plain CDR (0000 or 0001)")
+        buffer = _BoundedBuffer(data, align_offset=4)
+        try:
+            message = idl.deserialize(buffer)
+        except Exception as exc:  # ours above, its struct.error, UnicodeDecodeError, ...
+            raise MalformedMessage(f"malformed {name}: {exc}") from None
+        _check_length(data, buffer.tell(), name)
+        return message
+    return decode
 
 
 def _pad(n: int) -> int:
@@ -33,18 +105,13 @@ def encode_wrench_stamped(m: "msg.WrenchStamped") -> bytes:
 
 
 def decode_wrench_stamped(data: bytes) -> "msg.WrenchStamped":
-    sec, nanosec = _TIME.unpack_from(data, 4)
-    (length,) = struct.unpack_from("<I", data, 12)
-    if length == 0 or 16 + length > len(data):
-        raise ValueError("malformed WrenchStamped: bad frame_id length")
-    frame = data[16:16 + length - 1].decode()
-    offset = 16 + length
-    offset += _pad(offset - 4)
+    if data[:2] != _CDR_LE:
+        return _SLOW[msg.WrenchStamped](data)  # big endian, or refused there
+    header, offset = _decode_header(data, "WrenchStamped")
+    _check_length(data, offset + _SIX.size, "WrenchStamped")
     fx, fy, fz, tx, ty, tz = _SIX.unpack_from(data, offset)
-    return msg.WrenchStamped(
-        header=msg.Header(stamp=msg.Time(sec=sec, nanosec=nanosec), frame_id=frame),
-        wrench=msg.Wrench(force=msg.Vector3(x=fx, y=fy, z=fz),
-                          torque=msg.Vector3(x=tx, y=ty, z=tz)))
+    return msg.WrenchStamped(header=header, wrench=msg.Wrench(
+        force=msg.Vector3(x=fx, y=fy, z=fz), torque=msg.Vector3(x=tx, y=ty, z=tz)))
 
 
 def encode_clock(m: "msg.Clock") -> bytes:
@@ -52,6 +119,9 @@ def encode_clock(m: "msg.Clock") -> bytes:
 
 
 def decode_clock(data: bytes) -> "msg.Clock":
+    if data[:2] != _CDR_LE:
+        return _SLOW[msg.Clock](data)
+    _check_length(data, 4 + _TIME.size, "Clock")
     sec, nanosec = _TIME.unpack_from(data, 4)
     return msg.Clock(clock=msg.Time(sec=sec, nanosec=nanosec))
 
@@ -66,11 +136,20 @@ def _encode_header(header: "msg.Header") -> bytes:
 
 def _decode_header(data: bytes, type_name: str) -> tuple["msg.Header", int]:
     """Return the header and the offset of the (8-byte aligned) doubles after it."""
+    if len(data) < 16:
+        raise MalformedMessage(f"malformed {type_name}: {len(data)} bytes, no room for a header")
     sec, nanosec = _TIME.unpack_from(data, 4)
-    (length,) = struct.unpack_from("<I", data, 12)
+    (length,) = _UINT32.unpack_from(data, 12)
+    # The length is checked against the buffer before it is used, so a huge one costs nothing.
     if length == 0 or 16 + length > len(data):
-        raise ValueError(f"malformed {type_name}: bad frame_id length")
-    frame = data[16:16 + length - 1].decode()
+        raise MalformedMessage(f"malformed {type_name}: frame_id length {length} in a "
+                               f"{len(data)}-byte message")
+    if data[15 + length] != 0:
+        raise MalformedMessage(f"malformed {type_name}: frame_id does not end in NUL")
+    try:
+        frame = data[16:15 + length].decode()
+    except UnicodeDecodeError as exc:
+        raise MalformedMessage(f"malformed {type_name}: frame_id is not UTF-8 ({exc})") from None
     offset = 16 + length
     return (msg.Header(stamp=msg.Time(sec=sec, nanosec=nanosec), frame_id=frame),
             offset + _pad(offset - 4))
@@ -91,7 +170,10 @@ def _pose(v) -> "msg.Pose":
 
 
 def decode_pose_stamped(data: bytes) -> "msg.PoseStamped":
+    if data[:2] != _CDR_LE:
+        return _SLOW[msg.PoseStamped](data)
     header, offset = _decode_header(data, "PoseStamped")
+    _check_length(data, offset + _SEVEN.size, "PoseStamped")
     return msg.PoseStamped(header=header, pose=_pose(_SEVEN.unpack_from(data, offset)))
 
 
@@ -101,7 +183,10 @@ def encode_twist_stamped(m: "msg.TwistStamped") -> bytes:
 
 
 def decode_twist_stamped(data: bytes) -> "msg.TwistStamped":
+    if data[:2] != _CDR_LE:
+        return _SLOW[msg.TwistStamped](data)
     header, offset = _decode_header(data, "TwistStamped")
+    _check_length(data, offset + _SIX.size, "TwistStamped")
     vx, vy, vz, wx, wy, wz = _SIX.unpack_from(data, offset)
     return msg.TwistStamped(header=header, twist=msg.Twist(
         linear=msg.Vector3(x=vx, y=vy, z=vz), angular=msg.Vector3(x=wx, y=wy, z=wz)))
@@ -116,7 +201,10 @@ def encode_pose_with_covariance_stamped(m: "msg.PoseWithCovarianceStamped") -> b
 
 
 def decode_pose_with_covariance_stamped(data: bytes) -> "msg.PoseWithCovarianceStamped":
+    if data[:2] != _CDR_LE:
+        return _SLOW[msg.PoseWithCovarianceStamped](data)
     header, offset = _decode_header(data, "PoseWithCovarianceStamped")
+    _check_length(data, offset + _POSE_COV.size, "PoseWithCovarianceStamped")
     v = _POSE_COV.unpack_from(data, offset)
     return msg.PoseWithCovarianceStamped(header=header, pose=msg.PoseWithCovariance(
         pose=_pose(v), covariance=list(v[7:])))
@@ -133,9 +221,17 @@ CODECS = {
 }
 
 
+#: message class -> cyclonedds' decoder, checked (every type; the fast ones hand big endian to it)
+_SLOW = {cls: _checked_deserialize(cls) for cls in msg.MESSAGE_TYPES.values()}
+
+
 def encoder(msg_type: type):
     return CODECS.get(msg_type, (None, None))[0] or (lambda m: m.serialize())
 
 
 def decoder(msg_type: type):
-    return CODECS.get(msg_type, (None, None))[1] or msg_type.deserialize
+    """Return the decoder of ``msg_type``; it raises :class:`MalformedMessage` for bad bytes."""
+    fast = CODECS.get(msg_type, (None, None))[1]
+    if fast is not None:
+        return fast
+    return _SLOW.get(msg_type) or _checked_deserialize(msg_type)
