@@ -135,10 +135,7 @@ class _Subscription:
         try:
             message = self.decode(data)
         except Exception as exc:  # a malformed message never kills the subscriber
-            sub.malformed_count += 1
-            sub.node.get_logger().warning(
-                f"dropped a malformed message on {sub.topic_name}: {exc}",
-                throttle_duration_sec=1.0)
+            sub.drop_malformed(exc)
             return
         sub.callback(message)
 

@@ -78,6 +78,8 @@ class NodeDiagnostics:
         self.latencies: dict[str, LatencyHistogram] = {}
         self._last_counts = dict(self.counts)
         self._last_ns: int | None = None
+        # Our subscriptions count samples that did not decode here ("malformed /topic").
+        node._diagnostics_reject = self.reject
         self._pub = node.create_publisher(ros.DiagnosticArray, "/diagnostics", 10)
         self._timer = node.create_timer(period_s, self.publish)
 

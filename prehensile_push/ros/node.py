@@ -66,6 +66,20 @@ class Subscription:
         self.impl = None
         self.malformed_count = 0
 
+    def drop_malformed(self, exc: Exception) -> None:
+        """Count a sample that did not decode (and a reject in the node's diagnostics) and go on.
+
+        Logged at most once a second per node (one call site, whatever the topic): a flood of
+        bad samples at 1 kHz must not turn into 1000 log lines a second.
+        """
+        self.malformed_count += 1
+        reject = getattr(self.node, "_diagnostics_reject", None)  # set by NodeDiagnostics
+        if reject is not None:
+            reject(f"malformed {self.topic_name}")
+        self.node.get_logger().warning(
+            f"dropped a malformed message on {self.topic_name}: {exc} "
+            f"({self.malformed_count} so far)", throttle_duration_sec=1.0)
+
     def destroy(self) -> None:
         if self.impl is not None:
             self.impl.destroy()

@@ -232,3 +232,57 @@ def test_another_layout_under_the_same_name_is_rejected():
 def test_malformed_message_is_a_value_error():
     """Callers that caught ValueError (the old bad-length error) still catch every reject."""
     assert issubclass(MalformedMessage, ValueError)
+
+
+# -- the node side -------------------------------------------------------------------------------
+@settings(deadline=None, max_examples=10)
+@given(st.lists(st.binary(max_size=80), min_size=1, max_size=300))
+def test_node_counts_rejects_and_logs_once_a_second(samples):
+    """A flood of bad samples: each counted as a reject, one log line, the good one delivered."""
+    import logging
+
+    import prehensile_push.ros as ros
+    from prehensile_push.ros.diagnostics import NodeDiagnostics
+
+    ctx = ros.init([], backend="inproc")       # one per example: nothing left from the last
+    lines = []
+    handler = logging.Handler()
+    handler.emit = lambda record: lines.append(record.getMessage())
+    try:
+        node = ros.Node("listener")
+        logging.getLogger(node.get_logger().name).addHandler(handler)
+        diagnostics = NodeDiagnostics(node)
+        got = []
+        sub = node.create_subscription(ros.WrenchStamped, "/w", got.append, 1000)
+        bad = [s for s in samples if s != ros.WrenchStamped().serialize()]
+        for sample in bad:
+            sub.impl.push(sample)
+        sub.impl.push(ros.WrenchStamped().serialize())
+        for _ in range(len(bad) + 1):
+            ctx.spin_once()
+        assert len(got) == 1                               # went on past every bad sample
+        assert sub.malformed_count == len(bad)
+        assert diagnostics.rejects.get("malformed /w", 0) == len(bad)
+        # All within well under a second of the node's clock: one line, not one per sample.
+        assert len([t for t in lines if "malformed" in t]) == min(len(bad), 1)
+    finally:
+        logging.getLogger(node.get_logger().name).removeHandler(handler)
+        ros.shutdown(ctx)
+
+
+def test_dds_delivery_counts_a_reject():
+    """The DDS subscription's delivery (raw samples from ddspy_take) takes the same path."""
+    from types import SimpleNamespace
+
+    from prehensile_push.ros.dds import _Subscription
+    from prehensile_push.ros.node import Subscription
+
+    rejects, warnings = [], []
+    logger = SimpleNamespace(warning=lambda text, **kw: warnings.append((text, kw)))
+    node = SimpleNamespace(_diagnostics_reject=rejects.append, get_logger=lambda: logger)
+    sub = Subscription(node, "/wrench", msg.WrenchStamped, lambda m: None, None)
+    impl = _Subscription.__new__(_Subscription)       # no reader: only deliver() is under test
+    impl.subscription, impl.decode = sub, fast_cdr.decoder(msg.WrenchStamped)
+    impl.deliver(b"\x00\x01\x00\x00\xff\xff\xff\xff")
+    assert rejects == ["malformed /wrench"] and sub.malformed_count == 1
+    assert warnings[0][1] == {"throttle_duration_sec": 1.0}
