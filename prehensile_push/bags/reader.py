@@ -244,8 +244,9 @@ class _Bag:
                             yield rec
                         else:
                             self._add(rec)
-            except (McapError, ValueError, KeyError, EOFError) as exc:
-                self.truncated, self.note = True, f"corrupt record at byte {pos} ({exc})"
+            except Exception as exc:  # mcap, struct, zlib, lz4, zstd: each its own on bad bytes
+                self.truncated = True
+                self.note = f"corrupt record at byte {pos} ({type(exc).__name__}: {exc})"
                 return
 
     def _add(self, rec) -> None:
@@ -261,19 +262,38 @@ class _Bag:
 
     def messages(self, topics: Iterable[str] | None) -> Iterator[BagMessage]:
         wanted = None if topics is None else set(topics)
-        if self.summary is not None:
-            self.file.seek(0)
-            reader = SeekingReader(self.file)
-            source = (m for _s, _c, m in reader.iter_messages(topics=wanted, log_time_order=True))
-        else:
-            source = self.scan()
+        source = self._indexed(wanted) if self.summary is not None else self.scan()
         for m in source:
             ch = self.channels.get(m.channel_id)
-            if ch is None:
-                raise BagError(f"{self.path}: message on unknown channel id {m.channel_id}")
+            if ch is None:  # a damaged record: stop here and say so, as for any other damage
+                self.truncated = True
+                self.note = (f"message on unknown channel id {m.channel_id} (damaged file); "
+                             "messages before it were read")
+                return
             if wanted is not None and ch.topic not in wanted:
                 continue
             yield BagMessage(ch.topic, self.type_name(ch.id), m.data, m.log_time, m.publish_time)
+
+    def _indexed(self, wanted: set[str] | None) -> Iterator[Message]:
+        """All Messages through the index in log-time order, stopping (and saying so) at damage.
+
+        The chunks' CRCs are checked: without that a flipped byte inside a chunk came out as a
+        silently changed message (found by test/bags/test_fuzz_bags.py).
+        """
+        self.file.seek(0)
+        reader = SeekingReader(self.file, validate_crcs=True)
+        records = reader.iter_messages(topics=wanted, log_time_order=True)
+        while True:
+            try:
+                _schema, _channel, message = next(records)
+            except StopIteration:
+                return
+            except Exception as exc:  # mcap, struct, zlib, lz4, zstd: each its own on bad bytes
+                self.truncated = True
+                self.note = (f"damaged indexed data ({type(exc).__name__}: {exc}); messages "
+                             "before it in log-time order were read")
+                return
+            yield message
 
     def rosbag2_metadata(self) -> dict:
         """Return the BagMetadata mapping of the ``rosbag2`` Metadata record ({} if absent)."""
