@@ -6,7 +6,7 @@ PYTHON  ?= python3
 PY      := $(VENV)/bin/python
 STAMP   := $(VENV)/.installed
 
-.PHONY: demo test test-jazzy bench setup clean
+.PHONY: demo test test-jazzy fuzz bench setup clean
 
 $(STAMP): requirements.txt requirements-test.txt setup.py
 	$(PYTHON) -m venv $(VENV)
@@ -25,6 +25,12 @@ demo: $(STAMP)
 
 test: $(STAMP)
 	$(PY) -m pytest -q
+
+# The fuzz tests of the CDR decoders and the bag reader, long (HYPOTHESIS_PROFILE=long in
+# test/conftest.py: 20 000 examples per property, no deadline); `make test` runs them quick.
+FUZZ_TESTS := test/ros/test_fuzz_cdr.py test/bags/test_fuzz_bags.py
+fuzz: $(STAMP)
+	HYPOTHESIS_PROFILE=long $(PY) -m pytest -q -p no:cacheprovider $(FUZZ_TESTS)
 
 # Tests on real ROS 2 Jazzy (test/jazzy/), then the whole suite again in a sourced Jazzy shell.
 # ROS_SETUP: the setup script to source; skipped, saying why, where none is found.
