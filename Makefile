@@ -6,7 +6,7 @@ PYTHON  ?= python3
 PY      := $(VENV)/bin/python
 STAMP   := $(VENV)/.installed
 
-.PHONY: demo test test-two-hosts test-jazzy bench setup clean
+.PHONY: demo test test-two-hosts test-jazzy fuzz bench setup clean
 
 $(STAMP): requirements.txt requirements-test.txt setup.py
 	$(PYTHON) -m venv $(VENV)
@@ -30,6 +30,12 @@ test: $(STAMP)
 # discovery mode; needs root (skipped, saying why, without). Left out of `make test` (setup.cfg).
 test-two-hosts: $(STAMP)
 	$(PY) -m pytest -q -s -m two_hosts test/integration/test_two_hosts.py
+
+# The fuzz tests of the CDR decoders and the bag reader, long (HYPOTHESIS_PROFILE=long in
+# test/conftest.py: 20 000 examples per property, no deadline); `make test` runs them quick.
+FUZZ_TESTS := test/ros/test_fuzz_cdr.py test/bags/test_fuzz_bags.py
+fuzz: $(STAMP)
+	HYPOTHESIS_PROFILE=long $(PY) -m pytest -q -p no:cacheprovider $(FUZZ_TESTS)
 
 # Tests on real ROS 2 Jazzy (test/jazzy/), then the whole suite again in a sourced Jazzy shell.
 # ROS_SETUP: the setup script to source; skipped, saying why, where none is found.
