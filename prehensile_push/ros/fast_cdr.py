@@ -41,15 +41,26 @@ def _padding(data: bytes) -> int:
     """Return the trailing padding (0-3 bytes) the encapsulation options announce.
 
     XCDR lets a writer pad the payload to 4 bytes and say so in the options' low two bits (Fast
-    DDS does); cyclonedds never pads, so this is 0 for our peers.
+    DDS does).
     """
     return data[3] & 3 if len(data) >= 4 else 0
 
 
+def trailing_bytes_allowed(length: int, end: int, announced: int) -> bool:
+    """Whether ``length - end`` unread bytes are padding, not another layout.
+
+    Padding is what the options announce, or what fills the sample up to a 4-byte boundary:
+    Cyclone pads a sample on the wire to 4 bytes without announcing it (a 17-byte String
+    arrives as 20 bytes, a Bool as 8).
+    """
+    extra = length - end
+    return extra == announced or (0 < extra < 4 and length % 4 == 0)
+
+
 def _check_length(data: bytes, end: int, type_name: str) -> None:
-    # Exact: a shorter buffer must not decode as zeros, a longer one is another layout (a
-    # PoseStamped's seven doubles on a WrenchStamped topic), not this type with bytes to spare.
-    if len(data) - _padding(data) != end:
+    # A shorter buffer must not decode as zeros; a longer one by more than the padding is
+    # another layout (a PoseStamped's seven doubles on a WrenchStamped topic).
+    if not trailing_bytes_allowed(len(data), end, _padding(data)):
         raise MalformedMessage(f"malformed {type_name}: {len(data)} bytes, expected {end}"
                                + (f" + {_padding(data)} padding" if _padding(data) else ""))
 

@@ -20,7 +20,7 @@ import time
 import tracemalloc
 
 import pytest
-from hypothesis import example, given, settings, strategies as st
+from hypothesis import assume, example, given, settings, strategies as st
 
 from prehensile_push.ros import fast_cdr, messages as msg
 
@@ -86,7 +86,8 @@ def reference_decode(cls, data: bytes):
     except Exception:
         return None
     padding = data[3] & 3 if len(data) >= 4 else 0
-    return message if buffer.tell() == len(data) - padding else None
+    whole = fast_cdr.trailing_bytes_allowed(len(data), buffer.tell(), padding)
+    return message if whole else None
 
 
 def check_decode(cls, data: bytes):
@@ -151,8 +152,22 @@ def test_wrong_encapsulation_header(case, header):
 @example((msg.Clock, msg.Clock()), b"\x00")
 def test_appended_bytes_are_rejected(case, extra):
     cls, message = case
+    wire = message.serialize()
+    assume(not (len(extra) < 4 and (len(wire) + len(extra)) % 4 == 0))  # padding: below
     with pytest.raises(MalformedMessage):
-        fast_cdr.decoder(cls)(message.serialize() + extra)
+        fast_cdr.decoder(cls)(wire + extra)
+
+
+@FUZZ
+@given(any_message())
+@example((msg.String, msg.String(data="hello 1")))   # 17 bytes, 20 on the wire (test_dds)
+@example((msg.Bool, msg.Bool(data=True)))             # 5 bytes, 8 on the wire
+def test_padding_to_four_bytes_is_accepted(case):
+    """Cyclone pads a sample on the wire to a 4-byte boundary without announcing it."""
+    cls, message = case
+    wire = message.serialize()
+    padded = wire + b"\x00" * ((-len(wire)) % 4)
+    assert fast_cdr.decoder(cls)(padded).serialize() == wire
 
 
 @FUZZ
