@@ -29,3 +29,21 @@ from hypothesis import settings  # noqa: E402
 settings.register_profile("long", max_examples=20_000, deadline=None)
 if os.environ.get("HYPOTHESIS_PROFILE"):
     settings.load_profile(os.environ["HYPOTHESIS_PROFILE"])
+
+
+# A node, container or launch run in-process (runner.run_node's clean-up) leaves SIGINT and
+# SIGTERM ignored, as a process about to exit wants; an ignored signal survives exec, so every
+# node process a later test started could not be stopped (timeouts in the bag-over-DDS, fuzz and
+# signal tests). Each test gets the handlers back as they were before it.
+import signal  # noqa: E402
+
+import pytest  # noqa: E402
+
+
+@pytest.fixture(autouse=True)
+def _stop_signals_restored():
+    saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    yield
+    for signum, handler in saved.items():
+        if handler is not None:
+            signal.signal(signum, handler)

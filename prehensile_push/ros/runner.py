@@ -51,6 +51,8 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None) -> 
 
 
 def _ignore_stop_signals() -> None:
+    # SIG_IGN, not a Python handler: at exit Python resets its handlers to the default, and a
+    # late second Ctrl-C would then kill the process (exit −2) instead of passing quietly.
     try:
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         signal.signal(signal.SIGTERM, signal.SIG_IGN)
