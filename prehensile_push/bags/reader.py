@@ -18,7 +18,6 @@ from typing import Iterable, Iterator
 
 import yaml
 from mcap.data_stream import ReadDataStream
-from mcap.exceptions import McapError
 from mcap.opcode import Opcode
 from mcap.reader import SeekingReader
 from mcap.records import Channel, Chunk, Header, Message, Metadata, Schema
@@ -189,15 +188,15 @@ class _Bag:
             reader = SeekingReader(self.file)
             summary = reader.get_summary()
             self.header = reader.get_header()
-        except (McapError, ValueError, KeyError, EOFError) as exc:
-            self.truncated, self.note = True, f"unreadable summary ({exc})"
+        except Exception as exc:  # mcap, struct, ...: a damaged header or summary (fuzzing)
+            self.truncated, self.note = True, f"unreadable summary ({type(exc).__name__}: {exc})"
             return None
         if summary is None or summary.statistics is None:
             return None                      # valid file written without a summary: scan it
         self.schemas, self.channels = dict(summary.schemas), dict(summary.channels)
         try:
             self.metadata = [m for m in reader.iter_metadata()]
-        except (McapError, ValueError, EOFError):
+        except Exception:  # damaged metadata records: the messages are still readable
             self.metadata = []
         return summary
 

@@ -72,6 +72,7 @@ def test_cut_bag(size):
 @given(st.lists(st.tuples(st.integers(8, len(FULL) - 1), st.integers(0, 255)), min_size=1,
                 max_size=4))
 @example([(6908, 1)])      # inside a chunk's data: came out as a changed message, no warning
+@example([(8, 7)])         # the Header record's opcode: struct.error out of bag_info (make fuzz)
 def test_corrupted_bag(changes):
     data = bytearray(FULL)
     for at, byte in changes:
