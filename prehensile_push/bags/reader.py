@@ -185,12 +185,18 @@ class _Bag:
             return None
         try:
             self.file.seek(0)
-            reader = SeekingReader(self.file)
+            reader = SeekingReader(self.file, validate_crcs=True)
             summary = reader.get_summary()
-            self.header = reader.get_header()
-        except Exception as exc:  # mcap, struct, ...: a damaged header or summary (fuzzing)
+        except Exception as exc:  # mcap, struct, ...: a damaged summary (fuzzing)
             self.truncated, self.note = True, f"unreadable summary ({type(exc).__name__}: {exc})"
             return None
+        try:
+            self.header = reader.get_header()
+        except Exception:
+            # A damaged Header record (it only names the library) must not throw away an intact,
+            # CRC-checked summary: a scan would trust the data section's Channel records, which
+            # MCAP does not checksum (fuzzing found a topic name changed that way).
+            self.header = None
         if summary is None or summary.statistics is None:
             return None                      # valid file written without a summary: scan it
         self.schemas, self.channels = dict(summary.schemas), dict(summary.channels)

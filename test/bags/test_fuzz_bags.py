@@ -52,7 +52,15 @@ def _read(data: bytes, name: str):
 
 
 def _check(info, got, warned, cut=False):
-    assert set(got) <= WRITTEN, "a message came out that was not written (or changed)"
+    if info is not None and info.truncated:
+        # Scanned without the (CRC-checked) summary: MCAP checksums chunks, not the Schema and
+        # Channel records outside them, so a damaged topic name there cannot be told from a
+        # real one. The payloads and times are checked; the names only through the summary.
+        got = [(c, t) for _n, c, t in got]
+        written = {(c, t) for _n, c, t in WRITTEN}
+    else:
+        written = WRITTEN
+    assert set(got) <= written, "a message came out that was not written (or changed)"
     assert len(got) == len(set(got)), "a message came out twice"
     if info is not None and len(got) < len(WRITTEN):
         assert warned, "messages were lost without a BagTruncatedWarning"
@@ -73,6 +81,7 @@ def test_cut_bag(size):
                 max_size=4))
 @example([(6908, 1)])      # inside a chunk's data: came out as a changed message, no warning
 @example([(8, 7)])         # the Header record's opcode: struct.error out of bag_info (make fuzz)
+@example([(8, 0), (6364, 0)])  # Header + a Channel's topic: summary dropped, name changed
 def test_corrupted_bag(changes):
     data = bytearray(FULL)
     for at, byte in changes:
