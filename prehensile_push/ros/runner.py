@@ -71,9 +71,11 @@ def _sigterm_as_interrupt() -> None:
         _ignore_stop_signals()
         raise KeyboardInterrupt
     try:
-        if signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, None):
+        # SIG_IGN too: a process started by one that ignores them (a shell's `cmd &`, a parent
+        # in its clean-up) inherits the ignore through exec, and could then not be stopped.
+        if signal.getsignal(signal.SIGTERM) in (signal.SIG_DFL, signal.SIG_IGN, None):
             signal.signal(signal.SIGTERM, handler)
-        if signal.getsignal(signal.SIGINT) is signal.default_int_handler:
+        if signal.getsignal(signal.SIGINT) in (signal.default_int_handler, signal.SIG_IGN):
             signal.signal(signal.SIGINT, handler)
     except ValueError:  # not the main thread (embedded use): leave signals alone
         pass
