@@ -35,6 +35,7 @@ if os.environ.get("HYPOTHESIS_PROFILE"):
 # SIGTERM ignored, as a process about to exit wants; an ignored signal survives exec, so every
 # node process a later test started could not be stopped (timeouts in the bag-over-DDS, fuzz and
 # signal tests). Each test gets the handlers back as they were before it.
+import logging  # noqa: E402
 import signal  # noqa: E402
 
 import pytest  # noqa: E402
@@ -43,7 +44,11 @@ import pytest  # noqa: E402
 @pytest.fixture(autouse=True)
 def _stop_signals_restored():
     saved = {s: signal.getsignal(s) for s in (signal.SIGINT, signal.SIGTERM)}
+    # evaluate's run_trial disables logging below ERROR process-wide (for its workers); run
+    # in-process by a test it silenced every later test's log assertions
+    logging_disabled = logging.root.manager.disable
     yield
+    logging.disable(logging_disabled)
     for signum, handler in saved.items():
         if handler is not None:
             signal.signal(signum, handler)
