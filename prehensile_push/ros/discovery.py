@@ -84,9 +84,11 @@ def cyclone_fragment(range_: str, peers: list[str], pid: int | None = None,
     if not (localhost or (add_peers and peers) or no_multicast):
         return ""
     general = ""
-    # static peers are other hosts (ROS 2's recipe: LOCALHOST + ROS_STATIC_PEERS, unicast only):
-    # pinned to loopback, nothing could reach them
-    if localhost and loopback_only and not (add_peers and peers):
+    # static peers on other hosts (ROS 2's recipe: LOCALHOST + ROS_STATIC_PEERS, unicast only)
+    # cannot be reached from loopback; peers on this host still can (and real rmw_cyclonedds
+    # pairs with us there only through lo: test/jazzy/test_discovery.py)
+    remote = add_peers and any(not _is_loopback(p) for p in peers)
+    if localhost and loopback_only and not remote:
         general += '<Interfaces><NetworkInterface address="127.0.0.1"/></Interfaces>'
     if no_multicast:
         general += "<AllowMulticast>false</AllowMulticast>"
@@ -111,6 +113,11 @@ def cyclone_uri(environ=None) -> str:
                                 loopback_only=loopback)
     user = env.get("CYCLONEDDS_URI", "")
     return ",".join(part for part in (fragment, user) if part)
+
+
+def _is_loopback(peer: str) -> bool:
+    host = peer.strip().strip("[]").lower()
+    return host in ("localhost", "::1") or host.startswith("127.")
 
 
 def interface_fragment(interface: str) -> str:
