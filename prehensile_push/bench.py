@@ -251,7 +251,9 @@ def bench_replay(bag: str | None) -> dict:
             "ratio": ours_rate / rb_rate, "ratio_is": "replay / rosbags"}
 
 
-SECTIONS = ("loops", "transport", "lockstep", "replay", "estimator")
+SECTIONS = ("loops", "transport", "lockstep", "replay", "estimator", "frontier")
+# frontier runs loops eight times (~15 min): only when asked for by name
+DEFAULT_SECTIONS = SECTIONS[:-1]
 
 
 def bench_main(argv: list[str]) -> int:
@@ -261,7 +263,7 @@ def bench_main(argv: list[str]) -> int:
         description="Measure parts of the stack against their limits; prints tables, asserts "
                     "nothing (see bench.py and bench_run.py for what each section measures).")
     parser.add_argument("what", nargs="*", metavar="SECTION",
-                        help=f"of {', '.join(SECTIONS)} (default: all)")
+                        help=f"of {', '.join(SECTIONS)} (default: all but frontier)")
     parser.add_argument("--duration", type=float, default=5.0,
                         help="transport: seconds per measurement")
     parser.add_argument("--bag", help="replay: a recorded run (default: record one)")
@@ -270,13 +272,17 @@ def bench_main(argv: list[str]) -> int:
     parser.add_argument("--layout", choices=["processes", "containers"], default="processes",
                         help="loops: one process per node, or the controllers in one container")
     parser.add_argument("--json", help="write the sections' figures here")
+    parser.add_argument("--repeats", type=int, default=1,
+                        help="frontier: runs of each configuration (interleaved)")
+    parser.add_argument("--batch-ms", type=float, nargs="+",
+                        help="frontier: batch periods to run [ms] (default 1 2 5 10)")
     args = parser.parse_args(argv)
     unknown = [name for name in args.what if name not in SECTIONS]
     if unknown:
         parser.error(f"unknown section(s) {', '.join(unknown)}; of {', '.join(SECTIONS)}")
     from prehensile_push import bench_run
     report = {}
-    for section in args.what or SECTIONS:
+    for section in args.what or DEFAULT_SECTIONS:
         print(f"\n== {section} ==")
         if section == "transport":
             report[section] = _print_transport(args.duration)
@@ -286,6 +292,10 @@ def bench_main(argv: list[str]) -> int:
             report[section] = bench_run.bench_loops(args.backend, args.layout)
         elif section == "lockstep":
             report[section] = bench_run.bench_lockstep()
+        elif section == "frontier":
+            from prehensile_push.bench_frontier import BATCH_PERIODS_MS, bench_frontier
+            report[section] = bench_frontier(args.backend, args.batch_ms or BATCH_PERIODS_MS,
+                                             repeats=args.repeats)
         else:
             report[section] = bench_run.bench_estimator()
     if args.json:

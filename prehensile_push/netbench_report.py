@@ -40,12 +40,23 @@ def robot_side(probe: dict, from_sim_s: float) -> dict:
 
 
 def _first_hold_after(diagnostics: list, down_wall: float) -> dict:
-    """Return per node the first WARN-or-worse status after the cut: how long after, and why."""
+    """Return per node its first hold after the cut: how long after, why, and when heard.
+
+    A hold's time is the onset the node itself stamped (``hold since [ns]`` and the bridge's
+    ``… since [ns]``, link_probe.py), else the arrival of its first WARN-or-worse status: a
+    watchdog holding for a stopped step does not change the status's level, and a node cut off
+    from the other host is heard by a probe on the far side only when the link returns.
+    """
     holds: dict[str, dict] = {}
-    for wall, name, level, message in diagnostics:
+    for wall, name, level, message, *rest in diagnostics:
         node = name.split(":")[0]
-        if wall >= down_wall and level >= WARN and node not in holds:
-            holds[node] = {"after_ms": round((wall - down_wall) * 1e3), "message": message}
+        onsets = [t for t in (rest[0] if rest else []) if t >= down_wall]
+        if node in holds or not (onsets or level >= WARN):
+            continue
+        at = min(onsets) if onsets else wall
+        holds[node] = {"after_ms": round((at - down_wall) * 1e3), "message": message,
+                       "heard_after_ms": round((wall - down_wall) * 1e3),
+                       "from": "onset" if onsets else "status level"}
     return holds
 
 

@@ -86,6 +86,11 @@ PARAMS = [
     Param("viz_rate_hz", 10.0, "rate of /tf (links, truth frames) and the markers, in sim time "
           "[Hz] (0: off; the URDF and /tf_static are published at start either way)", 0.0,
           100.0, live=False),
+    Param("clock_rate_hz", 1000.0, "rate of /clock in sim time [Hz]: every physics step at "
+          "1000 (the 1 kHz wrench's own stamps are its time either way); lower wakes every "
+          "sim-time node less often (Gazebo's gazebo_ros_init publishes 10 Hz by default), but "
+          "a sim-time timer fires only on a /clock sample, so keep it a multiple of the nodes' "
+          "timer rates (100 Hz)", 10.0, 1000.0, live=False),
     Param("publish_link_tf", True, "publish the links' /tf from the joint states (set false "
           "where robot_state_publisher runs on /robot_description and /joint_states)",
           live=False),
@@ -140,6 +145,7 @@ class SimBridgeNode(ros.Node):
         self.step_count = 0
         self.clock_msg = ros.ClockMsg()
         self.clock_pub = self.create_publisher(ros.ClockMsg, "/clock", 10)
+        self.clock_every = max(1, round(1.0 / (self.p["clock_rate_hz"] * self.world.dt_s)))
         self.max_catch_up = 10
         self.wall_start = time.monotonic()
         self.next_rtf_report = 5.0
@@ -207,8 +213,9 @@ class SimBridgeNode(ros.Node):
                 self.diagnostics.set_state(ERROR, f"{', '.join(dropped)} rod was dropped")
         if self.viz_every and self.step_count % self.viz_every == 0:
             self.viz.publish(stamp)
-        self.clock_msg.clock = stamp
-        self.clock_pub.publish(self.clock_msg)  # after the data of this instant
+        if self.step_count % self.clock_every == 0:
+            self.clock_msg.clock = stamp
+            self.clock_pub.publish(self.clock_msg)  # after the data of this instant
         self._housekeeping()
 
     def _progress_triggers(self) -> None:

@@ -67,10 +67,18 @@ class BridgeViz:
         self.static_pub.publish(tf_message(static, stamp))
 
     def publish(self, stamp) -> None:
-        """Publish the moving transforms of every arm (one TFMessage) and its markers."""
+        """Publish the moving transforms of every arm (one TFMessage) and its markers.
+
+        Only what someone reads is built (a C++ node's get_subscription_count() check): the
+        scene cost ~0.2 CPU s per simulated s in the bridge over DDS with no viewer.
+        """
+        tf_wanted = self.tf_pub.get_subscription_count() > 0
         moving: list[FrameTransform] = []
         for k, arm in enumerate(self.arms):
             world = arm.world
+            markers_wanted = self.marker_pubs[k].get_subscription_count() > 0
+            if not (tf_wanted or markers_wanted):
+                continue
             if self.publish_link_tf:
                 moving += urdf_link_transforms(self.joints, joint_positions(world),
                                                self._prefix(arm))[1]
@@ -83,6 +91,8 @@ class BridgeViz:
             surface_pos, _ = world.surface_pose()
             moving += task_chain(arm.frame("surface_true"), T, surface_pos,
                                  arm.frame("contact_true"), contact, truth.theta_rad)
+            if not markers_wanted:
+                continue
             table_pos, table_quat = world.table_pose()
             table = world.cfg.table
             rod_pos, rod_quat = world.rod_pose()
@@ -91,7 +101,8 @@ class BridgeViz:
                 rod_pos, rod_quat, world.rod_length, world.rod_radius,
                 truth.contact_point_world if truth.in_contact else None))
             self.marker_pubs[k].publish(marker_array(specs, stamp, self.sent[k]))
-        self.tf_pub.publish(tf_message(moving, stamp))
+        if tf_wanted:
+            self.tf_pub.publish(tf_message(moving, stamp))
 
 
 def joint_positions(world) -> dict[str, float]:

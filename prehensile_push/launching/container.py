@@ -1,11 +1,12 @@
 """`prehensile-push container --node EXEC [--ros-args ...] --node EXEC ...`: nodes in one process.
 
 What a ROS 2 component container is: several nodes in one OS process on one executor (our DDS
-context, one DomainParticipant). Each node keeps its own name, parameters (its params file and
-``-p``) and clock; the nodes' own executables (``ros2 run``) are unchanged. Why: over loopback
-every DDS sample costs one ``sendmsg`` per receiving process (97 % of our write time, py-spy),
-and the 1 kHz ``/clock`` and wrench streams fan out to every controller; samples between nodes
-of one process are delivered by Cyclone locally, without the network.
+context, one DomainParticipant; on real rclpy one ``SingleThreadedExecutor`` over the nodes, as
+rclcpp's component_container runs its components). Each node keeps its own name, parameters (its
+params file and ``-p``) and clock; the nodes' own executables (``ros2 run``) are unchanged. Why:
+over loopback every DDS sample costs one ``sendmsg`` per receiving process (97 % of our write time,
+py-spy), and the 1 kHz ``/clock`` and wrench streams fan out to every controller; samples between
+nodes of one process are delivered by Cyclone locally, without the network.
 """
 import sys
 
@@ -35,33 +36,49 @@ def parse_groups(argv: list[str]) -> list[tuple[str, list[str]]]:
 
 def container_main(argv: list[str]) -> int:
     """Build every named node on one DDS context and spin them until Ctrl-C or SIGTERM."""
-    from prehensile_push.ros import PARAMETER_ERRORS, init, shutdown
+    from prehensile_push.ros import PARAMETER_ERRORS, ExternalShutdownException, init, shutdown
     from prehensile_push.ros.runner import (
         _ignore_stop_signals, _sigterm_as_interrupt, configure_logging,
     )
     from .run import _load_class
     configure_logging()
     _sigterm_as_interrupt()
-    context = None
+    context, built = None, []
     try:
         groups = parse_groups(argv)
         context = init(args=[])
-        for executable, args in groups:
-            cls = _load_class(node_spec(executable))
-            cls(context=context, use_global_arguments=False, cli_args=args)
-        context.spin()
+        built = [_load_class(node_spec(executable))(
+            context=context, use_global_arguments=False, cli_args=args)
+            for executable, args in groups]
+        _spin_all(context, built)
         return 0
     except (*PARAMETER_ERRORS, ValueError, KeyError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_CONFIGURATION
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, ExternalShutdownException):
         return 0
     finally:
         _ignore_stop_signals()
         try:
             if context is not None:
-                for node in list(context.nodes):
+                for node in list(getattr(context, "nodes", built)):
                     node.destroy_node()
-                shutdown(context)
+                shutdown(context=context)
         except (Exception, KeyboardInterrupt):  # already shut down or never initialised
             pass
+
+
+def _spin_all(context, nodes: list) -> None:
+    """Spin every node of this process on one executor until shutdown."""
+    import prehensile_push.ros as ros
+    if ros.BACKEND != "rclpy":
+        context.spin()  # our context is the executor of all its nodes
+        return
+    from rclpy.executors import SingleThreadedExecutor
+    executor = SingleThreadedExecutor(context=context)
+    for node in nodes:
+        executor.add_node(node)
+    try:
+        executor.spin()
+    finally:
+        executor.shutdown()

@@ -10,7 +10,12 @@ arrival:
   the pc, what its controllers send while the link is down;
 - robot side: ``/arm/pose`` (the gripper's measured position, which stays on the robot: does
   it hold while the link is down?);
-- both sides: every ``/diagnostics`` status (node, level, message): when a node says it holds.
+- both sides: every ``/diagnostics`` status (node, level, message) and the onset of a hold it
+  carries (a watchdog's ``hold since [ns]``, the bridge's ``safe grip since`` / ``pose hold
+  since``: the node's own time of the hold, on the system clock, which this probe turns into its
+  monotonic time). The onset, not the status's arrival, is when a node held: a node cut off
+  from the other host may hold at once and be heard only later, and a watchdog's hold does not
+  change the status's level (the node's step, which sets it, has stopped).
 
 It commands nothing.
 """
@@ -24,6 +29,23 @@ import prehensile_push.ros as ros
 from prehensile_push.ros.convert import stamp_ns
 
 
+#: The /diagnostics keys that carry a hold's onset [ns, system clock] (nodes/watchdog.py; the
+#: bridge's are prefixed by the stream: sim_bridge/arm_channel.py).
+HOLD_ONSET_SUFFIXES = ("hold since [ns]", "safe grip since [ns]")
+
+
+def hold_onsets_ns(values) -> list[int]:
+    """Return the hold onsets in a status's KeyValues (a bridge's may stay from an old hold)."""
+    onsets = []
+    for kv in values:
+        if kv.key.endswith(HOLD_ONSET_SUFFIXES):
+            try:
+                onsets.append(int(kv.value))
+            except ValueError:
+                continue
+    return onsets
+
+
 class LinkProbe(ros.Node):
     def __init__(self, side: str, **kwargs) -> None:
         # Sim time on the robot only (the command's age on its clock): on the pc a /clock
@@ -35,7 +57,8 @@ class LinkProbe(ros.Node):
         self.commands: list[tuple[float, float, float]] = []  # wall, robot sim now, stamp [s]
         self.grips: list[tuple[float, float]] = []  # wall, robot sim now [s]
         self.poses: list[tuple[float, float, float, float]] = []  # wall, x, y, z [m]
-        self.diagnostics: list[tuple[float, str, int, str]] = []  # wall, name, level, message
+        # wall, name, level, message, hold onsets (monotonic s)
+        self.diagnostics: list[tuple[float, str, int, str, list[float]]] = []
         sub = self.create_subscription
         sub(ros.DiagnosticArray, "/diagnostics", self.on_diagnostics, 50)
         sub(ros.PoseStamped, "arm/pose_command", self.on_command, 10)
@@ -58,8 +81,12 @@ class LinkProbe(ros.Node):
 
     def on_diagnostics(self, message) -> None:
         now = time.monotonic()
+        system_minus_monotonic_ns = time.time_ns() - int(now * 1e9)
         for status in message.status:
-            self.diagnostics.append((now, status.name, int(status.level), status.message))
+            onsets_s = [(onset - system_minus_monotonic_ns) * 1e-9
+                        for onset in hold_onsets_ns(status.values)]
+            self.diagnostics.append((now, status.name, int(status.level), status.message,
+                                     onsets_s))
 
     def record(self) -> dict:
         return {"side": self.side, "commands": self.commands, "grips": self.grips,

@@ -169,12 +169,16 @@ def _process_commands(options: RunOptions, params: dict,
                 for spec in nodes] + viewer
     if options.layout != "containers":
         raise ValueError(f"unknown layout {options.layout!r} (processes or containers)")
-    if options.rclpy_nodes or options.kill_at_s:
-        raise ValueError("--layout containers runs our own layer only and cannot kill one node")
+    if options.kill_at_s:
+        raise ValueError("--layout containers cannot kill one node of a container")
     commands = []
     for name, executables in _containers(options).items():
         if name == "controllers" and SURFACE_ESTIMATOR in nodes:
             executables = executables + (SURFACE_ESTIMATOR.executable,)
+        on_rclpy = {e in options.rclpy_nodes for e in executables}
+        if len(on_rclpy) > 1:  # one process, one client library
+            raise ValueError(f"container {name!r} mixes rclpy and our layer: "
+                             f"{', '.join(executables)} all or none in rclpy_nodes")
         if len(executables) == 1:
             spec = node_spec(executables[0])
             commands.append((name, ["run", spec.executable,
@@ -342,8 +346,9 @@ def _run_dds(scenario: Scenario, scenario_path: str, options: RunOptions, progre
             argv = [sys.executable, "-m", "prehensile_push.cli", *command]
             if hosts is not None:
                 argv = hosts[side].command(argv)
+            on_rclpy = all(e in options.rclpy_nodes for e in _process_executables(name, options))
             env = (dict(sides[side], PREHENSILE_PUSH_BACKEND="rclpy")
-                   if name in options.rclpy_nodes else sides[side])
+                   if on_rclpy else sides[side])
             processes.start(name, argv, env, log_dir / f"{name}.log")
             started_on.update({executable: host_names[side]
                                for executable in _process_executables(name, options)})

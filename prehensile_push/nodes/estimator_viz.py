@@ -56,7 +56,11 @@ class EstimatorViz:
             self.mu = float(message.data)
 
     def publish(self) -> None:
-        if not self.geometry.ready:
+        # Like a C++ node checking get_subscription_count(): nothing is built for no reader
+        # (it cost ~0.1 CPU s per simulated s over DDS when nobody watched).
+        tf_wanted = self.tf_pub.get_subscription_count() > 0
+        markers_wanted = self.marker_pub.get_subscription_count() > 0
+        if not self.geometry.ready or not (tf_wanted or markers_wanted):
             return
         frame = self.geometry.frame
         gripper = self.geometry.gripper_position_w
@@ -80,5 +84,8 @@ class EstimatorViz:
         def named(frame_name: str) -> str:
             return frame_id(self.node, frame_name)
 
-        self.tf_pub.publish(tf_message(transforms, stamp, named))
-        self.marker_pub.publish(marker_array(estimate_scene(inputs), stamp, self.sent, named))
+        if tf_wanted:
+            self.tf_pub.publish(tf_message(transforms, stamp, named))
+        if markers_wanted:
+            self.marker_pub.publish(marker_array(estimate_scene(inputs), stamp, self.sent,
+                                                 named))

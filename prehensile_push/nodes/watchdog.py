@@ -14,6 +14,10 @@ that is the clock source's death. While sim time runs, the node's sim-time check
 did; on a machine too loaded to keep up, a live stream's wall-clock gaps are not holds (measured:
 at load 20–28 on 2 cores a wall-only watchdog held so often that a pivot never finished in 40 s).
 With the node on wall time the two clocks agree and its own checks are the whole story.
+Nor does it judge right after its own process has not run (its timer ``STARVED_PERIODS`` late):
+then the streams' samples and ``/clock`` may be waiting undelivered in the process's queue, and
+a step fired by the first ``/clock`` of that backlog saw every input silent and its clock still
+(measured: 51–100 spurious holds a run at load 9, the grasp controller's rate 64 Hz of 50).
 
 Two ways it holds: the node's control step calls :meth:`stale_reason` and holds like on a stale
 sim-time input; and when the step itself has stopped (sim time stopped), the watchdog's timer
@@ -26,6 +30,7 @@ In the lockstep backend (inproc) wall time is the executor's virtual time, and s
 only when the whole simulated world does: the watchdog is off there (``enabled=None``), so
 lockstep runs stay exactly as deterministic as before.
 """
+import time
 from typing import Callable
 
 import prehensile_push.ros as ros
@@ -35,6 +40,10 @@ from prehensile_push.ros.declare import Param
 DEFAULT_PERIOD_S = 0.01
 #: The node's clock "stands still" when it advanced less than this share of the wall time.
 SIM_STALLED_FRACTION = 0.1
+#: A check this many poll periods after the previous one finds a process that was not running
+#: (descheduled on a loaded machine): its inputs may be waiting undelivered in its queue, so it
+#: judges nothing until the executor has taken them (the next, timely check).
+STARVED_PERIODS = 3.0
 
 #: The wall-clock timeout of the fast streams (1 kHz wrench, 100 Hz estimate), declared by each
 #: node that has a watchdog: 80 ms + the 10 ms poll keeps the hold within 100 ms of the
@@ -50,6 +59,23 @@ def wall_clock(node) -> "ros.Clock":
         from rclpy.clock import Clock, ClockType
         return Clock(clock_type=ClockType.STEADY_TIME)
     return ros.Clock(node.context.wall_time_ns)
+
+
+def wall_time_ns_function(node) -> Callable[[], int]:
+    """Return a plain function reading :func:`wall_clock`'s time [ns] (no Time object).
+
+    The arrival stamp runs at 1 kHz in four nodes: rclpy's STEADY_TIME is CLOCK_MONOTONIC
+    (rcutils_steady_time_now), ours the context's system clock.
+    """
+    if ros.BACKEND == "rclpy":
+        return time.monotonic_ns
+    return node.context.wall_time_ns
+
+
+def clock_ns_function(clock) -> Callable[[], int]:
+    """Return a plain function reading a node clock's time [ns] (ours has ``now_ns``)."""
+    now_ns = getattr(clock, "now_ns", None)
+    return now_ns if now_ns is not None else (lambda: clock.now().nanoseconds)
 
 
 def _lockstep(node) -> bool:
@@ -70,9 +96,14 @@ class WallWatchdog:
         self.node = node
         self.hold = hold
         self.step_period_s = step_period_s
+        self.period_s = period_s
+        self._last_check_ns: int | None = None
+        self.starved_checks = 0  # checks skipped because the process had not been running
         self.diagnostics = diagnostics
         self.enabled = (not _lockstep(node)) if enabled is None else enabled
         self.clock = wall_clock(node)
+        self.now_ns = wall_time_ns_function(node) if self.enabled else self._clock_now_ns
+        self._node_clock_ns = clock_ns_function(node.get_clock())
         self._timeouts: dict[str, Callable[[], float]] = {}
         self._last_ns: dict[str, int] = {}
         self._last_clock_ns: dict[str, int] = {}  # the node's clock at the same arrivals
@@ -85,7 +116,7 @@ class WallWatchdog:
         if self.enabled:
             node.create_timer(period_s, self.check, clock=self.clock)
 
-    def now_ns(self) -> int:
+    def _clock_now_ns(self) -> int:
         return self.clock.now().nanoseconds
 
     def watch(self, name: str, timeout_s: Callable[[], float],
@@ -99,7 +130,7 @@ class WallWatchdog:
 
         def arrived(message=None) -> None:
             self._last_ns[name] = self.now_ns()
-            self._last_clock_ns[name] = self.node.get_clock().now().nanoseconds
+            self._last_clock_ns[name] = self._node_clock_ns()
             if callback is not None:
                 callback(message)
         return arrived
@@ -133,7 +164,9 @@ class WallWatchdog:
         if not self.enabled:
             return None
         now = self.now_ns()
-        clock_now = self.node.get_clock().now().nanoseconds
+        if self._starved(now):
+            return None  # called mid-batch after a stall: the samples may be right behind
+        clock_now = self._node_clock_ns()
         for name, timeout_s in self._timeouts.items():
             last = self._last_ns.get(name)
             if last is None or (now - last) * 1e-9 <= timeout_s():
@@ -142,10 +175,20 @@ class WallWatchdog:
                 return f"{name} silent over {timeout_s() * 1e3:.0f} ms (wall clock)"
         return None
 
+    def _starved(self, now_ns: int) -> bool:
+        """Whether this watchdog's own timer has not run for STARVED_PERIODS (the process slept)."""
+        return self._last_check_ns is not None \
+            and (now_ns - self._last_check_ns) * 1e-9 > STARVED_PERIODS * self.period_s
+
     def check(self) -> None:
         """Note a hold's onset; hold when the node's step has stopped (the watchdog's timer)."""
-        reason = self.stale_reason()
         now = self.now_ns()
+        starved = self._starved(now)
+        self._last_check_ns = now
+        if starved and self.hold_reason is None:
+            self.starved_checks += 1
+            return
+        reason = self.stale_reason()
         if reason is None:
             if self.hold_reason is not None:
                 self.hold_reason = self.hold_since_ns = None

@@ -259,14 +259,18 @@ class DdsContext(Context):
                 continue
             sub.deliver(data)
             # A /clock sample may make sim-time timers due: fire them before later messages,
-            # as a single-threaded rclpy executor would.
+            # as a single-threaded rclpy executor would. Only those: a wall-clock timer (a
+            # watchdog) fired here would judge its streams with their samples still in this
+            # batch, undelivered (it held a live system whose process had been descheduled).
             if sub.subscription.topic_name == "/clock":
-                self._fire_ready_timers()
+                self._fire_ready_timers(sim_time_only=True)
         self.delivered += len(batch)
         return len(batch)
 
-    def _fire_ready_timers(self) -> None:
+    def _fire_ready_timers(self, sim_time_only: bool = False) -> None:
         for timer in self.ready_timers():
+            if sim_time_only and not timer.clock.ros_time_is_active:
+                continue
             if timer.is_ready():
                 timer.call()
 

@@ -46,6 +46,7 @@ def test_colcon_build_then_ros2_launch_reaches_the_goal(overlay, tmp_path, domai
 
 
 @pytest.mark.parametrize("how", ["--backend dds", "--backend rclpy",
+                                 "--backend rclpy --layout containers",
                                  "--rclpy-nodes sim_bridge,state_estimator,grasp_controller"])
 def test_our_launcher_in_a_jazzy_shell(overlay, tmp_path, domain, how):
     results = tmp_path / "run.json"

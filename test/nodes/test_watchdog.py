@@ -74,3 +74,33 @@ def test_a_slow_but_running_sim_clock_is_left_to_the_sim_time_checks(inproc):
     feeder.create_timer(0.12, slow_feed)
     inproc.spin(timeout_s=2.0)
     assert watchdog.holds == 0 and not holds
+
+
+def test_a_process_that_did_not_run_judges_nothing_until_its_backlog_is_taken(inproc):
+    """Descheduled 130 ms: the step fired by the backlog's first /clock must not hold."""
+    node = _node(inproc, sim_time=True)
+    holds = []
+    watchdog = WallWatchdog(node, holds.append, 0.01, enabled=True)
+    wall, sim = {"ns": 0}, {"ns": 0}
+    watchdog.now_ns = lambda: wall["ns"]
+    watchdog._node_clock_ns = lambda: sim["ns"]
+    arrived = watchdog.watch("estimate", lambda: 0.08)
+    arrived()
+    for t_ms in (10, 20):  # running: the timer on time
+        wall["ns"] = sim["ns"] = t_ms * 1_000_000
+        arrived()
+        watchdog.check()
+    wall["ns"], sim["ns"] = 150_000_000, 21_000_000  # woke: one /clock of the backlog so far
+    assert watchdog.stale_reason() is None  # the step, mid-backlog
+    watchdog.check()  # the watchdog's own late tick: skipped
+    assert watchdog.holds == 0 and watchdog.starved_checks == 1
+    sim["ns"] = 150_000_000  # the backlog taken: the samples and /clock are there
+    arrived()
+    wall["ns"] += 10_000_000
+    watchdog.check()
+    assert watchdog.holds == 0 and not holds
+    # the source dies: the checks on time, nothing arrives, sim time stands still
+    for _ in range(9):
+        wall["ns"] += 10_000_000
+        watchdog.check()
+    assert watchdog.hold_reason == "estimate silent over 80 ms (wall clock)" and holds
