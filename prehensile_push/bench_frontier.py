@@ -30,7 +30,7 @@ CPU_MAX_PERCENT = 100.0
 
 
 def _load() -> float:
-    """The 1-minute load average (a quiet machine is below 1 on these 2 cores)."""
+    """Return the 1-minute load average (a quiet machine is below 1 on these 2 cores)."""
     return round(os.getloadavg()[0], 2)
 
 
@@ -74,8 +74,11 @@ def machine_speed_x() -> float:
 
 def bench_frontier(backend: str = "dds", batch_periods_ms=BATCH_PERIODS_MS,
                    layouts=LAYOUTS, repeats: int = 1) -> dict:
-    """Run ``bench loops`` at every batch period × layout (``repeats`` times each, interleaved:
-    a slow minute of the machine hits every configuration alike); print every run's row."""
+    """Run ``bench loops`` at every batch period × layout; print every run's row.
+
+    Each configuration runs ``repeats`` times, interleaved: a slow minute of the machine hits
+    every configuration alike.
+    """
     rows = []
     speed_before = machine_speed_x()
     print(f"machine: bare stepSimulation × {speed_before} real time (load {_load()})")
@@ -130,7 +133,7 @@ def print_frontier(rows: list[dict]) -> None:
 
 
 def write_markdown(rows: list[dict], path: Path) -> None:
-    """The same table as Markdown, for the README."""
+    """Write the same table as Markdown, for the README."""
     lines = ["| batch [ms] | layout | load | × real time | min rate | timer p99 [ms] | "
              "CPU % | CPU s / sim s | latency p99 [ms] |", "|---|---|---|---|---|---|---|---|---|"]
     for r in rows:

@@ -176,7 +176,7 @@ class WallWatchdog:
         return None
 
     def _starved(self, now_ns: int) -> bool:
-        """Whether this watchdog's own timer has not run for STARVED_PERIODS (the process slept)."""
+        """Return whether this watchdog's timer has not run for STARVED_PERIODS (it slept)."""
         return self._last_check_ns is not None \
             and (now_ns - self._last_check_ns) * 1e-9 > STARVED_PERIODS * self.period_s
 
