@@ -51,7 +51,7 @@ def _first_hold_after(diagnostics: list, down_wall: float) -> dict:
     for wall, name, level, message, *rest in diagnostics:
         node = name.split(":")[0]
         onsets = [t for t in (rest[0] if rest else []) if t >= down_wall]
-        if node in holds or not (onsets or level >= WARN):
+        if node in holds or not (onsets or (level >= WARN and wall >= down_wall)):
             continue
         at = min(onsets) if onsets else wall
         holds[node] = {"after_ms": round((at - down_wall) * 1e3), "message": message,
