@@ -38,8 +38,13 @@ from prehensile_push.ros.declare import Param
 
 #: Poll period of the watchdog [s]: the hold comes at most this long after a timeout.
 DEFAULT_PERIOD_S = 0.01
-#: The node's clock "stands still" when it advanced less than this share of the wall time.
-SIM_STALLED_FRACTION = 0.1
+#: The node's clock "stands still" when it advanced less than this share of the wall time since
+#: a stream's last sample. A dead clock source leaves it at most one /clock tick (1 ms: the
+#: bridge publishes a step's data, then its /clock) past that sample: at the 80 ms timeout 2.5 %
+#: allows 2 ms. 0.1 took a live run at 0.05× real time (real rclpy at load 16 here) for a dead
+#: one and held it every period, so that the task never got past its estimation; 0.025 leaves
+#: runs down to 0.025× real time to the sim-time checks.
+SIM_STALLED_FRACTION = 0.025
 #: A check this many poll periods after the previous one finds a process that was not running
 #: (descheduled on a loaded machine): its inputs may be waiting undelivered in its queue, so it
 #: judges nothing until the executor has taken them (the next, timely check).
