@@ -6,7 +6,7 @@ PYTHON  ?= python3
 PY      := $(VENV)/bin/python
 STAMP   := $(VENV)/.installed
 
-.PHONY: demo test test-beyond test-two-hosts test-surface test-bad-network netbench test-jazzy fuzz faults bench setup clean
+.PHONY: demo test test-beyond test-two-hosts test-surface test-bad-network netbench test-jazzy fuzz faults test-faults bench setup clean
 
 $(STAMP): requirements.txt requirements-test.txt setup.py
 	$(PYTHON) -m venv $(VENV)
@@ -29,7 +29,7 @@ test: $(STAMP)
 # The system split over two hosts made of network namespaces (launch --netns), once per
 # discovery mode; needs root (skipped, saying why, without). Left out of `make test` (setup.cfg).
 test-two-hosts: $(STAMP)
-	$(PY) -m pytest -q -s -m two_hosts test/integration/test_two_hosts.py
+	$(PY) -m pytest -q -s -m two_hosts test/integration/test_two_hosts.py test/integration/test_exposure.py
 
 # Beyond the thesis (issue 14): primitive G and P1 on an unknown tilted table, a closed-loop
 # lockstep run each (minutes); left out of `make test` (setup.cfg) to keep it near 15 minutes.
@@ -61,6 +61,11 @@ fuzz: $(STAMP)
 # a pivot, a slide in turn; about 1 min of wall time per trial on 2 quiet cores).
 faults: $(STAMP)
 	$(VENV)/bin/prehensile-push faults --trials 3 --json results/faults.json --log-dir results/faults_logs
+
+# The recorder's fault rows asserted (kill -9 + respawn; a full tmpfs as root): two closed-loop
+# runs over DDS, left out of `make test` (setup.cfg).
+test-faults: $(STAMP)
+	$(PY) -m pytest -q -s -m recorder_faults test/integration/test_faults.py
 
 # Tests on real ROS 2 Jazzy (test/jazzy/), then the whole suite again in a sourced Jazzy shell.
 # ROS_SETUP: the setup script to source; skipped, saying why, where none is found.

@@ -13,6 +13,8 @@ Commands:
     prehensile-push bench [SECTION ...] [--json F] loops transport lockstep replay estimator
     prehensile-push netbench [CASE ...] [--json F]  a bad network: loss, caps, partition, delay
     prehensile-push faults [--trials N] [--json F]  kill -9 and respawn each process mid-task
+    prehensile-push exposure [--json F]            what the default settings bind, advertise
+                                                   and send off loopback (root)
 """
 import sys
 from importlib import metadata
@@ -25,7 +27,7 @@ DISTRIBUTION = "prehensile_push"
 #: the shell: in a sourced ROS 2 shell they interoperate with rclpy nodes over DDS, they do not
 #: use rclpy.
 OUR_LAYER_COMMANDS = ("launch", "evaluate", "batch", "bag", "replay", "bench", "container",
-                      "netbench", "faults")
+                      "netbench", "faults", "exposure")
 
 
 def node_executables() -> dict[str, metadata.EntryPoint]:
@@ -82,6 +84,9 @@ def main(argv: list[str] | None = None) -> int:
     if command == "faults":
         from .launching.faults import faults_main
         return faults_main(rest)
+    if command == "exposure":
+        from .launching.exposure import exposure_main
+        return exposure_main(rest)
     if command == "batch":
         from .launching.batch import batch_main
         return batch_main(rest)

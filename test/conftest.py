@@ -17,6 +17,8 @@ def pytest_configure(config):
     config.addinivalue_line("markers", "beyond: beyond the thesis, a closed-loop lockstep run of "
                             "G or an unknown surface each (make test-beyond)")
     config.addinivalue_line("markers", "bad_network: impaired netns link (make test-bad-network)")
+    config.addinivalue_line("markers", "recorder_faults: the recorder's fault rows, closed-loop "
+                            "runs over DDS (make test-faults)")
 
 
 # The tests on real ROS 2 Jazzy run under `make test-jazzy` only: `make test` stays ROS-free

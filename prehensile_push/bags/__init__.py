@@ -8,10 +8,11 @@ from .qos import DURATION_INFINITE_NS, QosProfile
 from .reader import (BagError, BagInfo, BagMessage, BagTruncatedError, BagTruncatedWarning,
                      TopicInfo, bag_info, read_messages, resolve_mcap)
 from .schema import message_definition, type_hash, typestore
-from .writer import BagWriter
+from .writer import BagWriteError, BagWriter
 
 __all__ = [
     "BagError", "BagInfo", "BagMessage", "BagTruncatedError", "BagTruncatedWarning",
-    "BagWriter", "DURATION_INFINITE_NS", "QosProfile", "TopicInfo", "bag_info", "info_main",
+    "BagWriteError", "BagWriter", "DURATION_INFINITE_NS", "QosProfile", "TopicInfo", "bag_info",
+    "info_main",
     "message_definition", "read_messages", "resolve_mcap", "type_hash", "typestore",
 ]

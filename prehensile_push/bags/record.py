@@ -6,10 +6,15 @@ in-process backend, to every other topic some node of the process uses -- each m
 with log time = this node's clock at receipt (sim time with ``use_sim_time``, the default).
 The bag stores each topic's offered QoS from the contract.  The launcher creates one after all
 nodes (``--record OUT``, both transports); ``bag record`` runs one alone over DDS.
+
+When the bag cannot be written any more (a full disk: writer.py), the recorder stops recording,
+logs why once (what the bag keeps, what was lost) and the rest of the process goes on; ``bag
+record`` then exits 1 with that message.
 """
 from __future__ import annotations
 
 import argparse
+import datetime
 import signal
 import sys
 import time
@@ -19,7 +24,7 @@ from typing import Iterable, Mapping
 import prehensile_push.ros as ros
 
 from . import contract
-from .writer import BagWriter
+from .writer import BagWriteError, BagWriter
 
 
 class Recorder(ros.Node):
@@ -40,7 +45,10 @@ class Recorder(ros.Node):
                  use_sim_time: bool = True, flush_period_s: float | None = 1.0,
                  node_name: str = "bag_recorder") -> None:
         plan = _plan(topics, context)                  # validate before creating anything
-        self.writer = BagWriter(Path(bag_dir), flush_period_s=flush_period_s)
+        self.failure: BagWriteError | None = None
+        self._closed = False
+        self.writer = BagWriter(Path(bag_dir), flush_period_s=flush_period_s,
+                                on_error=self._on_write_error)
         try:
             super().__init__(node_name, context=context, use_global_arguments=False,
                              cli_args=["--ros-args", "-p",
@@ -50,7 +58,6 @@ class Recorder(ros.Node):
             raise
         self.bag_dir = self.writer.bag_dir
         self.topics = [name for name, _cls, _qos in plan]
-        self._closed = False
         clock = self.get_clock()
         now_ns = getattr(clock, "now_ns", None) or (lambda: clock.now().nanoseconds)
         write = self.writer.write
@@ -59,10 +66,21 @@ class Recorder(ros.Node):
                                   contract.to_bag_qos(offered))
 
             def on_message(data, _topic=name) -> None:
-                if not self._closed:
-                    write(_topic, data, now_ns())
+                if not self._closed and self.failure is None:
+                    try:
+                        write(_topic, data, now_ns())
+                    except BagWriteError:
+                        pass  # _on_write_error has said why, once; the process goes on
             self.create_subscription(msg_type, name, on_message, contract.record_qos(offered),
                                      raw=True)
+
+    def _on_write_error(self, error: BagWriteError) -> None:
+        """The writer stopped (any thread): stop recording and say so, once."""
+        self.failure = error
+        try:
+            self.get_logger().error(f"recording stopped: {error}")
+        except Exception:  # the node is not made yet (an error in its first second)
+            print(f"error: recording stopped: {error}", file=sys.stderr, flush=True)
 
     @property
     def message_count(self) -> int:
@@ -110,6 +128,10 @@ def _plan(topics, context) -> list[tuple[str, type, object]]:
 
 
 # -- prehensile-push bag record ------------------------------------------------------------
+#: ``ros2 bag record``'s output name without ``-o`` (ros2bag/verb/record.py, Jazzy).
+DEFAULT_NAME = "rosbag2_%Y_%m_%d-%H_%M_%S"
+
+
 def _parse_topics(specs: list[str]) -> dict[str, str]:
     """Map ``/a`` (contract topic) or ``/a:pkg/msg/Type`` to {topic: type name}."""
     out = {}
@@ -145,7 +167,10 @@ def record_main(argv: list[str] | None = None) -> int:
                              "/name:pkg/msg/Type for others")
     parser.add_argument("-a", "--all", action="store_true",
                         help="record every topic of the package's contract")
-    parser.add_argument("-o", "--output", required=True, help="bag directory to create")
+    parser.add_argument("-o", "--output",
+                        help="bag directory to create (default, as rosbag2: "
+                             "rosbag2_YYYY_MM_DD-HH_MM_SS in the working directory, so a "
+                             "respawned recorder starts a new bag)")
     parser.add_argument("--use-sim-time", action="store_true",
                         help="log times from /clock (else the wall clock)")
     parser.add_argument("--duration", type=float, metavar="S",
@@ -160,7 +185,7 @@ def record_main(argv: list[str] | None = None) -> int:
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
-    out = Path(args.output)
+    out = Path(args.output or datetime.datetime.now().strftime(DEFAULT_NAME))
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         print(f"error: bag output {out} already exists and is not empty", file=sys.stderr)
         return 2
@@ -190,7 +215,7 @@ def record_main(argv: list[str] | None = None) -> int:
         started = time.monotonic()
 
         def done() -> bool:
-            return stop["signal"] is not None or (
+            return stop["signal"] is not None or recorder.failure is not None or (
                 args.duration is not None and time.monotonic() - started >= args.duration)
         context.spin(until=done)
     finally:
@@ -198,8 +223,11 @@ def record_main(argv: list[str] | None = None) -> int:
             recorder.close()
             print(f"recorded {recorder.message_count} message(s) into {recorder.bag_dir}",
                   file=sys.stderr, flush=True)
+            if recorder.failure is not None:
+                print(f"error: recording stopped: {recorder.failure}", file=sys.stderr,
+                      flush=True)
         if context is not None:
             ros.try_shutdown(context)
         for s, handler in previous.items():
             signal.signal(s, handler)
-    return 0
+    return 1 if recorder is not None and recorder.failure is not None else 0

@@ -11,14 +11,23 @@ from a background thread, at least every ``flush_period_s`` seconds of wall time
 recorder killed mid-run leaves a file readable up to its last chunk (the reader reports it
 as truncated).  ``metadata.yaml`` is written at open, refreshed with the flushes (at most once
 per period) and rewritten at close.  All methods are thread-safe.
+
+A full disk (or any other write error) stops the writer cleanly: a chunk is not started on a
+disk with less than ``reserve_bytes`` free beyond it (so the summary still fits and the bag
+ends complete), and a write that fails anyway is cut back to the last whole record.  Either
+way the bag holds every chunk written before, the pending chunk is reported lost (how many
+messages, how many seconds), ``write`` raises :class:`BagWriteError` and ``on_error`` is
+called once, from whichever thread hit the error.
 """
 from __future__ import annotations
 
+import errno
 import os
 import threading
 import time
 import zlib
 from pathlib import Path
+from typing import Callable
 
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
@@ -34,6 +43,17 @@ MAGIC = b"\x89MCAP0\r\n"
 LIBRARY = "prehensile_push bags (rosbag2_storage_mcap layout, rosbag2 jazzy)"
 #: mcap C++ McapWriterOptions::chunkSize default, which rosbag2 keeps: 768 KiB.
 DEFAULT_CHUNK_SIZE = 768 * 1024
+#: Free space kept on the bag's disk for the summary written at close (schemas, channels,
+#: chunk indexes: tens of kB for the package's contract) and the metadata.yaml refreshes.
+DEFAULT_RESERVE_BYTES = 256 * 1024
+
+
+class BagWriteError(OSError):
+    """Writing the bag failed (a full disk, an I/O error): the writer has stopped.
+
+    The message says what is on disk (messages, up to which log time) and what was lost.
+    ``errno`` is the cause's (``ENOSPC`` for a full disk).
+    """
 
 
 class BagWriter:
@@ -48,10 +68,14 @@ class BagWriter:
     :param flush_period_s: wall-time bound (s) on how long a written message may stay
         buffered in memory; ``None`` or 0 disables the background flusher (size-only chunks).
     :param chunk_size: uncompressed chunk size (bytes) at which a chunk is closed.
+    :param reserve_bytes: free bytes to leave on the bag's file system (see the module doc).
+    :param on_error: called once with the :class:`BagWriteError` when writing stops.
     """
 
     def __init__(self, bag_dir: Path, *, flush_period_s: float | None = 1.0,
-                 chunk_size: int = DEFAULT_CHUNK_SIZE) -> None:
+                 chunk_size: int = DEFAULT_CHUNK_SIZE,
+                 reserve_bytes: int = DEFAULT_RESERVE_BYTES,
+                 on_error: "Callable[[BagWriteError], None] | None" = None) -> None:
         self.bag_dir = Path(bag_dir)
         if self.bag_dir.exists() and (not self.bag_dir.is_dir() or any(self.bag_dir.iterdir())):
             raise FileExistsError(f"bag output {self.bag_dir} already exists and is not empty")
@@ -60,7 +84,13 @@ class BagWriter:
         self._chunk_size = chunk_size
         self._period = flush_period_s or 0.0
         self._lock = threading.RLock()
-        self._file = open(self.path, "xb")
+        self._reserve = reserve_bytes
+        self._on_error = on_error
+        self.failure: BagWriteError | None = None
+        # unbuffered: every record written is in the OS at once, and a failed write leaves
+        # no stale buffer behind; each write is a whole chunk or a few records (_emit)
+        self._file = open(self.path, "xb", buffering=0)
+        self._good_end = 0                      # file size up to the last whole record
         self._out = RecordBuilder()             # records for the data section, pending write
         self._summary = md.BagSummary(self.path.name)
         self._topics: dict[str, tuple[int, md.TopicRecord]] = {}   # topic -> (channel id, rec)
@@ -73,8 +103,7 @@ class BagWriter:
         self._closed = False
         self._last_meta = 0.0
         Header(profile="ros2", library=LIBRARY).write(self._out)
-        self._file.write(MAGIC + self._out.end())
-        self._file.flush()
+        self._emit(MAGIC + self._out.end())
         self._write_metadata_yaml()
         self._stop = threading.Event()
         self._flusher = None
@@ -92,6 +121,8 @@ class BagWriter:
         profiles = [qos] if isinstance(qos, QosProfile) else list(qos)
         with self._lock:
             self._check_open()
+            if self.failure is not None:
+                raise self.failure
             if topic in self._topics:
                 known = self._topics[topic][1].type_name
                 if known != type_name:
@@ -110,7 +141,12 @@ class BagWriter:
                                         "topic_type_hash": rec.type_hash})
             self._channels.append(channel)
             channel.write(self._out)
-            self._file.write(self._out.end())   # outside chunks: readable before any message
+            try:
+                self._emit(self._out.end())     # outside chunks: readable before any message
+            except OSError as exc:
+                error = self._fail(exc)
+                self._report(error)
+                raise error from exc
             self._topics[topic] = (channel.id, rec)
             self._summary.topics.append(rec)
             self._seq[channel.id] = 0
@@ -125,8 +161,11 @@ class BagWriter:
         """
         if log_time_ns < 0:
             raise ValueError(f"log_time_ns must be >= 0, got {log_time_ns}")
+        error = None
         with self._lock:
             self._check_open()
+            if self.failure is not None:
+                raise self.failure
             try:
                 cid, rec = self._topics[topic]
             except KeyError:
@@ -144,13 +183,21 @@ class BagWriter:
             s.start_ns = log_time_ns if s.start_ns is None else min(s.start_ns, log_time_ns)
             s.end_ns = log_time_ns if s.end_ns is None else max(s.end_ns, log_time_ns)
             if self._chunk.count >= self._chunk_size:
-                self._flush_chunk()
+                error = self._flush_or_fail()
+        if error is not None:
+            self._report(error)
+            raise error
 
     def flush(self) -> None:
-        """Close the pending chunk (if any) and hand it to the OS now."""
+        """Close the pending chunk (if any) and hand it to the OS now.
+
+        A write error stops the writer (``failure``, ``on_error``) and is not raised here, so
+        the background flusher ends quietly; ``write`` raises it.
+        """
         with self._lock:
-            if not self._closed:
-                self._flush_chunk()
+            error = None if self._closed or self.failure else self._flush_or_fail()
+        if error is not None:
+            self._report(error)
 
     def close(self) -> None:
         """Write the last chunk, the rosbag2 metadata record, the summary and metadata.yaml."""
@@ -158,9 +205,21 @@ class BagWriter:
             if self._closed:
                 return
             self._stop.set()
-            self._flush_chunk()
-            self._finish()
+            error = None
+            if self.failure is None:
+                error = self._flush_or_fail()
+            try:
+                self._finish()          # after a failure too: the lost chunk made some room
+            except OSError:
+                self._cut_back()        # the summary did not fit: truncated, still readable
+            self._file.close()
+            try:
+                self._write_metadata_yaml()
+            except OSError:
+                pass                    # the last refresh's metadata.yaml stays
             self._closed = True
+        if error is not None:
+            self._report(error)
         if self._flusher is not None and self._flusher is not threading.current_thread():
             self._flusher.join(timeout=5.0)
 
@@ -188,6 +247,71 @@ class BagWriter:
     def _flush_loop(self) -> None:
         while not self._stop.wait(self._period):
             self.flush()
+            if self.failure is not None:
+                return
+
+    def _emit(self, data: bytes) -> None:
+        """Write ``data`` whole (a raw file may take part of it), then move the good end."""
+        view = memoryview(data)
+        while view:
+            written = self._file.write(view)
+            view = view[written or 0:]
+        self._good_end += len(data)
+
+    def _flush_or_fail(self) -> "BagWriteError | None":
+        try:
+            self._flush_chunk()
+        except OSError as exc:
+            return self._fail(exc)
+        return None
+
+    def _fail(self, exc: OSError) -> BagWriteError:
+        """Stop writing: cut the file back to its last whole record; describe what was lost.
+
+        The pending chunk's messages leave the counts, so the summary and metadata.yaml
+        written at close describe what is on disk.
+        """
+        lost = {cid: len(records) for cid, records in self._index.items()}
+        span_s = (self._chunk_end - self._chunk_start) * 1e-9 if lost else 0.0
+        for cid, rec in self._topics.values():
+            rec.count -= lost.get(cid, 0)
+        s = self._summary
+        s.start_ns = min((c.message_start_time for c in self._chunk_indexes), default=None)
+        s.end_ns = max((c.message_end_time for c in self._chunk_indexes), default=None)
+        self._cut_back()
+        self._stop.set()
+        (self.bag_dir / "metadata.yaml.tmp").unlink(missing_ok=True)
+        cause = exc.strerror or str(exc)
+        up_to = "" if s.end_ns is None else f", log times up to {s.end_ns * 1e-9:.3f} s"
+        self.failure = BagWriteError(
+            exc.errno or errno.EIO,
+            f"writing bag {self.bag_dir} stopped: {cause}; the bag keeps the "
+            f"{s.message_count} message(s) written before{up_to} (readable); the last "
+            f"{sum(lost.values())} message(s) received ({span_s:.2f} s) were not written")
+        self._new_chunk()
+        return self.failure
+
+    def _report(self, error: BagWriteError) -> None:
+        if self._on_error is not None:
+            callback, self._on_error = self._on_error, None   # once
+            callback(error)
+
+    def _cut_back(self) -> None:
+        try:
+            os.ftruncate(self._file.fileno(), self._good_end)
+            os.lseek(self._file.fileno(), self._good_end, os.SEEK_SET)
+        except OSError:
+            pass  # the file keeps a cut record at its end: the reader stops there
+
+    def _check_room(self, size: int) -> None:
+        """Raise ENOSPC when writing ``size`` bytes would leave less than the reserve free."""
+        if self._reserve <= 0:
+            return
+        stats = os.statvfs(self.bag_dir)
+        free = stats.f_bavail * stats.f_frsize
+        if free < size + self._reserve:
+            raise OSError(errno.ENOSPC, f"No space left on device ({free} bytes free, "
+                          f"{size} to write and {self._reserve} kept for the bag's summary)")
 
     def _flush_chunk(self) -> None:
         if self._index:
@@ -203,14 +327,15 @@ class BagWriter:
                 offsets[cid] = start + self._out.count
                 MessageIndex(channel_id=cid, records=records).write(self._out)
             index_len = self._out.count - chunk_len
-            self._file.write(self._out.end())
+            record = self._out.end()
+            self._check_room(len(record))
+            self._emit(record)
             self._chunk_indexes.append(ChunkIndex(
                 message_start_time=self._chunk_start, message_end_time=self._chunk_end,
                 chunk_start_offset=start, chunk_length=chunk_len, message_index_offsets=offsets,
                 message_index_length=index_len, compression="", compressed_size=len(data),
                 uncompressed_size=len(data)))
             self._new_chunk()
-        self._file.flush()
         if time.monotonic() - self._last_meta >= self._period:
             self._write_metadata_yaml()
 
@@ -224,7 +349,7 @@ class BagWriter:
         self._metadata_indexes.append(MetadataIndex(offset=meta_start, length=out.count,
                                                     name="rosbag2"))
         DataEnd(data_section_crc=0).write(out)
-        f.write(out.end())
+        self._emit(out.end())
 
         summary_start = f.tell()
         offsets: list[SummaryOffset] = []
@@ -258,15 +383,16 @@ class BagWriter:
                          + summary_offset_start.to_bytes(8, "little"))
         Footer(summary_start=summary_start, summary_offset_start=summary_offset_start,
                summary_crc=crc).write(out)
-        f.write(summary + out.end() + MAGIC)
-        f.flush()
+        self._emit(summary + out.end() + MAGIC)
         os.fsync(f.fileno())
-        f.close()
-        self._write_metadata_yaml()
 
     def _write_metadata_yaml(self) -> None:
         """Atomically (re)write metadata.yaml with the counts so far."""
         tmp = self.bag_dir / "metadata.yaml.tmp"
-        tmp.write_text(md.metadata_yaml(self._summary), encoding="utf-8")
-        tmp.replace(self.bag_dir / "metadata.yaml")
+        try:
+            tmp.write_text(md.metadata_yaml(self._summary), encoding="utf-8")
+            tmp.replace(self.bag_dir / "metadata.yaml")
+        except OSError:
+            tmp.unlink(missing_ok=True)     # the previous metadata.yaml stays as it was
+            raise
         self._last_meta = time.monotonic()

@@ -15,6 +15,9 @@ One row per killed process:
 - ``data_lost_s``: worst gap in that output stream (sim time; wall time for the bridge);
 - ``node_died_from_input``: whether any other node exited on its own during a trial.
 
+The recorder's two rows (``bag_recorder``: kill -9 and respawn; ``bag_recorder_disk_full``: its
+disk fills) measure from the bags it wrote instead: recorder_faults.py.
+
 ``--json PATH`` writes {"rows": [...], "trials": N, "machine": {...}, "trial_results": ...}.
 """
 import argparse
@@ -22,18 +25,22 @@ import json
 import os
 import random
 import sys
+import shutil
 import time
+from contextlib import nullcontext
 from pathlib import Path
 
 from prehensile_push.paths import scenario_file
 from prehensile_push.scenarios import load_scenario
 
 from .fault_probe import MOMENTS, FaultTrial
+from .recorder_faults import (DISK_FULL, RECORDER, RECORDER_FAULTS, RecorderTrial,
+                              recorder_process, small_tmpfs, tmpfs_unavailable)
 
 #: Every process of the system, in the order they are killed; "none" is the baseline row (the
 #: same scenarios, nothing killed), to tell a fault's effect from the run's own outcome.
 FAULTS = ("none", "ft_compensator", "state_estimator", "trajectory_planner",
-          "admittance_controller", "grasp_controller", "sim_bridge")
+          "admittance_controller", "grasp_controller", "sim_bridge") + RECORDER_FAULTS
 #: The scenario each moment is found in.
 SCENARIOS = {"estimation": "p1_to_minus45", "pivot": "p1_to_minus45", "slide": "s_to_10cm"}
 
@@ -43,11 +50,24 @@ def run_trial(fault: str, moment: str, rng: random.Random, log_dir: Path) -> dic
     from .run import RunOptions, run_dds
     path = scenario_file(SCENARIOS[moment])
     scenario = load_scenario(path)
-    trial = FaultTrial(fault, moment, rng)
-    options = RunOptions(backend="dds", log_dir=str(log_dir),
-                         respawn=() if fault == "none" else (fault,), hook=trial)
-    result, _monitor = run_dds(scenario, str(path), options)
-    measures = trial.measures()
+    respawn, extra, disk = () if fault == "none" else (fault,), (), nullcontext()
+    if fault in RECORDER_FAULTS:
+        bag_root = log_dir / "bags"
+        bag_root.mkdir(parents=True, exist_ok=True)
+        trial = RecorderTrial(fault, moment, rng, bag_root)
+        extra = (recorder_process(bag_root),)
+        respawn = (RECORDER,) if fault == RECORDER else ()  # a full disk stays full
+        if fault == DISK_FULL:
+            disk = small_tmpfs(bag_root)
+    else:
+        trial = FaultTrial(fault, moment, rng)
+    options = RunOptions(backend="dds", log_dir=str(log_dir), respawn=respawn, hook=trial,
+                         extra_processes=extra)
+    with disk:
+        result, _monitor = run_dds(scenario, str(path), options)
+        measures = trial.measures()  # the bags are read before the tmpfs goes
+        if fault == DISK_FULL:  # keep the bag for a look after the run
+            shutil.copytree(bag_root, log_dir / "bags_from_tmpfs", dirs_exist_ok=True)
     measures.update({
         "fault": fault, "moment": moment, "scenario": scenario.name,
         "rod_held": not result["object_dropped"],
@@ -55,7 +75,8 @@ def run_trial(fault: str, moment: str, rng: random.Random, log_dir: Path) -> dic
         "success": bool(result.get("success")), "phase": result.get("phase"),
         "reason": result.get("reason"), "min_grip_n": result.get("min_grip_n"),
         "min_commanded_clearance_m": result.get("min_commanded_clearance_m"),
-        "nodes_exited": result.get("nodes_exited", []),
+        # the recorder stopping on a full disk is the trial's subject, not a node dying
+        "nodes_exited": [n for n in result.get("nodes_exited", []) if n != RECORDER],
         "respawns": len(result.get("respawns", [])), "logs": str(log_dir)})
     return measures
 
@@ -90,7 +111,20 @@ def summarize(fault: str, trials: list[dict]) -> dict:
         "min_grip_n": min(grips) if grips else None,
         "min_commanded_clearance_m": min(clearances) if clearances else None,
         "ends": sorted({f"{t['phase']}: {t['reason']}" for t in trials}),
+        **(_recorder_columns(fault, trials) if fault in RECORDER_FAULTS else {}),
     }
+
+
+def _recorder_columns(fault: str, trials: list[dict]) -> dict:
+    """Whether every bag read back; for the full disk, whether the recorder stopped cleanly."""
+    bags = [b for t in trials for b in t["bags"]]
+    out = {"bags_readable": bool(bags) and all(b["readable"] for b in bags),
+           "bags": len(bags), "traceback_in_log": any(t["traceback_in_log"] for t in trials)}
+    if fault == DISK_FULL:
+        out["stopped_cleanly"] = all(t["recorder_exit_code"] == 1 and t["recorder_error"]
+                                     and not t["traceback_in_log"] for t in trials)
+        out["recorder_errors"] = sorted({t["recorder_error"] or "" for t in trials})
+    return out
 
 
 def run_matrix(faults, trials: int, moments, seed: int, log_root: Path,
@@ -175,6 +209,11 @@ def faults_main(argv: list[str]) -> int:
         print(f"error: unknown fault or moment {bad}, or --trials < 1 (faults: "
               f"{', '.join(FAULTS)}; moments: {', '.join(MOMENTS)})", file=sys.stderr)
         return 2
+    if DISK_FULL in faults and tmpfs_unavailable():
+        print(f"note: skipping {DISK_FULL}: {tmpfs_unavailable()}", file=sys.stderr)
+        faults.remove(DISK_FULL)
+        if not faults:
+            return 0
     from prehensile_push.ros.runner import _sigterm_as_interrupt, configure_logging
     configure_logging()
     _sigterm_as_interrupt()

@@ -65,6 +65,10 @@ class RunOptions:
     #: dds: an observer with ``attach(context)`` (after the monitor is made) and
     #: ``tick(now_s, monitor, processes) -> bool`` (each spin; True ends the run): faults.py
     hook: object | None = None
+    #: dds: more processes beside the system, on the monitor's host: (name, prehensile-push
+    #: arguments, working directory or None); killed, respawned and stopped like the nodes
+    #: (faults.py: the recorder, ``bag record``)
+    extra_processes: tuple[tuple[str, tuple[str, ...], str | None], ...] = ()
 
 
 def scenario_parameters(scenario: Scenario, scenario_path: str,
@@ -236,11 +240,12 @@ class Processes:
         self.respawns: list[dict] = []  # {name, exited_ns, started_ns, returncode}
         self._due: dict[str, tuple[float, int, int]] = {}  # name -> (monotonic, exited_ns, rc)
 
-    def start(self, name: str, argv: list, env: dict, log_path: Path) -> None:
-        self.commands[name] = (argv, env, log_path)
+    def start(self, name: str, argv: list, env: dict, log_path: Path,
+              cwd: str | None = None) -> None:
+        self.commands[name] = (argv, env, log_path, cwd)
         log = open(log_path, "a" if name in self.children else "w")
         self.children[name] = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT,
-                                               env=env)
+                                               env=env, cwd=cwd)
 
     def kill(self, name: str) -> int:
         """SIGKILL ``name``; return the wall ns just before the signal."""
@@ -334,6 +339,11 @@ def _run_dds(scenario: Scenario, scenario_path: str, options: RunOptions, progre
     started = time.monotonic()
     started_on: dict[str, str] = {"run_monitor": host_names[monitor_side]}
     try:
+        for name, command, cwd in options.extra_processes:
+            argv = [sys.executable, "-m", "prehensile_push.cli", *command]
+            if hosts is not None:
+                argv = hosts[monitor_side].command(argv)
+            processes.start(name, argv, sides[monitor_side], log_dir / f"{name}.log", cwd)
         nodes = system_for("closed_loop", scenario.surface_known)
         for name, command in _process_commands(options, params, nodes):
             side = netns.side_of(name)

@@ -45,3 +45,32 @@ def test_killing_the_grasp_controller_mid_pivot(own_domain, capsys):
     assert row["min_grip_n"] >= N_MIN_P1 - 1e-9
     assert row["min_commanded_clearance_m"] >= MIN_CLEARANCE_M - 1e-6
     assert trial["phase"] in ("done", "failed") and trial["reason"], trial  # ended, with why
+
+
+@pytest.mark.recorder_faults
+def test_the_recorder_killed_and_on_a_full_disk(own_domain, capsys):
+    """The recorder's two rows: kill -9 + respawn mid-pivot, and a tmpfs that fills (root).
+
+    Two closed-loop runs over DDS (minutes on a loaded machine): `make test-faults` only.
+    """
+    from prehensile_push.launching.recorder_faults import (DISK_FULL, RECORDER,
+                                                           tmpfs_unavailable)
+    faults = [RECORDER] + ([] if tmpfs_unavailable() else [DISK_FULL])
+    out = own_domain / "faults.json"
+    assert faults_main(["--faults", ",".join(faults), "--moments", "pivot", "--trials", "1",
+                        "--json", str(out), "--log-dir", str(own_domain / "logs")]) == 0
+    print(capsys.readouterr().out)
+    rows = {row["fault"]: row for row in json.loads(out.read_text())["rows"]}
+    for fault in faults:  # the system goes on
+        row = rows[fault]
+        assert row["rod_held"] is True and row["node_died_from_input"] is False, row
+        assert row["ends"] and all(end.startswith("done") for end in row["ends"]), row
+        assert row["bags_readable"] and not row["traceback_in_log"], row
+    killed = rows[RECORDER]
+    assert killed["bags"] == 2, killed  # the killed recorder's bag and the respawned one's
+    assert 0.0 <= killed["data_lost_s"] <= 1.5, killed  # the writer's 1 s flush period
+    assert killed["resume_s"] is not None, killed
+    if DISK_FULL in rows:
+        full = rows[DISK_FULL]
+        assert full["stopped_cleanly"] and full["bags"] == 1, full
+        assert "No space left on device" in full["recorder_errors"][0], full
