@@ -145,7 +145,8 @@ def _wait_for(proc, log: Path, text: str, timeout_s: float = 60.0) -> None:
 def test_bag_record_on_a_full_disk_stops_with_a_clear_message(tmp_path, dds_env, rosbags_bag):
     if tmpfs_unavailable():
         pytest.skip(tmpfs_unavailable())
-    with small_tmpfs(tmp_path / "disk", 768 * 1024) as disk:
+    # 448 KiB, 256 of them the reserve: about 3 s of the 1 kHz /clock and the wrench
+    with small_tmpfs(tmp_path / "disk", 448 * 1024) as disk:
         log = tmp_path / "recorder.log"
         recorder = _start(dds_env, log, "bag", "record", "/clock", "/wrist_ft/wrench", "-o",
                           str(disk / "rec"))
@@ -247,8 +248,9 @@ def test_a_bag_cut_at_its_tail_plays_up_to_the_cut(tmp_path, dds_env, short_run)
     assert play.returncode == 0, play.stderr
     assert "file is truncated" in play.stderr and "before the cut" in play.stderr
     assert f"played {len(before_cut)} message(s)" in play.stderr, play.stderr
-    got = [m.cdr for m in read_messages(out)]
+    # (DDS pads a sample to 4 bytes: compare without the trailing padding)
+    got = [m.cdr.rstrip(b"\x00") for m in read_messages(out)]
     # nothing from after the cut; (the recorder subscribes best effort, as rosbag2 does for
     # volatile topics, so a loaded machine may drop a few)
-    assert set(got) <= {m.cdr for m in before_cut}
+    assert set(got) <= {m.cdr.rstrip(b"\x00") for m in before_cut}
     assert len(got) >= 0.9 * len(before_cut), (len(got), len(before_cut))
