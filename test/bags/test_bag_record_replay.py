@@ -178,10 +178,12 @@ def test_truncated_bag_info_and_replay_read_what_is_there(short_run, tmp_path, c
         chunks = sorted(make_reader(f).get_summary().chunk_indexes,
                         key=lambda c: c.chunk_start_offset)
     assert len(chunks) >= 2
-    last = chunks[-1]
+    # mid-bag, not in the last chunk: the final flush at close may hold only a few messages
+    # (a loaded machine's 1 s flushes make small chunks), none of them an estimate
+    middle = chunks[(len(chunks) - 1) // 2]
     cut = tmp_path / "cut" / "cut_0.mcap"
     cut.parent.mkdir()
-    cut.write_bytes(full.read_bytes()[:last.chunk_start_offset + last.chunk_length // 2])
+    cut.write_bytes(full.read_bytes()[:middle.chunk_start_offset + middle.chunk_length // 2])
 
     assert info_main([str(cut.parent)]) == 0
     out = capsys.readouterr().out

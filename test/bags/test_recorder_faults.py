@@ -222,10 +222,10 @@ def test_a_bag_cut_at_its_tail_plays_up_to_the_cut(tmp_path, dds_env, short_run)
     with open(full, "rb") as f:
         chunks = sorted(make_reader(f).get_summary().chunk_indexes,
                         key=lambda c: c.chunk_start_offset)
-    last = chunks[-1]
+    middle = chunks[(len(chunks) - 1) // 2]  # (the last chunk may hold a few /clock samples only)
     cut = tmp_path / "cut" / "cut_0.mcap"
     cut.parent.mkdir()
-    cut.write_bytes(full.read_bytes()[:last.chunk_start_offset + last.chunk_length // 2])
+    cut.write_bytes(full.read_bytes()[:middle.chunk_start_offset + middle.chunk_length // 2])
     topics = ["/task/status", "/object/state"]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
