@@ -80,12 +80,20 @@ def probe_inbound(lan: "netns.Host", address: str, ports, timeout_s: float = 0.5
     return out
 
 
-def _flows(frames) -> dict:
-    flows = sent_flows(frames)
-    rows = [{"protocol": p, "source": s, "destination": d, "source_port": sp,
+def _rows(flows) -> list[dict]:
+    return [{"protocol": p, "source": s, "destination": d, "source_port": sp,
              "destination_port": dp, "frames": n} for (p, s, d, sp, dp), n in flows.most_common()]
-    udp = sum(r["frames"] for r in rows if r["protocol"] == "udp")
-    return {"frames_out": sum(flows.values()), "udp_frames_out": udp, "flows": rows}
+
+
+def _flows(frames) -> dict:
+    """Frames out of the link (all, UDP) and the UDP frames that came in."""
+    rows = _rows(sent_flows(frames))
+    incoming = _rows(sent_flows([(True, frame) for out, frame in frames if not out]))
+    return {"frames_out": sum(r["frames"] for r in rows),
+            "udp_frames_out": sum(r["frames"] for r in rows if r["protocol"] == "udp"),
+            "flows": rows,
+            "udp_frames_in": sum(r["frames"] for r in incoming if r["protocol"] == "udp"),
+            "flows_in": [r for r in incoming if r["protocol"] == "udp"]}
 
 
 def _wait_for_participants(capture, count: int, timeout_s: float) -> dict:
@@ -192,9 +200,13 @@ def summary(report: dict) -> str:
     lines.append("inbound from the network: " + ", ".join(
         f"{port} {state}" for port, state in report["inbound"].items()))
     asked = report["asked"]
-    lines.append(f"asked ({asked['asker']}), {asked['seconds']:g} s: {asked['frames_out']} "
-                 f"frame(s) out, {asked['udp_frames_out']} UDP; /clock samples the asker got: "
+    lines.append(f"asked ({asked['asker']}), {asked['seconds']:g} s: "
+                 f"{asked['udp_frames_in']} UDP frame(s) in, {asked['frames_out']} frame(s) out, "
+                 f"{asked['udp_frames_out']} of them UDP; /clock samples the asker got: "
                  f"{asked['clock_samples_received']}")
+    lines += [f"    in: udp {f['source']}:{f['source_port']} -> "
+              f"{f['destination']}:{f['destination_port']}: {f['frames']}"
+              for f in asked["flows_in"][:8]]
     lines += [f"    {f['protocol']} {f['source']}:{f['source_port']} -> "
               f"{f['destination']}:{f['destination_port']}: {f['frames']}"
               for f in asked["flows"][:8]]

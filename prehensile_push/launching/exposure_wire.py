@@ -147,11 +147,17 @@ def spdp_locators(frames) -> dict[str, dict]:
 def sent_flows(frames, outgoing_only: bool = True) -> Counter:
     """Count frames per (protocol, source, destination, source port, destination port).
 
-    Non-IPv4 frames (IPv6 neighbour discovery, ARP) count by their EtherType.
+    IPv6 frames count by next header (0: hop-by-hop, as MLD reports; 58: ICMPv6), others
+    (ARP) by their EtherType. ``outgoing_only=False``: every frame, either way.
     """
     flows: Counter = Counter()
     for outgoing, frame in frames:
         if outgoing_only and not outgoing:
+            continue
+        if len(frame) >= 54 and frame[12:14] == b"\x86\xdd":  # the kernel's ND, MLD
+            source, destination = (socket.inet_ntop(socket.AF_INET6, frame[i:i + 16])
+                                   for i in (22, 38))
+            flows[(f"ipv6 next header {frame[20]}", source, destination, 0, 0)] += 1
             continue
         if len(frame) < 34 or frame[12:14] != b"\x08\x00":
             flows[(f"ethertype 0x{frame[12:14].hex()}", "", "", 0, 0)] += 1

@@ -92,3 +92,8 @@ def test_default_settings_keep_the_system_on_loopback():
             assert state.startswith("closed"), (s, state)
         elif s["address"] == "0.0.0.0":
             assert state.startswith("open"), (s, state)
+    # a participant on the network asks (unicast SPDP to the host's discovery ports): it
+    # reaches the host's 0.0.0.0 sockets, and Cyclone, on loopback only, answers nothing
+    asked = report["asked"]
+    assert asked["udp_frames_in"] > 0, asked
+    assert asked["udp_frames_out"] == 0 and asked["clock_samples_received"] == 0, asked
