@@ -75,7 +75,7 @@ class Recorder(ros.Node):
                                      raw=True)
 
     def _on_write_error(self, error: BagWriteError) -> None:
-        """The writer stopped (any thread): stop recording and say so, once."""
+        """Stop recording when the writer stopped (any thread), and say so, once."""
         self.failure = error
         try:
             self.get_logger().error(f"recording stopped: {error}")

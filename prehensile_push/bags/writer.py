@@ -7,10 +7,13 @@ followed by its MessageIndex records; the ``rosbag2`` Metadata record; DataEnd; 
 Schemas, Channels, Statistics, ChunkIndexes, MetadataIndex and SummaryOffsets; Footer.
 
 Durability: a chunk is closed and flushed to the OS when it reaches ``chunk_size`` bytes and,
-from a background thread, at least every ``flush_period_s`` seconds of wall time, so a
-recorder killed mid-run leaves a file readable up to its last chunk (the reader reports it
-as truncated).  ``metadata.yaml`` is written at open, refreshed with the flushes (at most once
-per period) and rewritten at close.  All methods are thread-safe.
+from a background thread, once its first message is half of ``flush_period_s`` old (wall time;
+the thread looks every quarter period), so a message waits at most about three quarters of the
+period: a recorder killed mid-run leaves a file readable up to its last chunk (the reader
+reports it as truncated) and loses at most ``flush_period_s`` before the kill, with a quarter
+period to spare for a loaded machine's scheduling (a fixed 1 s tick lost 1.12 s at load 15-21,
+`prehensile-push faults`).  ``metadata.yaml`` is written at open, refreshed with the flushes
+(at most once per period) and rewritten at close.  All methods are thread-safe.
 
 A full disk (or any other write error) stops the writer cleanly: a chunk is not started on a
 disk with less than ``reserve_bytes`` free beyond it (so the summary still fits and the bag
@@ -21,6 +24,7 @@ called once, from whichever thread hit the error.
 """
 from __future__ import annotations
 
+import datetime
 import errno
 import os
 import threading
@@ -31,13 +35,13 @@ from typing import Callable
 
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
-from mcap.records import (Channel, Chunk, ChunkIndex, DataEnd, Footer, Header, Message,
-                          MessageIndex, Metadata, MetadataIndex, Schema, Statistics,
-                          SummaryOffset)
+from mcap.records import (Channel, Chunk, ChunkIndex, DataEnd, Header, Message, MessageIndex,
+                          Metadata, MetadataIndex, Schema, Statistics)
 
 from . import metadata as md
 from .qos import QosProfile, dump_qos_yaml
 from .schema import message_definition, type_hash
+from .summary import summary_section
 
 MAGIC = b"\x89MCAP0\r\n"
 LIBRARY = "prehensile_push bags (rosbag2_storage_mcap layout, rosbag2 jazzy)"
@@ -55,6 +59,17 @@ class BagWriteError(OSError):
     ``errno`` is the cause's (``ENOSPC`` for a full disk).
     """
 
+    def __str__(self) -> str:
+        return self.strerror  # the whole message; errno stays an attribute
+
+
+def _stamp(ns: int) -> str:
+    """A log time as people read it: wall-clock times as UTC, sim times in seconds."""
+    if ns >= 10**18:  # after 2001 on the epoch: a wall clock
+        return datetime.datetime.fromtimestamp(ns * 1e-9, datetime.timezone.utc).strftime(
+            "%Y-%m-%d %H:%M:%S.%f")[:-3] + " UTC"
+    return f"{ns * 1e-9:.3f} s"
+
 
 class BagWriter:
     """Write CDR messages into a new rosbag2 MCAP bag directory.
@@ -66,7 +81,8 @@ class BagWriter:
     :param bag_dir: directory to create (must not exist, or be empty); the file inside is
         ``<bag_dir.name>_0.mcap`` as rosbag2 names it.
     :param flush_period_s: wall-time bound (s) on how long a written message may stay
-        buffered in memory; ``None`` or 0 disables the background flusher (size-only chunks).
+        buffered in memory (see the module doc); ``None`` or 0 disables the background
+        flusher (size-only chunks).
     :param chunk_size: uncompressed chunk size (bytes) at which a chunk is closed.
     :param reserve_bytes: free bytes to leave on the bag's file system (see the module doc).
     :param on_error: called once with the :class:`BagWriteError` when writing stops.
@@ -174,6 +190,8 @@ class BagWriter:
             msg = Message(channel_id=cid, sequence=self._seq[cid], log_time=log_time_ns,
                           publish_time=log_time_ns if publish_time_ns is None else publish_time_ns,
                           data=bytes(cdr))
+            if not self._index:
+                self._pending_since = time.monotonic()  # the flusher's clock for this chunk
             self._index.setdefault(cid, []).append((log_time_ns, self._chunk.count))
             msg.write(self._chunk)
             self._chunk_start = min(self._chunk_start, log_time_ns)
@@ -241,12 +259,15 @@ class BagWriter:
 
     def _new_chunk(self) -> None:
         self._chunk = RecordBuilder()
+        self._pending_since: float | None = None   # monotonic s of its first message
         self._index: dict[int, list[tuple[int, int]]] = {}
         self._chunk_start, self._chunk_end = 2**64 - 1, 0
 
     def _flush_loop(self) -> None:
-        while not self._stop.wait(self._period):
-            self.flush()
+        while not self._stop.wait(self._period / 4):
+            since = self._pending_since
+            if since is not None and time.monotonic() - since >= self._period / 2:
+                self.flush()
             if self.failure is not None:
                 return
 
@@ -282,7 +303,7 @@ class BagWriter:
         self._stop.set()
         (self.bag_dir / "metadata.yaml.tmp").unlink(missing_ok=True)
         cause = exc.strerror or str(exc)
-        up_to = "" if s.end_ns is None else f", log times up to {s.end_ns * 1e-9:.3f} s"
+        up_to = "" if s.end_ns is None else f", log times up to {_stamp(s.end_ns)}"
         self.failure = BagWriteError(
             exc.errno or errno.EIO,
             f"writing bag {self.bag_dir} stopped: {cause}; the bag keeps the "
@@ -351,17 +372,6 @@ class BagWriter:
         DataEnd(data_section_crc=0).write(out)
         self._emit(out.end())
 
-        summary_start = f.tell()
-        offsets: list[SummaryOffset] = []
-
-        def group(opcode: int, records) -> None:
-            begin = out.count
-            for r in records:
-                r.write(out)
-            if out.count > begin:
-                offsets.append(SummaryOffset(group_opcode=opcode, group_start=summary_start
-                                             + begin, group_length=out.count - begin))
-
         s = self._summary
         stats = Statistics(
             message_count=s.message_count, schema_count=len(self._schemas),
@@ -369,21 +379,10 @@ class BagWriter:
             metadata_count=len(self._metadata_indexes), chunk_count=len(self._chunk_indexes),
             message_start_time=s.start_ns or 0, message_end_time=s.end_ns or 0,
             channel_message_counts={cid: rec.count for cid, rec in self._topics.values()})
-        group(Opcode.SCHEMA, self._schemas.values())
-        group(Opcode.CHANNEL, self._channels)
-        group(Opcode.STATISTICS, [stats])
-        group(Opcode.CHUNK_INDEX, self._chunk_indexes)
-        group(Opcode.METADATA_INDEX, self._metadata_indexes)
-        summary_offset_start = summary_start + out.count
-        for o in offsets:
-            o.write(out)
-        summary = out.end()
-        crc = zlib.crc32(summary + bytes([Opcode.FOOTER]) + (20).to_bytes(8, "little")
-                         + summary_start.to_bytes(8, "little")
-                         + summary_offset_start.to_bytes(8, "little"))
-        Footer(summary_start=summary_start, summary_offset_start=summary_offset_start,
-               summary_crc=crc).write(out)
-        self._emit(summary + out.end() + MAGIC)
+        self._emit(summary_section(f.tell(), [
+            (Opcode.SCHEMA, list(self._schemas.values())), (Opcode.CHANNEL, self._channels),
+            (Opcode.STATISTICS, [stats]), (Opcode.CHUNK_INDEX, self._chunk_indexes),
+            (Opcode.METADATA_INDEX, self._metadata_indexes)]) + MAGIC)
         os.fsync(f.fileno())
 
     def _write_metadata_yaml(self) -> None:

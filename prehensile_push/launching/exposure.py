@@ -1,4 +1,4 @@
-"""`prehensile-push exposure`: with the default settings, what leaves loopback? (root)
+"""`prehensile-push exposure` (root): what the default settings bind, advertise and send.
 
 A host made of a network namespace with ``lo`` and one veth end (198.18.0.1/24, multicast on, a
 default route through it, so that leaving loopback is possible and can be seen); the other
@@ -42,7 +42,7 @@ DISCOVERY_ENV = ("ROS_AUTOMATIC_DISCOVERY_RANGE", "ROS_STATIC_PEERS", "CYCLONEDD
 
 
 def default_environment() -> dict:
-    """This process's environment without discovery settings: our layer's defaults."""
+    """Return this process's environment without discovery settings: our layer's defaults."""
     env = {k: v for k, v in os.environ.items() if k not in DISCOVERY_ENV}
     env.update(PREHENSILE_PUSH_BACKEND="dds", PYTHONUNBUFFERED="1")
     return env
@@ -161,7 +161,7 @@ def measure(quiet_s: float = 5.0, asked_s: float = 10.0, start_timeout_s: float 
 
 
 def _ask(lan: "netns.Host", host: "netns.Host", tmp: Path, seconds: float) -> dict:
-    """A participant on the network asks the host for /clock (unicast discovery to it)."""
+    """Ask the host for /clock from the network (unicast discovery to it), as a participant."""
     from prehensile_push.bags import BagError, bag_info
     from prehensile_push.ros.discovery import interface_fragment
     bag = tmp / "asker"
