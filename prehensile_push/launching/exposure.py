@@ -142,6 +142,7 @@ def measure(quiet_s: float = 5.0, asked_s: float = 10.0, start_timeout_s: float 
                 on_link = spdp_locators([f for f in link.frames[mark:] if f[0]])
                 asked["advertised_on_link"] = on_link
                 advertised = {**advertised, **spdp_locators(list(lo_capture.frames))}
+                loopback = _rows(sent_flows(list(lo_capture.frames)))
                 drops = (lo_capture.kernel_drops, link.kernel_drops)
         finally:
             for child in children.values():
@@ -155,6 +156,7 @@ def measure(quiet_s: float = 5.0, asked_s: float = 10.0, start_timeout_s: float 
                     child.wait()
     return {"host": host.address, "processes": processes, "multicast_groups": groups,
             "advertised": advertised, "quiet": {"seconds": quiet_s, **quiet},
+            "loopback_flows": loopback,
             "inbound": inbound, "asked": asked, "capture_kernel_drops": list(drops),
             "load_before": [round(v, 2) for v in load_before],
             "load_after": [round(v, 2) for v in os.getloadavg()]}
@@ -210,6 +212,12 @@ def summary(report: dict) -> str:
     lines += [f"    {f['protocol']} {f['source']}:{f['source_port']} -> "
               f"{f['destination']}:{f['destination_port']}: {f['frames']}"
               for f in asked["flows"][:8]]
+    ports = {}
+    for f in report["loopback_flows"]:
+        if f["protocol"] == "udp":
+            ports.setdefault(f["source_port"], set()).add(f["destination_port"])
+    lines.append("sent on lo from ports: " + ", ".join(
+        f"{src} -> {sorted(dst)}" for src, dst in sorted(ports.items())))
     off = [loc for part in report["advertised"].values() for key, values in part.items()
            if key != "user_data" for loc in values if not is_loopback(loc["address"])]
     lines.append(f"non-loopback locators advertised on lo: {len(off)}")

@@ -15,8 +15,9 @@ own. It is started without ``-o``, so each start writes a new ``rosbag2_<date-ti
   the trial (root; without, the trial says why and is not run), which the run fills. It must
   stop by itself with a clear message (an ``error:`` line, no traceback), leave a bag that reads
   back, and disturb nothing else; it is not respawned (the disk is still full).
-  ``data_lost_s``: from the last message in its bag to its exit (an upper bound of what was
-  received and not written; the recorder's own message gives the exact count).
+  ``data_lost_s``: the span of the messages it received and could not write (its own error
+  message says how many and how long); ``exit_after_last_s`` the last message in its bag to
+  the process's exit (which includes its shutdown).
 
 "The system goes on" is the other columns: the rod held, the goal reached, no node exited.
 """
@@ -116,8 +117,9 @@ class RecorderTrial(FaultTrial):
                         "recorder_error": errors[-1] if errors else None,
                         "unwritten_messages": int(lost.group(1)) if lost else None,
                         "unwritten_s": float(lost.group(2)) if lost else None})
+            out["data_lost_s"] = out["unwritten_s"]
             if first.get("last_ns") and self.exited_ns:
-                out["data_lost_s"] = round((self.exited_ns - first["last_ns"]) * 1e-9, 3)
+                out["exit_after_last_s"] = round((self.exited_ns - first["last_ns"]) * 1e-9, 3)
             return out
         if self.kill_ns is not None and first.get("last_ns"):
             out["data_lost_s"] = round((self.kill_ns - first["last_ns"]) * 1e-9, 3)
