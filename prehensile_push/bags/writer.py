@@ -64,7 +64,7 @@ class BagWriteError(OSError):
 
 
 def _stamp(ns: int) -> str:
-    """A log time as people read it: wall-clock times as UTC, sim times in seconds."""
+    """Return a log time as people read it: wall-clock times as UTC, sim times in seconds."""
     if ns >= 10**18:  # after 2001 on the epoch: a wall clock
         return datetime.datetime.fromtimestamp(ns * 1e-9, datetime.timezone.utc).strftime(
             "%Y-%m-%d %H:%M:%S.%f")[:-3] + " UTC"
