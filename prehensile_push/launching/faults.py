@@ -15,6 +15,12 @@ One row per killed process:
 - ``data_lost_s``: worst gap in that output stream (sim time; wall time for the bridge);
 - ``node_died_from_input``: whether any other node exited on its own during a trial.
 
+Hostile rows (hostile.py, ``--hostile`` or faults named ``KIND:TARGET``, e.g.
+``flood:/wrist_ft/wrench``): a peer process writes bad samples instead of a kill; the same
+columns (the kill's hold, resume and data lost are "—"), plus ``cpu_under_flood_percent`` (the
+worst reader's CPU under the attack) beside ``cpu_normal_percent`` (the same node before it),
+``flooder_cpu_percent``, ``rejects_by_node`` and ``max_log_lines_per_s``.
+
 ``--json PATH`` writes {"rows": [...], "trials": N, "machine": {...}, "trial_results": ...}.
 """
 import argparse
@@ -29,6 +35,8 @@ from prehensile_push.paths import scenario_file
 from prehensile_push.scenarios import load_scenario
 
 from .fault_probe import MOMENTS, FaultTrial
+from .hostile import (DEFAULT_HOSTILE, format_hostile_table, is_hostile, parse,
+                      run_hostile_trial, summarize_hostile)
 
 #: Every process of the system, in the order they are killed; "none" is the baseline row (the
 #: same scenarios, nothing killed), to tell a fault's effect from the run's own outcome.
@@ -103,6 +111,12 @@ def run_matrix(faults, trials: int, moments, seed: int, log_root: Path,
     for fault_index, fault in enumerate(faults):
         results = []
         for index in range(trials):
+            if is_hostile(fault):
+                name = fault.replace(":", "-").replace("/", "_")
+                results.append(run_hostile_trial(fault, rng, log_root / f"{name}-{index}"))
+                if progress is not None:
+                    progress(results[-1])
+                continue
             # moments in turn, offset per fault: one trial each still covers every moment
             moment = moments[(fault_index + index) % len(moments)]
             if fault == "none":  # the baseline: each scenario in turn (no kill, no moment)
@@ -112,7 +126,8 @@ def run_matrix(faults, trials: int, moments, seed: int, log_root: Path,
             if progress is not None:
                 progress(trial)
         raw += results
-        rows.append(summarize(fault, results))
+        rows.append(summarize_hostile(fault, results) if is_hostile(fault)
+                    else summarize(fault, results))
     return {"rows": rows, "trials": trials, "seed": seed, "moments": list(moments),
             "machine": {"cpus": os.cpu_count(), "load_before": [round(v, 2) for v in load_before],
                         "load_after": [round(v, 2) for v in os.getloadavg()],
@@ -133,7 +148,7 @@ def format_table(report: dict) -> str:
     lines = ["| fault (kill -9, respawn) | trials | rod held | goal reached "
              "| safe hold ms (worst) | resume s | data lost s | node died from input |",
              "|---|---|---|---|---|---|---|---|"]
-    for row in report["rows"]:
+    for row in [r for r in report["rows"] if not is_hostile(r["fault"])]:
         held = "not judged" if row["fault"] == "sim_bridge" else _cell(row["rod_held"])
         if row["fault"] == "none":
             lines.append(f"| none (baseline) | {row['trials']} | {held} | {row['goal_reached']} "
@@ -145,6 +160,9 @@ def format_table(report: dict) -> str:
         lines.append(f"| {row['fault']} | {row['trials']} | {held} | {row['goal_reached']} | "
                      f"{hold} | {_cell(row['resume_s'])} | {_cell(row['data_lost_s'])} | "
                      f"{'YES' if row['node_died_from_input'] else 'no'} |")
+    hostile = [r for r in report["rows"] if is_hostile(r["fault"])]
+    if hostile:
+        lines += ["", format_hostile_table(hostile)]
     machine = report["machine"]
     lines.append(f"\n{report['trials']} trial(s) per fault, moments {', '.join(report['moments'])}"
                  f"; {machine['cpus']} CPUs, load {machine['load_before'][0]:.1f} before, "
@@ -163,14 +181,28 @@ def faults_main(argv: list[str]) -> int:
     parser.add_argument("--moments", default=",".join(MOMENTS),
                         help="comma-separated moments taken in turn per trial: estimation, "
                              "pivot, slide (default: all three)")
+    parser.add_argument("--hostile", action="store_true",
+                        help="add the hostile-peer rows: " + ", ".join(DEFAULT_HOSTILE)
+                        + " (any KIND:TARGET may also be named in --faults)")
     parser.add_argument("--seed", type=int, default=1, help="seed of the kill moments")
     parser.add_argument("--json", help="write the table and every trial's numbers here")
     parser.add_argument("--log-dir", default="results/faults_logs",
                         help="node logs, one directory per trial")
     args = parser.parse_args(argv)
     faults = [f.strip() for f in args.faults.split(",") if f.strip()]
+    if args.hostile:  # alone: the baseline and the hostile rows; with --faults: those too
+        faults = (["none"] if args.faults == ",".join(FAULTS) else faults) \
+            + list(DEFAULT_HOSTILE)
     moments = [m.strip() for m in args.moments.split(",") if m.strip()]
-    bad = [f for f in faults if f not in FAULTS] + [m for m in moments if m not in MOMENTS]
+    bad = [m for m in moments if m not in MOMENTS]
+    for fault in faults:
+        try:
+            if is_hostile(fault):
+                parse(fault)
+            elif fault not in FAULTS:
+                bad.append(fault)
+        except ValueError as exc:
+            bad.append(str(exc))
     if bad or args.trials < 1 or not faults or not moments:
         print(f"error: unknown fault or moment {bad}, or --trials < 1 (faults: "
               f"{', '.join(FAULTS)}; moments: {', '.join(MOMENTS)})", file=sys.stderr)
@@ -180,6 +212,12 @@ def faults_main(argv: list[str]) -> int:
     _sigterm_as_interrupt()
 
     def progress(trial: dict) -> None:
+        if is_hostile(trial["fault"]):
+            print(f"{trial['fault']} during {trial['phase_at_attack']}: CPU "
+                  f"{trial['cpu_normal_percent']} -> {trial['cpu_under_attack_percent']} %, "
+                  f"rejects {trial['rejects']}, end {trial['phase']}: {trial['reason']}",
+                  file=sys.stderr)
+            return
         print(f"{trial['fault']} killed during {trial['phase_at_kill']}: held "
               f"{trial['hold_ms']} ms, resumed {trial['resume_s']} s, end "
               f"{trial['phase']}: {trial['reason']}", file=sys.stderr)

@@ -1,0 +1,158 @@
+"""What a node checks on an input before it uses it: rate, frame id, stamp, range.
+
+Any process on the DDS domain can write to a node's topics (README "Reliability": a hostile
+peer). Bytes that do not decode are dropped by the layer (node.py ``drop_malformed``); an
+:class:`InputGuard` in front of a subscription's callback refuses the well-formed samples a
+node must not act on:
+
+- **a flood**: more than ``max_rate_hz`` (a token bucket on the wall clock with a burst of
+  ``BURST_S`` of samples, which a late executor pass on a loaded machine finds queued). Over our
+  DDS layer the executor asks the guard before it decodes a sample (``Subscription.admit_raw``),
+  so a flood costs a node about a take per sample; on rclpy the guard counts in the callback.
+  In lockstep (inproc) nothing foreign can publish and the rate is not limited, so runs stay
+  deterministic;
+- **a frame id** that is not the contract's (README "Topics");
+- **a stamp ahead of the node's clock** by more than ``FUTURE_TOLERANCE_S``, or **older than
+  the last accepted one** (the past, out of order): a future stamp would make the input look
+  fresh while the real stream's samples are dropped as older. A stamp that goes back is accepted
+  only when the node's own clock went back too (its source restarted: a new simulated world);
+- **a value out of range** (``check(message)`` returns why, e.g. a wrench beyond any sensor).
+
+Each reject is counted on the node's ``/diagnostics`` (``rejected: <topic>: <why>``) and
+logged at most once a second per node (one call site, throttled), never once per message.
+"""
+import math
+import time
+from typing import Callable
+
+from .convert import stamp_ns
+
+#: A stamp may be this far ahead of the node's clock [s]: the node's /clock arrives with the
+#: same executor pass as the data (ours: sorted by source time; rclpy: its own order), so a
+#: live sample is at most a few ms ahead. Hosts on wall time must be synchronised (chrony).
+FUTURE_TOLERANCE_S = 0.1
+#: A node's clock that goes back this far restarted (a new world), not a reordering [ns].
+CLOCK_RESTART_NS = 1_000_000_000
+#: Samples a guard lets through at once, in seconds of its rate: the backlog of a late pass.
+BURST_S = 0.2
+#: Past these a wrench is no sensor's reading (the ATI Mini45 saturates at 580 N / 20 N·m): a
+#: 1e308 sample would overflow the task-frame map or hold the low-pass off scale for minutes.
+WRENCH_LIMIT_N = 1e4
+WRENCH_LIMIT_NM = 1e3
+#: Past this a position [m] is no point of a robot's workspace.
+POSITION_LIMIT_M = 1e3
+
+
+class InputGuard:
+    """The checks of one subscription (module docstring); ``wrap`` a callback with them."""
+
+    def __init__(self, node, topic: str, frame_ids: tuple[str, ...] | None = None,
+                 max_rate_hz: float | None = None,
+                 check: Callable[[object], str | None] | None = None,
+                 stamped: bool = True) -> None:
+        self.node, self.topic = node, topic
+        self.frame_ids = frame_ids
+        self.max_rate_hz = max_rate_hz
+        self.check = check
+        self.stamped = stamped
+        self.rejected = 0
+        self.last_stamp_ns: int | None = None
+        self.last_clock_ns: int | None = None
+        self._tokens = self._burst = max(10.0, (max_rate_hz or 0.0) * BURST_S)
+        self._tokens_at: float | None = None
+        self.rate_in_callback = True  # False once the executor asks before decoding
+
+    def wrap(self, callback: Callable) -> Callable:
+        def guarded(message) -> None:
+            if self.rate_in_callback and not self.admit_rate():
+                return
+            reason = self.reason(message)
+            if reason is not None:
+                self.reject(reason)
+                return
+            callback(message)
+        return guarded
+
+    def admit_rate(self) -> bool:
+        """Take one sample's token; False (counted) when the topic is flooded."""
+        if self.max_rate_hz is None:
+            return True
+        now = time.monotonic()
+        if self._tokens_at is not None:
+            self._tokens = min(self._burst,
+                               self._tokens + (now - self._tokens_at) * self.max_rate_hz)
+        self._tokens_at = now
+        if self._tokens < 1.0:
+            self.reject(f"over {self.max_rate_hz:g} Hz (a flood)")
+            return False
+        self._tokens -= 1.0
+        return True
+
+    def reason(self, message) -> str | None:
+        """Return why ``message`` is refused (None: accept it, and remember its stamp)."""
+        header = getattr(message, "header", None) if self.stamped else None
+        stamp = now = None
+        if header is not None:
+            if self.frame_ids is not None and header.frame_id not in self.frame_ids:
+                return f"frame_id {header.frame_id[:40]!r} is not {self.frame_ids[0]!r}"
+            stamp = stamp_ns(header)
+            now = self.node.get_clock().now().nanoseconds
+            if now > 0 and stamp > now + FUTURE_TOLERANCE_S * 1e9:
+                return "stamp ahead of the node's clock"
+            if self.last_stamp_ns is not None and stamp < self.last_stamp_ns \
+                    and now >= self.last_clock_ns - CLOCK_RESTART_NS:
+                return "stamp older than the last accepted (past or out of order)"
+        if self.check is not None:
+            why = self.check(message)
+            if why is not None:
+                return why
+        if stamp is not None:
+            self.last_stamp_ns, self.last_clock_ns = stamp, now
+        return None
+
+    def reject(self, reason: str) -> None:
+        self.rejected += 1
+        count = getattr(self.node, "_diagnostics_reject", None)  # set by NodeDiagnostics
+        if count is not None:
+            count(f"{self.topic}: {reason}")
+        self.node.get_logger().warning(  # one call site: at most one line a second per node
+            f"rejected input on {self.topic}: {reason} ({self.rejected} on this topic so far; "
+            "all counted on /diagnostics)", throttle_duration_sec=1.0)
+
+
+def guarded_subscription(node, msg_type: type, topic: str, callback: Callable, qos, *,
+                         frame_ids: tuple[str, ...] | None = None,
+                         max_rate_hz: float | None = None,
+                         check: Callable[[object], str | None] | None = None,
+                         stamped: bool = True) -> InputGuard:
+    """Subscribe ``callback`` behind an :class:`InputGuard`; return the guard."""
+    guard = InputGuard(node, topic, frame_ids, max_rate_hz, check, stamped)
+    subscription = node.create_subscription(msg_type, topic, guard.wrap(callback), qos)
+    if hasattr(subscription, "admit_raw") and max_rate_hz is not None:
+        # our layer: refuse a flood's samples before decoding them (lockstep never asks)
+        subscription.admit_raw = guard.admit_rate
+        guard.rate_in_callback = False
+    return guard
+
+
+def _finite_within(values, limit: float) -> bool:
+    return all(math.isfinite(v) and abs(v) <= limit for v in values)
+
+
+def wrench_in_range(message) -> str | None:
+    """A geometry_msgs/WrenchStamped's refusal: non-finite or beyond any F/T sensor."""
+    f, t = message.wrench.force, message.wrench.torque
+    if not _finite_within((f.x, f.y, f.z), WRENCH_LIMIT_N) \
+            or not _finite_within((t.x, t.y, t.z), WRENCH_LIMIT_NM):
+        return f"wrench non-finite or beyond {WRENCH_LIMIT_N:g} N / {WRENCH_LIMIT_NM:g} N·m"
+    return None
+
+
+def pose_in_range(message) -> str | None:
+    """A geometry_msgs/PoseStamped's refusal: a non-finite or far-off position, a bad quaternion."""
+    p, q = message.pose.position, message.pose.orientation
+    norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w) \
+        if _finite_within((q.x, q.y, q.z, q.w), 10.0) else math.nan
+    if not _finite_within((p.x, p.y, p.z), POSITION_LIMIT_M) or not 0.5 <= norm <= 2.0:
+        return f"pose non-finite, beyond {POSITION_LIMIT_M:g} m or with a bad quaternion"
+    return None
