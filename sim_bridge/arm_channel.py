@@ -16,6 +16,7 @@ from prehensile_push.core import (
 )
 from prehensile_push.interfaces import quat_from_yaw_about_z
 from prehensile_push.ros.convert import all_finite, pose_arrays, set_pose
+from prehensile_push.ros.input_guard import guarded_subscription, pose_in_range
 
 from .setpoints import SetpointInterpolator
 
@@ -135,10 +136,14 @@ class ArmChannel:
                                              10),
             "dropped": node.create_publisher(ros.Bool, topic("sim/object_dropped"), 10),
         }
-        node.create_subscription(ros.PoseStamped, topic("arm/pose_command"),
-                                 self.on_pose_command, 10)
-        node.create_subscription(ros.Float64, topic("gripper/force_command"),
-                                 self.on_grip_command, 10)
+        # behind input guards (ros/input_guard.py): stamps are judged in the world's time,
+        # which the commands carry; twice the nominal 100 / 50 Hz, the rest is a flood
+        world_ns = lambda: int(round(self.world.time_s * 1e9))  # noqa: E731
+        guarded_subscription(node, ros.PoseStamped, topic("arm/pose_command"),
+                             self.on_pose_command, 10, frame_ids=("world",), max_rate_hz=200.0,
+                             check=pose_in_range, now_ns=world_ns)
+        guarded_subscription(node, ros.Float64, topic("gripper/force_command"),
+                             self.on_grip_command, 10, max_rate_hz=100.0, stamped=False)
 
     def topic(self, name: str) -> str:
         """Relative topic of this arm (``<arm>/name``; ``name`` for the node's own arm)."""

@@ -26,7 +26,7 @@ import numpy as np
 
 import prehensile_push.ros as ros
 from prehensile_push.core import AdmittanceController, AdmittanceParams
-from prehensile_push.interfaces import WRENCH_QOS
+from prehensile_push.nodes import inputs
 from prehensile_push.nodes.task_geometry import (
     MOUNT_PARAMS, FilteredPlanarWrench, TaskGeometry, mount_from,
 )
@@ -80,16 +80,15 @@ class AdmittanceControllerNode(ros.Node):
         self.watchdog = WallWatchdog(self, self._hold, self.period_s)
         wrench_in = self.watchdog.watch("wrench", lambda: self.p["watchdog_timeout_s"],
                                         self.wrench.on_wrench)
-        self.create_subscription(ros.WrenchStamped, "wrist_ft/wrench", wrench_in, WRENCH_QOS)
-        self.create_subscription(ros.PoseStamped, "arm/pose", self.geometry.on_arm_pose, 10)
-        self.create_subscription(ros.PoseStamped, "surface/pose", self.geometry.on_surface,
-                                 ros.qos_profile_latched)
-        self.create_subscription(ros.PoseStamped, "planner/pose_desired",
-                                 lambda m: self._desired("pose", m), 10)
-        self.create_subscription(ros.TwistStamped, "planner/twist_desired",
-                                 lambda m: self._desired("twist", m), 10)
-        self.create_subscription(ros.WrenchStamped, "planner/wrench_desired",
-                                 lambda m: self._desired("wrench", m), 10)
+        inputs.compensated_wrench(self, wrench_in, self.p["sensor_frame_id"])
+        inputs.arm_pose(self, self.geometry.on_arm_pose)
+        inputs.surface_pose(self, self.geometry.on_surface)
+        inputs.planner_set_point(self, ros.PoseStamped, "planner/pose_desired",
+                                 lambda m: self._desired("pose", m))
+        inputs.planner_set_point(self, ros.TwistStamped, "planner/twist_desired",
+                                 lambda m: self._desired("twist", m))
+        inputs.planner_set_point(self, ros.WrenchStamped, "planner/wrench_desired",
+                                 lambda m: self._desired("wrench", m))
         self.planner_in = self.watchdog.watch("planner set points",
                                               lambda: self.p["planner_timeout_s"])
         self.create_timer(self.period_s, self.step)

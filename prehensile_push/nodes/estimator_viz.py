@@ -17,7 +17,9 @@ from __future__ import annotations
 import math
 
 import prehensile_push.ros as ros
+from prehensile_push.nodes import inputs as node_inputs
 from prehensile_push.ros.frame_names import frame_id
+from prehensile_push.ros.input_guard import guarded_subscription
 from prehensile_push.viz.frames import task_chain
 from prehensile_push.viz.ros_out import marker_array, tf_message
 from prehensile_push.viz.scene import EstimateInputs, estimate_scene
@@ -40,16 +42,20 @@ class EstimatorViz:
             return
         self.tf_pub = node.create_publisher(ros.TFMessage, "/tf", TF_QOS)
         self.marker_pub = node.create_publisher(ros.MarkerArray, "markers", 10)
-        node.create_subscription(ros.WrenchStamped, "planner/wrench_desired", self.on_desired, 10)
-        node.create_subscription(ros.Float64, "gripper/force_command", self.on_grip, 10)
-        node.create_subscription(ros.Float64, "surface/mu_estimate", self.on_mu, 10)
+        node_inputs.planner_set_point(node, ros.WrenchStamped, "planner/wrench_desired",
+                                      self.on_desired)
+        guarded_subscription(node, ros.Float64, "gripper/force_command", self.on_grip, 10,
+                             max_rate_hz=node_inputs.FLOOD_FACTOR * 50.0, stamped=False)
+        guarded_subscription(node, ros.Float64, "surface/mu_estimate", self.on_mu, 10,
+                             max_rate_hz=node_inputs.ON_CHANGE_HZ, stamped=False)
         node.create_timer(1.0 / rate_hz, self.publish)
 
     def on_desired(self, message) -> None:
         self.desired_normal_n = float(message.wrench.force.y)
 
     def on_grip(self, message) -> None:
-        self.grip_n = float(message.data)
+        if math.isfinite(message.data):
+            self.grip_n = float(message.data)
 
     def on_mu(self, message) -> None:
         if math.isfinite(message.data) and message.data >= 0.0:

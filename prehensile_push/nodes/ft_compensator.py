@@ -45,6 +45,9 @@ from prehensile_push.ros.convert import all_finite, pose_arrays, set_pose, wrenc
 from prehensile_push.ros.declare import Param, declare
 from prehensile_push.ros.diagnostics import OK, WARN, NodeDiagnostics
 from prehensile_push.interfaces import WRENCH_QOS, TaskStatus
+from prehensile_push.nodes import inputs
+from prehensile_push.ros.frame_names import frame_id
+from prehensile_push.ros.input_guard import guarded_subscription, wrench_in_range
 from prehensile_push.ros.runner import run_node
 
 PARAMS = [
@@ -104,14 +107,15 @@ class FtCompensatorNode(ros.Node):
         self.pose_pub = self.create_publisher(ros.PoseStamped, "arm/pose_command", 10)
         self.payload_pub = self.create_publisher(ros.WrenchStamped, "wrist_ft/payload_weight",
                                                  ros.qos_profile_latched)
-        self.create_subscription(ros.WrenchStamped, "wrist_ft/wrench_raw", self.on_raw,
-                                 ros.QoSProfile(  # sensor data, as the bridge offers it
-                                     depth=50, reliability=ros.ReliabilityPolicy.BEST_EFFORT))
-        self.create_subscription(ros.PoseStamped, "arm/pose", self.on_pose, 10)
+        guarded_subscription(self, ros.WrenchStamped, "wrist_ft/wrench_raw", self.on_raw,
+                             ros.QoSProfile(  # sensor data, as the bridge offers it
+                                 depth=50, reliability=ros.ReliabilityPolicy.BEST_EFFORT),
+                             frame_ids=(frame_id(self, self.p["sensor_frame_id"]),),
+                             max_rate_hz=inputs.FLOOD_FACTOR * 1000.0, check=wrench_in_range)
+        inputs.arm_pose(self, self.on_pose)
         self.task_phase: str | None = None
         self.interrupted_task = False
-        self.create_subscription(ros.String, "task/status", self.on_status,
-                                 ros.qos_profile_latched)
+        inputs.task_status(self, self.on_status)
         self.create_service(ros.Trigger, "~/retare", self.on_retare)
         self.create_service(ros.Trigger, "~/recalibrate", self.on_recalibrate)
         self.tare: list | None = None  # compensated samples being averaged for a re-tare

@@ -42,9 +42,8 @@ from prehensile_push.core import (
 from prehensile_push.core.gravity import (
     STANDARD_GRAVITY_M_S2, GravityBrake, GravityBrakeParams, brake_floor_n,
 )
-from prehensile_push.interfaces import (
-    WRENCH_QOS, GraspReference, TaskStatus, decode_object_state,
-)
+from prehensile_push.interfaces import GraspReference, TaskStatus, decode_object_state
+from prehensile_push.nodes import inputs
 from prehensile_push.nodes.task_geometry import (
     MOUNT_PARAMS, FilteredPlanarWrench, TaskGeometry, mount_from,
 )
@@ -136,24 +135,19 @@ class GraspControllerNode(ros.Node):
         self.reference_pub = self.create_publisher(ros.WrenchStamped, "grasp/reference_force", 10)
         self.watchdog = WallWatchdog(self, self._safe_hold, self.period_s)
         watch = self.watchdog.watch
-        self.create_subscription(ros.WrenchStamped, "wrist_ft/wrench",
-                                 watch("wrench", lambda: self.p["watchdog_timeout_s"],
-                                       self.wrench.on_wrench), WRENCH_QOS)
-        self.create_subscription(ros.PoseStamped, "arm/pose", self.geometry.on_arm_pose, 10)
-        self.create_subscription(ros.PoseStamped, "surface/pose", self.geometry.on_surface,
-                                 ros.qos_profile_latched)
-        self.create_subscription(ros.PoseWithCovarianceStamped, "object/state",
-                                 watch("estimate", lambda: self.p["watchdog_timeout_s"],
-                                       self.on_estimate), 10)
-        self.create_subscription(ros.String, "task/status", self.on_status,
-                                 ros.qos_profile_latched)
-        self.create_subscription(ros.TwistStamped, "planner/twist_desired",
+        inputs.compensated_wrench(self, watch("wrench", lambda: self.p["watchdog_timeout_s"],
+                                              self.wrench.on_wrench), self.p["sensor_frame_id"])
+        inputs.arm_pose(self, self.geometry.on_arm_pose)
+        inputs.surface_pose(self, self.geometry.on_surface)
+        inputs.object_state(self, watch("estimate", lambda: self.p["watchdog_timeout_s"],
+                                        self.on_estimate))
+        inputs.task_status(self, self.on_status)
+        inputs.planner_set_point(self, ros.TwistStamped, "planner/twist_desired",
                                  watch("planner set points", lambda: self.p["planner_timeout_s"],
-                                       self.on_twist), 10)
-        self.create_subscription(ros.WrenchStamped, "planner/wrench_desired",
-                                 self.on_wrench_desired, 10)
-        self.create_subscription(ros.WrenchStamped, "wrist_ft/payload_weight", self.on_payload,
-                                 ros.qos_profile_latched)
+                                       self.on_twist))
+        inputs.planner_set_point(self, ros.WrenchStamped, "planner/wrench_desired",
+                                 self.on_wrench_desired)
+        inputs.payload_weight(self, self.on_payload)
         self.create_timer(self.period_s, self.step)
         self.diagnostics = NodeDiagnostics(self, {"step": self.p["rate_hz"]})
         self.watchdog.diagnostics = self.diagnostics

@@ -35,7 +35,8 @@ from prehensile_push.core import (
     ContactEstimator, EstimatorParams, Primitive, ProcessModel, process_model_for,
 )
 from prehensile_push.core.gravity import OffSurfaceTracker
-from prehensile_push.interfaces import WRENCH_QOS, TaskStatus, encode_object_state
+from prehensile_push.interfaces import TaskStatus, encode_object_state
+from prehensile_push.nodes import inputs
 from prehensile_push.nodes.estimator_viz import EstimatorViz
 from prehensile_push.nodes.task_geometry import (
     MOUNT_PARAMS, FilteredPlanarWrench, TaskGeometry, mount_from,
@@ -110,17 +111,14 @@ class StateEstimatorNode(ros.Node):
         # no output to hold: a silent wrench (wall clock) only marks the hold in /diagnostics;
         # the consumers see this node's estimate go silent on their own watchdogs
         self.watchdog = WallWatchdog(self, lambda _reason: None, self.period_s)
-        self.create_subscription(ros.WrenchStamped, "wrist_ft/wrench",
-                                 self.watchdog.watch("wrench",
-                                                     lambda: self.p["watchdog_timeout_s"],
-                                                     self.wrench.on_wrench), WRENCH_QOS)
-        self.create_subscription(ros.PoseStamped, "arm/pose", self.geometry.on_arm_pose, 10)
-        self.create_subscription(ros.PoseStamped, "surface/pose", self.geometry.on_surface,
-                                 ros.qos_profile_latched)
-        self.create_subscription(ros.String, "task/status", self.on_status,
-                                 ros.qos_profile_latched)
-        self.create_subscription(ros.WrenchStamped, "wrist_ft/payload_weight", self.on_payload,
-                                 ros.qos_profile_latched)
+        inputs.compensated_wrench(self, self.watchdog.watch("wrench",
+                                                            lambda: self.p["watchdog_timeout_s"],
+                                                            self.wrench.on_wrench),
+                                  self.p["sensor_frame_id"])
+        inputs.arm_pose(self, self.geometry.on_arm_pose)
+        inputs.surface_pose(self, self.geometry.on_surface)
+        inputs.task_status(self, self.on_status)
+        inputs.payload_weight(self, self.on_payload)
         self.create_timer(self.period_s, self.step)
         self.diagnostics = NodeDiagnostics(self, {"step": self.p["rate_hz"]})
         self.watchdog.diagnostics = self.diagnostics

@@ -142,7 +142,10 @@ class FilteredPlanarWrench:
         dt = 1e-3 if self.last_ns is None else (stamp - self.last_ns) * 1e-9
         if dt <= 0.0:
             return
-        self.filter.update(dt, self.geometry.planar_wrench_fast(message.wrench)[self.components])
+        planar = self.geometry.planar_wrench_fast(message.wrench)[self.components]
+        if not np.all(np.isfinite(planar)):  # finite but huge: the map overflowed
+            return  # (the nodes' input guard refuses such a sample before it comes here)
+        self.filter.update(dt, planar)
         self.last_ns = stamp
 
     @property
@@ -185,6 +188,9 @@ MOUNT_PARAMS = [
     Param("sensor_orientation_in_tool_xyzw", list(SensorMount.DEFAULT_QUAT),
           "orientation of the F/T sensor frame in the gripping-point (tool) frame, "
           "quaternion x y z w", live=False),
+    Param("sensor_frame_id", "l_force_torque_link",
+          "frame id the F/T sensor's wrenches carry (the node's namespace is prepended, as "
+          "to every frame but world): a wrench in another frame is refused", live=False),
 ]
 
 

@@ -35,6 +35,7 @@ from prehensile_push.core.task_plan import (
     DONE, FAILED, PRIMITIVE_CHOICES, TaskPlan, TaskPlanParams,
 )
 from prehensile_push.interfaces import TaskStatus, decode_goal, decode_object_state
+from prehensile_push.nodes import inputs
 from prehensile_push.nodes.task_geometry import APPROACH_AXIS_IN_TOOL, TaskGeometry
 from prehensile_push.nodes.watchdog import WATCHDOG_PARAM, WallWatchdog
 from prehensile_push.ros.convert import set_pose
@@ -136,8 +137,7 @@ class TrajectoryPlannerNode(ros.Node):
         self.retare_client = self.create_client(ros.Trigger, "ft_compensator/retare")
         self.contact_wrench = None
         self.rod_weight_n: float | None = None
-        self.create_subscription(ros.WrenchStamped, "wrist_ft/payload_weight", self.on_payload,
-                                 ros.qos_profile_latched)
+        inputs.payload_weight(self, self.on_payload)
         self.x_d = self.z_d = None
         self.orientation = None
         self.last_status = ""
@@ -148,17 +148,15 @@ class TrajectoryPlannerNode(ros.Node):
         self.diagnostics = NodeDiagnostics(self, {"step": self.p["rate_hz"]})
         self.status_pub = self.create_publisher(ros.String, "task/status", ros.qos_profile_latched)
         self.watchdog = WallWatchdog(self, self._safe_hold, self.period_s, self.diagnostics)
-        self.create_subscription(ros.PoseWithCovarianceStamped, "object/state",
-                                 self.watchdog.watch("estimate",
-                                                     lambda: self.p["watchdog_timeout_s"],
-                                                     self.on_estimate), 10)
-        self.create_subscription(ros.PoseStamped, "arm/pose", self.geometry.on_arm_pose, 10)
-        self.create_subscription(ros.PoseStamped, "surface/pose", self.geometry.on_surface,
-                                 ros.qos_profile_latched)
+        inputs.object_state(self, self.watchdog.watch("estimate",
+                                                      lambda: self.p["watchdog_timeout_s"],
+                                                      self.on_estimate))
+        inputs.arm_pose(self, self.geometry.on_arm_pose)
+        inputs.surface_pose(self, self.geometry.on_surface)
         self.create_subscription(ros.PoseStamped, "task/goal", self.on_goal,
                                  ros.qos_profile_latched)
-        self.create_subscription(ros.WrenchStamped, "object/contact_wrench",
-                                 lambda m: setattr(self, "contact_wrench", m), 10)
+        inputs.planner_set_point(self, ros.WrenchStamped, "object/contact_wrench",
+                                 lambda m: setattr(self, "contact_wrench", m))
         self.mu_pub = self.create_publisher(ros.Float64, "surface/mu_estimate", 10)
         self.create_timer(1.0, self._publish_mu)
         self.create_timer(self.period_s, self.tick)

@@ -35,6 +35,8 @@ FUTURE_TOLERANCE_S = 0.1
 CLOCK_RESTART_NS = 1_000_000_000
 #: Samples a guard lets through at once, in seconds of its rate: the backlog of a late pass.
 BURST_S = 0.2
+#: A node logs its rejects at most this often [s, wall clock].
+LOG_PERIOD_S = 1.0
 #: Past these a wrench is no sensor's reading (the ATI Mini45 saturates at 580 N / 20 N·m): a
 #: 1e308 sample would overflow the task-frame map or hold the low-pass off scale for minutes.
 WRENCH_LIMIT_N = 1e4
@@ -49,8 +51,11 @@ class InputGuard:
     def __init__(self, node, topic: str, frame_ids: tuple[str, ...] | None = None,
                  max_rate_hz: float | None = None,
                  check: Callable[[object], str | None] | None = None,
-                 stamped: bool = True) -> None:
+                 stamped: bool = True, now_ns: Callable[[], int] | None = None) -> None:
         self.node, self.topic = node, topic
+        #: the time stamps are judged against (default: the node's clock; the sim bridge's is
+        #: the wall clock while its commands are stamped in sim time, so it gives the world's)
+        self.now_ns = now_ns or (lambda: node.get_clock().now().nanoseconds)
         self.frame_ids = frame_ids
         self.max_rate_hz = max_rate_hz
         self.check = check
@@ -60,6 +65,7 @@ class InputGuard:
         self.last_clock_ns: int | None = None
         self._tokens = self._burst = max(10.0, (max_rate_hz or 0.0) * BURST_S)
         self._tokens_at: float | None = None
+        self._flood = f"over {max_rate_hz:g} Hz (a flood)" if max_rate_hz else ""
         self.rate_in_callback = True  # False once the executor asks before decoding
 
     def wrap(self, callback: Callable) -> Callable:
@@ -83,7 +89,7 @@ class InputGuard:
                                self._tokens + (now - self._tokens_at) * self.max_rate_hz)
         self._tokens_at = now
         if self._tokens < 1.0:
-            self.reject(f"over {self.max_rate_hz:g} Hz (a flood)")
+            self.reject(self._flood)
             return False
         self._tokens -= 1.0
         return True
@@ -96,7 +102,7 @@ class InputGuard:
             if self.frame_ids is not None and header.frame_id not in self.frame_ids:
                 return f"frame_id {header.frame_id[:40]!r} is not {self.frame_ids[0]!r}"
             stamp = stamp_ns(header)
-            now = self.node.get_clock().now().nanoseconds
+            now = self.now_ns()
             if now > 0 and stamp > now + FUTURE_TOLERANCE_S * 1e9:
                 return "stamp ahead of the node's clock"
             if self.last_stamp_ns is not None and stamp < self.last_stamp_ns \
@@ -115,18 +121,26 @@ class InputGuard:
         count = getattr(self.node, "_diagnostics_reject", None)  # set by NodeDiagnostics
         if count is not None:
             count(f"{self.topic}: {reason}")
-        self.node.get_logger().warning(  # one call site: at most one line a second per node
+        # At most one line a second per node, whatever the topic, on the wall clock (sim time
+        # may crawl or stop), checked before anything is formatted: a flood is 10^4 rejects/s.
+        now = time.monotonic()
+        last = getattr(self.node, "_input_guard_logged_s", None)
+        if last is not None and now - last < LOG_PERIOD_S:
+            return
+        self.node._input_guard_logged_s = now
+        self.node.get_logger().warning(
             f"rejected input on {self.topic}: {reason} ({self.rejected} on this topic so far; "
-            "all counted on /diagnostics)", throttle_duration_sec=1.0)
+            "every reject is counted on /diagnostics, this line comes at most once a second)")
 
 
 def guarded_subscription(node, msg_type: type, topic: str, callback: Callable, qos, *,
                          frame_ids: tuple[str, ...] | None = None,
                          max_rate_hz: float | None = None,
                          check: Callable[[object], str | None] | None = None,
-                         stamped: bool = True) -> InputGuard:
+                         stamped: bool = True,
+                         now_ns: Callable[[], int] | None = None) -> InputGuard:
     """Subscribe ``callback`` behind an :class:`InputGuard`; return the guard."""
-    guard = InputGuard(node, topic, frame_ids, max_rate_hz, check, stamped)
+    guard = InputGuard(node, topic, frame_ids, max_rate_hz, check, stamped, now_ns)
     subscription = node.create_subscription(msg_type, topic, guard.wrap(callback), qos)
     if hasattr(subscription, "admit_raw") and max_rate_hz is not None:
         # our layer: refuse a flood's samples before decoding them (lockstep never asks)

@@ -1,0 +1,81 @@
+"""The nodes' subscriptions to the topic contract, each behind its InputGuard (ros/input_guard.py).
+
+One function per input the nodes share, so each topic's frame id, rate limit and range check
+(README "Topics") is written once: a sample in another frame, stamped ahead of the node's clock
+or older than the last, out of range, or beyond ``FLOOD_FACTOR`` times the topic's nominal rate
+is refused, counted on /diagnostics and logged at most once a second.
+"""
+from typing import Callable
+
+import prehensile_push.ros as ros
+from prehensile_push.interfaces import WRENCH_QOS, TaskStatus
+from prehensile_push.ros.frame_names import frame_id
+from prehensile_push.ros.input_guard import (
+    InputGuard, guarded_subscription, pose_in_range, wrench_in_range,
+)
+
+#: A subscription takes up to this many times its topic's nominal rate; the rest is a flood.
+FLOOD_FACTOR = 2.0
+#: On-change and latched topics (status, surface, payload): a few a second at most [Hz].
+ON_CHANGE_HZ = 50.0
+
+
+def compensated_wrench(node, callback: Callable, sensor_frame: str) -> InputGuard:
+    """/wrist_ft/wrench (1 kHz, the sensor's frame ``sensor_frame`` in the node's namespace)."""
+    return guarded_subscription(node, ros.WrenchStamped, "wrist_ft/wrench", callback, WRENCH_QOS,
+                                frame_ids=(frame_id(node, sensor_frame),),
+                                max_rate_hz=FLOOD_FACTOR * 1000.0, check=wrench_in_range)
+
+
+def arm_pose(node, callback: Callable) -> InputGuard:
+    """/arm/pose (100 Hz, world)."""
+    return guarded_subscription(node, ros.PoseStamped, "arm/pose", callback, 10,
+                                frame_ids=("world",), max_rate_hz=FLOOD_FACTOR * 100.0,
+                                check=pose_in_range)
+
+
+def surface_pose(node, callback: Callable) -> InputGuard:
+    """/surface/pose (latched, world)."""
+    return guarded_subscription(node, ros.PoseStamped, "surface/pose", callback,
+                                ros.qos_profile_latched, frame_ids=("world",),
+                                max_rate_hz=ON_CHANGE_HZ, check=pose_in_range)
+
+
+def payload_weight(node, callback: Callable) -> InputGuard:
+    """/wrist_ft/payload_weight (latched, world)."""
+    return guarded_subscription(node, ros.WrenchStamped, "wrist_ft/payload_weight", callback,
+                                ros.qos_profile_latched, frame_ids=("world",),
+                                max_rate_hz=ON_CHANGE_HZ, check=wrench_in_range)
+
+
+def task_status(node, callback: Callable) -> InputGuard:
+    """/task/status (latched JSON): a payload that is no task status is refused, not read as
+    "no task" (TaskStatus.decode's reading of garbage)."""
+    def is_status(message) -> str | None:
+        status = TaskStatus.decode(message.data)
+        return None if isinstance(status.phase, str) else "not a task status"
+    return guarded_subscription(node, ros.String, "task/status", callback,
+                                ros.qos_profile_latched, max_rate_hz=ON_CHANGE_HZ,
+                                check=is_status, stamped=False)
+
+
+def planner_set_point(node, msg_type: type, topic: str, callback: Callable) -> InputGuard:
+    """/planner/pose_desired (world), /planner/twist_desired, /planner/wrench_desired
+    (surface_task), 100 Hz."""
+    frame = "world" if msg_type is ros.PoseStamped else frame_id(node, "surface_task")
+    check = pose_in_range if msg_type is ros.PoseStamped else (
+        wrench_in_range if msg_type is ros.WrenchStamped else None)
+    return guarded_subscription(node, msg_type, topic, callback, 10, frame_ids=(frame,),
+                                max_rate_hz=FLOOD_FACTOR * 100.0, check=check)
+
+
+def object_state(node, callback: Callable) -> InputGuard:
+    """/object/state (100 Hz, grasp_task)."""
+    def in_range(message) -> str | None:
+        p = message.pose.pose.position
+        if not all(abs(v) <= 10.0 for v in (p.x, p.y, p.z)):  # NaN fails too
+            return "estimate non-finite or beyond 10 m"
+        return None
+    return guarded_subscription(node, ros.PoseWithCovarianceStamped, "object/state", callback,
+                                10, frame_ids=(frame_id(node, "grasp_task"),),
+                                max_rate_hz=FLOOD_FACTOR * 100.0, check=in_range)
