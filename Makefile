@@ -61,6 +61,7 @@ fuzz: $(STAMP)
 # a pivot, a slide in turn; about 1 min of wall time per trial on 2 quiet cores).
 faults: $(STAMP)
 	$(VENV)/bin/prehensile-push faults --trials 3 --json results/faults.json --log-dir results/faults_logs
+	$(VENV)/bin/prehensile-push faults --hostile --trials 3 --json results/faults_hostile.json --log-dir results/faults_logs
 
 # Tests on real ROS 2 Jazzy (test/jazzy/), then the whole suite again in a sourced Jazzy shell.
 # ROS_SETUP: the setup script to source; skipped, saying why, where none is found.

@@ -30,6 +30,14 @@ def _wrench(message, force, torque) -> None:
     w.torque.x, w.torque.y, w.torque.z = (float(v) for v in torque)
 
 
+def _grip_in_range(message) -> str | None:
+    """A grip command's refusal: non-finite, negative or past any gripper (the gripper clamps
+    to its own range what passes)."""
+    if not 0.0 <= message.data <= 1e4:  # NaN fails too
+        return "grip command non-finite, negative or beyond 1e4 N"
+    return None
+
+
 class CommandWatch:
     """The robot side's own timeouts on its command streams (wall clock: the bridge's clock).
 
@@ -143,7 +151,8 @@ class ArmChannel:
                              self.on_pose_command, 10, frame_ids=("world",), max_rate_hz=200.0,
                              check=pose_in_range, now_ns=world_ns)
         guarded_subscription(node, ros.Float64, topic("gripper/force_command"),
-                             self.on_grip_command, 10, max_rate_hz=100.0, stamped=False)
+                             self.on_grip_command, 10, max_rate_hz=100.0, stamped=False,
+                             check=_grip_in_range)
 
     def topic(self, name: str) -> str:
         """Relative topic of this arm (``<arm>/name``; ``name`` for the node's own arm)."""

@@ -161,8 +161,10 @@ def format_table(report: dict) -> str:
                      f"{hold} | {_cell(row['resume_s'])} | {_cell(row['data_lost_s'])} | "
                      f"{'YES' if row['node_died_from_input'] else 'no'} |")
     hostile = [r for r in report["rows"] if is_hostile(r["fault"])]
+    if len(hostile) == len(report["rows"]):
+        lines = []  # hostile rows only: no kill table
     if hostile:
-        lines += ["", format_hostile_table(hostile)]
+        lines += ["", format_hostile_table(hostile)] if lines else [format_hostile_table(hostile)]
     machine = report["machine"]
     lines.append(f"\n{report['trials']} trial(s) per fault, moments {', '.join(report['moments'])}"
                  f"; {machine['cpus']} CPUs, load {machine['load_before'][0]:.1f} before, "
@@ -174,10 +176,13 @@ def faults_main(argv: list[str]) -> int:
     parser = argparse.ArgumentParser(
         prog="prehensile-push faults",
         description="Kill -9 each process mid-task over DDS, respawn it, and measure the holds, "
-                    "the rejoining and the outcome (ground truth scores the rod).")
+                    "the rejoining and the outcome (ground truth scores the rod); --hostile: "
+                    "a peer process writes bad samples to the nodes' topics instead.")
     parser.add_argument("--trials", type=int, default=1, help="trials per fault (default 1)")
     parser.add_argument("--faults", default=",".join(FAULTS),
-                        help=f"comma-separated processes to kill (default: {','.join(FAULTS)})")
+                        help=f"comma-separated processes to kill (default: {','.join(FAULTS)})"
+                             ", or attacks KIND:TARGET (KIND: malformed, nan, stamps, frame_id, "
+                             "flood; TARGET: a topic, a node or all)")
     parser.add_argument("--moments", default=",".join(MOMENTS),
                         help="comma-separated moments taken in turn per trial: estimation, "
                              "pivot, slide (default: all three)")

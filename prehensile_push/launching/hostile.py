@@ -195,9 +195,11 @@ class HostileTrial:
             return {}
 
     def _cpu_percent(self, start: str, end: str) -> dict[str, float]:
-        if start not in self.cpu_marks or end not in self.cpu_marks:
+        if start not in self.cpu_marks:
             return {}
-        (t0, c0), (t1, c1) = self.cpu_marks[start], self.cpu_marks[end]
+        (t0, c0) = self.cpu_marks[start]
+        # the task may end before the attack does: its last sample then
+        (t1, c1) = self.cpu_marks.get(end) or self.cpu_samples[-1]
         return {n: round(100.0 * (c1[n] - c0[n]) / (t1 - t0), 1) for n in c1
                 if c0.get(n) is not None and c1[n] is not None and t1 > t0}
 

@@ -91,6 +91,9 @@ class Attack:
         """
         if data in self._recent:
             return
+        if self.kind == "flood":  # sent as received: no need to read it
+            self.template = data
+            return
         try:
             self.decode(data)
         except Exception:  # another peer's bad sample, or a layout this decoder refuses
