@@ -67,6 +67,7 @@ class InputGuard:
         self._tokens_at: float | None = None
         self._flood = f"over {max_rate_hz:g} Hz (a flood)" if max_rate_hz else ""
         self.rate_in_callback = True  # False once the executor asks before decoding
+        self._detail = ""  # what the log line adds to the last reject's kind
 
     def wrap(self, callback: Callable) -> Callable:
         def guarded(message) -> None:
@@ -100,7 +101,10 @@ class InputGuard:
         stamp = now = None
         if header is not None:
             if self.frame_ids is not None and header.frame_id not in self.frame_ids:
-                return f"frame_id {header.frame_id[:40]!r} is not {self.frame_ids[0]!r}"
+                # the kind stays one string (a peer's random frame ids must not grow the
+                # counters); the log line says which frame came
+                self._detail = f": {header.frame_id[:40]!r}, not {self.frame_ids[0]!r}"
+                return "frame_id not the contract's"
             stamp = stamp_ns(header)
             now = self.now_ns()
             if now > 0 and stamp > now + FUTURE_TOLERANCE_S * 1e9:
@@ -128,9 +132,11 @@ class InputGuard:
         if last is not None and now - last < LOG_PERIOD_S:
             return
         self.node._input_guard_logged_s = now
+        detail, self._detail = self._detail, ""
         self.node.get_logger().warning(
-            f"rejected input on {self.topic}: {reason} ({self.rejected} on this topic so far; "
-            "every reject is counted on /diagnostics, this line comes at most once a second)")
+            f"rejected input on {self.topic}: {reason}{detail} ({self.rejected} on this topic "
+            "so far; every reject is counted on /diagnostics, this line comes at most once a "
+            "second)")
 
 
 def guarded_subscription(node, msg_type: type, topic: str, callback: Callable, qos, *,

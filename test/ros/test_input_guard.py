@@ -70,8 +70,8 @@ def test_a_live_stream_passes_untouched(wall):
 
 
 @pytest.mark.parametrize("bad, why", [
-    (lambda now: wrench(now, frame="hostile_frame"), "frame_id 'hostile_frame'"),
-    (lambda now: wrench(now, frame=""), "frame_id ''"),
+    (lambda now: wrench(now, frame="hostile_frame"), "frame_id not the contract's"),
+    (lambda now: wrench(now, frame=""), "frame_id not the contract's"),
     (lambda now: wrench(now + 10_000_000_000), "stamp ahead"),
     (lambda now: wrench(now + 500_000_000), "stamp ahead"),
     (lambda now: wrench(now - 10_000_000_000), "stamp older"),
