@@ -5,6 +5,7 @@ One function per input the nodes share, so each topic's frame id, rate limit and
 or older than the last, out of range, or beyond ``FLOOD_FACTOR`` times the topic's nominal rate
 is refused, counted on /diagnostics and logged at most once a second.
 """
+import math
 from typing import Callable
 
 import prehensile_push.ros as ros
@@ -53,7 +54,13 @@ def task_status(node, callback: Callable) -> InputGuard:
     "no task" (TaskStatus.decode's reading of garbage)."""
     def is_status(message) -> str | None:
         status = TaskStatus.decode(message.data)
-        return None if isinstance(status.phase, str) else "not a task status"
+        if not isinstance(status.phase, str):
+            return "not a task status"
+        goal = (status.goal_l_m, status.goal_theta_rad)
+        if not all(v is None or (isinstance(v, (int, float)) and math.isfinite(v)
+                                 and abs(v) <= 10.0) for v in goal):
+            return "task status with a non-finite or far-off goal"
+        return None
     return guarded_subscription(node, ros.String, "task/status", callback,
                                 ros.qos_profile_latched, max_rate_hz=ON_CHANGE_HZ,
                                 check=is_status, stamped=False)
