@@ -31,8 +31,10 @@ def _wrench(message, force, torque) -> None:
 
 
 def _grip_in_range(message) -> str | None:
-    """A grip command's refusal: non-finite, negative or past any gripper (the gripper clamps
-    to its own range what passes)."""
+    """Return why a grip command is refused: non-finite, negative or past any gripper.
+
+    The gripper clamps what passes to its own range.
+    """
     if not 0.0 <= message.data <= 1e4:  # NaN fails too
         return "grip command non-finite, negative or beyond 1e4 N"
     return None

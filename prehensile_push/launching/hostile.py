@@ -1,4 +1,4 @@
-"""The hostile rows of `prehensile-push faults`: bad input from another process, mid-task, over DDS.
+"""The hostile rows of `prehensile-push faults`: bad input from another process, mid-task.
 
 A fault ``KIND:TARGET`` (KIND: malformed, nan, stamps, frame_id, flood; TARGET: a topic, a
 node — every topic it subscribes to — or ``all``) runs the whole system over DDS (one process

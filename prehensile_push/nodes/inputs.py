@@ -22,36 +22,39 @@ ON_CHANGE_HZ = 50.0
 
 
 def compensated_wrench(node, callback: Callable, sensor_frame: str) -> InputGuard:
-    """/wrist_ft/wrench (1 kHz, the sensor's frame ``sensor_frame`` in the node's namespace)."""
+    """Subscribe to /wrist_ft/wrench (1 kHz, ``sensor_frame`` in the node's namespace)."""
     return guarded_subscription(node, ros.WrenchStamped, "wrist_ft/wrench", callback, WRENCH_QOS,
                                 frame_ids=(frame_id(node, sensor_frame),),
                                 max_rate_hz=FLOOD_FACTOR * 1000.0, check=wrench_in_range)
 
 
 def arm_pose(node, callback: Callable) -> InputGuard:
-    """/arm/pose (100 Hz, world)."""
+    """Subscribe to /arm/pose (100 Hz, world)."""
     return guarded_subscription(node, ros.PoseStamped, "arm/pose", callback, 10,
                                 frame_ids=("world",), max_rate_hz=FLOOD_FACTOR * 100.0,
                                 check=pose_in_range)
 
 
 def surface_pose(node, callback: Callable) -> InputGuard:
-    """/surface/pose (latched, world)."""
+    """Subscribe to /surface/pose (latched, world)."""
     return guarded_subscription(node, ros.PoseStamped, "surface/pose", callback,
                                 ros.qos_profile_latched, frame_ids=("world",),
                                 max_rate_hz=ON_CHANGE_HZ, check=pose_in_range)
 
 
 def payload_weight(node, callback: Callable) -> InputGuard:
-    """/wrist_ft/payload_weight (latched, world)."""
+    """Subscribe to the latched payload weight (world)."""
     return guarded_subscription(node, ros.WrenchStamped, "wrist_ft/payload_weight", callback,
                                 ros.qos_profile_latched, frame_ids=("world",),
                                 max_rate_hz=ON_CHANGE_HZ, check=wrench_in_range)
 
 
 def task_status(node, callback: Callable) -> InputGuard:
-    """/task/status (latched JSON): a payload that is no task status is refused, not read as
-    "no task" (TaskStatus.decode's reading of garbage)."""
+    """Subscribe to /task/status (latched JSON).
+
+    A payload that is no task status is refused, not read as "no task" (what
+    TaskStatus.decode makes of garbage).
+    """
     def is_status(message) -> str | None:
         status = TaskStatus.decode(message.data)
         if not isinstance(status.phase, str):
@@ -67,8 +70,11 @@ def task_status(node, callback: Callable) -> InputGuard:
 
 
 def planner_set_point(node, msg_type: type, topic: str, callback: Callable) -> InputGuard:
-    """/planner/pose_desired (world), /planner/twist_desired, /planner/wrench_desired
-    (surface_task), 100 Hz."""
+    """Subscribe to a 100 Hz set point or the estimator's contact wrench.
+
+    /planner/pose_desired in world; /planner/twist_desired, /planner/wrench_desired and
+    /object/contact_wrench in surface_task.
+    """
     frame = "world" if msg_type is ros.PoseStamped else frame_id(node, "surface_task")
     check = pose_in_range if msg_type is ros.PoseStamped else (
         wrench_in_range if msg_type is ros.WrenchStamped else None)
@@ -77,7 +83,7 @@ def planner_set_point(node, msg_type: type, topic: str, callback: Callable) -> I
 
 
 def object_state(node, callback: Callable) -> InputGuard:
-    """/object/state (100 Hz, grasp_task)."""
+    """Subscribe to /object/state (100 Hz, grasp_task)."""
     def in_range(message) -> str | None:
         p = message.pose.pose.position
         if not all(abs(v) <= 10.0 for v in (p.x, p.y, p.z)):  # NaN fails too

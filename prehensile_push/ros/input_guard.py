@@ -160,7 +160,7 @@ def _finite_within(values, limit: float) -> bool:
 
 
 def wrench_in_range(message) -> str | None:
-    """A geometry_msgs/WrenchStamped's refusal: non-finite or beyond any F/T sensor."""
+    """Return why a geometry_msgs/WrenchStamped is refused (non-finite, beyond any sensor)."""
     f, t = message.wrench.force, message.wrench.torque
     if not _finite_within((f.x, f.y, f.z), WRENCH_LIMIT_N) \
             or not _finite_within((t.x, t.y, t.z), WRENCH_LIMIT_NM):
@@ -169,7 +169,7 @@ def wrench_in_range(message) -> str | None:
 
 
 def pose_in_range(message) -> str | None:
-    """A geometry_msgs/PoseStamped's refusal: a non-finite or far-off position, a bad quaternion."""
+    """Return why a geometry_msgs/PoseStamped is refused (non-finite, far, bad quaternion)."""
     p, q = message.pose.position, message.pose.orientation
     norm = math.sqrt(q.x * q.x + q.y * q.y + q.z * q.z + q.w * q.w) \
         if _finite_within((q.x, q.y, q.z, q.w), 10.0) else math.nan
