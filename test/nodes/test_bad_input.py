@@ -50,14 +50,14 @@ class FakeRobot(ros.Node):
         self.sim_ns += 1_000_000
         stamp = ros.Time(nanoseconds=self.sim_ns).to_msg()
         wrench = ros.WrenchStamped()
-        wrench.header.stamp = stamp
+        wrench.header.stamp, wrench.header.frame_id = stamp, "l_force_torque_link"
         (wrench.wrench.force.x, wrench.wrench.force.y, wrench.wrench.force.z) = self.force_sensor
         (wrench.wrench.torque.x, wrench.wrench.torque.y,
          wrench.wrench.torque.z) = self.torque_sensor
         self.wrench_pub.publish(wrench)
         if self.sim_ns % 10_000_000 == 0:
             pose = ros.PoseStamped()
-            pose.header.stamp = stamp
+            pose.header.stamp, pose.header.frame_id = stamp, "world"
             (pose.pose.position.x, pose.pose.position.y,
              pose.pose.position.z) = 0.6, 0.19, 0.45 + self.height_m
             (pose.pose.orientation.x, pose.pose.orientation.y, pose.pose.orientation.z,
@@ -81,12 +81,15 @@ def publish_set_points(node, y_dot=-0.02, f_d=0.75):
 
     def send():
         pose = ros.PoseStamped()
+        pose.header.frame_id = "world"  # the contract's frames: the nodes refuse others
         pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = 0.6, 0.19, 0.60
         (pose.pose.orientation.x, pose.pose.orientation.y, pose.pose.orientation.z,
          pose.pose.orientation.w) = GRIPPER_Q
         twist = ros.TwistStamped()
+        twist.header.frame_id = "surface_task"
         twist.twist.linear.y = y_dot
         wrench = ros.WrenchStamped()
+        wrench.header.frame_id = "surface_task"
         wrench.wrench.force.y = f_d
         pose_pub.publish(pose)
         twist_pub.publish(twist)
@@ -146,6 +149,7 @@ def test_planner_refuses_an_unreachable_goal_with_the_reason(ctx):
 
     def send_estimate():  # a converged estimate at θ = −45°
         message = ros.PoseWithCovarianceStamped()
+        message.header.frame_id = "grasp_task"
         message.pose.pose.position.x, message.pose.pose.position.y = -0.11, -0.11
         message.pose.covariance = [1e-8] + [0.0] * 35
         estimate.publish(message)

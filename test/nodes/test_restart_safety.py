@@ -64,6 +64,7 @@ def test_without_a_fit_it_does_not_turn_the_wrist_while_a_task_runs(inproc, tmp_
     status = probe.create_publisher(ros.String, "task/status", ros.qos_profile_latched)
     status.publish(ros.String(data='{"phase": "executing", "primitive": "P1"}'))
     pose = ros.PoseStamped()
+    pose.header.frame_id = "world"
     pose.pose.orientation.w = 1.0
     probe.create_publisher(ros.PoseStamped, "arm/pose", 10).publish(pose)
     inproc.spin(timeout_s=0.5)
