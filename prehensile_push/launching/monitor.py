@@ -20,6 +20,7 @@ from prehensile_push.interfaces import (
 from prehensile_push.nodes.admittance_controller import WRENCH_TO_COMMAND
 from prehensile_push.ros.convert import pose_arrays, stamp_ns
 from prehensile_push.ros.diagnostics import latency_key
+from prehensile_push.ros.input_guard import pose_in_range
 from prehensile_push.scenarios import Scenario
 
 #: Each node's periodic output, whose stamps give its achieved loop rate.
@@ -101,6 +102,8 @@ class RunMonitor(ros.Node):
     def _raw_stamp(self, node: str, data: bytes) -> None:
         # Every stamped message (and Clock) starts with builtin_interfaces/Time after the
         # 4-byte CDR encapsulation header: int32 sec, uint32 nanosec, little endian.
+        if len(data) < 12:
+            return  # malformed (a hostile peer's): no stamp to read
         sec, nanosec = struct.unpack_from("<iI", data, 4)
         self.stamps[node].append(sec * 1_000_000_000 + nanosec)
         self.arrivals[node].append(time.monotonic())
@@ -139,14 +142,19 @@ class RunMonitor(ros.Node):
         w = message.wrench
         self.series["true_force"].append((stamp_ns(message.header) * 1e-9, w.force.x, w.force.y))
 
+    # What the robot refuses (a hostile peer's NaN, 1e308, foreign frames: sim_bridge's input
+    # guards) is not what it was commanded: not scored, and never the monitor's end.
     def on_grip(self, message) -> None:
-        self.series["grip"].append((self.now_s(), message.data))
+        if 0.0 <= message.data <= 1e4:  # NaN fails too (sim_bridge/arm_channel.py)
+            self.series["grip"].append((self.now_s(), message.data))
 
     def on_surface(self, message) -> None:
-        self.surface = message
+        if message.header.frame_id == "world" and pose_in_range(message) is None:
+            self.surface = message
 
     def on_pose_command(self, message) -> None:
-        if self.surface is None:
+        if self.surface is None or message.header.frame_id != "world" \
+                or pose_in_range(message) is not None:
             return
         from prehensile_push.core import quat_to_matrix
         origin, quat = pose_arrays(self.surface.pose)

@@ -82,6 +82,7 @@ class WallWatchdog:
         self.hold_since_ns: int | None = None
         self._held_since_ns: int | None = None  # the node's hold (any cause), for note_hold
         self.holds = 0
+        self._logged_ns: int | None = None  # the last hold line's time (watchdog clock)
         if self.enabled:
             node.create_timer(period_s, self.check, clock=self.clock)
 
@@ -155,7 +156,12 @@ class WallWatchdog:
         if self.hold_reason is None:
             self.hold_reason, self.hold_since_ns = reason, now
             self.holds += 1
-            self.node.get_logger().warning(f"watchdog: {reason}: safe hold")
+            # once a second at most: under load a stream flickers around its timeout and the
+            # hold begins and ends every poll (seen: a line every 10 ms); the count says how often
+            if self._logged_ns is None or (now - self._logged_ns) * 1e-9 >= 1.0:
+                self._logged_ns = now
+                self.node.get_logger().warning(f"watchdog: {reason}: safe hold "
+                                               f"({self.holds} holds so far)")
             if self.diagnostics is not None:
                 self.diagnostics.values["watchdog hold"] = reason
                 self.diagnostics.values["watchdog holds"] = self.holds

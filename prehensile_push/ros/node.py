@@ -16,6 +16,7 @@ from .parameters import (
     Parameter, ParameterDescriptor, ParameterError, check_value, load_params_file,
     parse_ros_arguments,
 )
+from .clock_guard import ClockJumpFilter
 from .qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, as_profile, qos_profile_clock
 from .services import Client, Service
 from .time import Clock, Duration, Time
@@ -245,6 +246,7 @@ class Node:
         if start_parameter_services:
             from .parameter_services import ParameterServices
             self._parameter_services = ParameterServices(self)
+        self._clock_jumps = ClockJumpFilter(self)  # a bogus /clock sample is not a jump
         use_sim_time = self.declare_parameter("use_sim_time", False).value
         if use_sim_time:
             self._clock.use_sim_time(True)
@@ -303,6 +305,8 @@ class Node:
 
     def _on_clock(self, message: msg.Clock) -> None:
         new_ns = message.clock.sec * 1_000_000_000 + message.clock.nanosec
+        if not self._clock_jumps.take(new_ns, self._clock.now_ns()):
+            return
         jumped_back = new_ns < self._clock.now_ns()
         self._clock.set_sim_time(new_ns)
         if jumped_back:

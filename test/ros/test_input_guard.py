@@ -123,3 +123,17 @@ def test_ranges():
     pose.pose.position.x, pose.pose.orientation.w = 0.0, math.nan
     assert "quaternion" in pose_in_range(pose)
     assert wrench_in_range(wrench(0, f_y=580.0)) is None
+
+
+def test_a_bogus_clock_sample_is_held_and_a_real_restart_taken():
+    from prehensile_push.ros.clock_guard import ClockJumpFilter
+    node = FakeNode()
+    jumps = ClockJumpFilter(node)
+    now = 9_870_000_000
+    assert jumps.take(now + 1_000_000, now)  # the stream going on
+    assert not jumps.take(150_994_946_000_000_000, now)  # 4.8 years ahead, alone: held
+    assert jumps.take(now + 2_000_000, now)  # the real stream goes on
+    # a restarted source (a new world from 0) is taken once its stream continues
+    assert not jumps.take(1_000_000, now) and not jumps.take(2_000_000, now)
+    assert jumps.take(3_000_000, now)
+    assert node.rejects == {"/clock: a jump the next samples did not continue": 3}
