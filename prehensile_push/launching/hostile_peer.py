@@ -36,7 +36,7 @@ NOMINAL_HZ = {
     "/clock": 1000.0, "/wrist_ft/wrench_raw": 1000.0, "/wrist_ft/wrench": 1000.0,
     "/arm/pose": 100.0, "/arm/pose_command": 100.0, "/gripper/force_command": 50.0,
     "/planner/pose_desired": 100.0, "/planner/twist_desired": 100.0,
-    "/planner/wrench_desired": 100.0, "/object/state": 100.0,
+    "/planner/wrench_desired": 100.0, "/object/state": 100.0, "/object/contact_wrench": 100.0,
 }
 ON_CHANGE_HZ = 10.0
 KINDS = ("malformed", "nan", "stamps", "frame_id", "flood")
