@@ -20,7 +20,7 @@ from prehensile_push.interfaces import (
 from prehensile_push.nodes.admittance_controller import WRENCH_TO_COMMAND
 from prehensile_push.ros.convert import pose_arrays, stamp_ns
 from prehensile_push.ros.diagnostics import latency_key
-from prehensile_push.ros.input_guard import pose_in_range
+from prehensile_push.ros.input_guard import pose_in_range, wrench_in_range
 from prehensile_push.scenarios import Scenario
 
 #: Each node's periodic output, whose stamps give its achieved loop rate.
@@ -122,8 +122,10 @@ class RunMonitor(ros.Node):
                                  yaw_from_quat_about_z(message.pose.orientation)))
 
     def on_estimate(self, message) -> None:
-        self._stamp("state_estimator", message)
         estimate = decode_object_state(message)
+        if not estimate.finite:
+            return  # a hostile peer's (the estimator publishes finite estimates only)
+        self._stamp("state_estimator", message)
         self.series["estimate"].append((stamp_ns(message.header) * 1e-9, estimate.l_m,
                                         estimate.theta_rad, estimate.variance_m2))
 
@@ -134,6 +136,8 @@ class RunMonitor(ros.Node):
                                      ref.grip_n))
 
     def on_contact_wrench(self, message) -> None:
+        if wrench_in_range(message) is not None:
+            return  # a hostile peer's (the planner refuses it too): not the estimator's
         w = message.wrench
         self.series["contact_wrench"].append((stamp_ns(message.header) * 1e-9, w.force.x,
                                               w.force.y, w.torque.z))

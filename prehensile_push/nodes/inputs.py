@@ -12,7 +12,7 @@ import prehensile_push.ros as ros
 from prehensile_push.interfaces import WRENCH_QOS, TaskStatus
 from prehensile_push.ros.frame_names import frame_id
 from prehensile_push.ros.input_guard import (
-    InputGuard, guarded_subscription, pose_in_range, wrench_in_range,
+    InputGuard, guarded_subscription, pose_in_range, twist_in_range, wrench_in_range,
 )
 
 #: A subscription takes up to this many times its topic's nominal rate; the rest is a flood.
@@ -76,8 +76,8 @@ def planner_set_point(node, msg_type: type, topic: str, callback: Callable) -> I
     /object/contact_wrench in surface_task.
     """
     frame = "world" if msg_type is ros.PoseStamped else frame_id(node, "surface_task")
-    check = pose_in_range if msg_type is ros.PoseStamped else (
-        wrench_in_range if msg_type is ros.WrenchStamped else None)
+    check = {ros.PoseStamped: pose_in_range, ros.WrenchStamped: wrench_in_range,
+             ros.TwistStamped: twist_in_range}[msg_type]
     return guarded_subscription(node, msg_type, topic, callback, 10, frame_ids=(frame,),
                                 max_rate_hz=FLOOD_FACTOR * 100.0, check=check)
 

@@ -41,6 +41,8 @@ LOG_PERIOD_S = 1.0
 #: 1e308 sample would overflow the task-frame map or hold the low-pass off scale for minutes.
 WRENCH_LIMIT_N = 1e4
 WRENCH_LIMIT_NM = 1e3
+#: Past this a set-point velocity [m/s, rad/s] is no gripper's (the planner's are cm/s).
+TWIST_LIMIT = 10.0
 #: Past this a position [m] is no point of a robot's workspace.
 POSITION_LIMIT_M = 1e3
 
@@ -165,6 +167,14 @@ def wrench_in_range(message) -> str | None:
     if not _finite_within((f.x, f.y, f.z), WRENCH_LIMIT_N) \
             or not _finite_within((t.x, t.y, t.z), WRENCH_LIMIT_NM):
         return f"wrench non-finite or beyond {WRENCH_LIMIT_N:g} N / {WRENCH_LIMIT_NM:g} N·m"
+    return None
+
+
+def twist_in_range(message) -> str | None:
+    """Return why a geometry_msgs/TwistStamped is refused (non-finite, past 10 m/s, rad/s)."""
+    v, w = message.twist.linear, message.twist.angular
+    if not _finite_within((v.x, v.y, v.z, w.x, w.y, w.z), TWIST_LIMIT):
+        return f"twist non-finite or beyond {TWIST_LIMIT:g} m/s, rad/s"
     return None
 
 
