@@ -251,12 +251,14 @@ def run_hostile_trial(fault: str, rng: random.Random, log_dir: Path) -> dict:
 
 def summarize_hostile(fault: str, trials: list[dict]) -> dict:
     """Return the row of one attack over its trials (the kill rows' columns, and the CPU)."""
-    worst_node, worst, normal = None, None, None
+    # the reader whose CPU grew the most under the attack against its own before it
+    worst_node, worst, normal, ratio = None, None, None, None
     for t in trials:
         for node, percent in t["cpu_under_attack_percent"].items():
-            if worst is None or percent > worst:
-                worst_node, worst = node, percent
-                normal = t["cpu_normal_percent"].get(node)
+            before = t["cpu_normal_percent"].get(node)
+            grew = percent / before if before else None
+            if grew is not None and (ratio is None or grew > ratio):
+                worst_node, worst, normal, ratio = node, percent, before, grew
     rejects: dict[str, int] = {}
     for t in trials:
         for node, counts in t["rejects"].items():
@@ -272,8 +274,10 @@ def summarize_hostile(fault: str, trials: list[dict]) -> dict:
         "safe_hold_ms": None, "resume_s": None, "data_lost_s": None,
         "node_died_from_input": any(t["nodes_exited"] for t in trials),
         "cpu_under_flood_percent": worst, "cpu_normal_percent": normal, "cpu_node": worst_node,
+        "cpu_ratio": None if ratio is None else round(ratio, 2),
         "flooder_cpu_percent": max(flooder) if flooder else None,
         "rejects_by_node": rejects, "max_log_lines_per_s": max(lines) if lines else 0,
+        "readers": sorted({n for t in trials for n in t["consumers"]}),
         "attacked": sum(t["attacked"] for t in trials), "moments": [MOMENT],
         "min_grip_n": min(grips) if grips else None,
         "min_commanded_clearance_m": min(clearances) if clearances else None,
@@ -291,11 +295,12 @@ def format_hostile_table(rows: list[dict]) -> str:
             return "yes" if value else "NO"
         return f"{value:g}" if isinstance(value, float) else str(value)
     lines = ["| attack | trials | rod held | goal reached | node died from input "
-             "| CPU normal → under attack % (node) | flooder CPU % | rejects counted "
+             "| CPU before → under attack % (reader that grew most) | flooder CPU % "
+             "| rejects counted "
              "| max log lines/s |", "|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
-        rejects = ", ".join(f"{n} {c}" for n, c in sorted(row["rejects_by_node"].items())) \
-            or "0"
+        counts = row["rejects_by_node"]
+        rejects = f"{sum(counts.values())} by {len(counts)} of {len(row['readers'])} readers"
         lines.append(
             f"| {row['fault']} | {row['trials']} | {cell(row['rod_held'])} | "
             f"{row['goal_reached']} | {'YES' if row['node_died_from_input'] else 'no'} | "
