@@ -4,16 +4,23 @@ A clock source that restarts or resumes sends a stream that continues from its n
 bogus sample does not (another process on the domain: a well-formed Clock of garbage, the
 big-endian reading of a real sample, put every node 4.8 years ahead and timed the task out —
 README "Reliability"). A sample more than ``JUMP_AHEAD_NS`` ahead of the node's time or
-``JUMP_BACK_NS`` behind it is held until ``CONFIRMATIONS`` more samples follow it, each within
-1 s after the previous; what is refused is counted on /diagnostics and logged at most once a
-second. The node's first sample is always taken. Our backends only (rclpy owns its clock).
+``JUMP_BACK_NS`` behind it is held until ``CONFIRMATIONS`` more samples follow it with no
+sample of the old time between them, each at most ``STEP_NS`` after the previous (a source
+publishes every millisecond; the node takes a sample every batch period, 5 ms): a restarted
+source is followed after about 50 ms, while garbage, whose readings scatter over seconds, is
+not (two confirmations within 1 s were not enough: the big-endian readings of consecutive real
+samples agreed that closely now and then, and the task timed out again). What is refused is
+counted on /diagnostics and logged at most once a second. The node's first sample is always
+taken. A peer that sends a consistent clock of its own owns the time: that is for DDS security
+(SROS2), not this check. Our backends only (rclpy owns its clock).
 """
 
 #: Jumps held until the stream confirms them [ns]: ahead of the node's time (a sim over DDS
 #: runs at most about real time) and back (a restarted source).
 JUMP_AHEAD_NS = 10_000_000_000
 JUMP_BACK_NS = 1_000_000_000
-CONFIRMATIONS = 2
+CONFIRMATIONS = 10
+STEP_NS = 100_000_000
 
 
 class ClockJumpFilter:
@@ -30,7 +37,7 @@ class ClockJumpFilter:
             self.held = None
             return True
         last, seen = self.held or (None, 0)
-        seen = seen + 1 if last is not None and 0 <= new_ns - last <= 1_000_000_000 else 1
+        seen = seen + 1 if last is not None and 0 <= new_ns - last <= STEP_NS else 1
         if seen > CONFIRMATIONS:
             self.held = None
             return True

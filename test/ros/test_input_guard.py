@@ -133,7 +133,11 @@ def test_a_bogus_clock_sample_is_held_and_a_real_restart_taken():
     assert jumps.take(now + 1_000_000, now)  # the stream going on
     assert not jumps.take(150_994_946_000_000_000, now)  # 4.8 years ahead, alone: held
     assert jumps.take(now + 2_000_000, now)  # the real stream goes on
+    # garbage that scatters over seconds is never taken, however long it goes on
+    rng = __import__("random").Random(1)
+    assert not any(jumps.take(150_994_944_000_000_000 + rng.randrange(4_300_000_000), now)
+                   for _ in range(1000))
     # a restarted source (a new world from 0) is taken once its stream continues
-    assert not jumps.take(1_000_000, now) and not jumps.take(2_000_000, now)
-    assert jumps.take(3_000_000, now)
-    assert node.rejects == {"/clock: a jump the next samples did not continue": 3}
+    assert not any(jumps.take(t * 5_000_000, now) for t in range(1, 11))
+    assert jumps.take(11 * 5_000_000, now)
+    assert node.rejects == {"/clock: a jump the next samples did not continue": 1011}
