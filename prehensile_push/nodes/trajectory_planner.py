@@ -205,8 +205,10 @@ class TrajectoryPlannerNode(ros.Node):
             self.get_logger().info(
                 f"goal: l_d = {goal[0]}, θ_d = "
                 f"{None if goal[1] is None else round(math.degrees(goal[1]), 2)}°")
-        else:
-            self.get_logger().warning("a goal arrived while a task runs: ignored")
+        else:  # counted; logged once a second (a peer may send them by the thousand)
+            self.diagnostics.reject("task/goal: a goal while a task runs")
+            self.get_logger().warning("a goal arrived while a task runs: ignored",
+                                      throttle_duration_sec=1.0)
 
     def _state(self) -> tuple[float, float, float] | None:
         """(l̂ [m], θ̂ [rad], σ [m²]) from the latest estimate, or None."""

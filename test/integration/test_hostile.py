@@ -44,5 +44,6 @@ def test_non_finite_values_on_every_topic_mid_pivot(own_domain, capsys):
     assert row["rod_held"] is True  # ground truth: /sim/object_dropped never set
     # every node that reads an attacked topic counted what it refused
     assert set(trial["consumers"]) <= set(trial["rejects"]), (trial["rejects"], logs)
-    assert row["max_log_lines_per_s"] <= 5, trial["max_log_lines_per_s"]  # not per message
+    # once a second per source (input guard, decoder, clock, watchdog, hold), never per message
+    assert row["max_log_lines_per_s"] <= 8, trial["max_log_lines_per_s"]
     assert trial["phase"] in ("done", "failed") and trial["reason"], trial
