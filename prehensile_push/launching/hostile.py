@@ -300,7 +300,8 @@ def format_hostile_table(rows: list[dict]) -> str:
              "| max log lines/s |", "|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
         counts = row["rejects_by_node"]
-        rejects = f"{sum(counts.values())} by {len(counts)} of {len(row['readers'])} readers"
+        counted = sum(1 for n in row["readers"] if counts.get(n))
+        rejects = f"{sum(counts.values())} ({counted} of {len(row['readers'])} readers)"
         lines.append(
             f"| {row['fault']} | {row['trials']} | {cell(row['rod_held'])} | "
             f"{row['goal_reached']} | {'YES' if row['node_died_from_input'] else 'no'} | "
