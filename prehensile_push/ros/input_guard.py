@@ -12,7 +12,8 @@ node must not act on:
   In lockstep (inproc) nothing foreign can publish and the rate is not limited, so runs stay
   deterministic;
 - **a frame id** that is not the contract's (README "Topics");
-- **a stamp ahead of the node's clock** by more than ``FUTURE_TOLERANCE_S``, or **older than
+- **a stamp ahead of the node's clock** by more than ``FUTURE_TOLERANCE_S`` plus what that
+  clock could have advanced since it last moved (a starved node's lags), or **older than
   the last accepted one** (the past, out of order): a future stamp would make the input look
   fresh while the real stream's samples are dropped as older. A stamp that goes back is accepted
   only when the node's own clock went back too (its source restarted: a new simulated world);
@@ -27,10 +28,15 @@ from typing import Callable
 
 from .convert import stamp_ns
 
-#: A stamp may be this far ahead of the node's clock [s]: the node's /clock arrives with the
-#: same executor pass as the data (ours: sorted by source time; rclpy: its own order), so a
-#: live sample is at most a few ms ahead. Hosts on wall time must be synchronised (chrony).
+#: A stamp may be this far ahead of the node's clock [s], beyond the allowance below. Hosts on
+#: wall time must be synchronised (chrony).
 FUTURE_TOLERANCE_S = 0.1
+#: The node's clock may lag the data by what it could have advanced since it last moved: a
+#: starved node takes its /clock (depth 1, newest) after the older data of the same executor
+#: pass, and the baseline run at load 14–28 refused real /arm/pose samples 0.1 s "ahead" with a
+#: fixed tolerance. Sim time runs at most about as fast as the wall clock over DDS; this factor
+#: leaves room for a faster one.
+CLOCK_LAG_FACTOR = 1.5
 #: A node's clock that goes back this far restarted (a new world), not a reordering [ns].
 CLOCK_RESTART_NS = 1_000_000_000
 #: Samples a guard lets through at once, in seconds of its rate: the backlog of a late pass.
@@ -70,6 +76,7 @@ class InputGuard:
         self._flood = f"over {max_rate_hz:g} Hz (a flood)" if max_rate_hz else ""
         self.rate_in_callback = True  # False once the executor asks before decoding
         self._detail = ""  # what the log line adds to the last reject's kind
+        self._clock_seen_ns, self._clock_seen_wall = -1, 0.0  # the node's clock when it moved
 
     def wrap(self, callback: Callable) -> Callable:
         def guarded(message) -> None:
@@ -109,7 +116,7 @@ class InputGuard:
                 return "frame_id not the contract's"
             stamp = stamp_ns(header)
             now = self.now_ns()
-            if now > 0 and stamp > now + FUTURE_TOLERANCE_S * 1e9:
+            if now > 0 and stamp > now + self._lag_allowance_ns(now) + FUTURE_TOLERANCE_S * 1e9:
                 return "stamp ahead of the node's clock"
             if self.last_stamp_ns is not None and stamp < self.last_stamp_ns \
                     and now >= self.last_clock_ns - CLOCK_RESTART_NS:
@@ -121,6 +128,14 @@ class InputGuard:
         if stamp is not None:
             self.last_stamp_ns, self.last_clock_ns = stamp, now
         return None
+
+    def _lag_allowance_ns(self, now: int) -> float:
+        """Return how far the node's clock may lag the data: its advance since it last moved."""
+        wall = time.monotonic()
+        if now != self._clock_seen_ns:
+            self._clock_seen_ns, self._clock_seen_wall = now, wall
+            return 0.0
+        return CLOCK_LAG_FACTOR * (wall - self._clock_seen_wall) * 1e9
 
     def reject(self, reason: str) -> None:
         self.rejected += 1

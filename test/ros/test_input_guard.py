@@ -91,6 +91,17 @@ def test_each_bad_sample_is_refused_and_counted(wall, bad, why):
     assert len(node.lines) == 1 and "wrist_ft/wrench" in node.lines[0]
 
 
+def test_a_starved_node_takes_data_newer_than_its_lagging_clock(wall):
+    node = FakeNode()
+    _guard, callback, received = guarded(node)
+    callback(wrench(node.clock.ns))
+    wall[0] += 0.3  # the node did not run for 300 ms: its clock is 300 ms behind the data
+    callback(wrench(node.clock.ns + 300_000_000))
+    assert len(received) == 2 and node.rejects == {}
+    callback(wrench(node.clock.ns + 10_000_000_000))  # far ahead all the same
+    assert len(received) == 2 and len(node.rejects) == 1
+
+
 def test_a_stamp_going_back_is_taken_when_the_clock_went_back_too(wall):
     node = FakeNode()
     _guard, callback, received = guarded(node)
