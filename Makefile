@@ -58,7 +58,9 @@ fuzz: $(STAMP)
 	HYPOTHESIS_PROFILE=long $(PY) -m pytest -q -p no:cacheprovider $(FUZZ_TESTS)
 
 # The fault matrix: kill -9 and respawn each process mid-task over DDS, 3 trials each (estimation,
-# a pivot, a slide in turn; about 1 min of wall time per trial on 2 quiet cores).
+# a pivot, a slide in turn; about 1 min of wall time per trial on 2 quiet cores). Then the hostile
+# rows: a peer process writes malformed, non-finite, mis-stamped, mis-framed or flooding samples
+# to the nodes' topics mid-pivot (README "Hostile input from another process").
 faults: $(STAMP)
 	$(VENV)/bin/prehensile-push faults --trials 3 --json results/faults.json --log-dir results/faults_logs
 	$(VENV)/bin/prehensile-push faults --hostile --trials 3 --json results/faults_hostile.json --log-dir results/faults_logs
