@@ -28,9 +28,13 @@ from typing import Callable
 
 from .convert import stamp_ns
 
-#: A stamp may be this far ahead of the node's clock [s], beyond the allowance below. Hosts on
-#: wall time must be synchronised (chrony).
-FUTURE_TOLERANCE_S = 0.1
+#: A stamp may be this far ahead of the node's clock [s], beyond the allowance below. 0.1 s
+#: refused real data at load 11–28 on 2 cores (a planner's estimates, 595 raw wrenches in one
+#: compensator: the estimation never ended) — a node's best-effort /clock lags its data by more
+#: than the allowance sees; so 1 s, and a peer's stamp less than 1 s ahead gets through (it
+#: holds a wrench filter's value for as long: README "Hostile input"). Hosts on wall time must
+#: be synchronised (chrony).
+FUTURE_TOLERANCE_S = 1.0
 #: The node's clock may lag the data by what it could have advanced since it last moved: a
 #: starved node takes its /clock (depth 1, newest) after the older data of the same executor
 #: pass, and the baseline run at load 14–28 refused real /arm/pose samples 0.1 s "ahead" with a

@@ -73,7 +73,7 @@ def test_a_live_stream_passes_untouched(wall):
     (lambda now: wrench(now, frame="hostile_frame"), "frame_id not the contract's"),
     (lambda now: wrench(now, frame=""), "frame_id not the contract's"),
     (lambda now: wrench(now + 10_000_000_000), "stamp ahead"),
-    (lambda now: wrench(now + 500_000_000), "stamp ahead"),
+    (lambda now: wrench(now + 1_500_000_000), "stamp ahead"),
     (lambda now: wrench(now - 10_000_000_000), "stamp older"),
     (lambda now: wrench(now - 6_000_000), "stamp older"),  # out of order by 5 ms
     (lambda now: wrench(now, f_y=math.nan), "non-finite"),
@@ -95,8 +95,8 @@ def test_a_starved_node_takes_data_newer_than_its_lagging_clock(wall):
     node = FakeNode()
     _guard, callback, received = guarded(node)
     callback(wrench(node.clock.ns))
-    wall[0] += 0.3  # the node did not run for 300 ms: its clock is 300 ms behind the data
-    callback(wrench(node.clock.ns + 300_000_000))
+    wall[0] += 1.5  # the node did not run for 1.5 s: its clock is 1.5 s behind the data
+    callback(wrench(node.clock.ns + 1_500_000_000))
     assert len(received) == 2 and node.rejects == {}
     callback(wrench(node.clock.ns + 10_000_000_000))  # far ahead all the same
     assert len(received) == 2 and len(node.rejects) == 1
