@@ -31,9 +31,9 @@ from .convert import stamp_ns
 #: A stamp may be this far ahead of the node's clock [s], beyond the allowance below. 0.1 s
 #: refused real data at load 11–28 on 2 cores (in one run a planner refused 54 estimates, a
 #: compensator 595 raw wrenches, and the estimation did not end) — a node's best-effort /clock
-#: lags its data by more than the allowance sees; so 1 s, and a peer's stamp less than 1 s ahead gets through (it
-#: holds a wrench filter's value for as long: README "Hostile input"). Hosts on wall time must
-#: be synchronised (chrony).
+#: lags its data by more than the allowance sees; so 1 s, and a peer's stamp less than 1 s
+#: ahead gets through (it holds a wrench filter's value for as long: README "Hostile input").
+#: Hosts on wall time must be synchronised (chrony).
 FUTURE_TOLERANCE_S = 1.0
 #: The node's clock may lag the data by what it could have advanced since it last moved: a
 #: starved node takes its /clock (depth 1, newest) after the older data of the same executor
