@@ -20,6 +20,7 @@ from prehensile_push.interfaces import (
 from prehensile_push.nodes.admittance_controller import WRENCH_TO_COMMAND
 from prehensile_push.ros.convert import pose_arrays, stamp_ns
 from prehensile_push.ros.diagnostics import latency_key
+from prehensile_push.ros.input_guard import pose_in_range, wrench_in_range
 from prehensile_push.scenarios import Scenario
 
 #: Each node's periodic output, whose stamps give its achieved loop rate.
@@ -101,6 +102,8 @@ class RunMonitor(ros.Node):
     def _raw_stamp(self, node: str, data: bytes) -> None:
         # Every stamped message (and Clock) starts with builtin_interfaces/Time after the
         # 4-byte CDR encapsulation header: int32 sec, uint32 nanosec, little endian.
+        if len(data) < 12:
+            return  # malformed (a hostile peer's): no stamp to read
         sec, nanosec = struct.unpack_from("<iI", data, 4)
         self.stamps[node].append(sec * 1_000_000_000 + nanosec)
         self.arrivals[node].append(time.monotonic())
@@ -119,8 +122,10 @@ class RunMonitor(ros.Node):
                                  yaw_from_quat_about_z(message.pose.orientation)))
 
     def on_estimate(self, message) -> None:
-        self._stamp("state_estimator", message)
         estimate = decode_object_state(message)
+        if not estimate.finite:
+            return  # a hostile peer's (the estimator publishes finite estimates only)
+        self._stamp("state_estimator", message)
         self.series["estimate"].append((stamp_ns(message.header) * 1e-9, estimate.l_m,
                                         estimate.theta_rad, estimate.variance_m2))
 
@@ -131,6 +136,8 @@ class RunMonitor(ros.Node):
                                      ref.grip_n))
 
     def on_contact_wrench(self, message) -> None:
+        if wrench_in_range(message) is not None:
+            return  # a hostile peer's (the planner refuses it too): not the estimator's
         w = message.wrench
         self.series["contact_wrench"].append((stamp_ns(message.header) * 1e-9, w.force.x,
                                               w.force.y, w.torque.z))
@@ -139,14 +146,19 @@ class RunMonitor(ros.Node):
         w = message.wrench
         self.series["true_force"].append((stamp_ns(message.header) * 1e-9, w.force.x, w.force.y))
 
+    # What the robot refuses (a hostile peer's NaN, 1e308, foreign frames: sim_bridge's input
+    # guards) is not what it was commanded: not scored, and never the monitor's end.
     def on_grip(self, message) -> None:
-        self.series["grip"].append((self.now_s(), message.data))
+        if 0.0 <= message.data <= 1e4:  # NaN fails too (sim_bridge/arm_channel.py)
+            self.series["grip"].append((self.now_s(), message.data))
 
     def on_surface(self, message) -> None:
-        self.surface = message
+        if message.header.frame_id == "world" and pose_in_range(message) is None:
+            self.surface = message
 
     def on_pose_command(self, message) -> None:
-        if self.surface is None:
+        if self.surface is None or message.header.frame_id != "world" \
+                or pose_in_range(message) is not None:
             return
         from prehensile_push.core import quat_to_matrix
         origin, quat = pose_arrays(self.surface.pose)

@@ -16,6 +16,7 @@ from .parameters import (
     Parameter, ParameterDescriptor, ParameterError, check_value, load_params_file,
     parse_ros_arguments,
 )
+from .clock_guard import ClockJumpFilter
 from .qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, as_profile, qos_profile_clock
 from .services import Client, Service
 from .time import Clock, Duration, Time
@@ -65,6 +66,9 @@ class Subscription:
         self.node = node
         self.impl = None
         self.malformed_count = 0
+        #: asked by our DDS executor before it decodes a sample: False drops it (counted by
+        #: the asker), so a flood costs no decoding (input_guard.py); lockstep does not ask
+        self.admit_raw: Callable[[], bool] | None = None
 
     def drop_malformed(self, exc: Exception) -> None:
         """Count a sample that did not decode (and a reject in the node's diagnostics) and go on.
@@ -242,6 +246,7 @@ class Node:
         if start_parameter_services:
             from .parameter_services import ParameterServices
             self._parameter_services = ParameterServices(self)
+        self._clock_jumps = ClockJumpFilter(self)  # a bogus /clock sample is not a jump
         use_sim_time = self.declare_parameter("use_sim_time", False).value
         if use_sim_time:
             self._clock.use_sim_time(True)
@@ -300,6 +305,8 @@ class Node:
 
     def _on_clock(self, message: msg.Clock) -> None:
         new_ns = message.clock.sec * 1_000_000_000 + message.clock.nanosec
+        if not self._clock_jumps.take(new_ns, self._clock.now_ns()):
+            return
         jumped_back = new_ns < self._clock.now_ns()
         self._clock.set_sim_time(new_ns)
         if jumped_back:
