@@ -271,6 +271,52 @@ def p1_raises(theta_rad: float, theta_d_rad: float) -> bool:
     return theta_rad * theta_d_rad > 0.0 and abs(theta_d_rad) > abs(theta_rad)
 
 
+def p1_pivots(theta_rad: float, mu_s: float, angle_margin_rad: float = 0.0) -> bool:
+    """Whether P1 can pivot the rod at θ [rad]: beyond the friction cone, |θ| > α + margin (4.2)."""
+    return abs(theta_rad) > friction_cone_rad(mu_s) + angle_margin_rad
+
+
+def p2_pivots(theta_rad: float, mu_s: float, angle_margin_rad: float = 0.0) -> bool:
+    """Whether P2 (and S: the tip sticks) works at θ [rad]: |θ| < α − margin (4.3)."""
+    return abs(theta_rad) < friction_cone_rad(mu_s) - angle_margin_rad
+
+
+def clearance_problem(l_m: float, theta_rad: float, min_clearance_m: float | None) -> str | None:
+    """Why the rod at (l [m], θ [rad]) puts the gripping point too low (None: it does not)."""
+    if min_clearance_m is None or height_map(l_m, theta_rad) >= min_clearance_m:
+        return None
+    return (f"goal height l_d·cos θ_d = {height_map(l_m, theta_rad) * 100:.1f} cm is below the "
+            f"minimum clearance {min_clearance_m * 100:.1f} cm")
+
+
+def lengthen_problem(l_m: float, l_d_m: float, theta_rad: float, rod_weight_n: float | None,
+                     mu_grip_max: float, gripper_floor_n: float) -> str:
+    """Why no primitive raises l [m] to l_d [m] (a longer l_d: only gravity sliding could)."""
+    slide = gravity_slide_problem(rod_weight_n, theta_rad, mu_grip_max, gripper_floor_n) or (
+        "sliding under gravity could raise l here but is not run closed loop yet")
+    return (f"l_d = {l_d_m * 100:.1f} cm > l = {l_m * 100:.1f} cm: sliding S only shortens l "
+            f"(4.1), the pivots keep it, and {slide}")
+
+
+def orientation_problem(primitive: Primitive, gripper_vs_normal_rad: float | None,
+                        tolerance_rad: float) -> str | None:
+    """Why the grasp cannot run ``primitive`` (None: it can, or the orientation is unknown).
+
+    Each primitive needs the gripper at its angle to the surface normal (Table 5.1,
+    PrimitiveParams.gripper_to_normal_rad; S at 45° keeps the sliding rod off the palm); the
+    grasp's orientation is an initial condition no primitive changes.
+    """
+    if gripper_vs_normal_rad is None:
+        return None
+    required = default_params(primitive).gripper_to_normal_rad
+    if abs(gripper_vs_normal_rad - required) <= tolerance_rad:
+        return None
+    return (f"{Primitive(primitive).value} needs the gripper at {math.degrees(required):.0f}° "
+            f"to the surface normal (Table 5.1); the grasp is at "
+            f"{math.degrees(gripper_vs_normal_rad):.1f}° (tolerance "
+            f"{math.degrees(tolerance_rad):.0f}°)")
+
+
 def plan_single(
     primitive: Primitive, state: tuple[float, float], goal: tuple[float, float]
 ) -> Plan | Unreachable:
@@ -340,28 +386,22 @@ def plan_primitives(
     alpha = friction_cone_rad(mu)
     deg = math.degrees
 
-    if min_clearance_m is not None and height_map(l_d, th_d) < min_clearance_m:
-        return Unreachable(
-            f"goal height l_d·cos θ_d = {height_map(l_d, th_d) * 100:.1f} cm is below the "
-            f"minimum clearance {min_clearance_m * 100:.1f} cm"
-        )
+    clearance = clearance_problem(l_d, th_d, min_clearance_m)
+    if clearance:
+        return Unreachable(clearance)
 
     def p1_ok(angle: float) -> bool:
-        return abs(angle) > alpha + margin
+        return p1_pivots(angle, mu, margin)
 
     def p2_ok(angle: float) -> bool:
-        return abs(angle) < alpha - margin
+        return p2_pivots(angle, mu, margin)
 
     steps: list[PlanStep] = []
     if abs(l_d - l_m) > l_tol_m:
         if not slide_shortens(l_m, l_d):
-            slide = gravity_slide_problem(rod_weight_n, th, mu_grip_max, gripper_floor_n) or (
-                "sliding under gravity could raise l here but is not run closed loop yet")
-            return Unreachable(
-                f"l_d = {l_d * 100:.1f} cm > l = {l_m * 100:.1f} cm: sliding S only shortens l "
-                f"(4.1), the pivots keep it, and {slide}"
-            )
-        if abs(th) >= alpha - margin:
+            return Unreachable(lengthen_problem(l_m, l_d, th, rod_weight_n, mu_grip_max,
+                                                gripper_floor_n))
+        if not p2_ok(th):
             return Unreachable(
                 "S needs the tip to stick under the push along the rod, "
                 f"|θ| < α = {deg(alpha):.1f}°, but θ = {deg(th):.1f}°; no primitive brings |θ| "

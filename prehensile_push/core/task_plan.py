@@ -2,7 +2,9 @@
 
 Phases: waiting (for a goal) → estimating (rigid grasp, descend along −ŷ with the primitive's
 ẏ_d; the admittance stops at f_d,y; wait until σ < threshold for ``min_estimation_s``) →
-executing (one primitive, or for ``auto`` the plan of :func:`plan_primitives`) → done | failed.
+executing (one primitive, or for ``auto`` the plan of :func:`plan_primitives`; with both l_d and
+θ_d given, a sequence of :func:`~prehensile_push.core.sequencer.plan_sequence`, re-planned from the
+new estimate after each primitive) → done | failed.
 The plan holds (ẏ_d = 0: the admittance holds) when the goal is reached, when it is overshot
 (failed, with the reason), at the minimum clearance, on a stall (no progress for
 ``stall_timeout_s``) and on its own timeout; an unreachable goal is refused with the reason
@@ -14,14 +16,15 @@ and sends the returned :class:`SetPoint` on.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
 
 from .estimator import ProcessModel
 from .geometry import height_map
 from .primitives import (
     P12Switch, PlanStep, Primitive, Progress, Unreachable, check_progress, default_params,
-    plan_primitives, plan_single, process_model_for, sideways_velocity,
+    orientation_problem, plan_primitives, plan_single, process_model_for, sideways_velocity,
 )
+from .sequencer import plan_task_sequence
+from .task_params import HOLD, PRIMITIVE_CHOICES, SetPoint, TaskPlanParams
 
 WAITING, ESTIMATING, EXECUTING = "waiting", "estimating", "executing"
 DONE, FAILED = "done", "failed"
@@ -29,98 +32,6 @@ DONE, FAILED = "done", "failed"
 SHORT_GAP_S = 0.05
 #: The clock going back by more than this [ns] means its source restarted (not a reordering).
 CLOCK_RESTART_NS = 1_000_000_000
-#: ``primitive``: one of Primitive's names, ``auto`` (planned from the goal) or ``none``
-#: (estimate, then hold).
-PRIMITIVE_CHOICES = ("S", "P1", "P2", "P1+2", "G", "auto", "none")
-
-
-@dataclass(frozen=True)
-class TaskPlanParams:
-    """The plan's settings (SI units, angles in radians); see the planner node's PARAMS."""
-
-    primitive: str = "auto"
-    estimation_primitive: str = "P1"  # whose f_d,y, ẏ_d to estimate with for auto / none
-    sigma_threshold_m2: float = 5e-6
-    min_estimation_s: float = 2.0
-    min_clearance_m: float = 0.02
-    surface_mu: float = 0.21
-    tolerance_l_m: float = 0.002
-    tolerance_theta_rad: float = math.radians(1.0)
-    stop_tolerance_l_m: float = 0.0005
-    stop_tolerance_theta_rad: float = math.radians(0.3)
-    settle_s: float = 1.0
-    stall_timeout_s: float = 8.0
-    timeout_s: float = 120.0
-    #: False: no stop on the estimate (reached / overshoot / stall): the grasp PI alone must
-    #: brake the pivot at the goal (the thesis's claim); the task ends on its timeout
-    stop_on_estimate: bool = True
-    #: how far [rad] the grasp's orientation may be from the one a primitive requires (Table 5.1:
-    #: S at 45° to the normal, the pivots at 0°) before the plan is refused
-    orientation_tolerance_rad: float = math.radians(10.0)
-    #: P1 (alone or in P1+2) pushes harder when the gripping point has not descended by
-    #: ``stall_push_descent_m`` for ``stall_push_after_s``: f_d,y × the factor, up to
-    #: ``stall_push_max_factor`` × the primitive's (0 s: never). Near the friction cone's edge
-    #: the table's torque about the grasp, f_y·l·sin(|θ| − α)/cos α, is too small to turn the rod
-    #: even at N_min; it grows with f_y, the grip's torsional limit does not. The descent, not θ̂,
-    #: tells the stall: P1 lowers the gripper as it turns the rod (h = l·cos θ), and a stuck rod
-    #: leaves the estimate free to wander in the pivoting model (measured: ±6° over 30 s).
-    stall_push_after_s: float = 1.5
-    stall_push_factor: float = 1.5
-    stall_push_max_factor: float = 4.0
-    stall_push_descent_m: float = 0.0005
-    #: plan P1 only beyond α + this, P2 and S only inside α − this [rad] (the cone's edge, where
-    #: neither pivot's torque is large, METHOD.md "with margin"; α from the planner's μ_s)
-    cone_margin_rad: float = 0.0
-    #: G lifts the gripping point at this rate [m/s] until the rod's tip at θ_d clears the
-    #: surface by ``gravity_clearance_m`` [m] (the tip drops as |θ| falls: l·cos θ grows)
-    gravity_lift_m_per_s: float = 0.02
-    gravity_clearance_m: float = 0.03
-    #: hold this long [s] at the lift's top before the turn: the wrist wrench settles (the
-    #: arm's stop and the last of the contact in the filtered torque), which is θ₀'s reference
-    gravity_settle_s: float = 1.0
-    #: the measured rod weight [N] (calibrated payload minus the gripper's own; None: not yet)
-    #: for the gravity-sliding rule, the fingertips' highest plausible μ_g and the gripper's
-    #: smallest grip [N] (core.gravity.gravity_slide_problem)
-    rod_weight_n: float | None = None
-    mu_grip_max: float = 1.0
-    gripper_floor_n: float = 0.5
-    #: G is checked by touch: after each turn the rod is lowered onto the surface and estimated
-    #: in contact (as at the start), then re-planned; at most this many turns
-    gravity_rounds: int = 5
-    #: the first turn, made with the weight moment k still unmeasured (a low prior: it reads the
-    #: turn as larger than it is), aims this fraction of the way; the touch after it measures k
-    gravity_first_fraction: float = 0.6
-    #: later turns aim this fraction of the remaining way while it is more than twice the goal's
-    #: tolerance (measured: with the full way, 2 of 3 runs overshot θ_d, which no primitive
-    #: undoes outside the cone: k measured over a short turn is uncertain by tens of %)
-    gravity_later_fraction: float = 0.75
-    #: an estimate lost for longer than this [s] while executing is not trusted when it comes
-    #: back (a restarted estimator starts from its prior): the task estimates again, in the
-    #: rigid grasp, then plans from where the rod is (0: never)
-    reestimate_after_gap_s: float = 0.5
-
-    def __post_init__(self) -> None:
-        if self.primitive not in PRIMITIVE_CHOICES:
-            raise ValueError(f"primitive: {self.primitive!r} is not one of {PRIMITIVE_CHOICES}")
-        if self.estimation_primitive not in PRIMITIVE_CHOICES[:4]:
-            raise ValueError(f"estimation_primitive: {self.estimation_primitive!r} is not one of "
-                             f"{PRIMITIVE_CHOICES[:4]}")
-
-
-@dataclass(frozen=True)
-class SetPoint:
-    """What to command: (ẋ_d, ẏ_d) [m/s] and f_d,y [N] in the task frame.
-
-    ``waiting_for`` names a missing input while holding.
-    """
-
-    x_dot_d_m_per_s: float = 0.0
-    y_dot_d_m_per_s: float = 0.0
-    f_d_y_n: float = 0.0
-    waiting_for: str | None = None
-
-
-HOLD = SetPoint()
 
 
 class TaskPlan:
@@ -149,6 +60,7 @@ class TaskPlan:
         self._last_fresh_ns: int | None = None  # the last update with a fresh estimate
         self._last_ns: int | None = None  # the previous update's time
         self.reestimations = 0
+        self._grasp_rad: float | None = None  # the grasp's orientation against the normal
 
     # -- state for the status ----------------------------------------------------------------
     @property
@@ -232,17 +144,25 @@ class TaskPlan:
                 return SetPoint(0.0, primitive.y_dot_d_m_per_s, primitive.f_d_y_n)
             if params.primitive == "none":
                 return self._end(DONE, "estimated")
+            self._grasp_rad = gripper_vs_normal_rad
             if self.gravity_round:
                 ended = self._after_gravity_touch(l_hat, theta_hat, params)
                 if ended is not None:
                     return ended
             unreachable = self._make_plan(l_hat, theta_hat, params)
             if unreachable is not None:
-                return self._end(FAILED, f"goal unreachable: {unreachable.reason}")
+                reason = "re-planned after G" if self.gravity_round and params.sequencing(
+                    self.goal) else "goal unreachable"
+                return self._end(FAILED, f"{reason}: {unreachable.reason}")
+            if self.plan and self.plan[0].primitive is Primitive.G \
+                    and self.gravity_round >= params.gravity_rounds:
+                return self._end(FAILED, f"G: θ̂ = {math.degrees(theta_hat):.2f}° in contact "
+                                         f"after {self.gravity_round} G turns, G still needed")
             if not self.plan:
                 return self._end(DONE, "already at the goal")
-            mismatch = orientation_mismatch(self.plan, gripper_vs_normal_rad,
-                                            params.orientation_tolerance_rad)
+            mismatch = next(filter(None, (  # each step's grasp (Table 5.1); a rule of primitives
+                orientation_problem(step.primitive, gripper_vs_normal_rad,
+                                    params.orientation_tolerance_rad) for step in self.plan)), None)
             if mismatch is not None:
                 self.plan = []
                 return self._end(FAILED, f"refused: {mismatch}")
@@ -297,7 +217,9 @@ class TaskPlan:
         """Plan from the estimate to the goal (a free variable keeps its estimate)."""
         l_d, theta_d = self.goal
         goal = (l_hat if l_d is None else l_d, theta_hat if theta_d is None else theta_d)
-        if params.primitive == "auto":
+        if params.sequencing(self.goal):
+            result = plan_task_sequence(params, (l_hat, theta_hat), goal, self._grasp_rad)
+        elif params.primitive == "auto":
             try:
                 result = plan_primitives((l_hat, theta_hat), goal, params.surface_mu,
                                          l_tol_m=params.tolerance_l_m,
@@ -336,12 +258,16 @@ class TaskPlan:
 
     def _after_gravity_touch(self, l_hat: float, theta_hat: float,
                              params: TaskPlanParams) -> SetPoint | None:
-        """End the task when the touch found θ_d (or no turns are left); None: plan again."""
-        theta_d = self.goal[1]
+        """End the task when the touch found the goal (or no turns are left); None: plan again.
+
+        In a sequence the plan after the touch tells whether G is still needed (update).
+        """
+        l_d, theta_d = self.goal
         rounds = f"{self.gravity_round} G turn{'s' if self.gravity_round > 1 else ''}"
-        if theta_d is None or abs(theta_hat - theta_d) <= params.tolerance_theta_rad:
+        if (theta_d is None or abs(theta_hat - theta_d) <= params.tolerance_theta_rad) and (
+                l_d is None or abs(l_hat - l_d) <= params.tolerance_l_m):
             return self._end(DONE, f"goal reached (measured in contact after {rounds})")
-        if self.gravity_round >= params.gravity_rounds:
+        if self.gravity_round >= params.gravity_rounds and not params.sequencing(self.goal):
             return self._end(FAILED, f"G: θ̂ = {math.degrees(theta_hat):.2f}° in contact, "
                                      f"{math.degrees(abs(theta_hat - theta_d)):.2f}° from θ_d "
                                      f"after {rounds}")
@@ -369,9 +295,14 @@ class TaskPlan:
         while progress is Progress.REACHED:  # on to the next step not yet reached
             if step.primitive is Primitive.G:
                 return self._touch_after_gravity()
-            self.step_index += 1
-            if self.step_index >= len(self.plan):
-                return self._end(DONE, "goal reached")
+            if params.sequencing(self.goal):
+                ended = self._replan(l_hat, theta_hat, params)
+                if ended is not None:
+                    return ended
+            else:
+                self.step_index += 1
+                if self.step_index >= len(self.plan):
+                    return self._end(DONE, "goal reached")
             self._begin_step(l_hat, theta_hat)
             step = self.plan[self.step_index]
             progress = self._progress(step, l_hat, theta_hat, now_ns, params)
@@ -388,6 +319,24 @@ class TaskPlan:
             return self._end(FAILED, f"stalled: {step.primitive.value} made no progress for "
                                      f"{params.stall_timeout_s:.0f} s")
         return self._command(step, params, theta_hat)
+
+    def _replan(self, l_hat: float, theta_hat: float, params: TaskPlanParams) -> SetPoint | None:
+        """After a step of a sequence: plan the rest from the new estimate (None: go on).
+
+        The steps run so far stay in :attr:`plan` (the status shows the whole sequence).
+        """
+        done = self.plan[:self.step_index + 1]
+        if len(done) > 4 * len(PRIMITIVE_CHOICES):  # re-plans that never end (a defect)
+            return self._end(FAILED, f"re-planned {len(done)} times without reaching the goal")
+        unreachable = self._make_plan(l_hat, theta_hat, params)
+        new, self.plan = self.plan, done
+        if unreachable is not None:
+            return self._end(FAILED, f"re-planned after {done[-1].primitive.value}: "
+                                     f"{unreachable.reason}")
+        if not new:
+            return self._end(DONE, "goal reached")
+        self.plan, self.step_index = done + new, len(done)
+        return None
 
     def _lift(self, step: PlanStep, params: TaskPlanParams, l_hat: float, height_m: float,
               now_ns: int) -> SetPoint:
@@ -471,23 +420,3 @@ class TaskPlan:
         elif error <= tolerance and (now_ns - self._settle_ref[1]) * 1e-9 >= params.settle_s:
             return Progress.REACHED
         return progress
-
-
-def orientation_mismatch(plan: list[PlanStep], gripper_vs_normal_rad: float | None,
-                         tolerance_rad: float) -> str | None:
-    """Return why the grasp cannot run ``plan`` (None: it can, or the orientation is unknown).
-
-    Each primitive needs the gripper at its angle to the surface normal (Table 5.1,
-    PrimitiveParams.gripper_to_normal_rad); the grasp's orientation is an initial condition the
-    planner does not change.
-    """
-    if gripper_vs_normal_rad is None:
-        return None
-    for step in plan:
-        required = default_params(step.primitive).gripper_to_normal_rad
-        if abs(gripper_vs_normal_rad - required) > tolerance_rad:
-            return (f"{step.primitive.value} needs the gripper at {math.degrees(required):.0f}° "
-                    f"to the surface normal (Table 5.1); the grasp is at "
-                    f"{math.degrees(gripper_vs_normal_rad):.1f}° (tolerance "
-                    f"{math.degrees(tolerance_rad):.0f}°)")
-    return None

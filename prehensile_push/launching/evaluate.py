@@ -32,6 +32,7 @@ from .evaluation_report import VARIANTS, plots, table
 from .stats import summarize
 from .trials import (
     EXPERIMENTS,
+    PLANNER_PARAMETERS,
     THESIS_EXPERIMENTS,
     Trial,
     controller_scenario,
@@ -88,6 +89,7 @@ def run_trial(job: tuple[Trial, str]) -> dict:
     node_parameters = {
         "sim_bridge": {"seed": trial.sim_seed, "grip_friction_scale": trial.grip_friction_scale},
         "state_estimator": {"seed": trial.estimator_seed},
+        "trajectory_planner": dict(PLANNER_PARAMETERS.get(trial.case, {})),
     }
     if variant == "baseline":
         node_parameters["open_loop_baseline"] = {
@@ -169,9 +171,14 @@ def run_trial(job: tuple[Trial, str]) -> dict:
 
 
 def jobs_of(trials: list[Trial]) -> list[tuple[Trial, str]]:
-    """Every (trial, variant) to run: the baseline on the identical trials, except estimation."""
+    """Every (trial, variant) to run: the baseline on the identical trials.
+
+    Not for estimation (no goal) nor for ``auto`` (the baseline follows one primitive's path:
+    nodes/open_loop_baseline.py refuses ``auto``).
+    """
     return [
-        (t, v) for t in trials for v in VARIANTS if v == "closed_loop" or t.primitive != "none"
+        (t, v) for t in trials for v in VARIANTS
+        if v == "closed_loop" or t.primitive not in ("none", "auto")
     ]
 
 

@@ -37,7 +37,17 @@ EXPERIMENTS: dict[str, tuple[tuple[str, int], ...]] = {
     "perturbation": (("p1_perturbation", 10),),  # 5.4.1
     "materials": (("p12_pla_to_minus45", 10), ("p12_to_minus45", 10)),  # 5.4.2
     "random": (("random", 20),),  # auto
+    # auto over both goals from any start (issue 14 item 3): the same drawn pairs twice, with
+    # Table 5.1's grasp orientations kept (a 0° grasp: no S) and with S let run in that grasp
+    "random_both": (("random_both", 20), ("random_both_one_grasp", 20)),
 }
+#: the planner's parameters a case sets (on top of the scenario's). random_both_one_grasp: S
+#: may run with the gripper at 0° (Table 5.1 wants 45°, "to avoid the object from hitting the
+#: gripper when sliding", 5.3.1; the simulated rod touches only the fingertips, so that collision
+#: is not modelled and the rule is waived there, nothing else)
+PLANNER_PARAMETERS: dict[str, dict] = {"random_both_one_grasp": {"orientation_tolerance_deg": 45.0}}
+#: a sequence (G, S, a pivot) takes longer than one primitive [s]
+SEQUENCE_TIMEOUT_S = 150.0
 #: what `evaluate` runs without --experiments: the thesis's chapter 5
 THESIS_EXPERIMENTS = ("estimation", "S", "P1", "P1+2", "perturbation", "materials")
 
@@ -118,16 +128,16 @@ def applicable(
     return None
 
 
-def _random_case(rng: np.random.Generator, base: Scenario) -> Scenario:
+def _random_case(rng: np.random.Generator, base: Scenario, both: bool = False) -> Scenario:
     """Draw an (initial, goal) pair for `auto`.
 
     Pairs over the region its planner covers: l₀ in 8–20 cm,
-    θ₀ in ±60°; the goal sets l_d (5 cm–l₀), θ_d (±70°) or both. Not filtered: what the planner
-    refuses is reported with its reason.
+    θ₀ in ±60°; the goal sets l_d (5 cm–l₀), θ_d (±70°) or both (``both``: always both, the
+    sequence's timeout). Not filtered: what the planner refuses is reported with its reason.
     """
     l0 = float(rng.uniform(0.08, 0.20))
     th0 = math.radians(float(rng.uniform(-60.0, 60.0)))
-    kind = int(rng.integers(3))
+    kind = 2 if both else int(rng.integers(3))
     l_d = float(rng.uniform(0.05, l0)) if kind in (0, 2) else None
     th_d = math.radians(float(rng.uniform(-70.0, 70.0))) if kind in (1, 2) else None
     return replace(
@@ -145,8 +155,9 @@ def _random_case(rng: np.random.Generator, base: Scenario) -> Scenario:
 def nominal_scenario(case: str, seed: int = 0, index: int = 0) -> Scenario:
     """Return the case's scenario as the controllers see it (a random case: its drawn pair)."""
     if case == "random":
-        base = load_scenario(scenario_file("p1_to_minus45"))
-        return _random_case(_rng(seed, "random-pair", index), base)
+        return _random_case(_rng(seed, "random-pair", index), _base(case))
+    if case.startswith("random_both"):  # both cases draw the same pairs
+        return _random_case(_rng(seed, "random-both-pair", index), _base(case), both=True)
     return load_scenario(scenario_file(case))
 
 
@@ -212,7 +223,10 @@ def generate_trials(experiments: list[str], seed: int, trials: int | None = None
 
 
 def _base(case: str) -> Scenario:
-    return load_scenario(scenario_file("p1_to_minus45" if case == "random" else case))
+    if not case.startswith("random"):
+        return load_scenario(scenario_file(case))
+    base = load_scenario(scenario_file("p1_to_minus45"))  # the gripper at 0° to the normal
+    return replace(base, timeout_s=SEQUENCE_TIMEOUT_S) if case.startswith("random_both") else base
 
 
 def controller_scenario(trial: Trial) -> Scenario:
@@ -257,7 +271,7 @@ def world_scenario(trial: Trial) -> Scenario:
             )
             for p in base.perturbations
         )
-        if trial.case != "random"
+        if not trial.case.startswith("random")
         else ()
     )
     return replace(

@@ -1,0 +1,216 @@
+"""Plans from any start (issue 14 item 3; thesis 6.2): sequences of S, P1, P2, P1+2 and G.
+
+The thesis constrains its starts so that its primitives reach the goal ("we constraint our
+initial conditions such that its possible to reach the desired object pose", 6.2). Here both l_d
+and θ_d are given and the start is any grasped (l̂, θ̂): a breadth-first search over short
+sequences in which every step passes its primitive's applicability rules, each kept in one place
+(core.primitives: direction, friction cone, clearance, the grasp's orientation; core.gravity: G).
+
+What each primitive can do (the search's moves; α = atan μ_s, m the cone margin):
+  * S: l down to l_d with θ held, only inside the cone, |θ| < α − m (4.1);
+  * P1: |θ| up on its side, from beyond the cone, |θ| > α + m (4.2);
+  * P2: inside the cone, either side, through 0 (4.3);
+  * P1+2: from inside the cone to beyond it, on either side (5.3.3);
+  * G: |θ| down on its side, off the surface (core/gravity.py).
+So from beyond the cone the only way back in is G: a shorter l from there is G into the cone, S,
+then a pivot out to θ_d. (P1 cannot bring the rod to "an intermediate θ where S works": it only
+raises |θ|, and S needs |θ| < α.)
+
+Surface primitives first: G is planned only where no sequence of S, P1, P2 and P1+2 reaches the
+goal, because its turn does not yet meet its accuracy target (README "Gravity pivoting (G)":
+the turns overshoot). An intermediate angle is aimed at ±w, w = (α − m)/2, the middle of the
+cone's half: S and P2 work there, and a turn that overshoots towards 0 still lands inside.
+The task plan re-plans after each primitive from the new estimate, so only the first step of a
+plan is ever run as planned.
+"""
+from __future__ import annotations
+
+import math
+
+from . import _checks
+from .gravity import gravity_pivot_problem
+from .primitives import (
+    Plan, PlanStep, Primitive, Unreachable, clearance_problem, friction_cone_rad,
+    lengthen_problem, orientation_problem, p1_pivots, p1_raises, p2_pivots, slide_shortens,
+)
+
+SURFACE = (Primitive.S, Primitive.P1, Primitive.P2, Primitive.P1_2)
+#: no start needs more than G, S and a pivot out (module docstring); one spare step
+MAX_STEPS = 4
+
+
+def step_problem(
+    primitive: Primitive,
+    state: tuple[float, float],
+    target: tuple[float, float],
+    mu_s: float,
+    *,
+    angle_margin_rad: float = 0.0,
+    min_clearance_m: float | None = None,
+    gripper_vs_normal_rad: float | None = None,
+    orientation_tolerance_rad: float = math.radians(10.0),
+) -> str | None:
+    """Why ``primitive`` cannot take the rod from ``state`` to ``target`` (None: it can).
+
+    States are (l [m], θ [rad]); μ_s the surface's friction; the grasp's orientation against
+    the normal [rad] (None: unknown, not checked) with its tolerance [rad].
+    """
+    p = Primitive(primitive)
+    (l_m, th), (l_t, th_t) = state, target
+    deg, m = math.degrees, angle_margin_rad
+    problem = orientation_problem(p, gripper_vs_normal_rad, orientation_tolerance_rad)
+    if problem:
+        return problem
+    if p is Primitive.S:
+        if th_t != th:
+            return "S holds θ"
+        if not slide_shortens(l_m, l_t):
+            return "S only shortens l (4.1)"
+        if not p2_pivots(th, mu_s, m):
+            return (f"S needs the tip to stick, |θ| < α = {deg(friction_cone_rad(mu_s)):.1f}° "
+                    f"(θ = {deg(th):.1f}°)")
+    elif l_t != l_m:
+        return f"{p.value} holds l"
+    elif p is Primitive.P1 and not (p1_raises(th, th_t) and p1_pivots(th, mu_s, m)):
+        return "P1 only raises |θ| on its side, from beyond the friction cone (4.2)"
+    elif p is Primitive.P2 and not (p2_pivots(th, mu_s, m) and p2_pivots(th_t, mu_s, m)):
+        return "P2 works only inside the friction cone (4.3)"
+    elif p is Primitive.P1_2 and not (p2_pivots(th, mu_s, m) and p1_pivots(th_t, mu_s, m)
+                                      and (th * th_t < 0.0 or abs(th_t) > abs(th))):
+        return "P1+2 goes from inside the friction cone to beyond it (5.3.3)"
+    elif p is Primitive.G:
+        problem = gravity_pivot_problem(th, th_t, None)
+        if problem:
+            return problem
+    return clearance_problem(l_t, th_t, min_clearance_m)
+
+
+def _moves(primitive: Primitive, state: tuple[float, float], goal: tuple[float, float],
+           waypoint_rad: float, l_tol_m: float,
+           theta_tol_rad: float) -> list[tuple[float, float]]:
+    """The targets a step of ``primitive`` may aim at from ``state``: the goal's, or ±w."""
+    (l_m, th), (l_d, th_d) = state, goal
+    if primitive is Primitive.S:
+        return [(l_d, th)] if abs(l_m - l_d) > l_tol_m else []
+    angles = (th_d, waypoint_rad, -waypoint_rad)
+    return [(l_m, a) for a in dict.fromkeys(angles) if abs(a - th) > theta_tol_rad]
+
+
+def _search(state, goal, allowed, rules: dict, mu_s: float, l_tol_m: float,
+            theta_tol_rad: float, waypoint_rad: float) -> tuple[PlanStep, ...] | None:
+    """Breadth-first: the shortest sequence of ``allowed`` primitives (None: none reaches)."""
+    def at_goal(s):
+        return abs(s[0] - goal[0]) <= l_tol_m and abs(s[1] - goal[1]) <= theta_tol_rad
+
+    if at_goal(state):
+        return ()
+    frontier, seen = [(state, ())], {state}
+    for _ in range(MAX_STEPS):
+        nxt = []
+        for s, steps in frontier:
+            for p in allowed:
+                for t in _moves(p, s, goal, waypoint_rad, l_tol_m, theta_tol_rad):
+                    if t in seen or step_problem(p, s, t, mu_s, **rules) is not None:
+                        continue
+                    path = steps + (PlanStep(p, t[0], t[1]),)
+                    if at_goal(t):
+                        return path
+                    seen.add(t)
+                    nxt.append((t, path))
+        frontier = nxt
+    return None
+
+
+def plan_sequence(
+    state: tuple[float, float],
+    goal: tuple[float, float],
+    mu_s: float,
+    *,
+    l_tol_m: float = 0.002,
+    theta_tol_rad: float = math.radians(1.0),
+    angle_margin_rad: float = 0.0,
+    min_clearance_m: float | None = None,
+    gripper_vs_normal_rad: float | None = None,
+    orientation_tolerance_rad: float = math.radians(10.0),
+    use_gravity: bool = True,
+    rod_weight_n: float | None = None,
+    mu_grip_max: float = 1.0,
+    gripper_floor_n: float = 0.5,
+) -> Plan | Unreachable:
+    """Plan a sequence from ``state`` to ``goal`` (both (l [m], θ [rad])), or say why none can.
+
+    ``use_gravity`` False keeps G out of the sequences; ``rod_weight_n`` [N], ``mu_grip_max``,
+    ``gripper_floor_n`` [N] go to the gravity-sliding rule of a longer l_d (as in
+    :func:`~prehensile_push.core.primitives.plan_primitives`); the rest as :func:`step_problem`.
+    """
+    l_m = _checks.positive("l_m (state)", state[0], "m")
+    th = _checks.finite("theta_rad (state)", state[1], "rad")
+    l_d = _checks.positive("l_d_m (goal)", goal[0], "m")
+    th_d = _checks.finite("theta_d_rad (goal)", goal[1], "rad")
+    _checks.non_negative("mu_s", mu_s)
+    margin = _checks.non_negative("angle_margin_rad", angle_margin_rad, "rad")
+    for name, v in (("theta_rad (state)", th), ("theta_d_rad (goal)", th_d)):
+        if abs(v) >= math.pi / 2:
+            raise ValueError(f"{name} must lie in (−90°, 90°) (rod above the surface), "
+                             f"got {math.degrees(v):.1f}°")
+    problem = clearance_problem(l_d, th_d, min_clearance_m)
+    if problem:
+        return Unreachable(problem)
+    if l_d > l_m + l_tol_m:
+        return Unreachable(lengthen_problem(l_m, l_d, th, rod_weight_n, mu_grip_max,
+                                            gripper_floor_n))
+    rules = dict(angle_margin_rad=margin, min_clearance_m=min_clearance_m,
+                 gripper_vs_normal_rad=gripper_vs_normal_rad,
+                 orientation_tolerance_rad=orientation_tolerance_rad)
+    waypoint = 0.5 * max(friction_cone_rad(mu_s) - margin, 0.0)
+    for allowed in (SURFACE, SURFACE + (Primitive.G,)) if use_gravity else (SURFACE,):
+        steps = _search((l_m, th), (l_d, th_d), allowed, rules, mu_s, l_tol_m, theta_tol_rad,
+                        waypoint)
+        if steps is not None:
+            return Plan(steps)
+    return Unreachable(_verdict((l_m, th), (l_d, th_d), mu_s, l_tol_m, theta_tol_rad,
+                                use_gravity, rules))
+
+
+def _verdict(state, goal, mu_s: float, l_tol_m: float, theta_tol_rad: float,
+             use_gravity: bool, rules: dict) -> str:
+    """The reason no sequence reaches ``goal``: the first rule that blocks every one."""
+    (l_m, th), (l_d, th_d) = state, goal
+    deg, margin = math.degrees, rules["angle_margin_rad"]
+    grasp, tol = rules["gripper_vs_normal_rad"], rules["orientation_tolerance_rad"]
+    if l_d < l_m - l_tol_m:
+        problem = orientation_problem(Primitive.S, grasp, tol)
+        if problem:
+            return f"l must shorten, which only S does, and {problem}"
+    pivots = (Primitive.P1, Primitive.P2, Primitive.P1_2) + ((Primitive.G,) if use_gravity else ())
+    blocked = [orientation_problem(p, grasp, tol) for p in pivots]
+    if abs(th_d - th) > theta_tol_rad and all(blocked):
+        return f"θ must move, which only the pivots do, and {blocked[0]}"
+    alpha = friction_cone_rad(mu_s)
+    if not p1_pivots(th_d, mu_s, margin) and not p2_pivots(th_d, mu_s, margin):
+        return (f"θ_d = {deg(th_d):.1f}° lies at the friction cone's edge (α = {deg(alpha):.1f}° "
+                f"± {deg(margin):.1f}°) where neither pivot overcomes the grip's torsional limit"
+                + (" and G comes only from larger |θ| on its side" if use_gravity else ""))
+    if not use_gravity and not p2_pivots(th, mu_s, margin) and (
+            l_d < l_m - l_tol_m or th * th_d < 0.0 or abs(th_d) < abs(th)):
+        return (f"from θ = {deg(th):.1f}°, outside the friction cone (α = {deg(alpha):.1f}°), "
+                "only G (gravity) brings |θ| back, and G is not used in sequences here")
+    return (f"no sequence of up to {MAX_STEPS} of S, P1, P2, P1+2"
+            + (", G" if use_gravity else "") + f" reaches (l_d, θ_d) = ({l_d * 100:.1f} cm, "
+            f"{deg(th_d):.1f}°) from ({l_m * 100:.1f} cm, {deg(th):.1f}°)")
+
+
+def plan_task_sequence(params, state: tuple[float, float], goal: tuple[float, float],
+                       gripper_vs_normal_rad: float | None) -> Plan | Unreachable:
+    """:func:`plan_sequence` with the task plan's settings (a TaskPlanParams; bad input: the
+    reason, as an Unreachable: a node must not crash on it)."""
+    try:
+        return plan_sequence(
+            state, goal, params.surface_mu, l_tol_m=params.tolerance_l_m,
+            theta_tol_rad=params.tolerance_theta_rad, angle_margin_rad=params.cone_margin_rad,
+            min_clearance_m=params.min_clearance_m, gripper_vs_normal_rad=gripper_vs_normal_rad,
+            orientation_tolerance_rad=params.orientation_tolerance_rad,
+            use_gravity=params.sequence_gravity, rod_weight_n=params.rod_weight_n,
+            mu_grip_max=params.mu_grip_max, gripper_floor_n=params.gripper_floor_n)
+    except ValueError as exc:
+        return Unreachable(str(exc))

@@ -1,0 +1,109 @@
+"""The task plan's settings and its output (core/task_plan.py re-exports both).
+
+Pure data: :class:`TaskPlanParams` (SI units, angles in radians; the planner node's PARAMS give
+them in the user's units) and the :class:`SetPoint` the plan returns each step.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+#: ``primitive``: one of Primitive's names, ``auto`` (planned from the goal) or ``none``
+#: (estimate, then hold).
+PRIMITIVE_CHOICES = ("S", "P1", "P2", "P1+2", "G", "auto", "none")
+
+
+@dataclass(frozen=True)
+class TaskPlanParams:
+    """The plan's settings (SI units, angles in radians); see the planner node's PARAMS."""
+
+    primitive: str = "auto"
+    estimation_primitive: str = "P1"  # whose f_d,y, ẏ_d to estimate with for auto / none
+    sigma_threshold_m2: float = 5e-6
+    min_estimation_s: float = 2.0
+    min_clearance_m: float = 0.02
+    surface_mu: float = 0.21
+    tolerance_l_m: float = 0.002
+    tolerance_theta_rad: float = math.radians(1.0)
+    stop_tolerance_l_m: float = 0.0005
+    stop_tolerance_theta_rad: float = math.radians(0.3)
+    settle_s: float = 1.0
+    stall_timeout_s: float = 8.0
+    timeout_s: float = 120.0
+    #: False: no stop on the estimate (reached / overshoot / stall): the grasp PI alone must
+    #: brake the pivot at the goal (the thesis's claim); the task ends on its timeout
+    stop_on_estimate: bool = True
+    #: how far [rad] the grasp's orientation may be from the one a primitive requires (Table 5.1:
+    #: S at 45° to the normal, the pivots at 0°) before the plan is refused
+    orientation_tolerance_rad: float = math.radians(10.0)
+    #: P1 (alone or in P1+2) pushes harder when the gripping point has not descended by
+    #: ``stall_push_descent_m`` for ``stall_push_after_s``: f_d,y × the factor, up to
+    #: ``stall_push_max_factor`` × the primitive's (0 s: never). Near the friction cone's edge
+    #: the table's torque about the grasp, f_y·l·sin(|θ| − α)/cos α, is too small to turn the rod
+    #: even at N_min; it grows with f_y, the grip's torsional limit does not. The descent, not θ̂,
+    #: tells the stall: P1 lowers the gripper as it turns the rod (h = l·cos θ), and a stuck rod
+    #: leaves the estimate free to wander in the pivoting model (measured: ±6° over 30 s).
+    stall_push_after_s: float = 1.5
+    stall_push_factor: float = 1.5
+    stall_push_max_factor: float = 4.0
+    stall_push_descent_m: float = 0.0005
+    #: plan P1 only beyond α + this, P2 and S only inside α − this [rad] (the cone's edge, where
+    #: neither pivot's torque is large, METHOD.md "with margin"; α from the planner's μ_s)
+    cone_margin_rad: float = 0.0
+    #: G lifts the gripping point at this rate [m/s] until the rod's tip at θ_d clears the
+    #: surface by ``gravity_clearance_m`` [m] (the tip drops as |θ| falls: l·cos θ grows)
+    gravity_lift_m_per_s: float = 0.02
+    gravity_clearance_m: float = 0.03
+    #: hold this long [s] at the lift's top before the turn: the wrist wrench settles (the
+    #: arm's stop and the last of the contact in the filtered torque), which is θ₀'s reference
+    gravity_settle_s: float = 1.0
+    #: the measured rod weight [N] (calibrated payload minus the gripper's own; None: not yet)
+    #: for the gravity-sliding rule, the fingertips' highest plausible μ_g and the gripper's
+    #: smallest grip [N] (core.gravity.gravity_slide_problem)
+    rod_weight_n: float | None = None
+    mu_grip_max: float = 1.0
+    gripper_floor_n: float = 0.5
+    #: G is checked by touch: after each turn the rod is lowered onto the surface and estimated
+    #: in contact (as at the start), then re-planned; at most this many turns
+    gravity_rounds: int = 5
+    #: the first turn, made with the weight moment k still unmeasured (a low prior: it reads the
+    #: turn as larger than it is), aims this fraction of the way; the touch after it measures k
+    gravity_first_fraction: float = 0.6
+    #: later turns aim this fraction of the remaining way while it is more than twice the goal's
+    #: tolerance (measured: with the full way, 2 of 3 runs overshot θ_d, which no primitive
+    #: undoes outside the cone: k measured over a short turn is uncertain by tens of %)
+    gravity_later_fraction: float = 0.75
+    #: an estimate lost for longer than this [s] while executing is not trusted when it comes
+    #: back (a restarted estimator starts from its prior): the task estimates again, in the
+    #: rigid grasp, then plans from where the rod is (0: never)
+    reestimate_after_gap_s: float = 0.5
+    #: ``auto`` with both goals: plan G into a sequence where no surface primitive reaches
+    #: (False: refuse those goals instead; G's turn overshoots, README "Gravity pivoting (G)")
+    sequence_gravity: bool = True
+
+    def sequencing(self, goal: tuple[float | None, float | None] | None) -> bool:
+        """Whether ``goal`` is planned as a sequence from any start (auto, both l_d and θ_d)."""
+        return self.primitive == "auto" and goal is not None and None not in goal
+
+    def __post_init__(self) -> None:
+        if self.primitive not in PRIMITIVE_CHOICES:
+            raise ValueError(f"primitive: {self.primitive!r} is not one of {PRIMITIVE_CHOICES}")
+        if self.estimation_primitive not in PRIMITIVE_CHOICES[:4]:
+            raise ValueError(f"estimation_primitive: {self.estimation_primitive!r} is not one of "
+                             f"{PRIMITIVE_CHOICES[:4]}")
+
+
+@dataclass(frozen=True)
+class SetPoint:
+    """What to command: (ẋ_d, ẏ_d) [m/s] and f_d,y [N] in the task frame.
+
+    ``waiting_for`` names a missing input while holding.
+    """
+
+    x_dot_d_m_per_s: float = 0.0
+    y_dot_d_m_per_s: float = 0.0
+    f_d_y_n: float = 0.0
+    waiting_for: str | None = None
+
+
+HOLD = SetPoint()

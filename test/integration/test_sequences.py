@@ -1,0 +1,57 @@
+"""Plans from any start in closed loop (issue 14 item 3): a two-step sequence, re-planned.
+
+`auto` with both l_d and θ_d: S shortens l, then (re-planned from the estimate after S) P1+2
+turns the rod through 0 to θ_d; every node, lockstep, the simulator's default error sources on.
+The gripper stays at 0° to the normal (the pivots' Table 5.1 orientation); S's 45° is waived by
+the planner's ``orientation_tolerance_deg`` (the simulated rod touches only the fingertips: the
+palm collision 45° avoids is not modelled). Truth is read here only to score.
+"""
+import functools
+import math
+import tempfile
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+import yaml
+
+from prehensile_push.launching.run import RunOptions, run_inproc
+from prehensile_push.paths import scenario_file
+from prehensile_push.scenarios import load_scenario
+
+from .bounds import BOUNDS, calibration_allowance
+
+#: about two minutes of lockstep each: `make test-beyond`, not `make test` (setup.cfg)
+pytestmark = pytest.mark.beyond
+
+
+@functools.lru_cache(maxsize=None)
+def _sequence_run(seed: int):
+    scenario = replace(load_scenario(scenario_file("s_to_10cm")), name="seq_s_then_p12",
+                       initial_gripper_vs_normal_rad=0.0, initial_theta_rad=math.radians(3.0),
+                       goal_l_m=0.10, goal_theta_rad=math.radians(-40.0), primitive="auto",
+                       timeout_s=120.0)
+    with tempfile.TemporaryDirectory(prefix="pp-seq-") as tmp:
+        path = Path(tmp) / "seq_s_then_p12.yaml"
+        path.write_text(yaml.safe_dump(scenario.to_dict(), sort_keys=False))
+        options = RunOptions(seed=seed, node_parameters={
+            "trajectory_planner": {"orientation_tolerance_deg": 45.0}})
+        return run_inproc(scenario, str(path), options)
+
+
+def test_s_then_p12_reaches_both_goals_re_planned_after_s():
+    result, monitor = _sequence_run(1)
+    final = result["final_true"]
+    print(f"\nS → P1+2: {result['phase']} ({result['reason']}), plan {result['plan']}, final "
+          f"l {final['l_m'] * 100:.2f} cm θ {final['theta_deg']:.2f}°, "
+          f"{result['duration_s']:.1f} s")
+    assert not result["object_dropped"]
+    assert result["plan"] == ["S", "P1+2"], "S, then P1+2 planned again from the estimate"
+    assert result["phase"] == "done", result["reason"]
+    allowance = calibration_allowance(result)
+    # the per-run bounds of each primitive alone (bounds.py), plus the run's calibration error
+    assert abs(final["l_m"] - 0.10) * 1e3 <= BOUNDS["S"]["l_mm"] + allowance.get("l_mm", 0.0)
+    assert abs(final["theta_deg"] + 40.0) <= BOUNDS["P1+2"]["theta_deg"] + allowance.get(
+        "theta_deg", 0.0)
+    primitives = [e["primitive"] for e in result["phases"] if e["phase"] == "executing"]
+    assert primitives[:1] == ["S"], result["phases"]
