@@ -272,7 +272,7 @@ def p1_raises(theta_rad: float, theta_d_rad: float) -> bool:
 
 
 def p1_pivots(theta_rad: float, mu_s: float, angle_margin_rad: float = 0.0) -> bool:
-    """Whether P1 can pivot the rod at θ [rad]: beyond the friction cone, |θ| > α + margin (4.2)."""
+    """Whether P1 can pivot the rod at θ [rad]: beyond the cone, |θ| > α + margin (4.2)."""
     return abs(theta_rad) > friction_cone_rad(mu_s) + angle_margin_rad
 
 

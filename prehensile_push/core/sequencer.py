@@ -88,7 +88,7 @@ def step_problem(
 def _moves(primitive: Primitive, state: tuple[float, float], goal: tuple[float, float],
            waypoint_rad: float, l_tol_m: float,
            theta_tol_rad: float) -> list[tuple[float, float]]:
-    """The targets a step of ``primitive`` may aim at from ``state``: the goal's, or ±w."""
+    """Return the targets a step of ``primitive`` may aim at from ``state``: the goal's, or ±w."""
     (l_m, th), (l_d, th_d) = state, goal
     if primitive is Primitive.S:
         return [(l_d, th)] if abs(l_m - l_d) > l_tol_m else []
@@ -174,7 +174,7 @@ def plan_sequence(
 
 def _verdict(state, goal, mu_s: float, l_tol_m: float, theta_tol_rad: float,
              use_gravity: bool, rules: dict) -> str:
-    """The reason no sequence reaches ``goal``: the first rule that blocks every one."""
+    """Return why no sequence reaches ``goal``: the first rule that blocks every one."""
     (l_m, th), (l_d, th_d) = state, goal
     deg, margin = math.degrees, rules["angle_margin_rad"]
     grasp, tol = rules["gripper_vs_normal_rad"], rules["orientation_tolerance_rad"]
@@ -202,8 +202,10 @@ def _verdict(state, goal, mu_s: float, l_tol_m: float, theta_tol_rad: float,
 
 def plan_task_sequence(params, state: tuple[float, float], goal: tuple[float, float],
                        gripper_vs_normal_rad: float | None) -> Plan | Unreachable:
-    """:func:`plan_sequence` with the task plan's settings (a TaskPlanParams; bad input: the
-    reason, as an Unreachable: a node must not crash on it)."""
+    """Run :func:`plan_sequence` with the task plan's settings (a TaskPlanParams).
+
+    Bad input gives its reason as an Unreachable: a node must not crash on it.
+    """
     try:
         return plan_sequence(
             state, goal, params.surface_mu, l_tol_m=params.tolerance_l_m,

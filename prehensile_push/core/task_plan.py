@@ -61,6 +61,7 @@ class TaskPlan:
         self._last_ns: int | None = None  # the previous update's time
         self.reestimations = 0
         self._grasp_rad: float | None = None  # the grasp's orientation against the normal
+        self._ran: list[PlanStep] = []  # a sequence's steps before its last G turn
 
     # -- state for the status ----------------------------------------------------------------
     @property
@@ -162,11 +163,14 @@ class TaskPlan:
                 return self._end(DONE, "already at the goal")
             mismatch = next(filter(None, (  # each step's grasp (Table 5.1); a rule of primitives
                 orientation_problem(step.primitive, gripper_vs_normal_rad,
-                                    params.orientation_tolerance_rad) for step in self.plan)), None)
+                                    params.orientation_tolerance_rad)
+                for step in self.plan)), None)
             if mismatch is not None:
                 self.plan = []
                 return self._end(FAILED, f"refused: {mismatch}")
-            self.phase, self.step_index, self.reason = EXECUTING, 0, ""
+            ran = self._ran if self.gravity_round and params.sequencing(self.goal) else []
+            self.plan = ran + self.plan
+            self.phase, self.step_index, self.reason = EXECUTING, len(ran), ""
             self._begin_step(l_hat, theta_hat)
         return self._execute(now_ns, params, l_hat, theta_hat, height_m)
 
@@ -251,6 +255,8 @@ class TaskPlan:
         """After a G turn: lower the rod onto the surface and estimate in contact again."""
         self.gravity_round += 1
         self.gravity_turning = False
+        # a sequence keeps the steps run so far (the status shows them; update re-joins them)
+        self._ran = self.plan[:self.step_index + 1]
         self.phase, self.plan, self.step_index = ESTIMATING, [], 0
         self._converged_since_ns = None
         self.process_model = ProcessModel.STATIC
@@ -305,6 +311,8 @@ class TaskPlan:
                     return self._end(DONE, "goal reached")
             self._begin_step(l_hat, theta_hat)
             step = self.plan[self.step_index]
+            if step.primitive is Primitive.G:  # re-planned into G: it lifts first
+                return self._lift(step, params, l_hat, height_m, now_ns)
             progress = self._progress(step, l_hat, theta_hat, now_ns, params)
         if progress is Progress.OVERSHOOT:
             return self._end(FAILED, f"overshoot: {step.primitive.value} passed its goal (l̂ = "

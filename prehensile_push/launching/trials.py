@@ -45,7 +45,8 @@ EXPERIMENTS: dict[str, tuple[tuple[str, int], ...]] = {
 #: may run with the gripper at 0° (Table 5.1 wants 45°, "to avoid the object from hitting the
 #: gripper when sliding", 5.3.1; the simulated rod touches only the fingertips, so that collision
 #: is not modelled and the rule is waived there, nothing else)
-PLANNER_PARAMETERS: dict[str, dict] = {"random_both_one_grasp": {"orientation_tolerance_deg": 45.0}}
+PLANNER_PARAMETERS: dict[str, dict] = {
+    "random_both_one_grasp": {"orientation_tolerance_deg": 45.0}}
 #: a sequence (G, S, a pivot) takes longer than one primitive [s]
 SEQUENCE_TIMEOUT_S = 150.0
 #: what `evaluate` runs without --experiments: the thesis's chapter 5

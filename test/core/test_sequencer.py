@@ -61,8 +61,8 @@ def test_the_intermediate_angle_is_the_middle_of_the_cones_half_on_the_rods_side
                                   "gripper at 0°"),
     (45.0, 10.0, (0.10, D(-45)), "θ must move"),  # S alone cannot turn it
 ])
-def test_the_grasps_orientation_is_a_fixed_initial_condition(grasp_deg, tolerance_deg, goal,
-                                                            words):
+def test_the_grasps_orientation_is_a_fixed_initial_condition(
+        grasp_deg, tolerance_deg, goal, words):
     res = plan_sequence((0.156, D(2)), goal, MU_S, gripper_vs_normal_rad=D(grasp_deg),
                         orientation_tolerance_rad=D(tolerance_deg))
     assert not res.reachable and words in res.reason
@@ -112,8 +112,8 @@ def _steps_are_applicable(start, plan, mu, margin):
 @settings(max_examples=300, deadline=None)
 @given(st.floats(0.05, 0.3), st.floats(-1.4, 1.4), st.floats(0.05, 0.3), st.floats(-1.4, 1.4),
        st.floats(0.05, 1.0), st.sampled_from([0.0, D(2.0)]))
-def test_every_sequence_passes_each_rule_and_extends_the_one_shot_planner(l_m, th, l_d, th_d,
-                                                                         mu, margin):
+def test_every_sequence_passes_each_rule_and_extends_the_one_shot_planner(
+        l_m, th, l_d, th_d, mu, margin):
     res = plan_sequence((l_m, th), (l_d, th_d), mu, angle_margin_rad=margin)
     old = plan_primitives((l_m, th), (l_d, th_d), mu, angle_margin_rad=margin)
     if old.reachable:  # whatever the thesis's plan reaches, a sequence reaches, as short
@@ -184,4 +184,5 @@ def test_g_then_the_touch_then_s_in_one_task():
     # the touch found −8°: inside the cone, so no more G: S at −8°, then P2 to −5°
     _feed(task, params, [(l, D(-8.0), 1e-8)] * 13, t, height=0.25)
     assert task.phase == "executing", task.reason
-    assert [s.primitive for s in task.plan] == [S, P2] and task.current_step.primitive is S
+    assert [s.primitive for s in task.plan] == [G, S, P2]  # the G turn stays in the status
+    assert task.current_step.primitive is S and task.step_index == 1
