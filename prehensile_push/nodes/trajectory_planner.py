@@ -32,7 +32,7 @@ import prehensile_push.ros as ros
 from prehensile_push.core import matrix_to_quat
 from prehensile_push.core.friction import OnlineFriction
 from prehensile_push.core.task_plan import (
-    DONE, FAILED, PRIMITIVE_CHOICES, TaskPlan, TaskPlanParams,
+    DONE, EXECUTING, FAILED, PRIMITIVE_CHOICES, TaskPlan, TaskPlanParams,
 )
 from prehensile_push.interfaces import TaskStatus, decode_goal, decode_object_state
 from prehensile_push.nodes.task_geometry import APPROACH_AXIS_IN_TOOL, TaskGeometry
@@ -223,8 +223,15 @@ class TrajectoryPlannerNode(ros.Node):
         return estimate.l_m, estimate.theta_rad, float(estimate.variance_m2)
 
     def _feed_friction(self, fresh: bool) -> None:
-        """Feed the contact point along the surface and the contact force to the μ_s fit."""
-        if not fresh or self.estimate is None or self.contact_wrench is None:
+        """Feed the contact point along the surface and the contact force to the μ_s fit.
+
+        Only while a primitive runs: while estimating, the estimate converging from its prior
+        moves x̂_c with the tip stuck (measured: 3 cm in 2 s), which the fit would count as slip
+        at |f_x|/f_y well inside the cone (a fit of μ_s ≈ 0.05 on a 0.21 table, and a rod at
+        3° planned as beyond the cone).
+        """
+        if not fresh or self.estimate is None or self.contact_wrench is None \
+                or self.task.phase != EXECUTING:
             self.friction.update(self.period_s, math.nan, math.nan, math.nan)
             return
         estimate = decode_object_state(self.estimate)
