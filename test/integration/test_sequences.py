@@ -21,7 +21,7 @@ from prehensile_push.scenarios import load_scenario
 
 from .bounds import BOUNDS, calibration_allowance
 
-#: a closed-loop run (1–4 min of wall time here, loaded): `make test-beyond`, not `make test` (setup.cfg)
+#: a closed-loop run (1–4 min of wall time, loaded): `make test-beyond` only (setup.cfg)
 pytestmark = pytest.mark.beyond
 
 
