@@ -7,8 +7,8 @@ Experiments (thesis chapter 5; default: all but random): estimation (6 per angle
 angles), S (20 each to 6 and 10 cm), P1 (30 each to −45° and −60°), P1+2 (20 each to −45° and
 −60° from positive angles), perturbation (10, pushed back at a progress drawn in 0.3–0.7),
 materials (10 PLA and 10 wood, P1+2 to −45°), random (20 (initial, goal) pairs for `auto`),
-random_both (20 pairs with both goals for `auto`, twice: the grasp's orientation rule kept and
-waived for S; README "Plans from any start").
+random_both and random_both_one_grasp (the same 20 pairs with both goals for `auto`: the grasp's
+orientation rule kept, and waived for S; README "Plans from any start").
 --trials N sets the number per case. Every trial runs on the in-process transport (lockstep);
 the ones with a goal also run the open-loop baseline on the identical draws
 (nodes/open_loop_baseline.py).

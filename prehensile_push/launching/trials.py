@@ -39,14 +39,16 @@ EXPERIMENTS: dict[str, tuple[tuple[str, int], ...]] = {
     "random": (("random", 20),),  # auto
     # auto over both goals from any start (issue 14 item 3): the same drawn pairs twice, with
     # Table 5.1's grasp orientations kept (a 0° grasp: no S) and with S let run in that grasp
-    "random_both": (("random_both", 20), ("random_both_one_grasp", 20)),
+    "random_both": (("random_both", 20),),
+    "random_both_one_grasp": (("random_both_one_grasp", 20),),
 }
 #: the planner's parameters a case sets (on top of the scenario's). random_both_one_grasp: S
 #: may run with the gripper at 0° (Table 5.1 wants 45°, "to avoid the object from hitting the
 #: gripper when sliding", 5.3.1; the simulated rod touches only the fingertips, so that collision
-#: is not modelled and the rule is waived there, nothing else)
+#: is not modelled and the rule is waived there, nothing else). 50°, not 45°: the measured grasp
+#: is off by the mount error (measured: −0.1° refused S at 45°)
 PLANNER_PARAMETERS: dict[str, dict] = {
-    "random_both_one_grasp": {"orientation_tolerance_deg": 45.0}}
+    "random_both_one_grasp": {"orientation_tolerance_deg": 50.0}}
 #: a sequence (G, S, a pivot) takes longer than one primitive [s]
 SEQUENCE_TIMEOUT_S = 150.0
 #: what `evaluate` runs without --experiments: the thesis's chapter 5

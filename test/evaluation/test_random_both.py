@@ -7,7 +7,7 @@ from prehensile_push.launching.trials import (
 
 
 def test_both_cases_draw_the_same_pairs_with_both_goals_and_the_sequences_timeout():
-    trials = generate_trials(["random_both"], seed=3, trials=5)
+    trials = generate_trials(["random_both", "random_both_one_grasp"], seed=3, trials=5)
     kept = [t for t in trials if t.case == "random_both"]
     waived = [t for t in trials if t.case == "random_both_one_grasp"]
     assert len(kept) == len(waived) == 5
@@ -22,7 +22,7 @@ def test_both_cases_draw_the_same_pairs_with_both_goals_and_the_sequences_timeou
             assert nominal.initial_gripper_vs_normal_rad == 0.0  # one grasp, at 0°
     assert dict(EXPERIMENTS["random_both"])["random_both"] == 20
     # only the waived case changes the planner, and only the grasp's orientation tolerance
-    assert PLANNER_PARAMETERS == {"random_both_one_grasp": {"orientation_tolerance_deg": 45.0}}
+    assert PLANNER_PARAMETERS == {"random_both_one_grasp": {"orientation_tolerance_deg": 50.0}}
     # auto has no open-loop baseline (the baseline follows one primitive's path)
     assert {v for _t, v in jobs_of(trials)} == {"closed_loop"}
 

@@ -35,7 +35,7 @@ def _sequence_run(seed: int):
         path = Path(tmp) / "seq_s_then_p12.yaml"
         path.write_text(yaml.safe_dump(scenario.to_dict(), sort_keys=False))
         options = RunOptions(seed=seed, node_parameters={
-            "trajectory_planner": {"orientation_tolerance_deg": 45.0}})
+            "trajectory_planner": {"orientation_tolerance_deg": 50.0}})
         return run_inproc(scenario, str(path), options)
 
 
