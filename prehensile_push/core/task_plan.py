@@ -298,10 +298,13 @@ class TaskPlan:
         if not params.stop_on_estimate:
             return self._command(step, params, theta_hat)
         progress = self._progress(step, l_hat, theta_hat, now_ns, params)
-        while progress is Progress.REACHED:  # on to the next step not yet reached
+        # on to the next step not yet reached; in a sequence, also past a step that overshot its
+        # goal (an intermediate angle passed is no failure: the rest is planned from there)
+        sequencing = params.sequencing(self.goal)
+        while progress is Progress.REACHED or (sequencing and progress is Progress.OVERSHOOT):
             if step.primitive is Primitive.G:
                 return self._touch_after_gravity()
-            if params.sequencing(self.goal):
+            if sequencing:
                 ended = self._replan(l_hat, theta_hat, params)
                 if ended is not None:
                     return ended

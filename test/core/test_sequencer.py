@@ -168,7 +168,16 @@ def test_refused_before_moving_with_the_grasps_orientation():
     assert task.phase == "failed" and task.reason.startswith("goal unreachable: l must shorten")
 
 
-def test_g_then_the_touch_then_s_in_one_task():
+def test_an_overshoot_in_a_sequence_is_planned_on_from_where_it_left_the_rod():
+    params = TaskPlanParams(primitive="auto", min_estimation_s=0.1)
+    task = TaskPlan((0.10, D(-45.0)))
+    t = _feed(task, params, [(0.156, D(-3.0), 1e-8)] * 12, 0)
+    _feed(task, params, [(0.09, D(-3.0), 1e-8)], t)  # S slid 1 cm past l_d: no way back
+    assert task.phase == "failed" and task.reason.startswith("re-planned after S: l_d = 10.0 cm")
+
+
+@pytest.mark.parametrize("past_deg", [0.1, 5.0])  # reached, and overshot by 5°: both touch
+def test_g_then_the_touch_then_s_in_one_task(past_deg):
     """Beyond the cone with a shorter l_d: G turns it in, the touch re-plans, S runs."""
     params = TaskPlanParams(primitive="auto", min_estimation_s=0.1)
     task = TaskPlan((0.20, D(-5.0)))
@@ -179,7 +188,7 @@ def test_g_then_the_touch_then_s_in_one_task():
     assert task.sub_phase == "turn"
     goal = task.current_step.theta_goal_rad  # 0.6 of the way (k not measured yet)
     assert math.degrees(goal) == pytest.approx(-40.0 + 0.6 * 35.0)
-    t = _feed(task, params, [(l, goal + D(0.1), 1e-8)], t, height=0.4)
+    t = _feed(task, params, [(l, goal + D(past_deg), 1e-8)], t, height=0.4)
     assert task.phase == "estimating" and task.gravity_round == 1
     # the touch found −8°: inside the cone, so no more G: S at −8°, then P2 to −5°
     _feed(task, params, [(l, D(-8.0), 1e-8)] * 13, t, height=0.25)
