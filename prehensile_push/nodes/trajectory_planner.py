@@ -226,9 +226,9 @@ class TrajectoryPlannerNode(ros.Node):
         """Feed the contact point along the surface and the contact force to the μ_s fit.
 
         Only while a primitive runs: while estimating, the estimate converging from its prior
-        moves x̂_c with the tip stuck (measured: 3 cm in 2 s), which the fit would count as slip
-        at |f_x|/f_y well inside the cone (a fit of μ_s ≈ 0.05 on a 0.21 table, and a rod at
-        3° planned as beyond the cone).
+        moves x̂_c by centimetres in about 2 s with the tip stuck, which the fit counted as slip
+        at the stuck tip's |f_x|/f_y, inside the cone (measured: a rod at 3° on a 0.21 table
+        was then planned as beyond the cone).
         """
         if not fresh or self.estimate is None or self.contact_wrench is None \
                 or self.task.phase != EXECUTING:
