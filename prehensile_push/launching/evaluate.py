@@ -6,7 +6,9 @@
 Experiments (thesis chapter 5; default: all but random): estimation (6 per angle at five
 angles), S (20 each to 6 and 10 cm), P1 (30 each to −45° and −60°), P1+2 (20 each to −45° and
 −60° from positive angles), perturbation (10, pushed back at a progress drawn in 0.3–0.7),
-materials (10 PLA and 10 wood, P1+2 to −45°), random (20 (initial, goal) pairs for `auto`).
+materials (10 PLA and 10 wood, P1+2 to −45°), random (20 (initial, goal) pairs for `auto`),
+random_both and random_both_one_grasp (the same 20 pairs with both goals for `auto`: the grasp's
+orientation rule kept, and waived for S; README "Plans from any start").
 --trials N sets the number per case. Every trial runs on the in-process transport (lockstep);
 the ones with a goal also run the open-loop baseline on the identical draws
 (nodes/open_loop_baseline.py).
@@ -32,6 +34,7 @@ from .evaluation_report import VARIANTS, plots, table
 from .stats import summarize
 from .trials import (
     EXPERIMENTS,
+    PLANNER_PARAMETERS,
     THESIS_EXPERIMENTS,
     Trial,
     controller_scenario,
@@ -88,6 +91,7 @@ def run_trial(job: tuple[Trial, str]) -> dict:
     node_parameters = {
         "sim_bridge": {"seed": trial.sim_seed, "grip_friction_scale": trial.grip_friction_scale},
         "state_estimator": {"seed": trial.estimator_seed},
+        "trajectory_planner": dict(PLANNER_PARAMETERS.get(trial.case, {})),
     }
     if variant == "baseline":
         node_parameters["open_loop_baseline"] = {
@@ -169,9 +173,14 @@ def run_trial(job: tuple[Trial, str]) -> dict:
 
 
 def jobs_of(trials: list[Trial]) -> list[tuple[Trial, str]]:
-    """Every (trial, variant) to run: the baseline on the identical trials, except estimation."""
+    """Every (trial, variant) to run: the baseline on the identical trials.
+
+    Not for estimation (no goal) nor for ``auto`` (the baseline follows one primitive's path:
+    nodes/open_loop_baseline.py refuses ``auto``).
+    """
     return [
-        (t, v) for t in trials for v in VARIANTS if v == "closed_loop" or t.primitive != "none"
+        (t, v) for t in trials for v in VARIANTS
+        if v == "closed_loop" or t.primitive not in ("none", "auto")
     ]
 
 

@@ -32,7 +32,7 @@ import prehensile_push.ros as ros
 from prehensile_push.core import matrix_to_quat
 from prehensile_push.core.friction import OnlineFriction
 from prehensile_push.core.task_plan import (
-    DONE, FAILED, PRIMITIVE_CHOICES, TaskPlan, TaskPlanParams,
+    DONE, EXECUTING, FAILED, PRIMITIVE_CHOICES, TaskPlan, TaskPlanParams,
 )
 from prehensile_push.interfaces import TaskStatus, decode_goal, decode_object_state
 from prehensile_push.nodes import inputs
@@ -102,6 +102,8 @@ PARAMS = [
           1e-5, 0.05),
     Param("stall_push_factor", 1.5, "how much harder each time [-]", 1.0, 10.0),
     Param("stall_push_max_factor", 4.0, "at most this × the primitive's f_d,y [-]", 1.0, 20.0),
+    Param("sequence_gravity", True, "auto with both l_d and θ_d: plan G into a sequence where "
+          "no surface primitive reaches (false: refuse those goals; G's turn overshoots)"),
     Param("cone_margin_deg", 0.0, "plan P1 only beyond the friction cone's angle α + this, P2 "
           "and S only inside α − this (auto) [deg]", 0.0, 30.0),
     Param("timeout_s", 120.0, "failed when the task takes longer than this [s]", 1.0, 3600.0),
@@ -187,7 +189,8 @@ class TrajectoryPlannerNode(ros.Node):
             gravity_clearance_m=p["gravity_clearance_m"], rod_weight_n=self.rod_weight_n,
             mu_grip_max=p["mu_grip_max"], gripper_floor_n=max(p["gripper_floor_n"], 1e-6),
             reestimate_after_gap_s=p["reestimate_after_gap_s"],
-            orientation_tolerance_rad=math.radians(p["orientation_tolerance_deg"]))
+            orientation_tolerance_rad=math.radians(p["orientation_tolerance_deg"]),
+            sequence_gravity=p["sequence_gravity"])
 
     # -- inputs ------------------------------------------------------------------------------
     def on_estimate(self, message) -> None:
@@ -220,8 +223,15 @@ class TrajectoryPlannerNode(ros.Node):
         return estimate.l_m, estimate.theta_rad, float(estimate.variance_m2)
 
     def _feed_friction(self, fresh: bool) -> None:
-        """Feed the contact point along the surface and the contact force to the μ_s fit."""
-        if not fresh or self.estimate is None or self.contact_wrench is None:
+        """Feed the contact point along the surface and the contact force to the μ_s fit.
+
+        Only while a primitive runs: while estimating, the estimate converging from its prior
+        moves x̂_c by centimetres in about 2 s with the tip stuck, which the fit counted as slip
+        at the stuck tip's |f_x|/f_y, inside the cone (measured: a rod at 3° on a 0.21 table
+        was then planned as beyond the cone).
+        """
+        if not fresh or self.estimate is None or self.contact_wrench is None \
+                or self.task.phase != EXECUTING:
             self.friction.update(self.period_s, math.nan, math.nan, math.nan)
             return
         estimate = decode_object_state(self.estimate)
