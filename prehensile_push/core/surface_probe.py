@@ -5,9 +5,15 @@ touch offset (x̂, ẑ of the current estimate's task frame, ẑ the grasp axis)
 start height, descend along −n̂ (the current normal estimate) until the normal force passes
 ``contact_force_n`` (the contact: the gripping point and the tool's orientation are recorded),
 go on to ``press_force_n``, rest and average the force's direction. At the first touch also drag
-the tip sideways along ±x̂ under a normal-force regulation, at the press force and at 2.5 times it,
-so that f_x swings through ±μ_s·f_y and the contact vector — the gripping point's height above
-the surface — can be fitted from the torque (core.surface_estimation.locate_contact). Each
+the tip sideways along ±x̂ under a normal-force regulation, at the press force and at half of it
+(``drag_levels``), so that f_x swings through ±μ_s·f_y and the contact vector — the gripping
+point's height above the surface — can be fitted from the torque
+(core.surface_estimation.locate_contact). The second level is lower, not higher: the touch
+pushes the rod like P1 does, with a torque r_x·f_y − r_y·f_x at the grasp that grows with the
+press, and a press above the one the rest already held can turn the rod in the grasp during the
+drag (measured: at 2.5 × 1.5 N, on a table tilted 10° about x̂ with the rod at −25°, the rod turned
+2.0° in the 120 N grasp; the fit, which takes r as fixed, put the height 7–9 mm off and the
+first touch, recorded before the turn, tilted the plane 3.6°). Each
 contact point is then p = g + R·r_tool (the rigid grasp's hand map), and every touch refits the
 plane. Last, lift, return to the start and report done: only then may the caller hand the arm
 to the controllers.
@@ -38,8 +44,12 @@ class ProbeParams:
     contact_force_n: float = 0.3
     press_force_n: float = 1.5
     rest_s: float = 0.4
-    drag_distance_m: float = 0.003
+    drag_distance_m: float = 0.004
     drag_speed_m_per_s: float = 0.003
+    #: the drag's normal-force levels, × ``press_force_n``: none above 1 (module docstring)
+    drag_levels: tuple[float, ...] = (1.0, 0.5)
+    #: the drag's samples are averaged in blocks of this many before the fit (see _locate)
+    drag_average_samples: int = 5
     force_gain_m_per_s_n: float = 0.002  # normal-force regulation while dragging
     retract_m: float = 0.015
     max_travel_m: float = 0.08
@@ -193,15 +203,15 @@ class SurfaceProbe:
                     np.mean(self.touches[-1].force_directions, axis=0)] \
                     if self.touches[-1].force_directions else []
                 if self.index == 0:
-                    # there and back along ±x̂ at the press force, then again at 2.5 times it: f_x
+                    # there and back along ±x̂ at the press force, then again at a lower one: f_x
                     # swings with the drag, f_y with the level, so r_x·f_y, r_y·f_x and the
                     # torque bias b come apart (at one level a tilted table's mean f_x ties r_y
-                    # to b)
+                    # to b); never above the press the rest held (module docstring)
                     x = self.axes()[0]
                     d = p.drag_distance_m
                     here = self.command.copy()
                     self.drag_targets = [(target, level * p.press_force_n)
-                                         for level in (1.0, 2.5)
+                                         for level in p.drag_levels
                                          for target in (here + d * x, here - d * x, here.copy())]
                     self._enter("drag")
                 else:
@@ -253,8 +263,15 @@ class SurfaceProbe:
     def _locate(self) -> str | None:
         """Fit the contact vector from the drag; the reason when it is not determined."""
         samples = np.array(self.drag_samples)
+        # means over short blocks: the forces are the fit's regressors, and their noise biases
+        # the fitted lever towards zero (errors in variables: r_y came out 3–7 mm short at the
+        # lower level on the core's plant with the wrist's noise per sample)
+        block = max(1, int(self.params.drag_average_samples))
+        count = len(samples) // block * block
+        if count >= block * 8:
+            samples = samples[:count].reshape(-1, block, samples.shape[1]).mean(axis=1)
         self.contact = locate_contact(samples[:, 0], samples[:, 1], samples[:, 2],
-                                      self.params.torque_sigma_nm,
+                                      self.params.torque_sigma_nm / math.sqrt(block),
                                       bias_sigma_nm=self.params.torque_bias_sigma_nm)
         if self.contact.r_y_sigma_m > self.params.max_contact_height_sigma_m:
             return (f"the drag did not determine the contact height (σ "

@@ -1,6 +1,7 @@
 """The touch sequence (core/surface_probe.py) against a small quasi-static plant: a rigid rod
-held at a fixed contact vector, a tilted compliant plane with Coulomb friction (stick/slip), the
-arm following its command exactly, the wrist's noise."""
+held at a fixed contact vector (or one that turns in the grasp past a torsional hold), a tilted
+compliant plane with Coulomb friction (stick/slip), the arm following its command exactly, the
+wrist's noise."""
 import math
 
 import numpy as np
@@ -17,8 +18,12 @@ class Plant:
     """Rod tip p = g + R·r_tool on a plane (normal n, point o): normal spring, Coulomb friction."""
 
     def __init__(self, normal, point, r_tool, rng, stiffness=3000.0, tangential=2000.0,
-                 mu=0.21, force_noise=0.02, torque_noise=5e-4):
-        self.n, self.o, self.r_tool, self.rng = normal, point, r_tool, rng
+                 mu=0.21, force_noise=0.02, torque_noise=5e-4, grasp_hold_nm=math.inf):
+        self.n, self.o, self.r_tool, self.rng = normal, point, r_tool.copy(), rng
+        #: the grasp's torsional hold about its axis [N·m]: past it the rod turns in the grasp
+        #: (P1's physics), 0.2 rad/s while the torque exceeds it
+        self.grasp_hold_nm = grasp_hold_nm
+        self.turned_rad = 0.0
         self.k, self.k_t, self.mu = stiffness, tangential, mu
         self.force_noise, self.torque_noise = force_noise, torque_noise
         self.anchor = None
@@ -40,11 +45,22 @@ class Plant:
             self.anchor = tip + f_t / self.k_t
         force = f_n * self.n + f_t
         torque = np.cross(tip - g, force)  # about the gripping point
+        grasp_axis = ROTATION @ np.array([0.0, 1.0, 0.0])
+        twist = torque @ grasp_axis
+        if abs(twist) > self.grasp_hold_nm:  # the rod turns in the grasp, with the torque
+            step = math.copysign(0.2 * DT, twist)
+            self.turned_rad += step
+            c, s_ = math.cos(step), math.sin(step)
+            k = grasp_axis
+            r_w = ROTATION @ self.r_tool
+            r_w = r_w * c + np.cross(k, r_w) * s_ + k * (k @ r_w) * (1.0 - c)
+            self.r_tool = ROTATION.T @ r_w
         return (force + self.rng.normal(0, self.force_noise, 3),
                 torque + self.rng.normal(0, self.torque_noise, 3), tip)
 
 
-def run_probe(tilt_deg, axis_deg, seed, height_error_m=0.02, table_drop_m=0.0):
+def run_probe(tilt_deg, axis_deg, seed, height_error_m=0.02, table_drop_m=0.0,
+              params=ProbeParams(), grasp_hold_nm=math.inf):
     rng = np.random.default_rng(seed)
     axis = np.array([math.cos(math.radians(axis_deg)), math.sin(math.radians(axis_deg)), 0.0])
     t = math.radians(tilt_deg)
@@ -52,10 +68,11 @@ def run_probe(tilt_deg, axis_deg, seed, height_error_m=0.02, table_drop_m=0.0):
     r_tool = np.array([0.14, 0.0, -0.06])  # l ≈ 15 cm, 23° off the approach axis
     start = np.array([0.6, 0.19, 0.45 + 0.16])
     plane_point = np.array([0.6, 0.19, 0.45])
-    plant = Plant(normal, plane_point - [0.0, 0.0, table_drop_m], r_tool, rng)
+    plant = Plant(normal, plane_point - [0.0, 0.0, table_drop_m], r_tool, rng,
+                  grasp_hold_nm=grasp_hold_nm)
     prior = PlanePrior([0.0, 0.0, 1.0], plane_point + [0.0, 0.0, height_error_m],
                        math.radians(10.0), 0.03)
-    probe = SurfaceProbe(ProbeParams(), prior, start, ROTATION)
+    probe = SurfaceProbe(params, prior, start, ROTATION)
     g = start.copy()
     for _ in range(6000):
         force, torque, _ = plant.wrench(g)
@@ -64,6 +81,7 @@ def run_probe(tilt_deg, axis_deg, seed, height_error_m=0.02, table_drop_m=0.0):
         if out.done or out.failed:
             break
         g = out.command_w.copy()
+    run_probe.plant = plant
     return probe, out, normal, plane_point
 
 
@@ -82,6 +100,31 @@ def test_the_touches_find_a_tilted_plane_within_a_degree(tilt_deg, axis_deg, see
     assert len(probe.touches) == 3
     # it ends where it started, in free air: the arm can be handed over
     assert np.allclose(out.command_w, probe.start_w)
+
+
+@pytest.mark.parametrize("tilt_deg,axis_deg,seed", [(10.0, 0.0, 7), (-10.0, 90.0, 8)])
+def test_the_drag_does_not_turn_the_rod_in_a_grasp_that_holds_the_press(tilt_deg, axis_deg, seed):
+    """A grasp that holds the rest's torque but not 2.5 times the press (the simulator's wood
+    at 120 N, rod at −25°): the drag's levels stay at or below the press, the rod stays put and
+    the plane is found; with a level above it (the earlier 2.5×) the rod turned and the fit,
+    which takes the contact vector as fixed, missed the plane (measured in closed loop: 3.6°)."""
+    hold = 0.22  # [N·m]: the drag at 1.5 N loads the grasp up to ≈ 0.19 N·m, at 3.75 N ≈ 0.45
+    probe, out, normal, point = run_probe(tilt_deg, axis_deg, seed, grasp_hold_nm=hold)
+    assert out.done, out.failed
+    assert run_probe.plant.turned_rad == 0.0
+    error_deg = math.degrees(angle_between_rad(probe.estimate.normal_w, normal))
+    assert error_deg < 1.0
+    assert abs(normal @ (probe.estimate.origin_w - point)) < 5e-3  # the closed loop's bound
+    higher = ProbeParams(drag_levels=(1.0, 2.5))
+    probe, out, normal, point = run_probe(tilt_deg, axis_deg, seed, params=higher,
+                                          grasp_hold_nm=hold)
+    turned = math.degrees(abs(run_probe.plant.turned_rad))
+    error_deg = math.degrees(angle_between_rad(probe.estimate.normal_w, normal))
+    height_mm = abs(normal @ (probe.estimate.origin_w - point)) * 1e3
+    print(f"\nwith a level above the press: turned {turned:.2f}°, normal {error_deg:.2f}° off, "
+          f"height {height_mm:.1f} mm")
+    assert turned > 1.0
+    assert error_deg > 1.0 or height_mm > 3.0
 
 
 def test_no_table_fails_safely_and_holds():
