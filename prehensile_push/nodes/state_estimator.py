@@ -21,9 +21,10 @@ NaN or stale wrench (on sim time, or on the wall clock: nodes/watchdog.py), the 
 skipped and the estimate only predicted (its σ grows). A restarted estimator starts from its
 prior: the planner does not trust it mid-task (it re-estimates, core/task_plan.py).
 While G runs (gravity pivoting, off the surface) the published state comes from
-core.gravity.OffSurfaceTracker: the last contact estimate held while lifting, then θ from the
-weight's moment at the wrist; the rod's weight moment k is measured (the compensator's payload
-calibration), never given.
+core.off_surface.OffSurfaceTracker: θ from the weight's moment at the wrist from the moment the
+rod is in free air (the lifted rod creeps in the grasp), referenced to the last contact
+estimate; the rod's weight moment k is measured between touches (a prior, then every round's
+pair of contact angles and free-air torques), never given.
 """
 import math
 import sys
@@ -34,7 +35,7 @@ import prehensile_push.ros as ros
 from prehensile_push.core import (
     ContactEstimator, EstimatorParams, Primitive, ProcessModel, process_model_for,
 )
-from prehensile_push.core.gravity import OffSurfaceTracker
+from prehensile_push.core.off_surface import OffSurfaceTracker
 from prehensile_push.interfaces import WRENCH_QOS, TaskStatus, encode_object_state
 from prehensile_push.nodes.estimator_viz import EstimatorViz
 from prehensile_push.nodes.task_geometry import (
@@ -73,6 +74,14 @@ PARAMS = [
           "purpose: the first turn then stops short", 0.0, 10.0, live=False),
     Param("gravity_torque_sigma_nm", 2e-4, "G: σ of the filtered wrist torque off the surface, "
           "for θ̂'s variance [N·m]", 0.0, 1.0, live=False),
+    Param("gravity_k_prior_sigma_nm", 0.010, "G: σ of the k prior, its weight against the "
+          "rounds' measurements of k [N·m]", 1e-5, 10.0, live=False),
+    Param("gravity_torque_drift_nm2_per_s", 1.3e-7, "G: growth of the wrist torque's drift "
+          "variance over a round, which weights each round's k (the Mini45's: 2σ²/τ, σ 2 mN·m, "
+          "τ 60 s) [N²·m²/s]", 0.0, 1.0, live=False),
+    Param("gravity_free_air_delay_s", 0.4, "G: after the lift starts, read θ from the weight "
+          "this much later (the contact's torque out of the wrench filter) [s]", 0.01, 10.0,
+          live=False),
     Param("viz_rate_hz", 10.0, "rate of /tf (surface_task, grasp_task, contact_estimate) and "
           "the markers, in the node's time [Hz] (0: off)", 0.0, 100.0, live=False),
     Param("viz_friction_mu", 0.21, "μ_s drawn as the friction cone until /surface/mu_estimate "
@@ -139,8 +148,11 @@ class StateEstimatorNode(ros.Node):
         status = TaskStatus.decode(message.data)
         g_running = status.phase == "executing" and status.primitive == Primitive.G.value
         if g_running and self.gravity is None:
-            self.gravity = OffSurfaceTracker(self.p["gravity_torque_sigma_nm"],
-                                             k_prior_nm=self.p["gravity_k_prior_nm"] or None)
+            self.gravity = OffSurfaceTracker(
+                self.p["gravity_torque_sigma_nm"], k_prior_nm=self.p["gravity_k_prior_nm"] or None,
+                k_prior_sigma_nm=self.p["gravity_k_prior_sigma_nm"],
+                torque_drift_nm2_per_s=self.p["gravity_torque_drift_nm2_per_s"],
+                free_air_delay_s=self.p["gravity_free_air_delay_s"], period_s=self.period_s)
         if g_running:
             self.off_surface = True  # lifting or turning; a touch (estimating) ends it
         elif status.phase in ("waiting", "estimating"):

@@ -6,10 +6,11 @@ import pytest
 from prehensile_push.core import Primitive, ProcessModel
 from prehensile_push.core.estimator import ContactEstimate
 from prehensile_push.core.gravity import (
-    GravityAngleEstimator, GravityBrake, GravityBrakeParams, OffSurfaceTracker, brake_floor_n,
+    GravityAngleEstimator, GravityBrake, GravityBrakeParams, brake_floor_n,
     gravity_pivot_problem, gravity_slide_problem, moment_coefficient_nm, static_hold_grip_n,
     weight_moment_nm,
 )
+from prehensile_push.core.off_surface import OffSurfaceTracker
 from prehensile_push.core.primitives import Plan, Unreachable, plan_primitives, plan_single
 from prehensile_push.core.task_plan import HOLD, TaskPlan, TaskPlanParams
 
@@ -134,17 +135,23 @@ def _contact(length, theta, in_contact):
                            1e-4, None, in_contact, in_contact, None, ProcessModel.STATIC)
 
 
-def test_off_surface_tracker_holds_then_reads_the_weight_moment():
-    tracker = OffSurfaceTracker()
+def test_off_surface_tracker_reads_the_weight_moment_from_free_air_on():
+    tracker = OffSurfaceTracker(free_air_delay_s=0.03, period_s=0.01)
     theta0 = DEG(-40.0)
     moment = weight_moment_nm(K, theta0)  # the calibration saw the rod at θ₀
     assert tracker.update(_contact(0.27, theta0, True), False, 0.0, moment).theta_rad == theta0
-    # lifted: the contact filter's own θ (r_y = −height) would drift: the tracker holds θ₀
-    held = tracker.update(_contact(0.30, DEG(-30.0), False), False, 0.0, moment)
-    assert held.theta_rad == theta0 and held.l_m == 0.27
-    # turning: τ relative to the start gives θ
+    # lifted, the contact's torque still in the filter: θ₀ held (the contact filter's own θ,
+    # r_y = −height, would run off)
+    for _ in range(2):
+        held = tracker.update(_contact(0.30, DEG(-30.0), False), False, 0.5, moment)
+        assert held.theta_rad == theta0 and held.l_m == 0.27
+    # in free air: τ there is the reference at θ₀, and θ follows the weight's moment, also
+    # before the turn (the lifted rod creeps in the grasp: measured 0.8°/s at 120 N)
     tau0 = 0.002
-    tracker.update(_contact(0.30, DEG(-30.0), False), True, tau0, moment)
+    tracker.update(_contact(0.30, DEG(-30.0), False), False, tau0, moment)
+    tau = tau0 - K * (math.sin(DEG(-37.0)) - math.sin(theta0))
+    crept = tracker.update(_contact(0.30, DEG(-30.0), False), False, tau, moment)
+    assert math.degrees(crept.theta_rad) == pytest.approx(-37.0, abs=1e-6)
     tau = tau0 - K * (math.sin(DEG(-20.0)) - math.sin(theta0))
     got = tracker.update(_contact(0.30, DEG(-30.0), False), True, tau, moment)
     assert math.degrees(got.theta_rad) == pytest.approx(-20.0, abs=1e-6)
@@ -155,7 +162,7 @@ def test_off_surface_tracker_holds_then_reads_the_weight_moment():
     later = planned.update(_contact(0.35, DEG(-20.0), True), False, 0.0, moment, True)
     assert first.theta_rad == later.theta_rad == theta0 and later.l_m == 0.27
     # without a calibration it says why and holds
-    lost = OffSurfaceTracker()
+    lost = OffSurfaceTracker(free_air_delay_s=0.01, period_s=0.01)
     lost.update(_contact(0.27, theta0, True), False, 0.0, None)
     assert lost.update(_contact(0.3, 0.0, False), True, 0.0, None).theta_rad == theta0
     assert "payload" in lost.problem
@@ -216,29 +223,54 @@ def test_task_plan_fails_when_the_turns_are_used_up():
     assert task.phase == "failed" and "after 1 G turn" in task.reason
 
 
+def _round(tracker, theta0, theta1, torque, steps=3):
+    """One G round: in contact at θ₀, lifted (free air after one update), turned to θ₁,
+    lowered and touched down at θ₁ (the contact estimate)."""
+    tracker.update(_contact(0.27, theta0, True), False, math.nan, None)
+    tracker.update(_contact(0.3, 0.0, False), False, torque(theta0, 0), None)
+    for i in range(1, steps + 1):
+        theta = theta0 + (theta1 - theta0) * i / steps
+        read = tracker.update(_contact(0.3, 0.0, False), True, torque(theta, i), None)
+    tracker.update(_contact(0.27, theta1, True), False, math.nan, None)
+    return read
+
+
 def test_tracker_measures_k_between_two_touches():
     """(G3): the prior reads the first turn; the contact estimate after it measures k."""
-    tracker = OffSurfaceTracker(k_prior_nm=K / 3.0)
+    tracker = OffSurfaceTracker(k_prior_nm=K / 3.0, k_prior_sigma_nm=1.0,
+                                free_air_delay_s=0.01, period_s=0.01)
     theta0, theta1 = DEG(-40.0), DEG(-32.0)
     bias = 0.0007  # the torque's offset after the re-tare: the references absorb it
 
-    def torque(theta):
+    def torque(theta, _i):
         return bias - K * (math.sin(theta) - math.sin(theta0))
 
-    tracker.update(_contact(0.27, theta0, True), False, torque(theta0), None)
-    tracker.update(_contact(0.3, 0.0, False), False, torque(theta0), None)  # lifted
-    first = tracker.update(_contact(0.3, 0.0, False), True, torque(theta0), None)
-    assert first.theta_rad == pytest.approx(theta0)
-    read = tracker.update(_contact(0.3, 0.0, False), True, torque(theta1), None)
+    read = _round(tracker, theta0, theta1, torque)
     # k too low by 3: the turn reads 3× larger in sin θ, so the first turn stops short
     assert math.sin(read.theta_rad) - math.sin(theta0) == pytest.approx(
         3.0 * (math.sin(theta1) - math.sin(theta0)), rel=1e-6)
-    tracker.update(_contact(0.3, 0.0, False), False, torque(theta1), None)  # held, lowered
-    tracker.update(_contact(0.27, theta1, True), False, math.nan, None)  # touched down
-    assert tracker.seed is not None
-    tracker.update(_contact(0.27, theta1, True), False, math.nan, None)
-    tracker.update(_contact(0.3, 0.0, False), False, torque(theta1), None)  # lifted again
-    tracker.update(_contact(0.3, 0.0, False), True, torque(theta1), None)
-    assert tracker.measured_k_nm == pytest.approx(K, rel=1e-9)
-    got = tracker.update(_contact(0.3, 0.0, False), True, torque(DEG(-15.0)), None)
-    assert math.degrees(got.theta_rad) == pytest.approx(-15.0, abs=1e-6)
+    assert tracker.seed is not None  # the touch restarts the contact filter from the reading
+    read = _round(tracker, theta1, DEG(-15.0), torque)
+    # a prior this weak (σ 1 N·m) leaves the round's own k: exact without drift
+    assert tracker.measured_k_nm == pytest.approx(K, rel=1e-3)
+    assert math.degrees(read.theta_rad) == pytest.approx(-15.0, abs=0.05)
+
+
+def test_a_short_round_with_drift_does_not_take_over_k():
+    """Measured in the simulator: over a round in which the rod hardly turned, the wrist's
+    torque drift (1.7 mN·m in 4 s) read as k = 42.5 mN·m (W·d 16.5) and the next turn
+    overshot. Each round weighs by its Δs²/(drift variance): a short one barely moves k off
+    the prior, a long one moves it most of the way."""
+    drift = 1.7e-3
+
+    def torque(theta, i):  # the drift grows over the round in the weight's direction
+        return -K * math.sin(theta) - drift * i / 400
+
+    short = OffSurfaceTracker(k_prior_nm=0.010, free_air_delay_s=0.01, period_s=0.01,
+                              torque_drift_nm2_per_s=1.3e-7)
+    _round(short, DEG(-40.0), DEG(-36.5), torque, steps=400)  # 4 s, 3.5°
+    _round(short, DEG(-36.5), DEG(-36.5), torque, steps=3)  # starts the next round: k
+    naive = K + drift / (math.sin(DEG(-36.5)) - math.sin(DEG(-40.0)))  # −Δτ/Δs
+    assert naive > 2.0 * K  # what the last round alone said (G3 as it was)
+    assert 0.010 <= short.measured_k_nm < 0.5 * naive
+    assert abs(short.measured_k_nm - K) < abs(naive - K) / 3
