@@ -375,6 +375,10 @@ class TaskPlan:
             self._begin_step(l_hat, theta_hat)
             step = self.plan[self.step_index]
             progress = self._progress(step, l_hat, theta_hat, now_ns, params)
+        if progress is Progress.OVERSHOOT and step.primitive is Primitive.G:
+            # past the turn's aim (the lifted rod creeps in the grasp before the turn: measured
+            # 0.8°/s at 120 N): the touch measures where it is, the plan after it decides
+            return self._touch_after_gravity()
         if progress is Progress.OVERSHOOT:
             return self._end(FAILED, f"overshoot: {step.primitive.value} passed its goal (l̂ = "
                                      f"{l_hat * 100:.2f} cm, θ̂ = {math.degrees(theta_hat):.2f}°)")

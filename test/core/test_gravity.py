@@ -274,3 +274,18 @@ def test_a_short_round_with_drift_does_not_take_over_k():
     assert naive > 2.0 * K  # what the last round alone said (G3 as it was)
     assert 0.010 <= short.measured_k_nm < 0.5 * naive
     assert abs(short.measured_k_nm - K) < abs(naive - K) / 3
+
+
+def test_a_turn_past_its_aim_touches_instead_of_failing():
+    """The lifted rod creeps before the turn: past the aim, the touch measures and decides."""
+    params = TaskPlanParams(primitive="G", min_estimation_s=0.1)
+    task = TaskPlan((None, DEG(-15.0)))
+    t = 0
+    clear = 0.27 * math.cos(DEG(-15.0)) + params.gravity_clearance_m + 1e-3
+    for theta, height, n in ((DEG(-40.0), 0.2, 13), (DEG(-40.0), clear, 102)):
+        for _ in range(n):
+            task.update(t * MS, params, (0.27, theta, 1e-8), True, height)
+            t += 10
+    assert task.sub_phase == "turn"  # aiming at −25°
+    task.update(t * MS, params, (0.27, DEG(-21.0), 1e-8), True, clear)  # 4° past the aim
+    assert task.phase == "estimating" and task.gravity_round == 1
