@@ -54,6 +54,7 @@ class ProbeParams:
     retract_m: float = 0.015
     max_travel_m: float = 0.08
     settle_s: float = 0.5
+    poise_s: float = 0.3  # hold above each touch before descending: the force's free-air zero
     wrench_timeout_s: float = 0.1
     point_sigma_m: float = 3e-4
     force_sigma_rad: float = math.radians(6.0)
@@ -61,7 +62,9 @@ class ProbeParams:
     # the simulator (the slips' jolts), against 3e-4 of the ATI's filtered white noise
     torque_sigma_nm: float = 5e-3
     torque_bias_sigma_nm: float = 3e-3  # the drift since the re-tare (README: σ 0.002 N·m)
-    max_contact_height_sigma_m: float = 0.003
+    # the check that the tip loaded sideways at all (σ stays near the 0.3 m prior if not); the
+    # half-press level leaves σ ≈ 2–3.5 mm with errors of 1–2 mm on the core's plant
+    max_contact_height_sigma_m: float = 0.005
 
 
 @dataclass
@@ -101,6 +104,8 @@ class SurfaceProbe:
         self.drag_targets: list[tuple[np.ndarray, float]] = []  # (position, normal force)
         self.reason: str | None = None
         self.descent_start: np.ndarray | None = None
+        self.baseline_samples: list[float] = []
+        self.baseline_n = 0.0  # the normal force's free-air level before this descent [N]
 
     # -- geometry of the current estimate -----------------------------------------------------
     def axes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -172,13 +177,26 @@ class SurfaceProbe:
                 return self._fail("the wrench went stale while touching the surface")
             return ProbeOutput(self.command)  # hold until it is back
         self.stale_s = 0.0
-        f_n = None if planar_wrench is None else float(planar_wrench[1])
+        raw_n = None if planar_wrench is None else float(planar_wrench[1])
+        # within a touch the normal force counts from its free-air level (the "poise" phase)
+        f_n = None if raw_n is None else raw_n - self.baseline_n
         n = self.estimate.normal_w
         refit = False
         if self.phase == "move":
             if self._toward(self.waypoint, p.move_speed_m_per_s, dt):
-                self._enter("descend")
+                self._enter("poise")
                 self.descent_start = self.command.copy()
+                self.baseline_samples = []
+        elif self.phase == "poise":
+            # still in free air: the wrench's level here is the contact force's zero (measured:
+            # at the end of a move the compensated normal force stood above 0.3 N in free air
+            # once and marked a contact 3 cm above the table; drift and the stop's jolt)
+            if raw_n is not None and self.phase_s > p.poise_s / 2:
+                self.baseline_samples.append(raw_n)
+            if self.phase_s >= p.poise_s:
+                self.baseline_n = (float(np.mean(self.baseline_samples))
+                                   if self.baseline_samples else 0.0)
+                self._enter("descend")
         elif self.phase == "descend":
             if f_n is not None and f_n >= p.contact_force_n:
                 self.touches.append(_Touch(np.asarray(position_w, float).copy(),

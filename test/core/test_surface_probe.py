@@ -18,12 +18,14 @@ class Plant:
     """Rod tip p = g + R·r_tool on a plane (normal n, point o): normal spring, Coulomb friction."""
 
     def __init__(self, normal, point, r_tool, rng, stiffness=3000.0, tangential=2000.0,
-                 mu=0.21, force_noise=0.02, torque_noise=5e-4, grasp_hold_nm=math.inf):
+                 mu=0.21, force_noise=0.02, torque_noise=5e-4, grasp_hold_nm=math.inf,
+                 force_offset_n=0.0):
         self.n, self.o, self.r_tool, self.rng = normal, point, r_tool.copy(), rng
         #: the grasp's torsional hold about its axis [N·m]: past it the rod turns in the grasp
         #: (P1's physics), 0.2 rad/s while the torque exceeds it
         self.grasp_hold_nm = grasp_hold_nm
         self.turned_rad = 0.0
+        self.force_offset = np.array([0.0, 0.0, force_offset_n])  # the wrench's free-air level
         self.k, self.k_t, self.mu = stiffness, tangential, mu
         self.force_noise, self.torque_noise = force_noise, torque_noise
         self.anchor = None
@@ -33,7 +35,7 @@ class Plant:
         depth = -self.n @ (tip - self.o)
         if depth <= 0.0:
             self.anchor = None
-            return np.zeros(3), np.zeros(3), tip
+            return self.force_offset.copy(), np.zeros(3), tip
         if self.anchor is None:
             self.anchor = tip.copy()
         f_n = self.k * depth
@@ -55,12 +57,12 @@ class Plant:
             r_w = ROTATION @ self.r_tool
             r_w = r_w * c + np.cross(k, r_w) * s_ + k * (k @ r_w) * (1.0 - c)
             self.r_tool = ROTATION.T @ r_w
-        return (force + self.rng.normal(0, self.force_noise, 3),
+        return (force + self.force_offset + self.rng.normal(0, self.force_noise, 3),
                 torque + self.rng.normal(0, self.torque_noise, 3), tip)
 
 
 def run_probe(tilt_deg, axis_deg, seed, height_error_m=0.02, table_drop_m=0.0,
-              params=ProbeParams(), grasp_hold_nm=math.inf):
+              params=ProbeParams(), grasp_hold_nm=math.inf, force_offset_n=0.0):
     rng = np.random.default_rng(seed)
     axis = np.array([math.cos(math.radians(axis_deg)), math.sin(math.radians(axis_deg)), 0.0])
     t = math.radians(tilt_deg)
@@ -69,7 +71,7 @@ def run_probe(tilt_deg, axis_deg, seed, height_error_m=0.02, table_drop_m=0.0,
     start = np.array([0.6, 0.19, 0.45 + 0.16])
     plane_point = np.array([0.6, 0.19, 0.45])
     plant = Plant(normal, plane_point - [0.0, 0.0, table_drop_m], r_tool, rng,
-                  grasp_hold_nm=grasp_hold_nm)
+                  grasp_hold_nm=grasp_hold_nm, force_offset_n=force_offset_n)
     prior = PlanePrior([0.0, 0.0, 1.0], plane_point + [0.0, 0.0, height_error_m],
                        math.radians(10.0), 0.03)
     probe = SurfaceProbe(params, prior, start, ROTATION)
@@ -125,6 +127,17 @@ def test_the_drag_does_not_turn_the_rod_in_a_grasp_that_holds_the_press(tilt_deg
           f"height {height_mm:.1f} mm")
     assert turned > 1.0
     assert error_deg > 1.0 or height_mm > 3.0
+
+
+def test_a_free_air_force_level_above_the_contact_threshold_is_not_a_contact():
+    """Measured in closed loop: the compensated normal force stood above 0.3 N in free air at
+    the end of a move, and the touch was recorded 3 cm above the table (the normal 33° off).
+    Each descent takes its zero in free air first."""
+    probe, out, normal, point = run_probe(10.0, 0.0, 9, force_offset_n=0.4)
+    assert out.done, out.failed
+    tips = probe.contact_points()
+    assert max(abs(normal @ (q - point)) for q in tips) < 3e-3
+    assert math.degrees(angle_between_rad(probe.estimate.normal_w, normal)) < 1.0
 
 
 def test_no_table_fails_safely_and_holds():
