@@ -24,8 +24,6 @@ def _static_hold_n(theta_rad: float, length_m: float = 0.30) -> float:
     return weight * abs(math.cos(theta_rad)) / (2.0 * MATERIALS["wood"].tip_mu_g)
 
 
-@pytest.mark.xfail(strict=False, reason="open (README 'Gravity pivoting (G)'): the turns "
-                   "overshoot θ_d (seed 1: true −9.9° for −15°); hold and touch estimate pass")
 def test_gravity_pivot_reaches_the_angle_and_never_drops_the_rod(closed_loop_run):
     result, monitor = closed_loop_run("g_to_minus15", 1)
     final = result["final_true"]["theta_deg"]

@@ -85,7 +85,8 @@ def test_p1_on_an_unknown_tilted_table_reaches_the_goal_with_the_normal_found(ru
 @pytest.mark.parametrize("tilt_deg,axis_deg", [
     (10.0, 90.0), (-10.0, 90.0),
     pytest.param(10.0, 0.0, marks=pytest.mark.xfail(
-        strict=False, reason="measured once: the normal 3.6° off, cause open (README)")),
+        strict=False, reason="cause found (the drag turned the rod in the grasp; README): "
+        "3.59° → 0.97° in one probe-only run, at the edge of 1°, not yet run here")),
     (-10.0, 0.0), (5.0, 0.0)])
 def test_sweep_tilted_tables(tilt_deg, axis_deg, tmp_path):
     """±10° about the grasp axis (turns θ) and about x̂ (out of the task plane)."""
