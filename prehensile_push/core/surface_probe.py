@@ -5,7 +5,7 @@ touch offset (x̂, ẑ of the current estimate's task frame, ẑ the grasp axis)
 start height, descend along −n̂ (the current normal estimate) until the normal force passes
 ``contact_force_n`` (the contact: the gripping point and the tool's orientation are recorded),
 go on to ``press_force_n``, rest and average the force's direction. At the first touch also drag
-the tip sideways along ±x̂ under a normal-force regulation, at the press force and at half of it
+the tip sideways along ±x̂ under a normal-force regulation, at the press force and at 0.4 times it
 (``drag_levels``), so that f_x swings through ±μ_s·f_y and the contact vector — the gripping
 point's height above the surface — can be fitted from the torque
 (core.surface_estimation.locate_contact). The second level is lower, not higher: the touch
@@ -47,7 +47,7 @@ class ProbeParams:
     drag_distance_m: float = 0.004
     drag_speed_m_per_s: float = 0.003
     #: the drag's normal-force levels, × ``press_force_n``: none above 1 (module docstring)
-    drag_levels: tuple[float, ...] = (1.0, 0.5)
+    drag_levels: tuple[float, ...] = (1.0, 0.4)
     #: the drag's samples are averaged in blocks of this many before the fit (see _locate)
     drag_average_samples: int = 5
     force_gain_m_per_s_n: float = 0.002  # normal-force regulation while dragging
@@ -62,6 +62,11 @@ class ProbeParams:
     # the simulator (the slips' jolts), against 3e-4 of the ATI's filtered white noise
     torque_sigma_nm: float = 5e-3
     torque_bias_sigma_nm: float = 3e-3  # the drift since the re-tare (README: σ 0.002 N·m)
+    # the soft grasp's give c [m/N] (measured about −1.3 mm/N in the simulator): with the drag's
+    # levels a factor 2–2.5 apart below the press, r_y and c separate weakly, and a loose prior
+    # (5 mm/N) let c take −6.6 mm/N and put r_y 10 mm off on a table tilted 5° about the grasp
+    # axis (levels 1 and 0.5)
+    compliance_sigma_m_per_n: float = 2e-3
     # the check that the tip loaded sideways at all (σ stays near the 0.3 m prior if not); the
     # half-press level leaves σ ≈ 2–3.5 mm with errors of 1–2 mm on the core's plant
     max_contact_height_sigma_m: float = 0.005
@@ -290,7 +295,8 @@ class SurfaceProbe:
             samples = samples[:count].reshape(-1, block, samples.shape[1]).mean(axis=1)
         self.contact = locate_contact(samples[:, 0], samples[:, 1], samples[:, 2],
                                       self.params.torque_sigma_nm / math.sqrt(block),
-                                      bias_sigma_nm=self.params.torque_bias_sigma_nm)
+                                      bias_sigma_nm=self.params.torque_bias_sigma_nm,
+                                      compliance_sigma_m_per_n=self.params.compliance_sigma_m_per_n)
         if self.contact.r_y_sigma_m > self.params.max_contact_height_sigma_m:
             return (f"the drag did not determine the contact height (σ "
                     f"{self.contact.r_y_sigma_m * 1e3:.1f} mm): the tip did not load sideways")

@@ -86,7 +86,7 @@ def test_p1_on_an_unknown_tilted_table_reaches_the_goal_with_the_normal_found(ru
     (10.0, 90.0), (-10.0, 90.0),
     pytest.param(10.0, 0.0, marks=pytest.mark.xfail(
         strict=False, reason="cause found (the drag turned the rod in the grasp; README): "
-        "3.59° → 0.97° in one probe-only run, at the edge of 1°, not yet run here")),
+        "3.59° → 0.61° in one probe-only run; the sweep not yet run")),
     (-10.0, 0.0), (5.0, 0.0)])
 def test_sweep_tilted_tables(tilt_deg, axis_deg, tmp_path):
     """±10° about the grasp axis (turns θ) and about x̂ (out of the task plane)."""
