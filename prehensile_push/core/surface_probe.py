@@ -293,10 +293,11 @@ class SurfaceProbe:
         count = len(samples) // block * block
         if count >= block * 8:
             samples = samples[:count].reshape(-1, block, samples.shape[1]).mean(axis=1)
+        p = self.params
         self.contact = locate_contact(samples[:, 0], samples[:, 1], samples[:, 2],
-                                      self.params.torque_sigma_nm / math.sqrt(block),
-                                      bias_sigma_nm=self.params.torque_bias_sigma_nm,
-                                      compliance_sigma_m_per_n=self.params.compliance_sigma_m_per_n)
+                                      p.torque_sigma_nm / math.sqrt(block),
+                                      bias_sigma_nm=p.torque_bias_sigma_nm,
+                                      compliance_sigma_m_per_n=p.compliance_sigma_m_per_n)
         if self.contact.r_y_sigma_m > self.params.max_contact_height_sigma_m:
             return (f"the drag did not determine the contact height (σ "
                     f"{self.contact.r_y_sigma_m * 1e3:.1f} mm): the tip did not load sideways")
