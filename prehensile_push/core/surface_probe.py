@@ -5,9 +5,15 @@ touch offset (x̂, ẑ of the current estimate's task frame, ẑ the grasp axis)
 start height, descend along −n̂ (the current normal estimate) until the normal force passes
 ``contact_force_n`` (the contact: the gripping point and the tool's orientation are recorded),
 go on to ``press_force_n``, rest and average the force's direction. At the first touch also drag
-the tip sideways along ±x̂ under a normal-force regulation, at the press force and at 2.5 times it,
-so that f_x swings through ±μ_s·f_y and the contact vector — the gripping point's height above
-the surface — can be fitted from the torque (core.surface_estimation.locate_contact). Each
+the tip sideways along ±x̂ under a normal-force regulation, at the press force and at 0.4 times it
+(``drag_levels``), so that f_x swings through ±μ_s·f_y and the contact vector — the gripping
+point's height above the surface — can be fitted from the torque
+(core.surface_estimation.locate_contact). The second level is lower, not higher: the touch
+pushes the rod like P1 does, with a torque r_x·f_y − r_y·f_x at the grasp that grows with the
+press, and a press above the one the rest already held can turn the rod in the grasp during the
+drag (measured: at 2.5 × 1.5 N, on a table tilted 10° about x̂ with the rod at −25°, the rod turned
+2.0° in the 120 N grasp; the fit, which takes r as fixed, put the height 7–9 mm off and the
+first touch, recorded before the turn, tilted the plane 3.6°). Each
 contact point is then p = g + R·r_tool (the rigid grasp's hand map), and every touch refits the
 plane. Last, lift, return to the start and report done: only then may the caller hand the arm
 to the controllers.
@@ -38,12 +44,17 @@ class ProbeParams:
     contact_force_n: float = 0.3
     press_force_n: float = 1.5
     rest_s: float = 0.4
-    drag_distance_m: float = 0.003
+    drag_distance_m: float = 0.004
     drag_speed_m_per_s: float = 0.003
+    #: the drag's normal-force levels, × ``press_force_n``: none above 1 (module docstring)
+    drag_levels: tuple[float, ...] = (1.0, 0.4)
+    #: the drag's samples are averaged in blocks of this many before the fit (see _locate)
+    drag_average_samples: int = 5
     force_gain_m_per_s_n: float = 0.002  # normal-force regulation while dragging
     retract_m: float = 0.015
     max_travel_m: float = 0.08
     settle_s: float = 0.5
+    poise_s: float = 0.3  # hold above each touch before descending: the force's free-air zero
     wrench_timeout_s: float = 0.1
     point_sigma_m: float = 3e-4
     force_sigma_rad: float = math.radians(6.0)
@@ -51,7 +62,14 @@ class ProbeParams:
     # the simulator (the slips' jolts), against 3e-4 of the ATI's filtered white noise
     torque_sigma_nm: float = 5e-3
     torque_bias_sigma_nm: float = 3e-3  # the drift since the re-tare (README: σ 0.002 N·m)
-    max_contact_height_sigma_m: float = 0.003
+    # the soft grasp's give c [m/N] (measured about −1.3 mm/N in the simulator): with the drag's
+    # levels a factor 2–2.5 apart below the press, r_y and c separate weakly, and a loose prior
+    # (5 mm/N) let c take −6.6 mm/N and put r_y 10 mm off on a table tilted 5° about the grasp
+    # axis (levels 1 and 0.5)
+    compliance_sigma_m_per_n: float = 2e-3
+    # the check that the tip loaded sideways at all (σ stays near the 0.3 m prior if not); the
+    # half-press level leaves σ ≈ 2–3.5 mm with errors of 1–2 mm on the core's plant
+    max_contact_height_sigma_m: float = 0.005
 
 
 @dataclass
@@ -91,6 +109,8 @@ class SurfaceProbe:
         self.drag_targets: list[tuple[np.ndarray, float]] = []  # (position, normal force)
         self.reason: str | None = None
         self.descent_start: np.ndarray | None = None
+        self.baseline_samples: list[float] = []
+        self.baseline_n = 0.0  # the normal force's free-air level before this descent [N]
 
     # -- geometry of the current estimate -----------------------------------------------------
     def axes(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -162,13 +182,26 @@ class SurfaceProbe:
                 return self._fail("the wrench went stale while touching the surface")
             return ProbeOutput(self.command)  # hold until it is back
         self.stale_s = 0.0
-        f_n = None if planar_wrench is None else float(planar_wrench[1])
+        raw_n = None if planar_wrench is None else float(planar_wrench[1])
+        # within a touch the normal force counts from its free-air level (the "poise" phase)
+        f_n = None if raw_n is None else raw_n - self.baseline_n
         n = self.estimate.normal_w
         refit = False
         if self.phase == "move":
             if self._toward(self.waypoint, p.move_speed_m_per_s, dt):
-                self._enter("descend")
+                self._enter("poise")
                 self.descent_start = self.command.copy()
+                self.baseline_samples = []
+        elif self.phase == "poise":
+            # still in free air: the wrench's level here is the contact force's zero (measured:
+            # at the end of a move the compensated normal force stood above 0.3 N in free air
+            # once and marked a contact 3 cm above the table; drift and the stop's jolt)
+            if raw_n is not None and self.phase_s > p.poise_s / 2:
+                self.baseline_samples.append(raw_n)
+            if self.phase_s >= p.poise_s:
+                self.baseline_n = (float(np.mean(self.baseline_samples))
+                                   if self.baseline_samples else 0.0)
+                self._enter("descend")
         elif self.phase == "descend":
             if f_n is not None and f_n >= p.contact_force_n:
                 self.touches.append(_Touch(np.asarray(position_w, float).copy(),
@@ -193,15 +226,15 @@ class SurfaceProbe:
                     np.mean(self.touches[-1].force_directions, axis=0)] \
                     if self.touches[-1].force_directions else []
                 if self.index == 0:
-                    # there and back along ±x̂ at the press force, then again at 2.5 times it: f_x
+                    # there and back along ±x̂ at the press force, then again at a lower one: f_x
                     # swings with the drag, f_y with the level, so r_x·f_y, r_y·f_x and the
                     # torque bias b come apart (at one level a tilted table's mean f_x ties r_y
-                    # to b)
+                    # to b); never above the press the rest held (module docstring)
                     x = self.axes()[0]
                     d = p.drag_distance_m
                     here = self.command.copy()
                     self.drag_targets = [(target, level * p.press_force_n)
-                                         for level in (1.0, 2.5)
+                                         for level in p.drag_levels
                                          for target in (here + d * x, here - d * x, here.copy())]
                     self._enter("drag")
                 else:
@@ -253,9 +286,18 @@ class SurfaceProbe:
     def _locate(self) -> str | None:
         """Fit the contact vector from the drag; the reason when it is not determined."""
         samples = np.array(self.drag_samples)
+        # means over short blocks: the forces are the fit's regressors, and their noise biases
+        # the fitted lever towards zero (errors in variables: r_y came out 3–7 mm short at the
+        # lower level on the core's plant with the wrist's noise per sample)
+        block = max(1, int(self.params.drag_average_samples))
+        count = len(samples) // block * block
+        if count >= block * 8:
+            samples = samples[:count].reshape(-1, block, samples.shape[1]).mean(axis=1)
+        p = self.params
         self.contact = locate_contact(samples[:, 0], samples[:, 1], samples[:, 2],
-                                      self.params.torque_sigma_nm,
-                                      bias_sigma_nm=self.params.torque_bias_sigma_nm)
+                                      p.torque_sigma_nm / math.sqrt(block),
+                                      bias_sigma_nm=p.torque_bias_sigma_nm,
+                                      compliance_sigma_m_per_n=p.compliance_sigma_m_per_n)
         if self.contact.r_y_sigma_m > self.params.max_contact_height_sigma_m:
             return (f"the drag did not determine the contact height (σ "
                     f"{self.contact.r_y_sigma_m * 1e3:.1f} mm): the tip did not load sideways")
