@@ -40,7 +40,9 @@ def test_colcon_build_then_ros2_launch_reaches_the_goal(overlay, tmp_path, domai
     out = _goal(watched.stdout)
     assert out["phase"] == "done" and out["reason"] == "goal reached", \
         (out, log.read_text()[-3000:])
-    assert abs(out["theta_true_deg"] - (-45.0)) < 1.5, out
+    # P1's bound under the default error sources (test/integration/bounds.py: 2.6°); it was 1.5
+    # here, stricter than the method's own bound, and a rclpy run ended 1.65° off (session 22)
+    assert abs(out["theta_true_deg"] - (-45.0)) <= 2.6, out
     text = log.read_text()
     assert "Traceback" not in text, text[text.index("Traceback") - 200:][:3000]
 
