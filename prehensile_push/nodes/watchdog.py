@@ -34,6 +34,7 @@ import time
 from typing import Callable
 
 import prehensile_push.ros as ros
+from prehensile_push.ros.convert import clock_ns_function
 from prehensile_push.ros.declare import Param
 
 #: Poll period of the watchdog [s]: the hold comes at most this long after a timeout.
@@ -75,12 +76,6 @@ def wall_time_ns_function(node) -> Callable[[], int]:
     if ros.BACKEND == "rclpy":
         return time.monotonic_ns
     return node.context.wall_time_ns
-
-
-def clock_ns_function(clock) -> Callable[[], int]:
-    """Return a plain function reading a node clock's time [ns] (ours has ``now_ns``)."""
-    now_ns = getattr(clock, "now_ns", None)
-    return now_ns if now_ns is not None else (lambda: clock.now().nanoseconds)
 
 
 def _lockstep(node) -> bool:

@@ -37,3 +37,12 @@ def wrench_finite(wrench) -> bool:
     """Whether all six components of a geometry_msgs/Wrench are finite."""
     f, t = wrench.force, wrench.torque
     return all(map(math.isfinite, (f.x, f.y, f.z, t.x, t.y, t.z)))
+
+
+def clock_ns_function(clock):
+    """Return a plain function reading a node clock's time [ns] (ours has ``now_ns``).
+
+    For the per-sample paths (1 kHz): rclpy's ``now().nanoseconds`` builds a Time each call.
+    """
+    now_ns = getattr(clock, "now_ns", None)
+    return now_ns if now_ns is not None else (lambda: clock.now().nanoseconds)

@@ -26,7 +26,7 @@ import math
 import time
 from typing import Callable
 
-from .convert import stamp_ns
+from .convert import clock_ns_function, stamp_ns
 
 #: A stamp may be this far ahead of the node's clock [s], beyond the allowance below. 0.1 s
 #: refused real data at load 11–28 on 2 cores (in one run a planner refused 54 estimates, a
@@ -67,7 +67,7 @@ class InputGuard:
         self.node, self.topic = node, topic
         #: the time stamps are judged against (default: the node's clock; the sim bridge's is
         #: the wall clock while its commands are stamped in sim time, so it gives the world's)
-        self.now_ns = now_ns or (lambda: node.get_clock().now().nanoseconds)
+        self.now_ns = now_ns or clock_ns_function(node.get_clock())
         self.frame_ids = frame_ids
         self.max_rate_hz = max_rate_hz
         self.check = check
