@@ -6,7 +6,7 @@ PYTHON  ?= python3
 PY      := $(VENV)/bin/python
 STAMP   := $(VENV)/.installed
 
-.PHONY: demo test test-beyond test-two-hosts test-surface test-bad-network netbench test-jazzy fuzz faults test-faults bench setup clean
+.PHONY: demo test test-long test-beyond test-two-hosts test-surface test-bad-network netbench test-jazzy fuzz faults test-faults bench setup clean
 
 $(STAMP): requirements.txt requirements-test.txt setup.py
 	$(PYTHON) -m venv $(VENV)
@@ -64,6 +64,12 @@ fuzz: $(STAMP)
 faults: $(STAMP)
 	$(VENV)/bin/prehensile-push faults --trials 3 --json results/faults.json --log-dir results/faults_logs
 	$(VENV)/bin/prehensile-push faults --hostile --trials 3 --json results/faults_hostile.json --log-dir results/faults_logs
+
+# The second seeds, materials and cases of the closed-loop claims `make test` checks once
+# (marker long: both seeds of each thesis experiment, PLA against wood, the perturbation, two
+# arms, μ 0.15 and 0.35, more kills); about 15 minutes of lockstep, left out of `make test`.
+test-long: $(STAMP)
+	$(PY) -m pytest -q -m long
 
 # The recorder's fault rows asserted (kill -9 + respawn; a full tmpfs as root): two closed-loop
 # runs over DDS, left out of `make test` (setup.cfg).

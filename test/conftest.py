@@ -11,6 +11,8 @@ backend.choose("dds")
 
 def pytest_configure(config):
     config.addinivalue_line("markers", "slow: a closed-loop run (tens of seconds)")
+    config.addinivalue_line("markers", "long: a second seed, material or case of a closed-loop "
+                            "claim `make test` checks once (make test-long)")
     config.addinivalue_line("markers", "two_hosts: network namespaces, root (make test-two-hosts)")
     config.addinivalue_line("markers", "surface_sweep: unknown tilted tables, a closed-loop run "
                             "each (make test-surface)")

@@ -85,22 +85,22 @@ def test_trial_generator_is_reproducible_and_inside_the_region():
 
 
 def test_small_evaluation_keys_and_reproducibility():
-    doc, records = evaluate(["perturbation"], trials=2, seed=7, jobs=2, progress=False)
+    doc, records = evaluate(["perturbation"], trials=1, seed=7, jobs=2, progress=False)
     assert set(doc) >= {"trials", "seed", "experiments", "closed_loop", "baseline"}
-    assert doc["trials"] == 2 and doc["seed"] == 7
+    assert doc["trials"] == 1 and doc["seed"] == 7
     assert set(doc["experiments"]) == {"perturbation"}
     entry = doc["experiments"]["perturbation"]
-    assert set(entry) >= {"trials", "closed_loop", "baseline"} and entry["trials"] == 2
+    assert set(entry) >= {"trials", "closed_loop", "baseline"} and entry["trials"] == 1
     for s in (entry["closed_loop"], entry["baseline"], doc["closed_loop"], doc["baseline"]):
         assert set(s) >= {"success_rate", "ci95", "refused", "dropped", "no_effect", *METRICS}
         assert len(s["ci95"]) == 2 and 0.0 <= s["ci95"][0] <= s["ci95"][1] <= 1.0
         for metric in METRICS:
             assert set(s[metric]) == {"mean", "std", "median", "max"}
-    assert len(records) == 4 and {r["variant"] for r in records} == {"closed_loop", "baseline"}
+    assert len(records) == 2 and {r["variant"] for r in records} == {"closed_loop", "baseline"}
     assert all(r["push_back_deg"] is not None for r in records)  # the push fired in every run
     # the same seed gives the same trials, and a trial run again gives the same run
     assert [r["trial"] for r in doc["runs"][::2]] == [
-        t.to_dict() for t in generate_trials(["perturbation"], seed=7, trials=2)
+        t.to_dict() for t in generate_trials(["perturbation"], seed=7, trials=1)
     ]
     again = run_trial(jobs_of(generate_trials(["perturbation"], seed=7, trials=1))[0])
     assert again["final_true"] == records[0]["final_true"]

@@ -22,7 +22,8 @@ def own_domain(monkeypatch, tmp_path):
 
 
 @pytest.mark.parametrize("name, layout", [("p1_to_minus45", "processes"),
-                                          ("estimate_theta_m20", "processes"),
+                                          pytest.param("estimate_theta_m20", "processes",
+                                                       marks=pytest.mark.long),
                                           ("p1_to_minus45", "containers")])
 def test_experiment_over_dds(own_domain, name, layout):
     path = scenario_file(name)

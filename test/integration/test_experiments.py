@@ -3,7 +3,9 @@
 Ground truth comes from the simulator, with its default error sources on. The bounds asserted
 per run are those the method meets today (bounds.py, the README); the thesis's 2 mm / 1° are
 met by S and by some runs of the pivots, not by all. Each case runs on two seeds (sensor
-noise, bias, drift and the estimator's random initial guess).
+noise, bias, drift and the estimator's random initial guess): `make test` runs seed 1 of one
+case per primitive, `make test-long` the rest (marker ``long``): the thesis-sized numbers are
+the evaluation's (README "Evaluation"), these are the per-run checks.
 """
 import math
 
@@ -14,6 +16,8 @@ from .bounds import assert_within_bounds
 from .phases import phase_at
 
 SEEDS = (1, 2)
+#: seed 1 in `make test`, seed 2 under `make test-long`
+SEED_PARAMS = (1, pytest.param(2, marks=pytest.mark.long))
 
 
 def assert_reached(result: dict) -> None:
@@ -31,14 +35,14 @@ def test_estimation_converges_at_five_angles(closed_loop, angle):
     assert result["final_grip_n"] == pytest.approx(120.0, abs=1.0)  # rigid grasp throughout
 
 
-@pytest.mark.parametrize("seed", SEEDS)
-@pytest.mark.parametrize("name", ["s_to_6cm", "s_to_10cm"])
+@pytest.mark.parametrize("seed", SEED_PARAMS)
+@pytest.mark.parametrize("name", [pytest.param("s_to_6cm", marks=pytest.mark.long), "s_to_10cm"])
 def test_sliding_reaches_the_length(closed_loop, name, seed):
     """5.3.1: final |l − l_d| ≤ 2 mm."""
     assert_reached(closed_loop(name, seed))
 
 
-@pytest.mark.parametrize("seed", SEEDS)
+@pytest.mark.parametrize("seed", SEED_PARAMS)
 @pytest.mark.parametrize("name", ["p1_to_minus45", "p1_to_minus60"])
 def test_pivoting_p1_reaches_the_angle(closed_loop, name, seed):
     """5.3.2: final |θ − θ_d| ≤ 1°, estimate within 1°."""
@@ -50,8 +54,9 @@ def test_pivoting_p1_reaches_the_angle(closed_loop, name, seed):
     assert result["period_ms"]["admittance_controller"] == {"p50": 10.0, "p99": 10.0, "max": 10.0}
 
 
-@pytest.mark.parametrize("seed", SEEDS)
-@pytest.mark.parametrize("name", ["p12_to_minus45", "p12_to_minus60"])
+@pytest.mark.parametrize("seed", SEED_PARAMS)
+@pytest.mark.parametrize("name", ["p12_to_minus45",
+                                  pytest.param("p12_to_minus60", marks=pytest.mark.long)])
 def test_pivoting_p12_crosses_zero_and_reaches_the_angle(closed_loop_run, name, seed):
     """5.3.3: from a positive angle through θ = 0 (P2) to the goal (P1)."""
     result, monitor = closed_loop_run(name, seed)
@@ -63,6 +68,7 @@ def test_pivoting_p12_crosses_zero_and_reaches_the_angle(closed_loop_run, name, 
     assert monitor.task.p1_phase, "P1+2 handed over from its P2 phase to its P1 phase"
 
 
+@pytest.mark.long  # both seeds of both goals
 def test_more_grip_at_minus_60_than_at_minus_45(closed_loop):
     """5.3.2: the brake ends higher for the steeper goal (thesis ≈ 70 N vs ≈ 100 N).
 
@@ -95,6 +101,7 @@ def _final_grip(result: dict, monitor, seconds: float = 2.0) -> float:
     return float(np.mean(grip[-max(1, int(seconds * 50)):]))  # the grip command runs at 50 Hz
 
 
+@pytest.mark.long  # four P1+2 runs
 def test_pla_needs_more_grip_than_wood(closed_loop_run):
     """5.4.2, P1+2 to −45° as the thesis ran it: the slipperier PLA needs more grip.
 
@@ -117,6 +124,7 @@ def test_pla_needs_more_grip_than_wood(closed_loop_run):
     assert np.mean(pla_grips) > 1.1 * np.mean(wood_grips)
 
 
+@pytest.mark.long  # the evaluation's perturbation case runs it too (test_evaluate.py)
 def test_goal_reached_after_a_perturbation(closed_loop_run):
     """5.4.1: the rod tip is pushed back during P1; tracking continues and the goal is reached."""
     result, monitor = closed_loop_run("p1_perturbation", 1)

@@ -42,7 +42,8 @@ def test_the_simulated_world_does_not_depend_on_the_primitive(name):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("mu", [0.15, 0.21, 0.35])
+@pytest.mark.parametrize("mu", [pytest.param(0.15, marks=pytest.mark.long), 0.21,
+                                pytest.param(0.35, marks=pytest.mark.long)])
 def test_the_planner_measures_the_surface_friction_within_20_percent(mu, tmp_path):
     """P1+2 slides the tip in its P2 phase; the planner's fit is never given the truth."""
     import yaml

@@ -22,7 +22,9 @@ def run_with_kill(node: str, at_s: float, timeout_s: float = 16.0):
     return run_inproc(scenario, str(path), RunOptions(kill_at_s={node: at_s}))
 
 
-@pytest.mark.parametrize("node", ["state_estimator", "trajectory_planner", "ft_compensator"])
+@pytest.mark.parametrize("node", ["state_estimator",
+                                  pytest.param("trajectory_planner", marks=pytest.mark.long),
+                                  pytest.param("ft_compensator", marks=pytest.mark.long)])
 def test_losing_a_node_mid_pivot_holds_the_rod(node):
     result, monitor = run_with_kill(node, KILL_S)
     assert _phase_at(result, KILL_S) == ("executing", "P1"), "the kill comes during the pivot"

@@ -8,7 +8,7 @@ from prehensile_push.launching.run import RunOptions
 from prehensile_push.paths import scenario_file
 from prehensile_push.scenarios import load_scenario
 
-pytestmark = pytest.mark.slow
+pytestmark = [pytest.mark.slow, pytest.mark.long]
 
 
 def test_two_arms_reach_their_goals_side_by_side():
