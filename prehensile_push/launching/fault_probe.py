@@ -9,7 +9,10 @@ clock, from the kill:
   (``hold since [ns]``, nodes/watchdog.py) or, for the robot side, the bridge's
   ``safe grip since`` / ``pose hold since`` (sim_bridge/arm_channel.py);
 - the restarted process's rejoining: the first sample of its output topic after the respawn;
-- the data lost: the gap in that output stream, in sim time (wall time when the bridge died).
+- the data lost: the gap in that output stream, in sim time (wall time when the bridge died);
+- each hold again on the node's own clock (``hold since, node clock [ns]``): sim time, the time
+  the simulated rod moves in; on a machine that runs the simulation at half real time a sim-time
+  timeout of 80 ms is 160 ms of wall time.
 
 Ground truth (``/sim/object_dropped``, through the run monitor) judges whether the rod stayed
 held; no node sees it.
@@ -18,6 +21,7 @@ import random
 import time
 
 import prehensile_push.ros as ros
+from prehensile_push.nodes.watchdog import HOLD_SINCE_NODE_CLOCK
 
 #: The stream each process is judged by (its output), and who must hold when it goes silent.
 OUTPUTS = {
@@ -69,6 +73,7 @@ class FaultTrial:
         self.kill_sim_s: float | None = None
         self.phase_at_kill: str | None = None
         self.holds_ns: dict[str, int] = {}
+        self.holds_clock_s: dict[str, float] = {}  # the same onsets on the node's (sim) clock
         self.holding_before: dict[str, bool] = {}  # per node, from its last /diagnostics
         self.respawned_ns: int | None = None  # wall ns the new process was started
         self.last_before: tuple[int, float] | None = None  # (wall ns, sim s) of the output
@@ -144,8 +149,13 @@ class FaultTrial:
                 continue
             if onset_ns >= self.kill_ns:
                 self.holds_ns[node] = onset_ns
+                try:
+                    self.holds_clock_s[node] = int(values[HOLD_SINCE_NODE_CLOCK]) * 1e-9
+                except (KeyError, ValueError):
+                    pass  # the robot side's holds: wall time only
             elif self.holding_before.get(node):
                 self.holds_ns[node] = self.kill_ns  # the hold it was in goes on
+                self.holds_clock_s[node] = self.kill_sim_s
 
     # -- the trial's row -----------------------------------------------------------------------
     def measures(self) -> dict:
@@ -154,6 +164,11 @@ class FaultTrial:
                     for node in HOLDERS[self.victim] if node in self.holds_ns} \
             if self.kill_ns is not None else {}
         missing = [n for n in HOLDERS[self.victim] if n not in holds_ms]
+        # on the nodes' clock: sim time, what the rod moves in (the bridge's kill stops it)
+        holds_sim_ms = {node: round((s - self.kill_sim_s) * 1e3, 1)
+                        for node, s in self.holds_clock_s.items()
+                        if node in holds_ms and self.victim != "sim_bridge"} \
+            if self.kill_sim_s is not None else {}
         resume_s = data_lost_s = None
         if self.kill_ns is not None and self.first_after is not None:
             resume_s = round((self.first_after[0] - self.kill_ns) * 1e-9, 3)
@@ -164,6 +179,7 @@ class FaultTrial:
                     data_lost_s = round(self.first_after[1] - self.last_before[1], 3)
         return {"killed": self.kill_ns is not None, "phase_at_kill": self.phase_at_kill,
                 "kill_sim_s": self.kill_sim_s, "hold_ms": holds_ms, "not_held": missing,
+                "hold_sim_ms": holds_sim_ms,
                 "safe_hold_ms": max(holds_ms.values()) if holds_ms and not missing else None,
                 "resume_s": resume_s, "data_lost_s": data_lost_s,
                 "phases_after_kill": self.status_after}

@@ -10,7 +10,8 @@ One row per killed process:
 - ``goal_reached``: trials whose task still ended "done: goal reached";
 - ``safe_hold_ms``: worst over the trials of the time from the kill until every node that
   consumes the dead stream reported its hold (its watchdog's onset; ``null`` if one never did:
-  see ``not_held``); ``hold_ms_by_node`` the worst per node;
+  see ``not_held``); ``hold_ms_by_node`` the worst per node; ``hold_sim_ms_by_node`` the
+  same holds on the nodes' clock (sim time, what the simulated rod moves in);
 - ``resume_s``: worst time from the kill to the restarted process's first output;
 - ``data_lost_s``: worst gap in that output stream (sim time; wall time for the bridge);
 - ``node_died_from_input``: whether any other node exited on its own during a trial.
@@ -99,9 +100,12 @@ def summarize(fault: str, trials: list[dict]) -> dict:
     killed = [t for t in trials if t["killed"]]
     held_everywhere = all(not t["not_held"] for t in killed)
     by_node: dict[str, float] = {}
+    sim_by_node: dict[str, float] = {}
     for t in killed:
         for node, ms in t["hold_ms"].items():
             by_node[node] = max(ms, by_node.get(node, ms))
+        for node, ms in t.get("hold_sim_ms", {}).items():
+            sim_by_node[node] = max(ms, sim_by_node.get(node, ms))
     grips = [t["min_grip_n"] for t in trials if t["min_grip_n"] is not None]
     clearances = [t["min_commanded_clearance_m"] for t in trials
                   if t["min_commanded_clearance_m"] is not None]
@@ -115,6 +119,9 @@ def summarize(fault: str, trials: list[dict]) -> dict:
         "node_died_from_input": any(t["nodes_exited"] for t in trials),
         "killed": len(killed), "moments": sorted({t["moment"] for t in trials}),
         "hold_ms_by_node": by_node,
+        "hold_sim_ms_by_node": sim_by_node,
+        "safe_hold_sim_ms": max(sim_by_node.values()) if sim_by_node and held_everywhere
+        else None,
         "not_held": sorted({n for t in killed for n in t["not_held"]}),
         "min_grip_n": min(grips) if grips else None,
         "min_commanded_clearance_m": min(clearances) if clearances else None,
@@ -180,19 +187,19 @@ def _cell(value) -> str:
 def format_table(report: dict) -> str:
     """Return the rows as a Markdown table."""
     lines = ["| fault (kill -9, respawn) | trials | rod held | goal reached "
-             "| safe hold ms (worst) | resume s | data lost s | node died from input |",
-             "|---|---|---|---|---|---|---|---|"]
+             "| safe hold ms (worst) | in sim time | resume s | data lost s | node died from input |",
+             "|---|---|---|---|---|---|---|---|---|"]
     for row in [r for r in report["rows"] if not is_hostile(r["fault"])]:
         held = "not judged" if row["fault"] == "sim_bridge" else _cell(row["rod_held"])
         if row["fault"] == "none":
             lines.append(f"| none (baseline) | {row['trials']} | {held} | {row['goal_reached']} "
-                         "| — | — | — | " + ("YES" if row["node_died_from_input"] else "no")
+                         "| — | — | — | — | " + ("YES" if row["node_died_from_input"] else "no")
                          + " |")
             continue
         hold = _cell(row["safe_hold_ms"]) if not row["not_held"] else \
             f"— (no hold from {', '.join(row['not_held'])})"
         lines.append(f"| {row['fault']} | {row['trials']} | {held} | {row['goal_reached']} | "
-                     f"{hold} | {_cell(row['resume_s'])} | {_cell(row['data_lost_s'])} | "
+                     f"{hold} | {_cell(row.get('safe_hold_sim_ms'))} | {_cell(row['resume_s'])} | {_cell(row['data_lost_s'])} | "
                      f"{'YES' if row['node_died_from_input'] else 'no'} |")
     hostile = [r for r in report["rows"] if is_hostile(r["fault"])]
     if len(hostile) == len(report["rows"]):

@@ -78,7 +78,8 @@ PARAMS = [
     Param("rate_hz", 50.0, "control rate [Hz]", 1.0, 1000.0, live=False),
     Param("filter_gamma_per_s", 3.0,
           "low-pass bandwidth γ of the normal force (thesis 5.1) [1/s]", 0.1, 500.0, live=False),
-    Param("estimate_timeout_s", 0.1, "hold N_max when the estimate is older than this [s]",
+    # 80 ms: with the 20 ms step, N_max within 100 ms of the estimate's last sample (issue 15)
+    Param("estimate_timeout_s", 0.08, "hold N_max when the estimate is older than this [s]",
           0.01, 10.0),
     Param("wrench_timeout_s", 0.05, "hold N_max when the wrench is older than this [s]",
           0.001, 5.0),

@@ -107,7 +107,8 @@ PARAMS = [
     Param("cone_margin_deg", 0.0, "plan P1 only beyond the friction cone's angle α + this, P2 "
           "and S only inside α − this (auto) [deg]", 0.0, 30.0),
     Param("timeout_s", 120.0, "failed when the task takes longer than this [s]", 1.0, 3600.0),
-    Param("estimate_timeout_s", 0.2, "hold when the estimate is older than this [s]", 0.01, 10.0),
+    # 80 ms: with the 10 ms tick, the hold within 100 ms of the estimate's last sample (issue 15)
+    Param("estimate_timeout_s", 0.08, "hold when the estimate is older than this [s]", 0.01, 10.0),
     WATCHDOG_PARAM,
     Param("reestimate_after_gap_s", 0.5, "estimate again (rigid grasp) when the estimate comes "
           "back after a gap longer than this mid-task, e.g. a restarted estimator (0: never) "

@@ -39,6 +39,8 @@ from prehensile_push.ros.declare import Param
 
 #: Poll period of the watchdog [s]: the hold comes at most this long after a timeout.
 DEFAULT_PERIOD_S = 0.01
+#: /diagnostics key of a hold's onset on the node's own clock (sim time in simulation) [ns]
+HOLD_SINCE_NODE_CLOCK = "hold since, node clock [ns]"
 #: The node's clock "stands still" when it advanced less than this share of the wall time since
 #: a stream's last sample. A dead clock source leaves it at most one /clock tick (1 ms: the
 #: bridge publishes a step's data, then its /clock) past that sample: at the 80 ms timeout 2.5 %
@@ -146,6 +148,9 @@ class WallWatchdog:
             return  # lockstep: nothing extra on /diagnostics, runs stay as they were
         self._held_since_ns = self.now_ns()
         self.diagnostics.values["hold since [ns]"] = self._held_since_ns
+        # the same onset on the node's clock (sim time in simulation): what the simulated rod
+        # lives in, when the simulation runs slower than the wall clock
+        self.diagnostics.values[HOLD_SINCE_NODE_CLOCK] = self._node_clock_ns()
         self.diagnostics.values["hold reason"] = reason
         self.diagnostics.publish()  # the onset now, not up to a second later
 
@@ -154,6 +159,7 @@ class WallWatchdog:
         self._held_since_ns = None
         if self.diagnostics is not None:
             self.diagnostics.values.pop("hold since [ns]", None)
+            self.diagnostics.values.pop(HOLD_SINCE_NODE_CLOCK, None)
             self.diagnostics.values.pop("hold reason", None)
 
     def step_ran(self) -> None:
