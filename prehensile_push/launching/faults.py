@@ -187,7 +187,8 @@ def _cell(value) -> str:
 def format_table(report: dict) -> str:
     """Return the rows as a Markdown table."""
     lines = ["| fault (kill -9, respawn) | trials | rod held | goal reached "
-             "| safe hold ms (worst) | in sim time | resume s | data lost s | node died from input |",
+             "| safe hold ms (worst) | in sim time | resume s | data lost s "
+             "| node died from input |",
              "|---|---|---|---|---|---|---|---|---|"]
     for row in [r for r in report["rows"] if not is_hostile(r["fault"])]:
         held = "not judged" if row["fault"] == "sim_bridge" else _cell(row["rod_held"])
@@ -199,7 +200,8 @@ def format_table(report: dict) -> str:
         hold = _cell(row["safe_hold_ms"]) if not row["not_held"] else \
             f"— (no hold from {', '.join(row['not_held'])})"
         lines.append(f"| {row['fault']} | {row['trials']} | {held} | {row['goal_reached']} | "
-                     f"{hold} | {_cell(row.get('safe_hold_sim_ms'))} | {_cell(row['resume_s'])} | {_cell(row['data_lost_s'])} | "
+                     f"{hold} | {_cell(row.get('safe_hold_sim_ms'))} | "
+                     f"{_cell(row['resume_s'])} | {_cell(row['data_lost_s'])} | "
                      f"{'YES' if row['node_died_from_input'] else 'no'} |")
     hostile = [r for r in report["rows"] if is_hostile(r["fault"])]
     if len(hostile) == len(report["rows"]):
