@@ -35,6 +35,7 @@ import prehensile_push.ros as ros
 from prehensile_push.core import (
     ContactEstimator, EstimatorParams, Primitive, ProcessModel, process_model_for,
 )
+from prehensile_push.core.free_air import FreeAirReference
 from prehensile_push.core.off_surface import OffSurfaceTracker
 from prehensile_push.interfaces import TaskStatus, encode_object_state
 from prehensile_push.nodes import inputs
@@ -83,6 +84,10 @@ PARAMS = [
     Param("gravity_free_air_delay_s", 0.4, "G: after the lift starts, read θ from the weight "
           "this much later (the contact's torque out of the wrench filter) [s]", 0.01, 10.0,
           live=False),
+    Param("gravity_reference_span_s", 0.4, "G: the free-air wrench taken off in contact after "
+          "a turn is the mean over this long, until the touch [s]", 0.01, 10.0, live=False),
+    Param("gravity_reference_guard_s", 0.1, "G: ... ending this long before the touch is seen "
+          "(the contact's first rise kept out) [s]", 0.0, 1.0, live=False),
     Param("viz_rate_hz", 10.0, "rate of /tf (surface_task, grasp_task, contact_estimate) and "
           "the markers, in the node's time [Hz] (0: off)", 0.0, 100.0, live=False),
     Param("viz_friction_mu", 0.21, "μ_s drawn as the friction cone until /surface/mu_estimate "
@@ -112,9 +117,12 @@ class StateEstimatorNode(ros.Node):
         self.model = ProcessModel.STATIC
         self.gravity: OffSurfaceTracker | None = None  # while a G task runs, and after it
         self.off_surface = False  # G has lifted the rod (until the plan lowers it to touch)
-        self.free_air_wrench: tuple[float, float, float] | None = None  # (f_x, f_y, τ) off it
         self.payload_moment_w = None  # the calibrated payload's moment about the gripping point
         self.period_s = 1.0 / self.p["rate_hz"]
+        # the free air's wrench, taken off in contact after a G turn (core/free_air.py)
+        self.free_air = FreeAirReference(self.p["gravity_reference_span_s"],
+                                         self.p["gravity_reference_guard_s"],
+                                         self.p["contact_threshold_n"], self.period_s)
         self.state_pub = self.create_publisher(ros.PoseWithCovarianceStamped, "object/state", 10)
         self.wrench_pub = self.create_publisher(ros.WrenchStamped, "object/contact_wrench", 10)
         # no output to hold: a silent wrench (wall clock) only marks the hold in /diagnostics;
@@ -167,25 +175,6 @@ class StateEstimatorNode(ros.Node):
         else:
             self.model = ProcessModel.STATIC
 
-    def _without_turned_weight(self, f_x: float, f_y: float,
-                               tau: float) -> tuple[float, float, float]:
-        """Remove from the wrench what the free air showed at the end of the last G turn.
-
-        The compensation removed the rod's weight where it hung at calibration; once G has
-        turned it, its weight's couple (and the drift since) would read as contact torque, a
-        bias of k·Δsin θ / f_y in z (8 mm at 0.75 N after −40° → −15°). Off the surface the
-        wrench is only that: it is kept while off the surface and taken off in contact after
-        (a local re-tare; measured: the touches after a turn read θ 1.5–5.5° off without it).
-        """
-        if self.off_surface:
-            if all(math.isfinite(v) for v in (f_x, f_y, tau)):
-                self.free_air_wrench = (f_x, f_y, tau)
-            return f_x, f_y, tau
-        if self.free_air_wrench is None:
-            return f_x, f_y, tau
-        o = self.free_air_wrench
-        return f_x - o[0], f_y - o[1], tau - o[2]
-
     def _couple_nm(self, f_x: float, f_y: float, tau: float) -> float:
         """Return the torque about ẑ at the sensor origin [N·m] from the planar wrench.
 
@@ -224,8 +213,8 @@ class StateEstimatorNode(ros.Node):
                                    "predicting only: wrench stale or missing"
                                    if stale else f"estimating ({self.model.value} model)")
         turning = self.model is ProcessModel.GRAVITY
-        if self.gravity is not None:
-            f_x, f_y, tau = self._without_turned_weight(f_x, f_y, tau)
+        if self.gravity is not None:  # the turned weight's couple and the drift since: off
+            f_x, f_y, tau = self.free_air.update((f_x, f_y, tau), self.off_surface)
         estimate = self.estimator.update(self.period_s, float(gripper[0]), float(gripper[1]),
                                          f_x, f_y, tau,
                                          ProcessModel.STATIC if turning else self.model)
