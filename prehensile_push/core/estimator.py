@@ -183,13 +183,16 @@ class ContactEstimator:
         f_y_n: float,
         tau_nm: float,
         model: ProcessModel = ProcessModel.STATIC,
+        contact: bool | None = None,
     ) -> ContactEstimate:
         """One predict/update cycle.
 
         dt_s: time since the previous call [s]; gripper_x_m, gripper_y_m: gripping point in the
         task frame [m] (y = height above the surface, > 0); f_x_n, f_y_n [N], tau_nm [N·m]: the
         planar wrench with the torque at the gripping point (4.25), f_y ≥ 0 the surface reaction;
-        model: the process model of the running primitive.
+        model: the process model of the running primitive; contact: False skips the update
+        whatever f_y (the caller knows the rod is not touching yet: G's touch, core.free_air),
+        None lets the threshold decide.
         """
         dt = _checks.positive("dt_s", dt_s, "s")
         x_g = _checks.finite("gripper_x_m", gripper_x_m, "m")
@@ -206,6 +209,9 @@ class ContactEstimator:
             skip_reason = "non-finite wrench sample"
         elif not in_contact:
             skip_reason = f"no contact (f_y < {self.params.contact_threshold_n} N)"
+        elif contact is False:
+            in_contact = False
+            skip_reason = "no contact (the touch not confirmed yet)"
 
         # Prediction (4.31, 4.32).
         # GRAVITY: off the surface the contact point is not observed; predict as static

@@ -88,6 +88,9 @@ PARAMS = [
           "a turn is the mean over this long, until the touch [s]", 0.01, 10.0, live=False),
     Param("gravity_reference_guard_s", 0.1, "G: ... ending this long before the touch is seen "
           "(the contact's first rise kept out) [s]", 0.0, 1.0, live=False),
+    Param("gravity_touch_confirm_s", 0.25, "G: after a turn, the contact filter updates once "
+          "the re-tared reaction has stayed above the contact threshold this long (the "
+          "lowering's start reads 0.2 N for 0.15 s) [s]", 0.0, 5.0, live=False),
     Param("viz_rate_hz", 10.0, "rate of /tf (surface_task, grasp_task, contact_estimate) and "
           "the markers, in the node's time [Hz] (0: off)", 0.0, 100.0, live=False),
     Param("viz_friction_mu", 0.21, "μ_s drawn as the friction cone until /surface/mu_estimate "
@@ -122,7 +125,8 @@ class StateEstimatorNode(ros.Node):
         # the free air's wrench, taken off in contact after a G turn (core/free_air.py)
         self.free_air = FreeAirReference(self.p["gravity_reference_span_s"],
                                          self.p["gravity_reference_guard_s"],
-                                         self.p["contact_threshold_n"], self.period_s)
+                                         self.p["contact_threshold_n"],
+                                         self.p["gravity_touch_confirm_s"], self.period_s)
         self.state_pub = self.create_publisher(ros.PoseWithCovarianceStamped, "object/state", 10)
         self.wrench_pub = self.create_publisher(ros.WrenchStamped, "object/contact_wrench", 10)
         # no output to hold: a silent wrench (wall clock) only marks the hold in /diagnostics;
@@ -213,11 +217,14 @@ class StateEstimatorNode(ros.Node):
                                    "predicting only: wrench stale or missing"
                                    if stale else f"estimating ({self.model.value} model)")
         turning = self.model is ProcessModel.GRAVITY
+        touch_confirmed = None  # the threshold decides
         if self.gravity is not None:  # the turned weight's couple and the drift since: off
             f_x, f_y, tau = self.free_air.update((f_x, f_y, tau), self.off_surface)
+            touch_confirmed = None if self.off_surface else self.free_air.touched
         estimate = self.estimator.update(self.period_s, float(gripper[0]), float(gripper[1]),
                                          f_x, f_y, tau,
-                                         ProcessModel.STATIC if turning else self.model)
+                                         ProcessModel.STATIC if turning else self.model,
+                                         contact=touch_confirmed)
         if self.gravity is not None:
             couple = self._couple_nm(f_x, f_y, tau)
             moment_z = (None if self.payload_moment_w is None
