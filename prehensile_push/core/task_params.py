@@ -73,6 +73,12 @@ class TaskPlanParams:
     #: tolerance (measured: with the full way, 2 of 3 runs overshot θ_d, which no primitive
     #: undoes outside the cone: k measured over a short turn is uncertain by tens of %)
     gravity_later_fraction: float = 0.75
+    #: the touch after a turn ends G when θ̂ is within this fraction of the goal's tolerance
+    #: (within the whole tolerance only when no turn can bring it closer: turns used up, or θ̂
+    #: at or past θ_d). The touch's contact estimate is itself off by 0.5–1° after a turn
+    #: (measured, README "Gravity pivoting (G)": the sensor mount's error, as in the first
+    #: estimate), so accepting θ̂ anywhere within ±1.5° left the rod up to 1.8° off
+    gravity_accept_fraction: float = 0.5
     #: an estimate lost for longer than this [s] while executing is not trusted when it comes
     #: back (a restarted estimator starts from its prior): the task estimates again, in the
     #: rigid grasp, then plans from where the rod is (0: never)

@@ -16,6 +16,7 @@ and sends the returned :class:`SetPoint` on.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 from .estimator import ProcessModel
 from .geometry import height_map
@@ -221,13 +222,14 @@ class TaskPlan:
         """Plan from the estimate to the goal (a free variable keeps its estimate)."""
         l_d, theta_d = self.goal
         goal = (l_hat if l_d is None else l_d, theta_hat if theta_d is None else theta_d)
+        planning = self._touch_params(params)
         if params.sequencing(self.goal):
             result = plan_task_sequence(params, (l_hat, theta_hat), goal, self._grasp_rad)
         elif params.primitive == "auto":
             try:
                 result = plan_primitives((l_hat, theta_hat), goal, params.surface_mu,
                                          l_tol_m=params.tolerance_l_m,
-                                         theta_tol_rad=params.tolerance_theta_rad,
+                                         theta_tol_rad=planning.tolerance_theta_rad,
                                          min_clearance_m=params.min_clearance_m,
                                          angle_margin_rad=params.cone_margin_rad,
                                          rod_weight_n=params.rod_weight_n,
@@ -262,15 +264,26 @@ class TaskPlan:
         self.process_model = ProcessModel.STATIC
         return HOLD
 
+    def _touch_params(self, params: TaskPlanParams) -> TaskPlanParams:
+        """The settings to plan with after a G touch: the accepted part of the θ tolerance, so
+        that a θ̂ the touch did not accept is planned another turn (not "already there")."""
+        if not self.gravity_round or self.goal is None or self.goal[1] is None \
+                or params.sequencing(self.goal):
+            return params
+        return replace(params, tolerance_theta_rad=params.gravity_accept_fraction
+                       * params.tolerance_theta_rad)  # (its other settings as they are)
+
     def _after_gravity_touch(self, l_hat: float, theta_hat: float,
                              params: TaskPlanParams) -> SetPoint | None:
         """End the task when the touch found the goal (or no turns are left); None: plan again.
 
-        In a sequence the plan after the touch tells whether G is still needed (update).
+        In a sequence the plan after the touch tells whether G is still needed (update). θ̂
+        within the tolerance but outside ``gravity_accept_fraction`` of it is turned again
+        while a turn can still bring it closer (:meth:`_gravity_accepts`).
         """
         l_d, theta_d = self.goal
         rounds = f"{self.gravity_round} G turn{'s' if self.gravity_round > 1 else ''}"
-        if (theta_d is None or abs(theta_hat - theta_d) <= params.tolerance_theta_rad) and (
+        if self._gravity_accepts(theta_hat, params) and (
                 l_d is None or abs(l_hat - l_d) <= params.tolerance_l_m):
             return self._end(DONE, f"goal reached (measured in contact after {rounds})")
         if self.gravity_round >= params.gravity_rounds and not params.sequencing(self.goal):
@@ -278,6 +291,21 @@ class TaskPlan:
                                      f"{math.degrees(abs(theta_hat - theta_d)):.2f}° from θ_d "
                                      f"after {rounds}")
         return None
+
+    def _gravity_accepts(self, theta_hat: float, params: TaskPlanParams) -> bool:
+        """Whether the touch's θ̂ ends G: within the accepted part of the tolerance, or within
+        the tolerance where no further turn can bring it closer (turns used up; θ̂ at or past
+        θ_d, which G, turning only towards hanging, cannot undo)."""
+        theta_d = self.goal[1]
+        if theta_d is None:
+            return True
+        error = abs(theta_hat - theta_d)
+        tolerance = params.tolerance_theta_rad
+        if error <= params.gravity_accept_fraction * tolerance:
+            return True
+        can_turn_closer = theta_hat * theta_d > 0.0 and abs(theta_hat) > abs(theta_d) \
+            and self.gravity_round < params.gravity_rounds
+        return error <= tolerance and not can_turn_closer
 
     def _begin_step(self, l_hat: float, theta_hat: float) -> None:
         step = self.plan[self.step_index]

@@ -289,3 +289,30 @@ def test_a_turn_past_its_aim_touches_instead_of_failing():
     assert task.sub_phase == "turn"  # aiming at −25°
     task.update(t * MS, params, (0.27, DEG(-21.0), 1e-8), True, clear)  # 4° past the aim
     assert task.phase == "estimating" and task.gravity_round == 1
+
+
+@pytest.mark.parametrize("touch_deg, rounds, phase", [
+    (-15.6, 5, "done"),  # within half the 1.5° tolerance: accepted
+    (-16.2, 5, "executing"),  # within the tolerance, not its accepted half: turned again
+    (-16.2, 1, "done"),  # ... unless the turns are used up
+    (-14.0, 5, "done"),  # past θ_d within the tolerance: no G turn brings it back
+    (-17.0, 1, "failed"),  # outside the tolerance, no turn left
+])
+def test_the_touch_accepts_half_the_tolerance_while_a_turn_can_bring_it_closer(
+        touch_deg, rounds, phase):
+    """The touch's contact estimate is off by 0.5–1° after a turn (README, G): θ̂ anywhere
+    within ±1.5° left the rod up to 1.8° off."""
+    params = TaskPlanParams(primitive="G", min_estimation_s=0.1, gravity_rounds=rounds,
+                            tolerance_theta_rad=DEG(1.5))
+    task = TaskPlan((None, DEG(-15.0)))
+    t = 0
+    clear = 0.27 * math.cos(DEG(-15.0)) + params.gravity_clearance_m + 1e-3
+    for theta, height, n in ((DEG(-40.0), 0.2, 13), (DEG(-40.0), clear, 102),
+                             (DEG(-24.9), clear, 1), (DEG(touch_deg), 0.24, 13)):
+        for _ in range(n):
+            task.update(t * MS, params, (0.27, theta, 1e-8), True, height)
+            t += 10
+    assert task.phase == phase, task.reason
+    if phase == "executing":
+        assert task.current_step.primitive is Primitive.G
+        assert math.degrees(task.current_step.theta_goal_rad) == pytest.approx(-15.0)
