@@ -265,8 +265,11 @@ class TaskPlan:
         return HOLD
 
     def _touch_params(self, params: TaskPlanParams) -> TaskPlanParams:
-        """The settings to plan with after a G touch: the accepted part of the θ tolerance, so
-        that a θ̂ the touch did not accept is planned another turn (not "already there")."""
+        """Return the settings to plan with after a G touch.
+
+        The accepted part of the θ tolerance, so that a θ̂ the touch did not accept is planned
+        another turn (not "already there"); in a sequence the settings as they are.
+        """
         if not self.gravity_round or self.goal is None or self.goal[1] is None \
                 or params.sequencing(self.goal):
             return params
@@ -293,9 +296,12 @@ class TaskPlan:
         return None
 
     def _gravity_accepts(self, theta_hat: float, params: TaskPlanParams) -> bool:
-        """Whether the touch's θ̂ ends G: within the accepted part of the tolerance, or within
-        the tolerance where no further turn can bring it closer (turns used up; θ̂ at or past
-        θ_d, which G, turning only towards hanging, cannot undo)."""
+        """Return whether the touch's θ̂ ends G.
+
+        Within the accepted part of the tolerance, or within the tolerance where no further turn
+        can bring it closer (turns used up; θ̂ at or past θ_d, which G, turning only towards
+        hanging, cannot undo).
+        """
         theta_d = self.goal[1]
         if theta_d is None:
             return True

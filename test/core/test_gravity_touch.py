@@ -69,7 +69,7 @@ def test_the_reference_averages_the_noise_of_the_free_air():
 
 
 def test_the_lowerings_start_is_no_touch():
-    """The arm's acceleration at the lowering's start read 0.2 N for 0.15 s (seed 1, −40° → −25°)."""
+    """The arm's acceleration at the lowering's start read 0.2 N for 0.15 s (−40° → −25°)."""
     reference = FreeAirReference(period_s=PERIOD_S)
     _feed(reference, _drifting(0.0, 1.0), True)
     _feed(reference, _drifting(1.0, 0.15, f_y=0.2), False)  # the lowering starts
