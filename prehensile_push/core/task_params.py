@@ -79,6 +79,11 @@ class TaskPlanParams:
     #: (measured, README "Gravity pivoting (G)": the sensor mount's error, as in the first
     #: estimate), so accepting θ̂ anywhere within ±1.5° left the rod up to 1.8° off
     gravity_accept_fraction: float = 0.5
+    #: the touch after a turn presses with this reaction [N] (the first estimate: the
+    #: primitive's 0.75 N). The wrist's force drift over the touch enters θ̂ as
+    #: (δτ + r_y·δf_x − r_x·δf_y)/f_y (4.26): measured, 10–20 mN over the 2 s in contact put
+    #: θ̂ 1.0–1.7° off at 0.75 N; the same drift at 2 N is 2.7 × smaller in θ̂
+    gravity_touch_force_n: float = 2.0
     #: an estimate lost for longer than this [s] while executing is not trusted when it comes
     #: back (a restarted estimator starts from its prior): the task estimates again, in the
     #: rigid grasp, then plans from where the rod is (0: never)

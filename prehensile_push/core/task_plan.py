@@ -143,7 +143,8 @@ class TaskPlan:
             since_ns = self._converged_since_ns
             if not converged or (now_ns - since_ns) * 1e-9 < params.min_estimation_s:
                 primitive = default_params(self.active_primitive(params))
-                return SetPoint(0.0, primitive.y_dot_d_m_per_s, primitive.f_d_y_n)
+                press = params.gravity_touch_force_n if self.gravity_round else primitive.f_d_y_n
+                return SetPoint(0.0, primitive.y_dot_d_m_per_s, press)
             if params.primitive == "none":
                 return self._end(DONE, "estimated")
             self._grasp_rad = gripper_vs_normal_rad

@@ -316,3 +316,24 @@ def test_the_touch_accepts_half_the_tolerance_while_a_turn_can_bring_it_closer(
     if phase == "executing":
         assert task.current_step.primitive is Primitive.G
         assert math.degrees(task.current_step.theta_goal_rad) == pytest.approx(-15.0)
+
+
+def test_the_touch_after_a_turn_presses_harder_than_the_first_estimate():
+    """The force drift over the touch enters θ̂ divided by the reaction (4.26)."""
+    params = TaskPlanParams(primitive="G", min_estimation_s=0.1)
+    task = TaskPlan((None, DEG(-15.0)))
+    t = 0
+    clear = 0.27 * math.cos(DEG(-15.0)) + params.gravity_clearance_m + 1e-3
+    task.update(t * MS, params, (0.27, DEG(-40.0), 1e-2), True, 0.2)  # waiting → estimating
+    first = task.update(10 * MS, params, (0.27, DEG(-40.0), 1e-2), True, 0.2)
+    t += 20
+    for theta, height, n in ((DEG(-40.0), 0.2, 13), (DEG(-40.0), clear, 102),
+                             (DEG(-24.9), clear, 1)):
+        for _ in range(n):
+            task.update(t * MS, params, (0.27, theta, 1e-8), True, height)
+            t += 10
+    assert task.phase == "estimating" and task.gravity_round == 1
+    touch = task.update(t * MS, params, (0.27, DEG(-25.0), 1e-2), True, 0.24)
+    assert first.f_d_y_n == pytest.approx(0.75)
+    assert touch.f_d_y_n == pytest.approx(params.gravity_touch_force_n) and touch.f_d_y_n > 1.0
+    assert touch.y_dot_d_m_per_s < 0.0
