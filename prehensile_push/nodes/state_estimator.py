@@ -24,7 +24,9 @@ While G runs (gravity pivoting, off the surface) the published state comes from
 core.off_surface.OffSurfaceTracker: θ from the weight's moment at the wrist from the moment the
 rod is in free air (the lifted rod creeps in the grasp), referenced to the last contact
 estimate; the rod's weight moment k is measured between touches (a prior, then every round's
-pair of contact angles and free-air torques), never given.
+pair of contact angles and free-air torques), never given. After a turn the contact wrench has
+the free air's taken off (core.free_air.FreeAirReference: the mean over the last 0.4 s of free
+air before the touch, frozen once the touch is confirmed; the contact filter waits for that).
 """
 import math
 import sys
