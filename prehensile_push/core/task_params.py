@@ -75,9 +75,10 @@ class TaskPlanParams:
     gravity_later_fraction: float = 0.75
     #: the touch after a turn ends G when θ̂ is within this fraction of the goal's tolerance
     #: (within the whole tolerance only when no turn can bring it closer: turns used up, or θ̂
-    #: at or past θ_d). The touch's contact estimate is itself off by 0.5–1° after a turn
-    #: (measured, README "Gravity pivoting (G)": the sensor mount's error, as in the first
-    #: estimate), so accepting θ̂ anywhere within ±1.5° left the rod up to 1.8° off
+    #: at or past θ_d). The touch's contact estimate is itself off by up to 1.3° after a turn,
+    #: mostly towards hanging, as the first estimate is (measured, README "Gravity pivoting
+    #: (G)"), and a turn approaches θ_d from one side: accepting θ̂ anywhere within ±1.5° left
+    #: the rod 1.8° off
     gravity_accept_fraction: float = 0.5
     #: the touch after a turn presses with this reaction [N] (the first estimate: the
     #: primitive's 0.75 N). The wrist's force drift over the touch enters θ̂ as
