@@ -300,7 +300,7 @@ def test_a_turn_past_its_aim_touches_instead_of_failing():
 ])
 def test_the_touch_accepts_half_the_tolerance_while_a_turn_can_bring_it_closer(
         touch_deg, rounds, phase):
-    """The touch's contact estimate is off by 0.5–1° after a turn (README, G): θ̂ anywhere
+    """The touch's contact estimate is off by up to 1.3° after a turn (README, G): θ̂ anywhere
     within ±1.5° left the rod up to 1.8° off."""
     params = TaskPlanParams(primitive="G", min_estimation_s=0.1, gravity_rounds=rounds,
                             tolerance_theta_rad=DEG(1.5))
