@@ -73,6 +73,18 @@ class TaskPlanParams:
     #: tolerance (measured: with the full way, 2 of 3 runs overshot θ_d, which no primitive
     #: undoes outside the cone: k measured over a short turn is uncertain by tens of %)
     gravity_later_fraction: float = 0.75
+    #: the touch after a turn ends G when θ̂ is within this fraction of the goal's tolerance
+    #: (within the whole tolerance only when no turn can bring it closer: turns used up, or θ̂
+    #: at or past θ_d). The touch's contact estimate is itself off by up to 1.3° after a turn,
+    #: mostly towards hanging, as the first estimate is (measured, README "Gravity pivoting
+    #: (G)"), and a turn approaches θ_d from one side: accepting θ̂ anywhere within ±1.5° left
+    #: the rod 1.8° off
+    gravity_accept_fraction: float = 0.5
+    #: the touch after a turn presses with this reaction [N] (the first estimate: the
+    #: primitive's 0.75 N). The wrist's force drift over the touch enters θ̂ as
+    #: (δτ + r_y·δf_x − r_x·δf_y)/f_y (4.26): measured, 10–20 mN over the 2 s in contact put
+    #: θ̂ 1.0–1.7° off at 0.75 N; the same drift at 2 N is 2.7 × smaller in θ̂
+    gravity_touch_force_n: float = 2.0
     #: an estimate lost for longer than this [s] while executing is not trusted when it comes
     #: back (a restarted estimator starts from its prior): the task estimates again, in the
     #: rigid grasp, then plans from where the rod is (0: never)
