@@ -62,11 +62,14 @@ class ProbeParams:
     # the simulator (the slips' jolts), against 3e-4 of the ATI's filtered white noise
     torque_sigma_nm: float = 5e-3
     torque_bias_sigma_nm: float = 3e-3  # the drift since the re-tare (README: σ 0.002 N·m)
-    # the soft grasp's give c [m/N] (measured about −1.3 mm/N in the simulator): with the drag's
-    # levels a factor 2–2.5 apart below the press, r_y and c separate weakly, and a loose prior
-    # (5 mm/N) let c take −6.6 mm/N and put r_y 10 mm off on a table tilted 5° about the grasp
-    # axis (levels 1 and 0.5)
-    compliance_sigma_m_per_n: float = 2e-3
+    # the soft grasp's give c [m/N]: tightly held near zero. The drag never presses above
+    # 1.5 N, so a give of the simulator's order (|c| ≈ 1.3 mm/N) biases r_y by |c|·f̄_y ≈ 1.4 mm
+    # at most, while the two levels (a factor 2.5 apart, the lower one's f_x swing ±0.13 N
+    # against the slips' 6 mN·m torque residual) tell c only to several mm/N: a loose prior let
+    # the noise into c and, through it, into r_y (c took −2.6 mm/N and put the height 4.5 mm
+    # off on a table tilted 5° about the grasp axis with σ 2 mm/N, −6.6 and 10 mm with 5; on
+    # the same drag's samples σ 0.5 mm/N gives 1.6 mm)
+    compliance_sigma_m_per_n: float = 5e-4
     # the check that the tip loaded sideways at all (σ stays near the 0.3 m prior if not); the
     # half-press level leaves σ ≈ 2–3.5 mm with errors of 1–2 mm on the core's plant
     max_contact_height_sigma_m: float = 0.005

@@ -19,7 +19,7 @@ class Plant:
 
     def __init__(self, normal, point, r_tool, rng, stiffness=3000.0, tangential=2000.0,
                  mu=0.21, force_noise=0.02, torque_noise=5e-4, grasp_hold_nm=math.inf,
-                 force_offset_n=0.0):
+                 force_offset_n=0.0, torque_correlation=0.0, give_m_per_n=0.0):
         self.n, self.o, self.r_tool, self.rng = normal, point, r_tool.copy(), rng
         #: the grasp's torsional hold about its axis [N·m]: past it the rod turns in the grasp
         #: (P1's physics), 0.2 rad/s while the torque exceeds it
@@ -28,23 +28,31 @@ class Plant:
         self.force_offset = np.array([0.0, 0.0, force_offset_n])  # the wrench's free-air level
         self.k, self.k_t, self.mu = stiffness, tangential, mu
         self.force_noise, self.torque_noise = force_noise, torque_noise
+        #: the torque noise's correlation from one 100 Hz sample to the next (AR(1))
+        self.torque_correlation = torque_correlation
+        self.torque_error = np.zeros(3)
+        #: the soft grasp's give: the tip shifts by this times the tangential force [m/N]
+        self.give = give_m_per_n
         self.anchor = None
 
     def wrench(self, g):
-        tip = g + ROTATION @ self.r_tool
-        depth = -self.n @ (tip - self.o)
+        base = g + ROTATION @ self.r_tool  # the tip where the grasp does not give
+        depth = -self.n @ (base - self.o)
         if depth <= 0.0:
             self.anchor = None
-            return self.force_offset.copy(), np.zeros(3), tip
+            return self.force_offset.copy(), np.zeros(3), base
         if self.anchor is None:
-            self.anchor = tip.copy()
+            self.anchor = base.copy()
         f_n = self.k * depth
-        slip = tip - self.anchor
+        slip = base - self.anchor
         slip -= (slip @ self.n) * self.n
-        f_t = -self.k_t * slip
+        # the grasp's give in series with the contact's tangential stiffness (solved in the
+        # same step: explicitly, k_t·give > 1 would make the plant ring)
+        f_t = -self.k_t * slip / (1.0 + self.k_t * self.give)
         if np.linalg.norm(f_t) > self.mu * f_n:  # slides: the anchor follows
             f_t *= self.mu * f_n / np.linalg.norm(f_t)
-            self.anchor = tip + f_t / self.k_t
+            self.anchor = base + self.give * f_t + f_t / self.k_t
+        tip = base + self.give * f_t
         force = f_n * self.n + f_t
         torque = np.cross(tip - g, force)  # about the gripping point
         grasp_axis = ROTATION @ np.array([0.0, 1.0, 0.0])
@@ -57,12 +65,15 @@ class Plant:
             r_w = ROTATION @ self.r_tool
             r_w = r_w * c + np.cross(k, r_w) * s_ + k * (k @ r_w) * (1.0 - c)
             self.r_tool = ROTATION.T @ r_w
+        rho = self.torque_correlation
+        self.torque_error = rho * self.torque_error + math.sqrt(1.0 - rho ** 2) * \
+            self.rng.normal(0, self.torque_noise, 3)
         return (force + self.force_offset + self.rng.normal(0, self.force_noise, 3),
-                torque + self.rng.normal(0, self.torque_noise, 3), tip)
+                torque + self.torque_error, tip)
 
 
 def run_probe(tilt_deg, axis_deg, seed, height_error_m=0.02, table_drop_m=0.0,
-              params=ProbeParams(), grasp_hold_nm=math.inf, force_offset_n=0.0):
+              params=ProbeParams(), grasp_hold_nm=math.inf, force_offset_n=0.0, **plant_options):
     rng = np.random.default_rng(seed)
     axis = np.array([math.cos(math.radians(axis_deg)), math.sin(math.radians(axis_deg)), 0.0])
     t = math.radians(tilt_deg)
@@ -71,7 +82,7 @@ def run_probe(tilt_deg, axis_deg, seed, height_error_m=0.02, table_drop_m=0.0,
     start = np.array([0.6, 0.19, 0.45 + 0.16])
     plane_point = np.array([0.6, 0.19, 0.45])
     plant = Plant(normal, plane_point - [0.0, 0.0, table_drop_m], r_tool, rng,
-                  grasp_hold_nm=grasp_hold_nm, force_offset_n=force_offset_n)
+                  grasp_hold_nm=grasp_hold_nm, force_offset_n=force_offset_n, **plant_options)
     prior = PlanePrior([0.0, 0.0, 1.0], plane_point + [0.0, 0.0, height_error_m],
                        math.radians(10.0), 0.03)
     probe = SurfaceProbe(params, prior, start, ROTATION)
