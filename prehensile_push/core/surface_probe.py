@@ -71,7 +71,7 @@ class ProbeParams:
     # the same drag's samples σ 0.5 mm/N gives 1.6 mm)
     compliance_sigma_m_per_n: float = 5e-4
     # the check that the tip loaded sideways at all (σ stays near the 0.3 m prior if not); the
-    # half-press level leaves σ ≈ 2–3.5 mm with errors of 1–2 mm on the core's plant
+    # drag leaves σ ≈ 1 mm (the simulator's drag, with the give's prior above)
     max_contact_height_sigma_m: float = 0.005
 
 

@@ -140,6 +140,29 @@ def test_the_drag_does_not_turn_the_rod_in_a_grasp_that_holds_the_press(tilt_deg
     assert error_deg > 1.0 or height_mm > 3.0
 
 
+def test_the_height_holds_in_the_simulators_drag_noise_and_a_grasp_that_gives():
+    """The drag's torque as noisy as in the simulator and the grasp giving ±1.3 mm/N.
+
+    Measured in the simulator (probe-only run, 5° about the grasp axis, seed 2): the drag's
+    torque residual 6.2–6.4 mN·m RMS per 100 Hz sample, correlated 0.53–0.57 from one sample
+    to the next (the slips' jolts), against 5e-4 N·m white in the plant above. With the give's
+    prior at σ 2 mm/N the fit let that noise into c and through it into the height (closed loop:
+    −4.5 mm, θ 3.1° off); on these twelve runs it gave 2.7 mm RMS, up to 5.0 mm.
+    """
+    heights_mm = []
+    for give in (-1.3e-3, 1.3e-3):
+        for seed in range(100, 106):
+            probe, out, normal, point = run_probe(5.0, 90.0, seed, torque_noise=6e-3,
+                                                  torque_correlation=0.55, give_m_per_n=give)
+            assert out.done, out.failed
+            heights_mm.append(float(normal @ (probe.estimate.origin_w - point)) * 1e3)
+    heights_mm = np.array(heights_mm)
+    rms_mm = math.sqrt(float(np.mean(heights_mm ** 2)))
+    print(f"\nheights {np.round(heights_mm, 2)} mm: RMS {rms_mm:.2f} mm")
+    assert rms_mm < 1.9
+    assert np.abs(heights_mm).max() < 4.0
+
+
 def test_a_free_air_force_level_above_the_contact_threshold_is_not_a_contact():
     """Measured in closed loop: the compensated normal force stood above 0.3 N in free air at
     the end of a move, and the touch was recorded 3 cm above the table (the normal 33° off).
