@@ -3,7 +3,7 @@
 One closed-loop lockstep run (about a minute quiet): the table tilted 5° about the grasp axis
 (the direction that turns θ), the surface estimator's prior flat and 2 cm high; P1 to −45°. No
 node is given the surface: the bridge publishes none, the estimator's prior is its params file's.
-Asserted: the normal within 1°, the height within 5 mm, θ within P1's own per-run bound.
+Asserted: the normal within 1°, the height within 3 mm, θ within P1's own per-run bound.
 """
 import pytest
 import yaml
@@ -76,8 +76,9 @@ def test_p1_on_an_unknown_tilted_table_reaches_the_goal_with_the_normal_found(ru
     assert not result["object_dropped"]
     assert error_deg < 1.0
     assert abs(result["final_true"]["theta_deg"] + 45.0) < theta_bound_deg(result)
-    # the height: the prior was 2 cm off; what is left enters l̂ about 1:1 (4.26)
-    assert abs(result["surface_calibration_error"]["height_mm"]) < 5.0
+    # the height: the prior was 2 cm off; what is left enters l̂ (4.26). 3 mm: measured −1.25 mm
+    # (seed 2); the give's looser prior put it at −4.5 mm and θ 3.1° off (README "The height")
+    assert abs(result["surface_calibration_error"]["height_mm"]) < 3.0
     assert monitor.surface is not None  # published by the estimator, latched
 
 
