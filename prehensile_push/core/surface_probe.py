@@ -53,7 +53,10 @@ class ProbeParams:
     force_gain_m_per_s_n: float = 0.002  # normal-force regulation while dragging
     retract_m: float = 0.015
     max_travel_m: float = 0.08
-    settle_s: float = 0.5
+    # hold at the start before reporting done: the planner re-tares the F/T sensor as soon as the
+    # surface is published, and a re-tare 0.5 s after the return cost P1 2.7° (measured: a flat
+    # table found by touch, seed 2: θ 2.85° off with 0.5 s, 0.16° with 3 s; 0.08° given)
+    settle_s: float = 3.0
     poise_s: float = 0.3  # hold above each touch before descending: the force's free-air zero
     wrench_timeout_s: float = 0.1
     point_sigma_m: float = 3e-4
