@@ -86,10 +86,13 @@ class CommandWatch:
                 and self.sim_time_s() - arrived_sim_s > timeout_s)
 
     def _report(self, what: str, arm: str, now_ns: int) -> None:
-        """Put a hold's onset in /diagnostics (on the bridge's clock: wall time over DDS)."""
+        """Put a hold's onset in /diagnostics: ``<what> since [ns]`` on the bridge's clock
+        (wall time over DDS) and ``<what> since, sim [ns]`` in the world's time."""
         diagnostics = getattr(self.node, "diagnostics", None)
         if diagnostics is not None:
-            diagnostics.values[f"{arm or 'arm'}: {what}"] = now_ns
+            diagnostics.values[f"{arm or 'arm'}: {what} since [ns]"] = now_ns
+            diagnostics.values[f"{arm or 'arm'}: {what} since, sim [ns]"] = \
+                round(self.sim_time_s() * 1e9)
 
     def check(self, arm: str) -> float | None:
         """Return the safe grip [N] to command now, once, when the grip stream went silent."""
@@ -98,7 +101,7 @@ class CommandWatch:
         if self.pose_ns is not None and not self.pose_silent and p["pose_timeout_s"] > 0 \
                 and self._silent(self.pose_ns, self.pose_sim_s, now, p["pose_timeout_s"]):
             self.pose_silent = True
-            self._report("pose hold since [ns]", arm, now)
+            self._report("pose hold", arm, now)
             self.node.get_logger().info(f"{arm or 'the'} arm: no pose command for "
                                         f"{p['pose_timeout_s']:g} s: holding the last target")
         if self.grip_ns is None or self.grip_fallback or p["grip_timeout_s"] <= 0 \
@@ -106,7 +109,7 @@ class CommandWatch:
             return None
         self.grip_fallback = True
         safe_n = max(self.last_grip_n, p["safe_grip_force_n"])
-        self._report("safe grip since [ns]", arm, now)
+        self._report("safe grip", arm, now)
         self.node.get_logger().warning(
             f"{arm or 'the'} gripper: no grip command for {p['grip_timeout_s']:g} s (last "
             f"{self.last_grip_n:.1f} N): safe grip {safe_n:.1f} N until commands return")

@@ -42,8 +42,7 @@ HOLDERS = {
     "grasp_controller": ("sim_bridge",),
 }
 #: What the bridge reports for each robot-side hold (key suffix in its /diagnostics).
-ROBOT_SIDE_HOLD = {"admittance_controller": "pose hold since [ns]",
-                   "grasp_controller": "safe grip since [ns]"}
+ROBOT_SIDE_HOLD = {"admittance_controller": "pose hold", "grasp_controller": "safe grip"}
 MOMENTS = ("estimation", "pivot", "slide")
 PIVOTS = ("P1", "P2", "P1+2")
 
@@ -138,9 +137,13 @@ class FaultTrial:
             if self.kill_ns is None:  # holding already when the kill comes: 0 ms
                 self.holding_before[node] = onset is not None
                 continue
+            onset_clock = values.get(HOLD_SINCE_NODE_CLOCK)
             if node == "sim_bridge" and self.victim in ROBOT_SIDE_HOLD:
-                onset = next((v for k, v in values.items()
-                              if k.endswith(ROBOT_SIDE_HOLD[self.victim])), None)
+                what = ROBOT_SIDE_HOLD[self.victim]
+                onset = next((v for k, v in values.items() if k.endswith(f"{what} since [ns]")),
+                             None)
+                onset_clock = next((v for k, v in values.items()
+                                    if k.endswith(f"{what} since, sim [ns]")), None)
             if onset is None or node in self.holds_ns:
                 continue
             try:
@@ -150,9 +153,9 @@ class FaultTrial:
             if onset_ns >= self.kill_ns:
                 self.holds_ns[node] = onset_ns
                 try:
-                    self.holds_clock_s[node] = int(values[HOLD_SINCE_NODE_CLOCK]) * 1e-9
-                except (KeyError, ValueError):
-                    pass  # the robot side's holds: wall time only
+                    self.holds_clock_s[node] = int(onset_clock) * 1e-9
+                except (TypeError, ValueError):
+                    pass  # no onset on the node's clock: wall time only
             elif self.holding_before.get(node):
                 self.holds_ns[node] = self.kill_ns  # the hold it was in goes on
                 self.holds_clock_s[node] = self.kill_sim_s
