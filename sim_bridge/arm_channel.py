@@ -86,8 +86,11 @@ class CommandWatch:
                 and self.sim_time_s() - arrived_sim_s > timeout_s)
 
     def _report(self, what: str, arm: str, now_ns: int) -> None:
-        """Put a hold's onset in /diagnostics: ``<what> since [ns]`` on the bridge's clock
-        (wall time over DDS) and ``<what> since, sim [ns]`` in the world's time."""
+        """Put a hold's onset in /diagnostics, on the bridge's clock and the world's.
+
+        ``<what> since [ns]``: the bridge's clock (wall time over DDS); ``<what> since, sim
+        [ns]``: the world's time, what the simulated rod moves in.
+        """
         diagnostics = getattr(self.node, "diagnostics", None)
         if diagnostics is not None:
             diagnostics.values[f"{arm or 'arm'}: {what} since [ns]"] = now_ns
