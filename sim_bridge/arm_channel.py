@@ -40,6 +40,13 @@ def _grip_in_range(message) -> str | None:
     return None
 
 
+#: Suffixes of a robot-side hold's onset keys in /diagnostics ("<arm>: safe grip" + suffix):
+#: the bridge's clock (wall time over DDS) and the world's time; `prehensile-push faults` reads
+#: them (launching/fault_probe.py)
+ONSET_SUFFIX = " since [ns]"
+SIM_ONSET_SUFFIX = " since, sim [ns]"
+
+
 class CommandWatch:
     """The robot side's own timeouts on its command streams (wall clock: the bridge's clock).
 
@@ -93,8 +100,8 @@ class CommandWatch:
         """
         diagnostics = getattr(self.node, "diagnostics", None)
         if diagnostics is not None:
-            diagnostics.values[f"{arm or 'arm'}: {what} since [ns]"] = now_ns
-            diagnostics.values[f"{arm or 'arm'}: {what} since, sim [ns]"] = \
+            diagnostics.values[f"{arm or 'arm'}: {what}{ONSET_SUFFIX}"] = now_ns
+            diagnostics.values[f"{arm or 'arm'}: {what}{SIM_ONSET_SUFFIX}"] = \
                 round(self.sim_time_s() * 1e9)
 
     def check(self, arm: str) -> float | None:

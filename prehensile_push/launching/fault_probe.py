@@ -22,6 +22,7 @@ import time
 
 import prehensile_push.ros as ros
 from prehensile_push.nodes.watchdog import HOLD_SINCE_NODE_CLOCK
+from sim_bridge.arm_channel import ONSET_SUFFIX, SIM_ONSET_SUFFIX
 
 #: The stream each process is judged by (its output), and who must hold when it goes silent.
 OUTPUTS = {
@@ -140,10 +141,10 @@ class FaultTrial:
             onset_clock = values.get(HOLD_SINCE_NODE_CLOCK)
             if node == "sim_bridge" and self.victim in ROBOT_SIDE_HOLD:
                 what = ROBOT_SIDE_HOLD[self.victim]
-                onset = next((v for k, v in values.items() if k.endswith(f"{what} since [ns]")),
+                onset = next((v for k, v in values.items() if k.endswith(what + ONSET_SUFFIX)),
                              None)
                 onset_clock = next((v for k, v in values.items()
-                                    if k.endswith(f"{what} since, sim [ns]")), None)
+                                    if k.endswith(what + SIM_ONSET_SUFFIX)), None)
             if onset is None or node in self.holds_ns:
                 continue
             try:
