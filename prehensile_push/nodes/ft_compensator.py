@@ -111,7 +111,8 @@ class FtCompensatorNode(ros.Node):
                              ros.QoSProfile(  # sensor data, as the bridge offers it
                                  depth=50, reliability=ros.ReliabilityPolicy.BEST_EFFORT),
                              frame_ids=(frame_id(self, self.p["sensor_frame_id"]),),
-                             max_rate_hz=inputs.FLOOD_FACTOR * 1000.0, check=wrench_in_range)
+                             max_rate_hz=inputs.FLOOD_FACTOR * 1000.0, check=wrench_in_range,
+                             stamps_unique=True)  # one sample per sensor reading
         inputs.arm_pose(self, self.on_pose)
         self.task_phase: str | None = None
         self.interrupted_task = False

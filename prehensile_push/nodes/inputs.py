@@ -25,7 +25,8 @@ def compensated_wrench(node, callback: Callable, sensor_frame: str) -> InputGuar
     """Subscribe to /wrist_ft/wrench (1 kHz, ``sensor_frame`` in the node's namespace)."""
     return guarded_subscription(node, ros.WrenchStamped, "wrist_ft/wrench", callback, WRENCH_QOS,
                                 frame_ids=(frame_id(node, sensor_frame),),
-                                max_rate_hz=FLOOD_FACTOR * 1000.0, check=wrench_in_range)
+                                max_rate_hz=FLOOD_FACTOR * 1000.0, check=wrench_in_range,
+                                stamps_unique=True)  # one per raw reading: a repeat is a replay
 
 
 def arm_pose(node, callback: Callable) -> InputGuard:

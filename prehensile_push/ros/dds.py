@@ -145,8 +145,8 @@ class _Subscription:
         if sub.raw:
             sub.callback(data)
             return
-        if sub.admit_raw is not None and not sub.admit_raw():
-            return  # over the subscription's rate (a flood): counted by its guard
+        if sub.admit_raw is not None and not sub.admit_raw(data):
+            return  # a replayed/older stamp or over the rate (a flood): counted by its guard
         try:
             message = self.decode(data)
         except Exception as exc:  # a malformed message never kills the subscriber

@@ -25,8 +25,28 @@ from . import fast_cdr_viz, messages as msg
 _HEADER = b"\x00\x01\x00\x00"
 _CDR_LE, _CDR_BE = b"\x00\x01", b"\x00\x00"
 _TIME = struct.Struct("<iI")
+_TIME_BE = struct.Struct(">iI")
 _SIX = struct.Struct("<6d")
 _UINT32 = struct.Struct("<I")
+
+
+def header_stamp_ns(data: bytes) -> int | None:
+    """Return the stamp [ns] of a sample whose first field is a std_msgs/Header, unparsed else.
+
+    Read off the raw bytes (the stamp's two 32-bit fields right after the encapsulation, at
+    payload offset 0, so no alignment), for a guard to refuse a replayed or older sample before
+    the whole message is decoded (input_guard.py: a 10 kHz replay flood). None where the bytes
+    are too short or not plain CDR: the full decoder then says what is wrong.
+    """
+    if len(data) < 12:
+        return None
+    if data[:2] == _CDR_LE:
+        sec, nanosec = _TIME.unpack_from(data, 4)
+    elif data[:2] == _CDR_BE:
+        sec, nanosec = _TIME_BE.unpack_from(data, 4)
+    else:
+        return None
+    return sec * 1_000_000_000 + nanosec
 
 
 class MalformedMessage(ValueError):

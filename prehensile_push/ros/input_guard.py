@@ -9,6 +9,11 @@ node must not act on:
   ``BURST_S`` of samples, which a late executor pass on a loaded machine finds queued). Over our
   DDS layer the executor asks the guard before it decodes a sample (``Subscription.admit_raw``),
   so a flood costs a node about a take per sample; on rclpy the guard counts in the callback.
+  There the stamp is read off the raw bytes first (``fast_cdr.header_stamp_ns``) and a sample
+  older than the last accepted, or on a sensor stream (``stamps_unique``) a repeat of it, is
+  refused before the rate is charged: a replay flood (the latest real sample again and again,
+  session 23: the compensator at 2.24× its CPU) neither takes the real samples' tokens nor
+  costs a decode;
   In lockstep (inproc) nothing foreign can publish and the rate is not limited, so runs stay
   deterministic;
 - **a frame id** that is not the contract's (README "Topics");
@@ -16,17 +21,21 @@ node must not act on:
   clock could have advanced since it last moved (a starved node's lags), or **older than
   the last accepted one** (the past, out of order): a future stamp would make the input look
   fresh while the real stream's samples are dropped as older. A stamp that goes back is accepted
-  only when the node's own clock went back too (its source restarted: a new simulated world);
+  only when the node's own clock went back too (its source restarted: a new simulated world).
+  On a sensor stream (``stamps_unique``: the 1 kHz wrenches, one sample per physics step or
+  sensor reading) a stamp **equal** to the last accepted is a repeat and refused too;
 - **a value out of range** (``check(message)`` returns why, e.g. a wrench beyond any sensor).
 
 Each reject is counted on the node's ``/diagnostics`` (``rejected: <topic>: <why>``) and
 logged at most once a second per node (one call site, throttled), never once per message.
 """
+import dataclasses
 import math
 import time
 from typing import Callable
 
 from .convert import clock_ns_function, stamp_ns
+from .fast_cdr import header_stamp_ns
 
 #: A stamp may be this far ahead of the node's clock [s], beyond the allowance below. 0.1 s
 #: refused real data at load 11–28 on 2 cores (in one run a planner refused 54 estimates, a
@@ -63,7 +72,8 @@ class InputGuard:
     def __init__(self, node, topic: str, frame_ids: tuple[str, ...] | None = None,
                  max_rate_hz: float | None = None,
                  check: Callable[[object], str | None] | None = None,
-                 stamped: bool = True, now_ns: Callable[[], int] | None = None) -> None:
+                 stamped: bool = True, now_ns: Callable[[], int] | None = None,
+                 stamps_unique: bool = False) -> None:
         self.node, self.topic = node, topic
         #: the time stamps are judged against (default: the node's clock; the sim bridge's is
         #: the wall clock while its commands are stamped in sim time, so it gives the world's)
@@ -72,6 +82,10 @@ class InputGuard:
         self.max_rate_hz = max_rate_hz
         self.check = check
         self.stamped = stamped
+        #: each sample has its own stamp (a sensor stream): an equal stamp is a repeat
+        self.stamps_unique = stamps_unique
+        #: the raw bytes start with a std_msgs/Header (set by guarded_subscription)
+        self.header_first = False
         self.rejected = 0
         self.last_stamp_ns: int | None = None
         self.last_clock_ns: int | None = None
@@ -92,6 +106,20 @@ class InputGuard:
                 return
             callback(message)
         return guarded
+
+    def admit_raw(self, data: bytes) -> bool:
+        """Asked by our DDS executor before it decodes ``data``: False drops it (counted).
+
+        A stamp the order rule refuses costs only its 8 bytes' read; then the rate.
+        """
+        if self.stamped and self.header_first and self.last_stamp_ns is not None:
+            stamp = header_stamp_ns(data)
+            if stamp is not None:
+                why = self._order_reason(stamp, self.now_ns())
+                if why is not None:
+                    self.reject(why)
+                    return False
+        return self.admit_rate()
 
     def admit_rate(self) -> bool:
         """Take one sample's token; False (counted) when the topic is flooded."""
@@ -122,15 +150,28 @@ class InputGuard:
             now = self.now_ns()
             if now > 0 and stamp > now + self._lag_allowance_ns(now) + FUTURE_TOLERANCE_S * 1e9:
                 return "stamp ahead of the node's clock"
-            if self.last_stamp_ns is not None and stamp < self.last_stamp_ns \
-                    and now >= self.last_clock_ns - CLOCK_RESTART_NS:
-                return "stamp older than the last accepted (past or out of order)"
+            why = self._order_reason(stamp, now)
+            if why is not None:
+                return why
         if self.check is not None:
             why = self.check(message)
             if why is not None:
                 return why
         if stamp is not None:
             self.last_stamp_ns, self.last_clock_ns = stamp, now
+        return None
+
+    def _order_reason(self, stamp: int, now: int) -> str | None:
+        """Return why ``stamp`` [ns] breaks the stream's order, None if it does not.
+
+        ``now`` is the node's clock [ns]; a clock gone back by CLOCK_RESTART_NS restarted.
+        """
+        if self.last_stamp_ns is None or now < self.last_clock_ns - CLOCK_RESTART_NS:
+            return None
+        if stamp < self.last_stamp_ns:
+            return "stamp older than the last accepted (past or out of order)"
+        if stamp == self.last_stamp_ns and self.stamps_unique:
+            return "stamp repeats the last accepted (a replay)"
         return None
 
     def _lag_allowance_ns(self, now: int) -> float:
@@ -165,13 +206,17 @@ def guarded_subscription(node, msg_type: type, topic: str, callback: Callable, q
                          max_rate_hz: float | None = None,
                          check: Callable[[object], str | None] | None = None,
                          stamped: bool = True,
-                         now_ns: Callable[[], int] | None = None) -> InputGuard:
+                         now_ns: Callable[[], int] | None = None,
+                         stamps_unique: bool = False) -> InputGuard:
     """Subscribe ``callback`` behind an :class:`InputGuard`; return the guard."""
-    guard = InputGuard(node, topic, frame_ids, max_rate_hz, check, stamped, now_ns)
+    guard = InputGuard(node, topic, frame_ids, max_rate_hz, check, stamped, now_ns,
+                       stamps_unique)
+    fields = dataclasses.fields(msg_type) if dataclasses.is_dataclass(msg_type) else ()
+    guard.header_first = bool(fields) and fields[0].name == "header"
     subscription = node.create_subscription(msg_type, topic, guard.wrap(callback), qos)
     if hasattr(subscription, "admit_raw") and max_rate_hz is not None:
         # our layer: refuse a flood's samples before decoding them (lockstep never asks)
-        subscription.admit_raw = guard.admit_rate
+        subscription.admit_raw = guard.admit_raw
         guard.rate_in_callback = False
     return guard
 

@@ -68,7 +68,7 @@ class Subscription:
         self.malformed_count = 0
         #: asked by our DDS executor before it decodes a sample: False drops it (counted by
         #: the asker), so a flood costs no decoding (input_guard.py); lockstep does not ask
-        self.admit_raw: Callable[[], bool] | None = None
+        self.admit_raw: Callable[[bytes], bool] | None = None
 
     def drop_malformed(self, exc: Exception) -> None:
         """Count a sample that did not decode (and a reject in the node's diagnostics) and go on.

@@ -125,6 +125,56 @@ def test_a_flood_is_cut_to_the_rate_and_logged_once_a_second(wall):
     assert 2 <= len(node.lines) <= 3  # once a second, never per message
 
 
+def test_a_replay_flood_is_refused_before_decoding_and_keeps_the_real_stream(wall):
+    """A peer replays the latest real sample at 10 kHz beside the real 1 kHz stream (the
+    hostile peer's flood): on a sensor stream (stamps_unique) our DDS executor's raw check
+    refuses every repeat off its stamp's 8 bytes, before the rate is charged or the sample is
+    decoded, so every real sample gets through."""
+    from prehensile_push.ros import fast_cdr
+    node = FakeNode()
+    guard = InputGuard(node, "wrist_ft/wrench_raw", frame_ids=(SENSOR,), check=wrench_in_range,
+                       max_rate_hz=2000.0, stamps_unique=True)
+    guard.header_first = True
+    guard.rate_in_callback = False  # as guarded_subscription sets it over our layer
+    encode, decode = fast_cdr.encoder(ros.WrenchStamped), fast_cdr.decoder(ros.WrenchStamped)
+    received, decoded = [], [0]
+    callback = guard.wrap(received.append)
+
+    def deliver(data: bytes) -> None:  # what dds._Subscription.deliver does
+        if guard.admit_raw(data):
+            decoded[0] += 1
+            callback(decode(data))
+
+    for _ms in range(2000):  # 2 s: each real sample, then ten replays of it
+        wall[0] += 1e-3
+        node.clock.ns += 1_000_000
+        real = encode(wrench(node.clock.ns))
+        for data in [real] + [real] * 10:
+            deliver(data)
+    assert len(received) == decoded[0] == 2000
+    assert node.rejects == {"wrist_ft/wrench_raw: stamp repeats the last accepted (a replay)":
+                            20_000}
+    assert 2 <= len(node.lines) <= 3  # once a second, never per message
+    deliver(encode(wrench(node.clock.ns - 5_000_000)))  # older: refused off the bytes too
+    assert decoded[0] == 2000 and guard.rejected == 20_001
+
+
+def test_equal_stamps_pass_where_the_stream_may_repeat_them(wall):
+    node = FakeNode()
+    _guard, callback, received = guarded(node)  # stamps_unique off: e.g. a status stream
+    callback(wrench(node.clock.ns))
+    callback(wrench(node.clock.ns))
+    assert len(received) == 2 and node.rejects == {}
+
+
+def test_a_raw_stamp_reads_as_its_decoded_header():
+    from prehensile_push.ros import fast_cdr
+    data = fast_cdr.encoder(ros.WrenchStamped)(wrench(12_345_678_901))
+    assert fast_cdr.header_stamp_ns(data) == 12_345_678_901
+    assert fast_cdr.header_stamp_ns(data[:11]) is None
+    assert fast_cdr.header_stamp_ns(b"\x07\x07" + data[2:]) is None
+
+
 def test_ranges():
     pose = ros.PoseStamped()
     pose.pose.orientation.w = 1.0
