@@ -3,6 +3,8 @@
     name: p12_to_minus45
     object: {length_m: 0.30, material: wood}      # wood | pla |
                                                   #   {mu_grip: .., mu_torsion: .., gamma: ..}
+                                                  #   optional mass_kg (the simulator's rod
+                                                  #   only; default: from the material)
     surface: {mu: 0.21}                           # optional: tilt_deg (the true table's),
                                                   #   tilt_axis_deg, known (default true),
                                                   #   calibration_error: {height_mm, tilt_deg}
@@ -36,7 +38,7 @@ from typing import Any
 
 import yaml
 
-PRIMITIVES = ("S", "P1", "P2", "P1+2", "G", "auto", "none")
+PRIMITIVES = ("S", "P1", "P2", "P1+2", "G", "GS", "auto", "none")
 MATERIALS = ("wood", "pla")
 
 
@@ -104,6 +106,10 @@ class Scenario:
     name: str
     length_m: float = 0.30
     section: str = "round"  # the rod's cross-section, the same whatever primitive runs
+    #: the rod's mass [kg] in the simulator (None: its volume × the material's density, 14 g
+    #: for the 30 cm wooden rod). Physical truth: read by sim_bridge only, no node is told it
+    #: (they measure the payload at the F/T start-up calibration)
+    mass_kg: float | None = None
     material: Material = field(default_factory=Material)
     surface_mu: float = 0.21
     #: the true table's tilt (ground truth is measured in this frame) about a horizontal axis
@@ -138,7 +144,8 @@ class Scenario:
             "gamma": self.material.gamma}
         return {
             "name": self.name,
-            "object": {"length_m": self.length_m, "material": material, "section": self.section},
+            "object": {"length_m": self.length_m, "material": material, "section": self.section,
+                       **({} if self.mass_kg is None else {"mass_kg": self.mass_kg})},
             "surface": {"mu": self.surface_mu, "tilt_deg": math.degrees(self.surface_tilt_rad),
                         "tilt_axis_deg": math.degrees(self.surface_tilt_axis_rad),
                         "known": self.surface_known,
@@ -188,12 +195,16 @@ def parse_scenario(document: Any, source: str = "<scenario>") -> Scenario:
                                       "sensor"})
     w = lambda key: f"{source}: {key}"  # noqa: E731
     name = str(top.get("name") or Path(source).stem)
-    obj = _mapping(w("object"), top.get("object"), {"length_m", "material", "section"})
+    obj = _mapping(w("object"), top.get("object"),
+                   {"length_m", "material", "section", "mass_kg"})
     section = str(obj.get("section", "round"))
     if section not in ("round", "square"):
         raise ScenarioError(f"{w('object.section')}: '{section}' is not one of round, square "
                             "(one rod per scenario: the primitive does not choose it)")
     length = _number(w("object.length_m"), obj.get("length_m", 0.30), 0.05, 1.0, "m")
+    mass = obj.get("mass_kg")
+    if mass is not None:  # positive and finite; up to what the 120 N grasp can carry
+        mass = _number(w("object.mass_kg"), mass, 0.001, 5.0, "kg")
     raw_material = obj.get("material", "wood")
     if isinstance(raw_material, str):
         if raw_material.lower() not in MATERIALS:
@@ -271,7 +282,8 @@ def parse_scenario(document: Any, source: str = "<scenario>") -> Scenario:
     if isinstance(seed, bool) or not isinstance(seed, int):
         raise ScenarioError(f"{w('seed')}: expected an integer, got {seed!r}")
     return Scenario(
-        name=name, length_m=length, section=section, material=material, surface_mu=mu,
+        name=name, length_m=length, section=section, mass_kg=mass, material=material,
+        surface_mu=mu,
         surface_tilt_rad=math.radians(tilt), surface_tilt_axis_rad=math.radians(tilt_axis),
         surface_known=known,
         initial_l_m=l0, initial_theta_rad=math.radians(th0),

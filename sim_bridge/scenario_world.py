@@ -29,7 +29,8 @@ def world_config(scenario: Scenario, ati: AtiConfig | None = None) -> WorldConfi
     # The world is the scenario's, whatever primitive will run: the rod's section and the
     # gripper's orientation are initial conditions (the S scenarios: the round rod at 45°).
     config = WorldConfig(
-        rod=RodConfig(length_m=scenario.length_m, section=scenario.section),
+        rod=RodConfig(length_m=scenario.length_m, section=scenario.section,
+                      mass_kg=scenario.mass_kg),
         material=material_name,
         table=TableConfig(mu_s=scenario.surface_mu, tilt_rad=scenario.surface_tilt_rad,
                           tilt_axis_rad=scenario.surface_tilt_axis_rad,

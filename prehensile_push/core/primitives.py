@@ -11,6 +11,10 @@ Primitives (each moves one state variable, the other held):
   * G — gravity pivoting (beyond the thesis, issue 14): lifted off the surface, the grip loosened
     so that the rod's weight turns it towards hanging, |θ| falls; braked to a rate and stopped at
     θ_d (core/gravity.py). Needs the grasp above the rod's centre of mass.
+  * GS — gravity sliding (beyond the thesis, issue 14): the tip on the surface inside the cone,
+    the arm rises while the grip carries less than the rod's weight, so the weight slides it
+    out of the grasp; only raises l (core/gravity_slide.py). Needs a rod heavy enough that the
+    grip it slides at is above the gripper's floor (core/gravity.py gravity_slide_problem).
 
 Sharpened applicability (static balance at the gripping point, METHOD.md), with the grip's
 torsional limit τ_max(N) = μ_t·N^(1+γ): P1 pivots only if
@@ -32,6 +36,10 @@ from .estimator import ProcessModel
 from .grasp import GraspParams
 from .geometry import height_map
 from .gravity import gravity_pivot_problem, gravity_slide_problem
+from .gravity_slide import slide_lengthens
+
+#: the primitives that move l (the rest move θ with l held)
+MOVES_L = frozenset(("S", "GS"))
 
 
 class Primitive(Enum):
@@ -40,6 +48,7 @@ class Primitive(Enum):
     P2 = "P2"
     P1_2 = "P1+2"
     G = "G"
+    GS = "GS"
 
     @property
     def param_key(self) -> str:
@@ -111,6 +120,8 @@ _TABLE_5_1[Primitive.P2] = replace(_TABLE_5_1[Primitive.P1_2])
 # G: estimates in contact with P1's set points, then turns off the surface (its brake's own
 # settings: core/gravity.py GravityBrakeParams); N_min 0.5 N: the gripper's smallest grip
 _TABLE_5_1[Primitive.G] = replace(_TABLE_5_1[Primitive.P1], n_min_n=0.5)
+# GS: estimates with P1's set points too, then slides (core/gravity_slide.py SlideGripParams)
+_TABLE_5_1[Primitive.GS] = replace(_TABLE_5_1[Primitive.G])
 
 
 def default_params(primitive: Primitive) -> PrimitiveParams:
@@ -221,7 +232,7 @@ def check_progress(
     ``start``, ``goal``, ``current`` are (l [m], θ [rad]). The planner should hold on REACHED and
     on OVERSHOOT (MEASURED.md: a loop left descending at the goal creeps).
     """
-    idx, tol = (0, l_tol_m) if Primitive(primitive) is Primitive.S else (1, theta_tol_rad)
+    idx, tol = (0, l_tol_m) if Primitive(primitive).value in MOVES_L else (1, theta_tol_rad)
     s, g, c = (_checks.finite(n, v[idx])
                for n, v in (("start", start), ("goal", goal), ("current", current)))
     remaining = math.copysign(1.0, g - s) * (g - c) if g != s else -abs(g - c)
@@ -290,10 +301,21 @@ def clearance_problem(l_m: float, theta_rad: float, min_clearance_m: float | Non
 
 
 def lengthen_problem(l_m: float, l_d_m: float, theta_rad: float, rod_weight_n: float | None,
-                     mu_grip_max: float, gripper_floor_n: float) -> str:
-    """Why no primitive raises l [m] to l_d [m] (a longer l_d: only gravity sliding could)."""
-    slide = gravity_slide_problem(rod_weight_n, theta_rad, mu_grip_max, gripper_floor_n) or (
-        "sliding under gravity could raise l here but is not run closed loop yet")
+                     mu_grip_max: float, gripper_floor_n: float, mu_s: float | None = None,
+                     angle_margin_rad: float = 0.0) -> str | None:
+    """Why no primitive raises l [m] to l_d [m] (None: gravity sliding GS can).
+
+    S only shortens l, the pivots keep it; GS needs the rod heavy enough
+    (:func:`~prehensile_push.core.gravity.gravity_slide_problem`) and its tip sticking on the
+    surface, |θ| < α − margin (``mu_s`` None: not checked).
+    """
+    slide = gravity_slide_problem(rod_weight_n, theta_rad, mu_grip_max, gripper_floor_n)
+    if slide is None and mu_s is not None and not p2_pivots(theta_rad, mu_s, angle_margin_rad):
+        slide = (f"sliding under gravity GS needs the tip to stick on the surface, |θ| < α = "
+                 f"{math.degrees(friction_cone_rad(mu_s)):.1f}° (θ = "
+                 f"{math.degrees(theta_rad):.1f}°)")
+    if slide is None:
+        return None
     return (f"l_d = {l_d_m * 100:.1f} cm > l = {l_m * 100:.1f} cm: sliding S only shortens l "
             f"(4.1), the pivots keep it, and {slide}")
 
@@ -330,6 +352,8 @@ def plan_single(
     (l, th), (l_d, th_d) = state, goal
     if p is Primitive.S and not slide_shortens(l, l_d):
         return Unreachable(f"S only shortens l (l̂ = {l * 100:.1f} cm, l_d = {l_d * 100:.1f} cm)")
+    if p is Primitive.GS and not slide_lengthens(l, l_d):
+        return Unreachable(f"GS only raises l (l̂ = {l * 100:.1f} cm, l_d = {l_d * 100:.1f} cm)")
     if p is Primitive.P1 and not p1_raises(th, th_d):
         return Unreachable("P1 only increases |θ| on the same side "
                            f"(θ̂ = {math.degrees(th):.1f}°, θ_d = {math.degrees(th_d):.1f}°)")
@@ -339,7 +363,8 @@ def plan_single(
         problem = gravity_pivot_problem(th, th_d, None)
         if problem:
             return Unreachable(problem)
-    return Plan((PlanStep(p, l_d if p is Primitive.S else l, th if p is Primitive.S else th_d),))
+    moves_l = p.value in MOVES_L
+    return Plan((PlanStep(p, l_d if moves_l else l, th if moves_l else th_d),))
 
 
 def plan_primitives(
@@ -366,10 +391,10 @@ def plan_primitives(
     τ_max(N_min)) need the fingertips' μ_g and μ_t, which no node is told (module docstring).
     ``min_clearance_m``: reject goals whose gripping-point height l_d·cos θ_d [m] is below it.
     G (gravity) takes |θ| down on the same side where P2 cannot (outside the cone). Raising l
-    needs sliding under gravity: refused with its reason (core.gravity.gravity_slide_problem,
-    from the measured ``rod_weight_n`` [N], the fingertips' highest plausible ``mu_grip_max`` and
-    the gripper's smallest grip ``gripper_floor_n`` [N]) and, where it could work, not planned
-    yet (no closed-loop gravity slide).
+    needs sliding under gravity GS: planned where the rule allows it, else refused with its
+    reason (:func:`lengthen_problem`: core.gravity.gravity_slide_problem from the measured
+    ``rod_weight_n`` [N], the fingertips' highest plausible ``mu_grip_max`` and the gripper's
+    smallest grip ``gripper_floor_n`` [N]; the tip sticking, |θ| < α − margin).
     """
     l_m = _checks.positive("l_m (state)", state[0], "m")
     th = _checks.finite("theta_rad (state)", state[1], "rad")
@@ -399,15 +424,19 @@ def plan_primitives(
     steps: list[PlanStep] = []
     if abs(l_d - l_m) > l_tol_m:
         if not slide_shortens(l_m, l_d):
-            return Unreachable(lengthen_problem(l_m, l_d, th, rod_weight_n, mu_grip_max,
-                                                gripper_floor_n))
-        if not p2_ok(th):
+            problem = lengthen_problem(l_m, l_d, th, rod_weight_n, mu_grip_max,
+                                       gripper_floor_n, mu, margin)
+            if problem:
+                return Unreachable(problem)
+            steps.append(PlanStep(Primitive.GS, l_d, th))  # the weight slides it out
+        elif not p2_ok(th):
             return Unreachable(
                 "S needs the tip to stick under the push along the rod, "
                 f"|θ| < α = {deg(alpha):.1f}°, but θ = {deg(th):.1f}°; no primitive brings |θ| "
                 "back inside the friction cone"
             )
-        steps.append(PlanStep(Primitive.S, l_d, th))
+        else:
+            steps.append(PlanStep(Primitive.S, l_d, th))
         l_m = l_d
 
     if abs(th_d - th) > theta_tol_rad:

@@ -156,9 +156,13 @@ def plan_sequence(
     problem = clearance_problem(l_d, th_d, min_clearance_m)
     if problem:
         return Unreachable(problem)
-    if l_d > l_m + l_tol_m:
-        return Unreachable(lengthen_problem(l_m, l_d, th, rod_weight_n, mu_grip_max,
-                                            gripper_floor_n))
+    first: tuple[PlanStep, ...] = ()
+    if l_d > l_m + l_tol_m:  # only the weight raises l (GS), first: it needs the tip to stick
+        problem = lengthen_problem(l_m, l_d, th, rod_weight_n, mu_grip_max, gripper_floor_n,
+                                   mu_s, margin)
+        if problem:
+            return Unreachable(problem)
+        first, l_m = (PlanStep(Primitive.GS, l_d, th),), l_d
     rules = dict(angle_margin_rad=margin, min_clearance_m=min_clearance_m,
                  gripper_vs_normal_rad=gripper_vs_normal_rad,
                  orientation_tolerance_rad=orientation_tolerance_rad)
@@ -167,7 +171,7 @@ def plan_sequence(
         steps = _search((l_m, th), (l_d, th_d), allowed, rules, mu_s, l_tol_m, theta_tol_rad,
                         waypoint)
         if steps is not None:
-            return Plan(steps)
+            return Plan(first + steps)
     return Unreachable(_verdict((l_m, th), (l_d, th_d), mu_s, l_tol_m, theta_tol_rad,
                                 use_gravity, rules))
 

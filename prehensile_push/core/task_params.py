@@ -8,9 +8,11 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .gravity_slide import SlideTimeline
+
 #: ``primitive``: one of Primitive's names, ``auto`` (planned from the goal) or ``none``
 #: (estimate, then hold).
-PRIMITIVE_CHOICES = ("S", "P1", "P2", "P1+2", "G", "auto", "none")
+PRIMITIVE_CHOICES = ("S", "P1", "P2", "P1+2", "G", "GS", "auto", "none")
 
 
 @dataclass(frozen=True)
@@ -63,6 +65,8 @@ class TaskPlanParams:
     rod_weight_n: float | None = None
     mu_grip_max: float = 1.0
     gripper_floor_n: float = 0.5
+    #: GS (gravity sliding): the arm's unload, release and rise (core/gravity_slide.py)
+    gravity_slide: SlideTimeline = SlideTimeline()
     #: G is checked by touch: after each turn the rod is lowered onto the surface and estimated
     #: in contact (as at the start), then re-planned; at most this many turns
     gravity_rounds: int = 5

@@ -21,7 +21,7 @@ from dataclasses import replace
 from .estimator import ProcessModel
 from .geometry import height_map
 from .primitives import (
-    P12Switch, PlanStep, Primitive, Progress, Unreachable, check_progress, default_params,
+    MOVES_L, P12Switch, PlanStep, Primitive, Progress, Unreachable, check_progress, default_params,
     orientation_problem, plan_primitives, plan_single, process_model_for, sideways_velocity,
 )
 from .sequencer import plan_task_sequence
@@ -53,6 +53,7 @@ class TaskPlan:
         self.start_ns: int | None = None
         self._converged_since_ns: int | None = None
         self._step_start: tuple[float, float] | None = None
+        self._step_start_ns: int | None = None
         self._progress_ref: tuple[float, int] | None = None
         self._settle_ref: tuple[float, int] | None = None
         #: × the running step's f_d,y (raised on a pivot's stall, see TaskPlanParams)
@@ -317,6 +318,7 @@ class TaskPlan:
     def _begin_step(self, l_hat: float, theta_hat: float) -> None:
         step = self.plan[self.step_index]
         self._step_start = (l_hat, theta_hat)
+        self._step_start_ns = self._last_ns  # GS: its release, then its rise, from here
         self._progress_ref = self._settle_ref = self._push_ref = None
         self.push_scale = 1.0
         self.gravity_turning = False
@@ -359,7 +361,7 @@ class TaskPlan:
         if progress is Progress.OVERSHOOT:
             return self._end(FAILED, f"overshoot: {step.primitive.value} passed its goal (l̂ = "
                                      f"{l_hat * 100:.2f} cm, θ̂ = {math.degrees(theta_hat):.2f}°)")
-        sliding = step.primitive is Primitive.S
+        sliding = step.primitive.value in MOVES_L
         moving = l_hat if sliding else theta_hat
         scale = params.tolerance_l_m if sliding else params.tolerance_theta_rad
         if self._progress_ref is None or abs(moving - self._progress_ref[0]) > 0.5 * scale \
@@ -445,6 +447,10 @@ class TaskPlan:
         if step.primitive is Primitive.G:  # turning: the arm holds, the grasp brakes the rod
             self.process_model = process_model_for(Primitive.G, True)
             return HOLD
+        if step.primitive is Primitive.GS:  # the grasp lets the rod slide, the arm rises
+            self.process_model = process_model_for(Primitive.GS)
+            elapsed_s = (self._last_ns - (self._step_start_ns or self._last_ns)) * 1e-9
+            return SetPoint(0.0, *params.gravity_slide.set_point(elapsed_s))
         self.process_model = process_model_for(step.primitive, self.p1_phase, theta_hat,
                                                params.surface_mu)
         return SetPoint(x_dot_d, primitive.y_dot_d_m_per_s, primitive.f_d_y_n * self.push_scale)
@@ -455,7 +461,7 @@ class TaskPlan:
 
         OVERSHOOT only when past the goal by more than the goal's tolerance.
         """
-        sliding = step.primitive is Primitive.S
+        sliding = step.primitive.value in MOVES_L
         tolerance = params.tolerance_l_m if sliding else params.tolerance_theta_rad
         stop = params.stop_tolerance_l_m if sliding else params.stop_tolerance_theta_rad
         goal = (step.l_goal_m, step.theta_goal_rad)

@@ -31,6 +31,11 @@ GravityBrake sets the grip from θ̂'s rate, never below max(G.n_min_n, G.hold_m
 hold W·|cos θ̂|/(2·G.mu_grip_min)), W the rod's weight measured as the calibrated payload minus
 ``G.gripper_mass_kg``; when a G task ends (done or failed) the grip goes to N_max: off the
 surface only the grip holds the rod against its weight.
+
+GS (gravity sliding): while GS executes the core's SlideGrip keeps the tip's reaction f_y at
+``GS.reaction_n`` (the grip carries the rest of the weight and lets the rod slide out as the arm
+rises), from the static hold W·|cos θ̂|/(2·G.mu_grip_min), never below GS.n_min_n; when the task
+ends the grip goes to N_max, as after G.
 """
 import math
 import sys
@@ -42,6 +47,7 @@ from prehensile_push.core import (
 from prehensile_push.core.gravity import (
     STANDARD_GRAVITY_M_S2, GravityBrake, GravityBrakeParams, brake_floor_n,
 )
+from prehensile_push.core.gravity_slide import SlideGrip, SlideGripParams, slide_start_grip_n
 from prehensile_push.interfaces import GraspReference, TaskStatus, decode_object_state
 from prehensile_push.nodes import inputs
 from prehensile_push.nodes.task_geometry import (
@@ -94,6 +100,8 @@ PARAMS = [
     Param("G.mu_grip_min", 0.3, "G: the lowest plausible fingertip friction μ_g, for the static "
           "hold W·|cos θ|/(2·μ_g) [-]", 0.01, 3.0),
     Param("G.hold_margin", 3.0, "G: the brake's floor is this × the static hold [-]", 1.0, 100.0),
+    Param("GS.reaction_n", SlideGripParams.reaction_n, "GS: the tip's reaction the grip keeps "
+          "while the rod slides out [N]", 0.05, 20.0),
     Param("G.rate_max_deg_per_s", 4.0, "G: the turning rate asked for far from the goal [deg/s]",
           0.1, 90.0),
 ]
@@ -127,6 +135,7 @@ class GraspControllerNode(ros.Node):
         self.f_d: float | None = None
         self.controller_key = None
         self.brake: GravityBrake | None = None  # the running G turn's
+        self.slide: SlideGrip | None = None  # the running GS step's
         self.after_gravity = False  # a G turn has run: at the end the grip holds N_max
         self.payload_weight_n: float | None = None
         self.min_floor_margin: float | None = None
@@ -215,6 +224,23 @@ class GraspControllerNode(ros.Node):
                                    else "G: braking the turn under gravity")
         self._publish(out.grip_n, None, f_y)
 
+    def _slide_step(self, f_y: float) -> None:
+        """GS: the grip keeps the tip's reaction while the rod slides out of the rising grasp."""
+        n_min, n_max = self._limits(Primitive.GS)
+        if self.slide is None:
+            self.after_gravity = True
+            estimate = None if self.estimate is None else decode_object_state(self.estimate)
+            theta = estimate.theta_rad if estimate is not None and estimate.finite else 0.0
+            params = SlideGripParams(reaction_n=self.p["GS.reaction_n"], n_floor_n=n_min,
+                                     n_max_n=n_max)
+            self.slide = SlideGrip(params, slide_start_grip_n(
+                params, self.rod_weight_n(), theta, self.p["G.mu_grip_min"]))
+        # the arm unloads first (ẏ_d < 0: the reaction is the admittance's), then the grip acts
+        grip = self.slide.step(self.period_s, f_y,
+                               self.y_dot_d is not None and self.y_dot_d >= 0.0)
+        self.diagnostics.set_state(OK, "GS: the rod slides out under its weight")
+        self._publish(grip, self.slide.params.reaction_n, f_y)
+
     # -- control -----------------------------------------------------------------------------
     def _limits(self, primitive: Primitive) -> tuple[float, float]:
         key = primitive.param_key
@@ -275,6 +301,8 @@ class GraspControllerNode(ros.Node):
         fresh = lambda t, limit: t is not None and (now - t) * 1e-9 <= limit  # noqa: E731
         if self.status.model != "gravity":
             self.brake = None  # each turn starts from the rigid grasp
+        if phase != "executing" or primitive is not Primitive.GS:
+            self.slide = None
         if phase in ("done", "failed"):
             if self.after_gravity:  # after G: off the surface only the grip holds the rod
                 return self._publish(self._limits(Primitive.G)[1], None, f_y)
@@ -289,6 +317,10 @@ class GraspControllerNode(ros.Node):
                 self.watchdog.note_released()
                 return self._gravity_step(estimate.theta_rad, float(self.status.goal_theta_rad),
                                           f_y)
+        if (silent is None and phase == "executing" and primitive is Primitive.GS
+                and self.wrench.age_s(now) <= self.p["wrench_timeout_s"] and f_y is not None):
+            self.watchdog.note_released()
+            return self._slide_step(f_y)
         runnable = (
             silent is None and phase == "executing" and primitive is not None
             and fresh(self.planner_ns, self.p["planner_timeout_s"])

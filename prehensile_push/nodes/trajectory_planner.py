@@ -31,6 +31,7 @@ import numpy as np
 import prehensile_push.ros as ros
 from prehensile_push.core import matrix_to_quat
 from prehensile_push.core.friction import OnlineFriction
+from prehensile_push.core.gravity_slide import SlideTimeline
 from prehensile_push.core.task_plan import (
     DONE, EXECUTING, FAILED, PRIMITIVE_CHOICES, TaskPlan, TaskPlanParams,
 )
@@ -47,7 +48,8 @@ from prehensile_push.ros.runner import run_node
 PARAMS = [
     Param("rate_hz", 100.0, "planner rate [Hz]", 1.0, 1000.0, live=False),
     Param("primitive", "auto",
-          "S | P1 | P2 | P1+2 | G | auto (planned from the goal) | none (estimate, then hold)",
+          "S | P1 | P2 | P1+2 | G | GS | auto (planned from the goal) | none (estimate, then "
+          "hold)",
           live=False),
     Param("gripper_mass_kg", 0.784, "the gripper's own mass beyond the F/T sensor (URDF), "
           "subtracted from the calibrated payload to give the rod's weight [kg]", 0.0, 20.0,
@@ -58,6 +60,10 @@ PARAMS = [
     Param("gravity_lift_m_per_s", 0.02, "G: lift rate off the surface [m/s]", 0.001, 0.1),
     Param("gravity_clearance_m", 0.03, "G: the rod's tip at θ_d clears the surface by this "
           "[m]", 0.005, 0.3),
+    Param("gravity_slide_release_s", 3.0, "GS: the arm holds this long while the grip is "
+          "lowered to the slip [s]", 0.0, 30.0),
+    Param("gravity_slide_rise_m_per_s", 0.01, "GS: the arm's rise while the rod slides out, "
+          "its tip on the surface [m/s]", 0.001, 0.05),
     Param("goal_l_m", math.nan,
           "goal l_d [m] if no /task/goal is published (NaN: free / wait for the topic)",
           live=False),
@@ -188,6 +194,8 @@ class TrajectoryPlannerNode(ros.Node):
             cone_margin_rad=math.radians(p["cone_margin_deg"]),
             gravity_lift_m_per_s=p["gravity_lift_m_per_s"],
             gravity_clearance_m=p["gravity_clearance_m"], rod_weight_n=self.rod_weight_n,
+            gravity_slide=SlideTimeline(release_s=p["gravity_slide_release_s"],
+                                        rise_m_per_s=p["gravity_slide_rise_m_per_s"]),
             mu_grip_max=p["mu_grip_max"], gripper_floor_n=max(p["gripper_floor_n"], 1e-6),
             reestimate_after_gap_s=p["reestimate_after_gap_s"],
             orientation_tolerance_rad=math.radians(p["orientation_tolerance_deg"]),
