@@ -31,10 +31,10 @@ test: $(STAMP)
 test-two-hosts: $(STAMP)
 	$(PY) -m pytest -q -s -m two_hosts test/integration/test_two_hosts.py test/integration/test_exposure.py
 
-# Beyond the thesis (issue 14): primitive G, P1 on an unknown tilted table, a sequence S → P1+2, a closed-loop
+# Beyond the thesis (issue 14): primitives G and GS, P1 on an unknown tilted table, a sequence S → P1+2, a closed-loop
 # lockstep run each (minutes); left out of `make test` (setup.cfg) to keep it near 15 minutes.
 test-beyond: $(STAMP)
-	$(PY) -m pytest -q -s -m "beyond and not surface_sweep" test/integration/test_gravity.py test/integration/test_unknown_surface.py test/integration/test_sequences.py
+	$(PY) -m pytest -q -s -m "beyond and not surface_sweep" test/integration/test_gravity.py test/integration/test_gravity_slide.py test/integration/test_unknown_surface.py test/integration/test_sequences.py
 
 # The unknown surface (issue 14) on tables tilted ±10° about either horizontal axis, a closed-loop
 # lockstep run each (about a minute quiet); `make test` runs one tilted case.

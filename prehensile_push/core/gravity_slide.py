@@ -21,9 +21,11 @@ all the way (SLIDING model, 4.28: the tip fixed, the gripping point rising along
 The grip (:class:`SlideGrip`): a PI on ln N keeps the tip's reaction at ``reaction_n``:
 f_y above it means the grip carries less than W − f_r (raise N), below it more (lower N). It
 starts from the static hold at the lowest plausible μ_g (the rod is held whatever the fingertips'
-friction), lowered while the arm holds, then the arm rises (:class:`SlideTimeline`). The slide needs
-2·μ_g·N < W·cos θ − f_r: possible only where the rod is heavy enough (the rule:
-:func:`~prehensile_push.core.gravity.gravity_slide_problem`). When the plan stops the arm at l_d
+friction), lowered while the arm holds, then the arm rises (:class:`SlideTimeline`). The slide
+needs 2·μ_g·N < W·cos θ (the tip's reaction W·cos θ − 2·μ_g·N > 0 keeps it down) at a grip above
+the gripper's floor: possible only where the rod is heavy enough (the rule:
+:func:`~prehensile_push.core.gravity.gravity_slide_problem`); where W·cos θ − f_r is below
+2·μ_g·N_floor the grip sits at its floor, the reaction above f_r, and the rod still slides. When the plan stops the arm at l_d
 the grip goes back to N_max (the rigid grasp): the slide stops with the arm in any case, since the
 tip on the surface carries the rest of the weight.
 """

@@ -111,11 +111,11 @@ def test_task_plan_unloads_releases_rises_and_stops_at_l_d():
     task = TaskPlan((0.22, None))
     t = 0
 
-    def feed(l, n=1):
+    def feed(length, n=1):
         nonlocal t
         out = None
         for _ in range(n):
-            out = task.update(t * MS, params, (l, 0.0, 1e-8), True, l)
+            out = task.update(t * MS, params, (length, 0.0, 1e-8), True, length)
             t += 10
         return out
 
@@ -127,9 +127,9 @@ def test_task_plan_unloads_releases_rises_and_stops_at_l_d():
     assert feed(0.16, 150) == HOLD  # release: the arm holds (1.5 s of the 3 s)
     out = feed(0.16, 250)
     assert out.y_dot_d_m_per_s == 0.01 and task.phase == "executing"  # no stall: it rises
-    l = 0.16
-    while task.phase == "executing" and l < 0.23:
-        l += 0.0001
-        out = feed(l)
+    length = 0.16
+    while task.phase == "executing" and length < 0.23:
+        length += 0.0001
+        out = feed(length)
     assert task.phase == "done" and out == HOLD
-    assert l == pytest.approx(0.22, abs=0.0006)  # the stop tolerance
+    assert length == pytest.approx(0.22, abs=0.0006)  # the stop tolerance

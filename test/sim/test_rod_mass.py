@@ -29,7 +29,8 @@ def test_the_mass_reaches_the_pybullet_rod():
 
 @pytest.mark.parametrize("value, match", [
     (0.0, "outside"), (-0.1, "outside"), (float("nan"), "expected a number"),
-    (float("inf"), "expected a number"), ("heavy", "expected a number"), (True, "expected a number"),
+    (float("inf"), "expected a number"), ("heavy", "expected a number"),
+    (True, "expected a number"),
     (50.0, "outside")])
 def test_the_mass_is_validated(value, match):
     with pytest.raises(ScenarioError, match=f"object.mass_kg.*{match}"):
