@@ -38,6 +38,28 @@ from . import _checks
 from .gravity import static_hold_grip_n
 
 
+#: GS only this close to upright [rad]. The rod stands on its tip, its centre of mass above it: an
+#: inverted pendulum that the grasp holds up with a sideways force ≈ W·(L/2)·tan θ / l at the
+#: gripping point. A slipping grasp has no friction to spare for it: the fingertips' friction is
+#: spent along the slip (Coulomb), so a sideways load slips sideways too and the rod tips over.
+#: Measured (0.28 kg rod, seed 1, true θ at the start): it fell over after 0.9 cm of slide from
+#: −5.3° (rising straight up, and again moving along the rod), 1.7 cm from −2.2°, 3.3 cm from
+#: −1.1°; from −0.1…+0.2° it slid the 6 cm to l_d on seeds 1–3. The contact estimate read θ
+#: 0.4–0.5° nearer 0 than true in those starts, so θ̂ within 0.5° is still up to ≈ 1° true: a
+#: slide of a few centimetres at most there (not measured in between).
+SLIDE_MAX_ANGLE_RAD = math.radians(0.5)
+
+
+def slide_angle_problem(theta_rad: float, max_angle_rad: float = SLIDE_MAX_ANGLE_RAD) -> str | None:
+    """Why GS cannot slide the rod at θ [rad] (None: it can): |θ| ≤ ``max_angle_rad``."""
+    theta = _checks.finite("theta_rad", theta_rad, "rad")
+    if abs(theta) <= _checks.non_negative("max_angle_rad", max_angle_rad, "rad"):
+        return None
+    return (f"sliding under gravity GS needs the rod upright within "
+            f"{math.degrees(max_angle_rad):.1f}° (θ = {math.degrees(theta):.1f}°): standing on "
+            "its tip it would tip over in the slipping grasp")
+
+
 @dataclass(frozen=True)
 class SlideGripParams:
     """The GS grip: a PI on ln N on the tip's reaction.
@@ -87,8 +109,10 @@ class SlideTimeline:
     estimate before may have pressed harder than the rod weighs (S's 4 N: measured, with the
     0.28 kg rod the grip then rose to 120 N to meet the reaction and the rising arm lifted the
     tip 3 cm off before the grip let go); release_s [s]: the arm holds while the grip is lowered
-    until the rod slips and the reaction rises to the grip's reference; then the arm rises at
-    rise_m_per_s [m/s], the reference rate of l (l̇ ≈ rise / cos θ while the tip sticks).
+    until the rod slips and the reaction rises to the grip's reference; then the gripper moves
+    away from the tip along the rod as estimated at the start, rising at rise_m_per_s [m/s]
+    (l̇ = rise / cos θ while the tip sticks), so that the rod slides along its axis and does not
+    also have to turn in the grasp (rising straight up, r_x fixed, θ would fall as l grows).
     """
 
     unload_s: float = 1.0
@@ -105,14 +129,18 @@ class SlideTimeline:
         _checks.non_negative("release_s", self.release_s, "s")
         _checks.positive("rise_m_per_s", self.rise_m_per_s, "m/s")
 
-    def set_point(self, elapsed_s: float) -> tuple[float, float]:
-        """Return (ẏ_d [m/s], f_d,y [N]) ``elapsed_s`` [s] into GS."""
+    def set_point(self, elapsed_s: float, theta_rad: float = 0.0) -> tuple[float, float, float]:
+        """Return (ẋ_d, ẏ_d [m/s], f_d,y [N]) ``elapsed_s`` [s] into GS, the rod at θ [rad].
+
+        Along the rod away from its tip: ẋ_d = −ẏ_d·tan θ (r = c − g, r_x = l·sin θ).
+        """
         t = _checks.finite("elapsed_s", elapsed_s, "s")
+        theta = _checks.finite("theta_rad", theta_rad, "rad")
         if t < self.unload_s:
-            return self.unload_m_per_s, self.unload_force_n
+            return 0.0, self.unload_m_per_s, self.unload_force_n
         if t < self.unload_s + self.release_s:
-            return 0.0, 0.0  # the arm holds
-        return self.rise_m_per_s, 0.0
+            return 0.0, 0.0, 0.0  # the arm holds
+        return -self.rise_m_per_s * math.tan(theta), self.rise_m_per_s, 0.0
 
 
 class SlideGrip:

@@ -36,7 +36,7 @@ from .estimator import ProcessModel
 from .grasp import GraspParams
 from .geometry import height_map
 from .gravity import gravity_pivot_problem, gravity_slide_problem
-from .gravity_slide import slide_lengthens
+from .gravity_slide import slide_angle_problem, slide_lengthens
 
 #: the primitives that move l (the rest move θ with l held)
 MOVES_L = frozenset(("S", "GS"))
@@ -306,14 +306,16 @@ def lengthen_problem(l_m: float, l_d_m: float, theta_rad: float, rod_weight_n: f
     """Why no primitive raises l [m] to l_d [m] (None: gravity sliding GS can).
 
     S only shortens l, the pivots keep it; GS needs the rod heavy enough
-    (:func:`~prehensile_push.core.gravity.gravity_slide_problem`) and its tip sticking on the
-    surface, |θ| < α − margin (``mu_s`` None: not checked).
+    (:func:`~prehensile_push.core.gravity.gravity_slide_problem`), its tip sticking on the
+    surface, |θ| < α − margin (``mu_s`` None: not checked), and the rod upright
+    (:func:`~prehensile_push.core.gravity_slide.slide_angle_problem`).
     """
     slide = gravity_slide_problem(rod_weight_n, theta_rad, mu_grip_max, gripper_floor_n)
     if slide is None and mu_s is not None and not p2_pivots(theta_rad, mu_s, angle_margin_rad):
         slide = (f"sliding under gravity GS needs the tip to stick on the surface, |θ| < α = "
                  f"{math.degrees(friction_cone_rad(mu_s)):.1f}° (θ = "
                  f"{math.degrees(theta_rad):.1f}°)")
+    slide = slide or slide_angle_problem(theta_rad)
     if slide is None:
         return None
     return (f"l_d = {l_d_m * 100:.1f} cm > l = {l_m * 100:.1f} cm: sliding S only shortens l "

@@ -450,7 +450,8 @@ class TaskPlan:
         if step.primitive is Primitive.GS:  # the grasp lets the rod slide, the arm rises
             self.process_model = process_model_for(Primitive.GS)
             elapsed_s = (self._last_ns - (self._step_start_ns or self._last_ns)) * 1e-9
-            return SetPoint(0.0, *params.gravity_slide.set_point(elapsed_s))
+            # along the rod as estimated in contact at the start (not θ̂'s noise of each step)
+            return SetPoint(*params.gravity_slide.set_point(elapsed_s, self._step_start[1]))
         self.process_model = process_model_for(step.primitive, self.p1_phase, theta_hat,
                                                params.surface_mu)
         return SetPoint(x_dot_d, primitive.y_dot_d_m_per_s, primitive.f_d_y_n * self.push_scale)

@@ -35,12 +35,24 @@ def test_gs_needs_the_tip_to_stick():
     assert isinstance(result, Unreachable) and "tip to stick" in result.reason
 
 
+def test_gs_needs_the_rod_upright():
+    # inside the cone (α = 11.9°) the tip sticks, but a slipping grasp cannot hold it up at 5°
+    result = plan_primitives((0.16, DEG(-5.0)), (0.22, DEG(-5.0)), 0.21,
+                             rod_weight_n=HEAVY_ROD_N)
+    assert isinstance(result, Unreachable) and "upright within 0.5°" in result.reason
+    assert isinstance(plan_primitives((0.16, DEG(-1.0)), (0.22, DEG(-1.0)), 0.21,
+                                      rod_weight_n=HEAVY_ROD_N), Unreachable)
+    assert isinstance(plan_primitives((0.16, DEG(0.4)), (0.22, DEG(0.4)), 0.21,
+                                      rod_weight_n=HEAVY_ROD_N), Plan)
+
+
 def test_gs_only_raises_l_and_comes_before_the_pivots():
     assert slide_lengthens(0.16, 0.22) and not slide_lengthens(0.22, 0.16)
     assert isinstance(plan_single(Primitive.GS, (0.22, 0.0), (0.16, 0.0)), Unreachable)
     single = plan_single(Primitive.GS, (0.16, 0.01), (0.22, DEG(-30.0)))
     assert single.steps[0].l_goal_m == 0.22 and single.steps[0].theta_goal_rad == 0.01
     both = plan_primitives((0.16, 0.0), (0.22, DEG(5.0)), 0.21, rod_weight_n=HEAVY_ROD_N)
+    assert both.steps[0].theta_goal_rad == 0.0  # the slide first, upright; then θ
     assert both.primitives == (Primitive.GS, Primitive.P2)
     sequence = plan_sequence((0.16, 0.0), (0.22, DEG(-40.0)), 0.21, rod_weight_n=HEAVY_ROD_N)
     assert isinstance(sequence, Plan) and sequence.primitives[0] is Primitive.GS
@@ -50,10 +62,13 @@ def test_gs_only_raises_l_and_comes_before_the_pivots():
 
 def test_the_timeline_unloads_holds_then_rises():
     line = SlideTimeline(unload_s=1.0, release_s=3.0, rise_m_per_s=0.01)
-    y_dot, f_d = line.set_point(0.5)
-    assert y_dot < 0.0 and f_d == 0.75  # the admittance takes the reaction to 0.75 N
-    assert line.set_point(2.0) == (0.0, 0.0)  # the arm holds while the grip lets go
-    assert line.set_point(4.0) == (0.01, 0.0)
+    x_dot, y_dot, f_d = line.set_point(0.5, DEG(-5.0))
+    assert x_dot == 0.0 and y_dot < 0.0 and f_d == 0.75  # the reaction to 0.75 N
+    assert line.set_point(2.0) == (0.0, 0.0, 0.0)  # the arm holds while the grip lets go
+    assert line.set_point(4.0) == (0.0, 0.01, 0.0)
+    # at θ < 0 the tip lies towards −x̂: away from it along the rod is +x̂ as the arm rises
+    x_dot, y_dot, _ = line.set_point(4.0, DEG(-5.0))
+    assert x_dot == pytest.approx(0.01 * math.tan(DEG(5.0))) and y_dot == 0.01
     with pytest.raises(ValueError, match="unload_m_per_s"):
         SlideTimeline(unload_m_per_s=0.01)
 
