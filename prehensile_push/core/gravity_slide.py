@@ -44,10 +44,13 @@ from .gravity import static_hold_grip_n
 #: spent along the slip (Coulomb), so a sideways load slips sideways too and the rod tips over.
 #: Measured (0.28 kg rod, seed 1, true θ at the start): it fell over after 0.9 cm of slide from
 #: −5.3° (rising straight up, and again moving along the rod), 1.7 cm from −2.2°, 3.3 cm from
-#: −1.1°; from −0.1…+0.2° it slid the 6 cm to l_d on seeds 1–3. The contact estimate read θ
-#: 0.4–0.5° nearer 0 than true in those starts, so θ̂ within 0.5° is still up to ≈ 1° true: a
-#: slide of a few centimetres at most there (not measured in between).
-SLIDE_MAX_ANGLE_RAD = math.radians(0.5)
+#: −1.1° (θ̂ −0.75°); from −0.1…+0.2° it slid the 6 cm to l_d on seeds 1–3, where θ̂ read
+#: +0.3°, +0.5°, −0.9° (the published surface's tilt error, σ 0.5°). So 1°: below it the
+#: estimate cannot tell an upright rod from one 1° off, which tips over after ≈ 3 cm (measured
+#: once). Moving the gripper sideways on the tip's measured friction f_x to hold the rod up did
+#: not stop the fall (tried once from −2.2° with each sign, 1 cm/s at most: it fell after 1.5 cm
+#: and 1.4 cm); not kept.
+SLIDE_MAX_ANGLE_RAD = math.radians(1.0)
 
 
 def slide_angle_problem(theta_rad: float, max_angle_rad: float = SLIDE_MAX_ANGLE_RAD) -> str | None:

@@ -39,10 +39,10 @@ def test_gs_needs_the_rod_upright():
     # inside the cone (α = 11.9°) the tip sticks, but a slipping grasp cannot hold it up at 5°
     result = plan_primitives((0.16, DEG(-5.0)), (0.22, DEG(-5.0)), 0.21,
                              rod_weight_n=HEAVY_ROD_N)
-    assert isinstance(result, Unreachable) and "upright within 0.5°" in result.reason
-    assert isinstance(plan_primitives((0.16, DEG(-1.0)), (0.22, DEG(-1.0)), 0.21,
+    assert isinstance(result, Unreachable) and "upright within 1.0°" in result.reason
+    assert isinstance(plan_primitives((0.16, DEG(-1.5)), (0.22, DEG(-1.5)), 0.21,
                                       rod_weight_n=HEAVY_ROD_N), Unreachable)
-    assert isinstance(plan_primitives((0.16, DEG(0.4)), (0.22, DEG(0.4)), 0.21,
+    assert isinstance(plan_primitives((0.16, DEG(-0.9)), (0.22, DEG(-0.9)), 0.21,
                                       rod_weight_n=HEAVY_ROD_N), Plan)
 
 
