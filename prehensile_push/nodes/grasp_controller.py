@@ -318,6 +318,7 @@ class GraspControllerNode(ros.Node):
                 return self._gravity_step(estimate.theta_rad, float(self.status.goal_theta_rad),
                                           f_y)
         if (silent is None and phase == "executing" and primitive is Primitive.GS
+                and fresh(self.planner_ns, self.p["planner_timeout_s"])
                 and self.wrench.age_s(now) <= self.p["wrench_timeout_s"] and f_y is not None):
             self.watchdog.note_released()
             return self._slide_step(f_y)
