@@ -25,9 +25,10 @@ friction), lowered while the arm holds, then the arm rises (:class:`SlideTimelin
 needs 2·μ_g·N < W·cos θ (the tip's reaction W·cos θ − 2·μ_g·N > 0 keeps it down) at a grip above
 the gripper's floor: possible only where the rod is heavy enough (the rule:
 :func:`~prehensile_push.core.gravity.gravity_slide_problem`); where W·cos θ − f_r is below
-2·μ_g·N_floor the grip sits at its floor, the reaction above f_r, and the rod still slides. When the plan stops the arm at l_d
-the grip goes back to N_max (the rigid grasp): the slide stops with the arm in any case, since the
-tip on the surface carries the rest of the weight.
+2·μ_g·N_floor the grip sits at its floor, the reaction above f_r, and the rod still slides. When
+the plan stops the arm at l_d the grip goes back to N_max (the rigid grasp): the slide stops with
+the arm in any case, since the tip on the surface carries the rest of the weight. GS needs the
+rod upright (:data:`SLIDE_MAX_ANGLE_RAD`: standing on its tip it is an inverted pendulum).
 """
 from __future__ import annotations
 
@@ -53,7 +54,8 @@ from .gravity import static_hold_grip_n
 SLIDE_MAX_ANGLE_RAD = math.radians(1.0)
 
 
-def slide_angle_problem(theta_rad: float, max_angle_rad: float = SLIDE_MAX_ANGLE_RAD) -> str | None:
+def slide_angle_problem(theta_rad: float,
+                        max_angle_rad: float = SLIDE_MAX_ANGLE_RAD) -> str | None:
     """Why GS cannot slide the rod at θ [rad] (None: it can): |θ| ≤ ``max_angle_rad``."""
     theta = _checks.finite("theta_rad", theta_rad, "rad")
     if abs(theta) <= _checks.non_negative("max_angle_rad", max_angle_rad, "rad"):

@@ -81,7 +81,8 @@ def test_the_light_rod_is_refused_with_the_floor(tmp_path: Path):
     result, monitor = _run(str(path))
     print(f"\nGS with the 14 g rod: {result['phase']}: {result['reason']}")
     assert result["phase"] == "failed"
-    assert "goal unreachable" in result["reason"] and "under the gripper's floor" in result["reason"]
+    assert "goal unreachable" in result["reason"]
+    assert "under the gripper's floor" in result["reason"]
     assert not any(e["phase"] == "executing" for e in result["phases"])
     estimating = next(e["t_s"] for e in result["phases"] if e["phase"] == "estimating")
     true = [l for t, l, _th in monitor.series["true"] if t >= estimating]
