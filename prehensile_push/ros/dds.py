@@ -26,7 +26,7 @@ from cyclonedds.sub import DataReader
 from cyclonedds.topic import Topic
 from cyclonedds._clayer import ddspy_take, ddspy_write
 
-from . import fast_cdr, messages as msg
+from . import cyclone_log, fast_cdr, messages as msg
 from .discovery import cyclone_uri
 from ._context import Context
 from .qos import DurabilityPolicy, HistoryPolicy, QoSProfile, to_dds_qos
@@ -47,6 +47,7 @@ def configure_network(environ=None) -> None:
     did = domain_id()
     if did in _domains:
         return
+    cyclone_log.install()  # before the domain takes C's stderr for its log
     uri = cyclone_uri(environ)
     _domains[did] = Domain(did, uri) if uri else None
 
