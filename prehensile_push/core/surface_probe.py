@@ -15,8 +15,12 @@ drag (measured: at 2.5 × 1.5 N, on a table tilted 10° about x̂ with the rod a
 2.0° in the 120 N grasp; the fit, which takes r as fixed, put the height 7–9 mm off and the
 first touch, recorded before the turn, tilted the plane 3.6°). Each
 contact point is then p = g + R·r_tool (the rigid grasp's hand map), and every touch refits the
-plane. Last, lift, return to the start and report done: only then may the caller hand the arm
-to the controllers.
+plane. Last, lift, return to the start, re-align the gripper to the found normal (``realign``:
+lift until the tip clears the found surface by ``turn_clearance_m`` all along the turn, turn
+about the gripping point to core.realign.aligned_rotation — the grasp's angle to the found
+normal what it was to the believed one, the grasp axis in the found plane — and come down to
+the start's tip clearance), hold and report done: only then may the caller hand the arm to the
+controllers.
 
 Safe ends: no contact within ``max_travel_m`` past the predicted one, or a stale wrench for
 longer than ``wrench_timeout_s`` while touching, fails the probe (the arm holds where it is).
@@ -26,6 +30,10 @@ import math
 
 import numpy as np
 
+from .realign import (
+    aligned_rotation, gripper_to_normal_rad, lowest_tip_height_m, rotation_angle_rad,
+    tip_height_m, turn_between,
+)
 from .surface_estimation import (
     ContactLocation, PlaneEstimate, PlanePrior, fit_plane, locate_contact,
 )
@@ -76,11 +84,18 @@ class ProbeParams:
     # the check that the tip loaded sideways at all (σ stays near the 0.3 m prior if not); the
     # drag leaves σ ≈ 1 mm (the simulator's drag, with the give's prior above)
     max_contact_height_sigma_m: float = 0.005
+    #: turn the gripper to the found normal before the hold (module docstring); the tip clears
+    #: the surface by this during the turn (G's lift clears it by the same 3 cm), and the turn
+    #: runs at this rate (slow: the rod is held in the grasp, in free air)
+    realign: bool = True
+    turn_clearance_m: float = 0.03
+    turn_speed_rad_per_s: float = math.radians(5.0)
 
 
 @dataclass
 class ProbeOutput:
     command_w: np.ndarray | None  # where to command the gripping point; None: nothing (done)
+    rotation_w: np.ndarray | None = None  # the tool orientation to command with it (world)
     refit: bool = False           # the estimate changed
     done: bool = False
     failed: str | None = None
@@ -108,6 +123,9 @@ class SurfaceProbe:
         self.phase = "move"
         self.index = 0
         self.command = self.start_w.copy()
+        self.rotation_command = self.rotation0.copy()  # the tool's commanded orientation
+        self.turn: tuple[np.ndarray, float, np.ndarray] | None = None  # (to, angle, then where)
+        self.turned = 0.0  # the part of the turn made (0…1)
         self.waypoint = self._above(0)
         self.phase_s = 0.0
         self.stale_s = 0.0
@@ -165,7 +183,7 @@ class SurfaceProbe:
 
     def _fail(self, reason: str) -> ProbeOutput:
         self.phase, self.reason = "failed", reason
-        return ProbeOutput(self.command, failed=reason)
+        return ProbeOutput(self.command, self.rotation_command, failed=reason)
 
     def step(self, dt: float, position_w: np.ndarray, rotation_w: np.ndarray,
              planar_wrench: np.ndarray | None, force_w: np.ndarray | None) -> ProbeOutput:
@@ -178,7 +196,7 @@ class SurfaceProbe:
         p = self.params
         self.phase_s += dt
         if self.phase == "failed":
-            return ProbeOutput(self.command, failed=self.reason)
+            return ProbeOutput(self.command, self.rotation_command, failed=self.reason)
         if self.phase == "done":
             return ProbeOutput(None, done=True)
         touching = self.phase in ("descend", "press", "rest", "drag")
@@ -186,7 +204,7 @@ class SurfaceProbe:
             self.stale_s += dt
             if self.stale_s > p.wrench_timeout_s:
                 return self._fail("the wrench went stale while touching the surface")
-            return ProbeOutput(self.command)  # hold until it is back
+            return ProbeOutput(self.command, self.rotation_command)  # hold until it is back
         self.stale_s = 0.0
         raw_n = None if planar_wrench is None else float(planar_wrench[1])
         # within a touch the normal force counts from its free-air level (the "poise" phase)
@@ -270,11 +288,42 @@ class SurfaceProbe:
                     self._enter("return")
         elif self.phase == "return":
             if self._toward(self.waypoint, p.move_speed_m_per_s, dt):
+                self._plan_turn()
+        elif self.phase == "clear":
+            if self._toward(self.waypoint, p.move_speed_m_per_s, dt):
+                self._enter("turn")
+        elif self.phase == "turn":
+            to, angle, then = self.turn
+            self.turned = min(1.0, self.turned + p.turn_speed_rad_per_s * dt / angle)
+            self.rotation_command = turn_between(self.rotation0, to, self.turned)
+            if self.turned >= 1.0:
+                self.waypoint = then
+                self._enter("lower")
+        elif self.phase == "lower":
+            if self._toward(self.waypoint, p.move_speed_m_per_s, dt):
                 self._enter("settle")
         elif self.phase == "settle" and self.phase_s >= p.settle_s:
             self._enter("done")
-            return ProbeOutput(self.command, done=True)
-        return ProbeOutput(self.command, refit=refit)
+            return ProbeOutput(self.command, self.rotation_command, done=True)
+        return ProbeOutput(self.command, self.rotation_command, refit=refit)
+
+    def _plan_turn(self) -> None:
+        """At the start, back from the touches: the turn to the found normal, or the hold."""
+        estimate, p = self.estimate, self.params
+        n, o = estimate.normal_w, estimate.origin_w
+        to = aligned_rotation(self.rotation0, n,
+                              gripper_to_normal_rad(self.rotation0, self.prior.normal_w))
+        angle = rotation_angle_rad(self.rotation0, to)
+        if not p.realign or self.r_tool is None or angle < 1e-6:
+            return self._enter("settle")
+        # the tip, swung by the turn about the gripping point, clears the found surface first
+        lowest = lowest_tip_height_m(self.start_w, self.rotation0, to, self.r_tool, n, o)
+        clear = self.start_w + max(0.0, p.turn_clearance_m - lowest) * n
+        # then down (or up) to the start's tip clearance, what the task was set up with
+        start_tip = tip_height_m(self.start_w, self.rotation0, self.r_tool, n, o)
+        then = clear + (start_tip - tip_height_m(clear, to, self.r_tool, n, o)) * n
+        self.turn, self.waypoint = (to, angle, then), clear
+        self._enter("clear")
 
     def _enter(self, phase: str) -> None:
         self.phase, self.phase_s = phase, 0.0

@@ -4,7 +4,8 @@
          /arm/pose                geometry_msgs/PoseStamped    gripping point, world
          /surface/pose            geometry_msgs/PoseStamped    latched: a calibrated surface from
                                                                someone else makes this node idle
-    out  /arm/pose_command        geometry_msgs/PoseStamped    only while it touches (start-up)
+    out  /arm/pose_command        geometry_msgs/PoseStamped    only while it touches and turns the
+                                                               gripper to the found normal
          /surface/pose            geometry_msgs/PoseStamped    latched, world, +z = the normal
          /surface/pose_estimate   geometry_msgs/PoseWithCovarianceStamped  latched, after each
                                   touch: the same pose with its covariance (6×6 world axes: the
@@ -36,7 +37,7 @@ from prehensile_push.ros.convert import all_finite, set_pose, stamp_ns, wrench_f
 from prehensile_push.ros.declare import Param, declare
 from prehensile_push.ros.diagnostics import ERROR, OK, WARN, NodeDiagnostics
 from prehensile_push.ros.runner import run_node
-from prehensile_push.core import WrenchLowPass, WrenchLowPassParams
+from prehensile_push.core import WrenchLowPass, WrenchLowPassParams, matrix_to_quat
 
 _P = ProbeParams()
 PARAMS = [
@@ -76,6 +77,11 @@ PARAMS = [
           live=False),
     Param("wrench_timeout_s", _P.wrench_timeout_s, "fail when the wrench is older than this "
           "while touching [s]", 0.01, 5.0, live=False),
+    Param("realign", _P.realign, "after the touches, turn the gripper to the found normal (the "
+          "grasp's angle to it what it was to the prior's, the grasp axis in the found plane), "
+          "clear of the table, before publishing", live=False),
+    Param("turn_clearance_m", _P.turn_clearance_m, "the rod's tip clears the found surface by "
+          "this while the gripper turns [m]", 0.0, 0.3, live=False),
     Param("retare_timeout_s", 30.0, "give up asking for the re-tare after this and touch "
           "anyway [s]", 0.1, 300.0, live=False),
     *MOUNT_PARAMS,
@@ -105,7 +111,8 @@ class SurfaceEstimatorNode(ros.Node):
             contact_force_n=p["contact_force_n"], press_force_n=p["press_force_n"],
             drag_distance_m=p["drag_distance_m"], max_travel_m=p["max_travel_m"],
             point_sigma_m=p["point_sigma_m"], force_sigma_rad=math.radians(p["force_sigma_deg"]),
-            torque_sigma_nm=p["torque_sigma_nm"], wrench_timeout_s=p["wrench_timeout_s"])
+            torque_sigma_nm=p["torque_sigma_nm"], wrench_timeout_s=p["wrench_timeout_s"],
+            realign=p["realign"], turn_clearance_m=p["turn_clearance_m"])
         self.geometry = TaskGeometry(mount_from(self.get_name(), p))
         self.filter = WrenchLowPass(WrenchLowPassParams(p["filter_gamma_per_s"], size=6))
         self.wrench_ns: int | None = None
@@ -166,10 +173,11 @@ class SurfaceEstimatorNode(ros.Node):
         return np.array([force_w @ x, force_w @ y, torque_g @ z]), force_w
 
     # -- outputs -----------------------------------------------------------------------------
-    def _publish_command(self, position_w: np.ndarray) -> None:
+    def _publish_command(self, position_w: np.ndarray, rotation_w: np.ndarray | None) -> None:
         message = ros.PoseStamped()
         message.header.stamp, message.header.frame_id = self.get_clock().now().to_msg(), "world"
-        set_pose(message.pose, position_w, self.start_quat)
+        quat = self.start_quat if rotation_w is None else matrix_to_quat(rotation_w)
+        set_pose(message.pose, position_w, quat)
         self.command_pub.publish(message)
 
     def _publish_estimate(self, final: bool) -> None:
@@ -227,7 +235,6 @@ class SurfaceEstimatorNode(ros.Node):
 
     def _start(self) -> None:
         position, rotation = self.geometry.gripper_position_w, self.geometry.gripper_rotation_w
-        from prehensile_push.core import matrix_to_quat
         self.start_quat = matrix_to_quat(rotation)
         # the prior's point re-anchored below the gripper, where the touches will be (core
         # PlanePrior: a far reference would tilt the fit)
@@ -258,7 +265,8 @@ class SurfaceEstimatorNode(ros.Node):
             self._start()
             self._set_state(OK, "touching the surface")
         if self.probe.phase == "failed":
-            return self._publish_command(self.probe.command)  # hold where it is
+            # hold where it is
+            return self._publish_command(self.probe.command, self.probe.rotation_command)
         planar, force_w = self._wrench_now(now)
         out = self.probe.step(self.period_s, self.geometry.gripper_position_w,
                               self.geometry.gripper_rotation_w, planar, force_w)
@@ -274,7 +282,7 @@ class SurfaceEstimatorNode(ros.Node):
                 self.wrench_sub = None
             return
         if out.command_w is not None:
-            self._publish_command(out.command_w)
+            self._publish_command(out.command_w, out.rotation_w)
 
 
 def main(args: list[str] | None = None) -> int:

@@ -7,6 +7,9 @@ import math
 import numpy as np
 import pytest
 
+from prehensile_push.core.realign import (
+    GRASP_IN_TOOL, gripper_to_normal_rad, rotation_angle_rad, tip_height_m,
+)
 from prehensile_push.core.surface_estimation import PlanePrior, angle_between_rad
 from prehensile_push.core.surface_probe import ProbeParams, SurfaceProbe
 
@@ -87,14 +90,16 @@ def run_probe(tilt_deg, axis_deg, seed, height_error_m=0.02, table_drop_m=0.0,
                        math.radians(10.0), 0.03)
     probe = SurfaceProbe(params, prior, start, ROTATION)
     g = start.copy()
-    for _ in range(6000):
+    poses = []  # the commanded (position, orientation), the arm following it exactly
+    for _ in range(8000):
         force, torque, _ = plant.wrench(g)
         x, y, z = probe.axes()
         out = probe.step(DT, g, ROTATION, np.array([force @ x, force @ y, torque @ z]), force)
         if out.done or out.failed:
             break
         g = out.command_w.copy()
-    run_probe.plant = plant
+        poses.append((g, out.rotation_w, probe.phase))
+    run_probe.plant, run_probe.poses = plant, poses
     return probe, out, normal, plane_point
 
 
@@ -111,8 +116,23 @@ def test_the_touches_find_a_tilted_plane_within_a_degree(tilt_deg, axis_deg, see
     assert error_deg < 1.0
     assert abs(height_mm) < 3.0
     assert len(probe.touches) == 3
-    # it ends where it started, in free air: the arm can be handed over
-    assert np.allclose(out.command_w, probe.start_w)
+    # it ends re-aligned to the found normal, in free air: the arm can be handed over
+    final = probe.rotation_command
+    assert abs(gripper_to_normal_rad(final, estimate.normal_w)) < 1e-9  # square, as set up
+    assert abs(final @ GRASP_IN_TOOL @ estimate.normal_w) < 1e-9  # the grasp axis in the plane
+    assert math.degrees(abs(gripper_to_normal_rad(final, normal))) < 1.0  # the true table's
+    # the true tip (the plant's contact vector, after any turn in the grasp) while turning and
+    # after: clear of the true table by the clearance, less the estimate's error
+    r_tool = run_probe.plant.r_tool
+    turning = [(g, r) for g, r, phase in run_probe.poses if phase == "turn"]
+    assert turning, "the gripper did not turn"
+    lowest = min(tip_height_m(g, r, r_tool, normal, point) for g, r in turning)
+    assert lowest > ProbeParams().turn_clearance_m - 4e-3
+    start_tip = tip_height_m(probe.start_w, ROTATION, r_tool, normal, point)
+    end_tip = tip_height_m(probe.command, final, r_tool, normal, point)
+    print(f"tip: lowest {lowest * 1e3:.1f} mm while turning, {start_tip * 1e3:.1f} mm at the "
+          f"start, {end_tip * 1e3:.1f} mm at the end")
+    assert abs(end_tip - start_tip) < 4e-3  # back at the start's clearance
 
 
 @pytest.mark.parametrize("tilt_deg,axis_deg,seed", [(10.0, 0.0, 7), (-10.0, 90.0, 8)])

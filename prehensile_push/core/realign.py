@@ -1,0 +1,99 @@
+"""Re-aligning the gripper to a surface found by touch (issue 14; pure, numpy).
+
+Where the table is unknown the gripper starts square to the *believed* table (the prior); once
+the touches have found the real one, the grasp is off its normal by the tilt (10° on a table
+tilted 10° about the grasp axis: past the planner's 10° orientation tolerance with the
+estimate's error, so P1 was refused), and the grasp axis may stand out of the found plane
+(10° on a table tilted about x̂, at TaskFrame's limit). :func:`aligned_rotation` gives the tool
+orientation that keeps the grasp's angle to the normal (Table 5.1, about the grasp axis) what it
+was set up to be against the believed normal, with the grasp axis in the found plane (4.4:
+ẑ ⟂ ŷ). The turn is about the gripping point, so the held rod's tip swings with it:
+:func:`lowest_tip_height_m` follows the tip (the contact vector the touches measured, never the
+simulator's) along the turn, for the lift that clears the surface first.
+
+Tool frame (PR2 l_gripper_tool_frame): x the approach axis (along the fingers), y the grasp axis.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from .frames import TaskFrame
+
+#: the tool frame's approach (x) and grasp (y) axes
+APPROACH_IN_TOOL = np.array([1.0, 0.0, 0.0])
+GRASP_IN_TOOL = np.array([0.0, 1.0, 0.0])
+
+
+def _unit(v: np.ndarray, name: str) -> np.ndarray:
+    v = np.asarray(v, float)
+    norm = float(np.linalg.norm(v))
+    if v.shape != (3,) or not np.all(np.isfinite(v)) or norm < 1e-9:
+        raise ValueError(f"{name} must be a finite non-zero 3-vector, got {v.tolist()}")
+    return v / norm
+
+
+def _task_axes(rotation_w: np.ndarray, normal_w: np.ndarray) -> tuple[np.ndarray, ...]:
+    """(x̂, ŷ, ẑ) of the task frame the tool at ``rotation_w`` makes with ``normal_w`` (4.4)."""
+    n = _unit(normal_w, "normal_w")
+    grasp = np.asarray(rotation_w, float) @ GRASP_IN_TOOL
+    z = grasp - (grasp @ n) * n
+    norm = float(np.linalg.norm(z))
+    if norm < 1e-6:
+        raise ValueError("the grasp axis is along the normal: no task plane")
+    z /= norm
+    return np.cross(n, z), n, z
+
+
+def gripper_to_normal_rad(rotation_w: np.ndarray, normal_w: np.ndarray) -> float:
+    """The grasp's angle to ``normal_w`` about the grasp axis [rad] (TaskFrame's, Table 5.1)."""
+    frame = TaskFrame(np.column_stack(_task_axes(rotation_w, normal_w)), np.zeros(3))
+    return frame.gripper_vs_normal_rad(np.asarray(rotation_w, float) @ APPROACH_IN_TOOL)
+
+
+def aligned_rotation(rotation_w: np.ndarray, normal_w: np.ndarray,
+                     gripper_to_normal: float) -> np.ndarray:
+    """Return the tool orientation at ``gripper_to_normal`` [rad] to ``normal_w``.
+
+    The grasp axis is the current one projected into the plane ⟂ ``normal_w`` (its sense kept),
+    the approach axis turned from −n̂ towards +x̂ by the angle (x̂ = n̂ × ẑ, TaskFrame's sign).
+    """
+    x, n, z = _task_axes(rotation_w, normal_w)
+    approach = -np.cos(gripper_to_normal) * n + np.sin(gripper_to_normal) * x
+    return np.column_stack([approach, z, np.cross(approach, z)])
+
+
+def rotation_angle_rad(rotation_a_w: np.ndarray, rotation_b_w: np.ndarray) -> float:
+    """The angle of the rotation from ``rotation_a_w`` to ``rotation_b_w`` [rad]."""
+    relative = np.asarray(rotation_b_w, float) @ np.asarray(rotation_a_w, float).T
+    return float(np.arccos(np.clip((np.trace(relative) - 1.0) / 2.0, -1.0, 1.0)))
+
+
+def turn_between(rotation_a_w: np.ndarray, rotation_b_w: np.ndarray,
+                 fraction: float) -> np.ndarray:
+    """The orientation ``fraction`` (0…1) of the way from a to b, about one fixed axis (slerp)."""
+    a, b = np.asarray(rotation_a_w, float), np.asarray(rotation_b_w, float)
+    angle = rotation_angle_rad(a, b)
+    if angle < 1e-9:
+        return b.copy()
+    relative = b @ a.T
+    axis = np.array([relative[2, 1] - relative[1, 2], relative[0, 2] - relative[2, 0],
+                     relative[1, 0] - relative[0, 1]]) / (2.0 * np.sin(angle))
+    k = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
+                  [-axis[1], axis[0], 0.0]])
+    t = float(np.clip(fraction, 0.0, 1.0)) * angle
+    return (np.eye(3) + np.sin(t) * k + (1.0 - np.cos(t)) * k @ k) @ a
+
+
+def tip_height_m(position_w: np.ndarray, rotation_w: np.ndarray, r_tool_m: np.ndarray,
+                 normal_w: np.ndarray, origin_w: np.ndarray) -> float:
+    """The rod tip's height above the plane [m]: p = g + R·r_tool (the rigid grasp's hand map)."""
+    tip = np.asarray(position_w, float) + np.asarray(rotation_w, float) @ r_tool_m
+    return float(_unit(normal_w, "normal_w") @ (tip - np.asarray(origin_w, float)))
+
+
+def lowest_tip_height_m(position_w: np.ndarray, rotation_a_w: np.ndarray,
+                        rotation_b_w: np.ndarray, r_tool_m: np.ndarray, normal_w: np.ndarray,
+                        origin_w: np.ndarray, samples: int = 21) -> float:
+    """The tip's lowest height above the plane [m] while the tool turns from a to b at a point."""
+    return min(tip_height_m(position_w, turn_between(rotation_a_w, rotation_b_w, k / (samples - 1)),
+                            r_tool_m, normal_w, origin_w) for k in range(samples))
