@@ -45,7 +45,7 @@ def _task_axes(rotation_w: np.ndarray, normal_w: np.ndarray) -> tuple[np.ndarray
 
 
 def gripper_to_normal_rad(rotation_w: np.ndarray, normal_w: np.ndarray) -> float:
-    """The grasp's angle to ``normal_w`` about the grasp axis [rad] (TaskFrame's, Table 5.1)."""
+    """Return the grasp's angle to ``normal_w`` about the grasp axis [rad] (TaskFrame's rule)."""
     frame = TaskFrame(np.column_stack(_task_axes(rotation_w, normal_w)), np.zeros(3))
     return frame.gripper_vs_normal_rad(np.asarray(rotation_w, float) @ APPROACH_IN_TOOL)
 
@@ -63,14 +63,14 @@ def aligned_rotation(rotation_w: np.ndarray, normal_w: np.ndarray,
 
 
 def rotation_angle_rad(rotation_a_w: np.ndarray, rotation_b_w: np.ndarray) -> float:
-    """The angle of the rotation from ``rotation_a_w`` to ``rotation_b_w`` [rad]."""
+    """Return the angle of the rotation from ``rotation_a_w`` to ``rotation_b_w`` [rad]."""
     relative = np.asarray(rotation_b_w, float) @ np.asarray(rotation_a_w, float).T
     return float(np.arccos(np.clip((np.trace(relative) - 1.0) / 2.0, -1.0, 1.0)))
 
 
 def turn_between(rotation_a_w: np.ndarray, rotation_b_w: np.ndarray,
                  fraction: float) -> np.ndarray:
-    """The orientation ``fraction`` (0…1) of the way from a to b, about one fixed axis (slerp)."""
+    """Return the orientation ``fraction`` (0…1) of the way from a to b about one axis (slerp)."""
     a, b = np.asarray(rotation_a_w, float), np.asarray(rotation_b_w, float)
     angle = rotation_angle_rad(a, b)
     if angle < 1e-9:
@@ -86,7 +86,7 @@ def turn_between(rotation_a_w: np.ndarray, rotation_b_w: np.ndarray,
 
 def tip_height_m(position_w: np.ndarray, rotation_w: np.ndarray, r_tool_m: np.ndarray,
                  normal_w: np.ndarray, origin_w: np.ndarray) -> float:
-    """The rod tip's height above the plane [m]: p = g + R·r_tool (the rigid grasp's hand map)."""
+    """Return the rod tip's height above the plane [m]: p = g + R·r_tool (the rigid hand map)."""
     tip = np.asarray(position_w, float) + np.asarray(rotation_w, float) @ r_tool_m
     return float(_unit(normal_w, "normal_w") @ (tip - np.asarray(origin_w, float)))
 
@@ -94,6 +94,7 @@ def tip_height_m(position_w: np.ndarray, rotation_w: np.ndarray, r_tool_m: np.nd
 def lowest_tip_height_m(position_w: np.ndarray, rotation_a_w: np.ndarray,
                         rotation_b_w: np.ndarray, r_tool_m: np.ndarray, normal_w: np.ndarray,
                         origin_w: np.ndarray, samples: int = 21) -> float:
-    """The tip's lowest height above the plane [m] while the tool turns from a to b at a point."""
-    return min(tip_height_m(position_w, turn_between(rotation_a_w, rotation_b_w, k / (samples - 1)),
+    """Return the tip's lowest height above the plane [m] while the tool turns from a to b."""
+    return min(tip_height_m(position_w,
+                            turn_between(rotation_a_w, rotation_b_w, k / (samples - 1)),
                             r_tool_m, normal_w, origin_w) for k in range(samples))

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from prehensile_push.core.realign import (
-    GRASP_IN_TOOL, gripper_to_normal_rad, rotation_angle_rad, tip_height_m,
+    GRASP_IN_TOOL, gripper_to_normal_rad, tip_height_m,
 )
 from prehensile_push.core.surface_estimation import PlanePrior, angle_between_rad
 from prehensile_push.core.surface_probe import ProbeParams, SurfaceProbe
