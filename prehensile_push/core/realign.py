@@ -62,6 +62,29 @@ def aligned_rotation(rotation_w: np.ndarray, normal_w: np.ndarray,
     return np.column_stack([approach, z, np.cross(approach, z)])
 
 
+def turned_about_grasp_axis(rotation_w: np.ndarray, normal_w: np.ndarray,
+                            gripper_to_normal: float) -> np.ndarray:
+    """Return the tool turned about its own grasp axis to ``gripper_to_normal`` [rad].
+
+    The grasp axis stays where it is (out of the found plane by what it was): only the angle
+    that the primitives' rule checks (Table 5.1) is set. The approach axis a(δ) = cos δ·a₀ +
+    sin δ·(g × a₀) is made ⟂ cos φ·x̂ + sin φ·n̂ (its angle atan2(a·x̂, −a·n̂) = φ), on the side
+    that points into the surface.
+    """
+    rotation = np.asarray(rotation_w, float)
+    x, n, _ = _task_axes(rotation, normal_w)
+    g, a0 = rotation @ GRASP_IN_TOOL, rotation @ APPROACH_IN_TOOL
+    b0 = np.cross(g, a0)
+    w = np.cos(gripper_to_normal) * x + np.sin(gripper_to_normal) * n
+    into = -np.cos(gripper_to_normal) * n + np.sin(gripper_to_normal) * x
+    delta = float(np.arctan2(-(a0 @ w), b0 @ w))
+    if (np.cos(delta) * a0 + np.sin(delta) * b0) @ into < 0.0:
+        delta += np.pi
+    delta = float(np.arctan2(np.sin(delta), np.cos(delta)))
+    k = np.array([[0.0, -g[2], g[1]], [g[2], 0.0, -g[0]], [-g[1], g[0], 0.0]])
+    return (np.eye(3) + np.sin(delta) * k + (1.0 - np.cos(delta)) * k @ k) @ rotation
+
+
 def rotation_angle_rad(rotation_a_w: np.ndarray, rotation_b_w: np.ndarray) -> float:
     """Return the angle of the rotation from ``rotation_a_w`` to ``rotation_b_w`` [rad]."""
     relative = np.asarray(rotation_b_w, float) @ np.asarray(rotation_a_w, float).T

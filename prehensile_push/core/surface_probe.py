@@ -32,7 +32,7 @@ import numpy as np
 
 from .realign import (
     aligned_rotation, gripper_to_normal_rad, lowest_tip_height_m, rotation_angle_rad,
-    tip_height_m, turn_between,
+    tip_height_m, turn_between, turned_about_grasp_axis,
 )
 from .surface_estimation import (
     ContactLocation, PlaneEstimate, PlanePrior, fit_plane, locate_contact,
@@ -88,6 +88,9 @@ class ProbeParams:
     #: the surface by this during the turn (G's lift clears it by the same 3 cm), and the turn
     #: runs at this rate (slow: the rod is held in the grasp, in free air)
     realign: bool = True
+    #: also turn the grasp axis into the found plane (False: only about the grasp axis, the
+    #: angle Table 5.1's rule checks; the axis stays out of the plane by the tilt about x̂)
+    realign_into_plane: bool = False
     turn_clearance_m: float = 0.03
     turn_speed_rad_per_s: float = math.radians(5.0)
 
@@ -311,8 +314,8 @@ class SurfaceProbe:
         """At the start, back from the touches: the turn to the found normal, or the hold."""
         estimate, p = self.estimate, self.params
         n, o = estimate.normal_w, estimate.origin_w
-        to = aligned_rotation(self.rotation0, n,
-                              gripper_to_normal_rad(self.rotation0, self.prior.normal_w))
+        turn = aligned_rotation if p.realign_into_plane else turned_about_grasp_axis
+        to = turn(self.rotation0, n, gripper_to_normal_rad(self.rotation0, self.prior.normal_w))
         angle = rotation_angle_rad(self.rotation0, to)
         if not p.realign or self.r_tool is None or angle < 1e-6:
             return self._enter("settle")

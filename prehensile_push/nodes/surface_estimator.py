@@ -80,6 +80,8 @@ PARAMS = [
     Param("realign", _P.realign, "after the touches, turn the gripper to the found normal (the "
           "grasp's angle to it what it was to the prior's, the grasp axis in the found plane), "
           "clear of the table, before publishing", live=False),
+    Param("realign_into_plane", _P.realign_into_plane, "re-aligning, also turn the grasp "
+          "axis into the found plane (false: only about the grasp axis)", live=False),
     Param("turn_clearance_m", _P.turn_clearance_m, "the rod's tip clears the found surface by "
           "this while the gripper turns [m]", 0.0, 0.3, live=False),
     Param("retare_timeout_s", 30.0, "give up asking for the re-tare after this and touch "
@@ -112,7 +114,8 @@ class SurfaceEstimatorNode(ros.Node):
             drag_distance_m=p["drag_distance_m"], max_travel_m=p["max_travel_m"],
             point_sigma_m=p["point_sigma_m"], force_sigma_rad=math.radians(p["force_sigma_deg"]),
             torque_sigma_nm=p["torque_sigma_nm"], wrench_timeout_s=p["wrench_timeout_s"],
-            realign=p["realign"], turn_clearance_m=p["turn_clearance_m"])
+            realign=p["realign"], realign_into_plane=p["realign_into_plane"],
+            turn_clearance_m=p["turn_clearance_m"])
         self.geometry = TaskGeometry(mount_from(self.get_name(), p))
         self.filter = WrenchLowPass(WrenchLowPassParams(p["filter_gamma_per_s"], size=6))
         self.wrench_ns: int | None = None

@@ -9,7 +9,7 @@ from prehensile_push.core.frames import TaskFrame
 from prehensile_push.core.quaternion import matrix_to_quat
 from prehensile_push.core.realign import (
     APPROACH_IN_TOOL, GRASP_IN_TOOL, aligned_rotation, gripper_to_normal_rad,
-    lowest_tip_height_m, rotation_angle_rad, tip_height_m, turn_between,
+    lowest_tip_height_m, rotation_angle_rad, tip_height_m, turn_between, turned_about_grasp_axis,
 )
 
 #: the tool square to a flat table: approach down, grasp axis along world y
@@ -103,3 +103,24 @@ def test_the_tip_swings_with_the_turn_and_its_lowest_point_is_found():
 def test_a_grasp_axis_along_the_normal_has_no_task_plane():
     with pytest.raises(ValueError):
         gripper_to_normal_rad(SQUARE, SQUARE @ GRASP_IN_TOOL)
+
+
+@pytest.mark.parametrize("tilt_deg,axis_deg", [(10.0, 90.0), (-10.0, 90.0), (10.0, 0.0),
+                                               (7.0, 45.0), (-10.0, 30.0)])
+@pytest.mark.parametrize("angle_deg", [0.0, 45.0])
+def test_a_turn_about_the_grasp_axis_sets_the_angle_and_leaves_the_axis(tilt_deg, axis_deg,
+                                                                        angle_deg):
+    n = tilted(tilt_deg, axis_deg)
+    start = aligned_rotation(SQUARE, np.array([0.0, 0.0, 1.0]), math.radians(angle_deg))
+    rotation = turned_about_grasp_axis(start, n, math.radians(angle_deg))
+    assert np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-12)
+    assert np.linalg.det(rotation) == pytest.approx(1.0)
+    assert gripper_to_normal_rad(rotation, n) == pytest.approx(math.radians(angle_deg), abs=1e-12)
+    assert np.allclose(rotation @ GRASP_IN_TOOL, start @ GRASP_IN_TOOL, atol=1e-12)
+    assert (rotation @ APPROACH_IN_TOOL) @ n < 0.0  # the approach axis into the surface
+    # the turn is the angle's error (about the grasp axis: the tilt; about x̂: none at 0°)
+    error = abs(gripper_to_normal_rad(start, n) - math.radians(angle_deg))
+    turn = rotation_angle_rad(start, rotation)
+    assert turn == pytest.approx(error, abs=math.radians(0.5))
+    if axis_deg == 90.0:
+        assert math.degrees(turn) == pytest.approx(abs(tilt_deg), abs=1e-9)
