@@ -119,7 +119,8 @@ def test_the_touches_find_a_tilted_plane_within_a_degree(tilt_deg, axis_deg, see
     # it ends re-aligned to the found normal, in free air: the arm can be handed over
     final = probe.rotation_command
     assert abs(gripper_to_normal_rad(final, estimate.normal_w)) < 1e-9  # square, as set up
-    assert abs(final @ GRASP_IN_TOOL @ estimate.normal_w) < 1e-9  # the grasp axis in the plane
+    # turned about the grasp axis alone (ProbeParams.realign_into_plane false): the axis stays
+    assert np.allclose(final @ GRASP_IN_TOOL, ROTATION @ GRASP_IN_TOOL, atol=1e-12)
     assert math.degrees(abs(gripper_to_normal_rad(final, normal))) < 1.0  # the true table's
     # the true tip (the plant's contact vector, after any turn in the grasp) while turning and
     # after: clear of the true table by the clearance, less the estimate's error
@@ -133,6 +134,27 @@ def test_the_touches_find_a_tilted_plane_within_a_degree(tilt_deg, axis_deg, see
     print(f"tip: lowest {lowest * 1e3:.1f} mm while turning, {start_tip * 1e3:.1f} mm at the "
           f"start, {end_tip * 1e3:.1f} mm at the end")
     assert abs(end_tip - start_tip) < 4e-3  # back at the start's clearance
+
+
+def test_the_grasp_axis_can_be_turned_into_the_found_plane_too():
+    """Tilted about x̂ the grasp axis stands 10° out of the table's plane (TaskFrame's limit)."""
+    probe, out, normal, point = run_probe(10.0, 0.0, 3, params=ProbeParams(
+        realign_into_plane=True))
+    assert out.done, out.failed
+    final = probe.rotation_command
+    assert abs(final @ GRASP_IN_TOOL @ probe.estimate.normal_w) < 1e-9
+    assert math.degrees(math.asin(abs(final @ GRASP_IN_TOOL @ normal))) < 1.0
+    assert abs(gripper_to_normal_rad(final, probe.estimate.normal_w)) < 1e-9
+    turning = [(g, r) for g, r, phase in run_probe.poses if phase == "turn"]
+    lowest = min(tip_height_m(g, r, run_probe.plant.r_tool, normal, point) for g, r in turning)
+    assert lowest > ProbeParams().turn_clearance_m - 4e-3
+
+
+def test_without_realign_it_ends_where_it_started():
+    probe, out, _, _ = run_probe(10.0, 90.0, 3, params=ProbeParams(realign=False))
+    assert out.done, out.failed
+    assert np.allclose(probe.command, probe.start_w)
+    assert np.allclose(probe.rotation_command, ROTATION)
 
 
 @pytest.mark.parametrize("tilt_deg,axis_deg,seed", [(10.0, 0.0, 7), (-10.0, 90.0, 8)])
