@@ -3,7 +3,9 @@
 One closed-loop lockstep run (about a minute quiet): the table tilted 5° about the grasp axis
 (the direction that turns θ), the surface estimator's prior flat and 2 cm high; P1 to −45°. No
 node is given the surface: the bridge publishes none, the estimator's prior is its params file's.
-Asserted: the normal within 1°, the height within 3 mm, θ within P1's own per-run bound.
+Once the touches are done the estimator turns the gripper to the found normal (about the grasp
+axis), the held rod with it. Asserted: the normal within 1°, the height within 3 mm, θ within
+P1's own per-run bound.
 """
 import pytest
 import yaml
@@ -22,7 +24,8 @@ SCENARIO = {
     "name": "p1_unknown_tilted_surface",
     "object": {"length_m": 0.30, "material": "wood"},
     "surface": {"mu": 0.21, "tilt_deg": 5.0, "known": False},
-    # −25° against the gripper's (nominal, flat) frame: −20° against the tilted table
+    # −25° against the gripper, square to the nominal flat table: −20° against the tilted one
+    # while touching it, −25° again once the gripper is re-aligned to the found normal
     "initial": {"l_m": 0.156, "theta_deg": -25.0},
     "goal": {"l_m": None, "theta_deg": -45.0},
     "primitive": "P1",
@@ -82,26 +85,19 @@ def test_p1_on_an_unknown_tilted_table_reaches_the_goal_with_the_normal_found(ru
     assert monitor.surface is not None  # published by the estimator, latched
 
 
-#: the gripper stays square to the nominal table (README "Not done"): tilted 10° about the grasp
-#: axis, it is 10° off the found normal plus the estimate's error, past the planner's tolerance
-#: (measured, seed 2: the normal 0.40° and 0.52° off, then P1 refused at ±10.3°)
-_NOT_REALIGNED = pytest.mark.xfail(
-    strict=False, reason="the gripper is not re-aligned to the found normal: P1 refuses a grasp "
-    "10.3° off it (tolerance 10°)")
-
-
 @pytest.mark.surface_sweep
 @pytest.mark.parametrize("tilt_deg,axis_deg", [
-    pytest.param(10.0, 90.0, marks=_NOT_REALIGNED),
-    pytest.param(-10.0, 90.0, marks=_NOT_REALIGNED),
-    (10.0, 0.0), (-10.0, 0.0), (5.0, 0.0)])
+    (10.0, 90.0), (-10.0, 90.0), (10.0, 0.0), (-10.0, 0.0), (5.0, 0.0)])
 def test_sweep_tilted_tables(tilt_deg, axis_deg, tmp_path):
     """±10° about the grasp axis (turns θ) and about x̂ (out of the task plane)."""
     spec = dict(SCENARIO, surface=dict(SCENARIO["surface"], tilt_deg=tilt_deg,
                                        tilt_axis_deg=axis_deg))
-    # the rod at −20° against the true table where the tilt turns θ, −25° otherwise
+    # where the tilt turns θ, the re-alignment turns the rod by the tilt between the touches
+    # (at θ + tilt against the true table) and P1 (from θ): −20° − tilt/2 keeps both within
+    # −15…−25° (measured, seed 2: P1 from −10° stalled; touches at −30° put the height 5.6 mm
+    # off); −25° where it does not
     spec["initial"] = dict(SCENARIO["initial"],
-                           theta_deg=-20.0 - (tilt_deg if axis_deg == 90.0 else 5.0))
+                           theta_deg=-20.0 - tilt_deg / 2.0 if axis_deg == 90.0 else -25.0)
     path = tmp_path / "tilted.yaml"
     path.write_text(yaml.safe_dump(spec))
     result, _ = run_inproc(load_scenario(path), str(path), RunOptions())
