@@ -15,8 +15,10 @@
 
 One owner of the arm at a time: ft_compensator during its start-up calibration, then this node
 (it starts once a re-tare succeeds, which needs the calibration done), then — once it has
-returned the gripper to its start pose and published /surface/pose — the admittance controller,
-which commands nothing before a surface pose exists (nor does the planner start its task).
+returned the gripper to its start, turned it to the found normal (``realign``: before the
+publish, so before the planner's re-tare and under no running controller) and published
+/surface/pose — the admittance controller, which commands nothing before a surface pose exists
+(nor does the planner start its task).
 /surface/pose is published once, when the touches are done: moving the task frame under running
 controllers would jolt them; /surface/pose_estimate follows each touch.
 
