@@ -7,9 +7,11 @@ estimate's error, so P1 was refused), and the grasp axis may stand out of the fo
 (10° on a table tilted about x̂, at TaskFrame's limit). :func:`aligned_rotation` gives the tool
 orientation that keeps the grasp's angle to the normal (Table 5.1, about the grasp axis) what it
 was set up to be against the believed normal, with the grasp axis in the found plane (4.4:
-ẑ ⟂ ŷ). The turn is about the gripping point, so the held rod's tip swings with it:
-:func:`lowest_tip_height_m` follows the tip (the contact vector the touches measured, never the
-simulator's) along the turn, for the lift that clears the surface first.
+ẑ ⟂ ŷ); :func:`turned_about_grasp_axis` sets the angle alone and leaves the grasp axis where it
+was (the surface probe's default: turning the axis into the plane too cost P1 in closed loop,
+README "Unknown surface"). The turn is about the gripping point, so the held rod's tip swings
+with it: :func:`lowest_tip_height_m` follows the tip (the contact vector the touches measured,
+never the simulator's) along the turn, for the lift that clears the surface first.
 
 Tool frame (PR2 l_gripper_tool_frame): x the approach axis (along the fingers), y the grasp axis.
 """

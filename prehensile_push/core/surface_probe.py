@@ -17,10 +17,11 @@ first touch, recorded before the turn, tilted the plane 3.6°). Each
 contact point is then p = g + R·r_tool (the rigid grasp's hand map), and every touch refits the
 plane. Last, lift, return to the start, re-align the gripper to the found normal (``realign``:
 lift until the tip clears the found surface by ``turn_clearance_m`` all along the turn, turn
-about the gripping point to core.realign.aligned_rotation — the grasp's angle to the found
-normal what it was to the believed one, the grasp axis in the found plane — and come down to
-the start's tip clearance), hold and report done: only then may the caller hand the arm to the
-controllers.
+about the gripping point — about the grasp axis (core.realign.turned_about_grasp_axis) until
+the grasp's angle to the found normal is what it was to the believed one; with
+``realign_into_plane`` the grasp axis into the found plane as well (aligned_rotation), which
+measured worse in closed loop (README "Unknown surface") — and come down to the start's tip
+clearance), hold and report done: only then may the caller hand the arm to the controllers.
 
 Safe ends: no contact within ``max_travel_m`` past the predicted one, or a stale wrench for
 longer than ``wrench_timeout_s`` while touching, fails the probe (the arm holds where it is).
