@@ -91,8 +91,8 @@ class CycloneStderr:
                 pending += chunk
                 *lines, pending = pending.split(b"\n")
             now = time.monotonic()
-            out = self.filter(b"", now) + b"".join(self.filter(line + b"\n", now)
-                                                    for line in lines)
+            held = self.filter(b"", now)  # a count whose period ended
+            out = held + b"".join(self.filter(line + b"\n", now) for line in lines)
             if out:
                 try:
                     os.write(self.out_fd, out)

@@ -7,6 +7,9 @@ import math
 import numpy as np
 import pytest
 
+from prehensile_push.core.realign import (
+    GRASP_IN_TOOL, gripper_to_normal_rad, tip_height_m,
+)
 from prehensile_push.core.surface_estimation import PlanePrior, angle_between_rad
 from prehensile_push.core.surface_probe import ProbeParams, SurfaceProbe
 
@@ -87,14 +90,16 @@ def run_probe(tilt_deg, axis_deg, seed, height_error_m=0.02, table_drop_m=0.0,
                        math.radians(10.0), 0.03)
     probe = SurfaceProbe(params, prior, start, ROTATION)
     g = start.copy()
-    for _ in range(6000):
+    poses = []  # the commanded (position, orientation), the arm following it exactly
+    for _ in range(8000):
         force, torque, _ = plant.wrench(g)
         x, y, z = probe.axes()
         out = probe.step(DT, g, ROTATION, np.array([force @ x, force @ y, torque @ z]), force)
         if out.done or out.failed:
             break
         g = out.command_w.copy()
-    run_probe.plant = plant
+        poses.append((g, out.rotation_w, probe.phase))
+    run_probe.plant, run_probe.poses = plant, poses
     return probe, out, normal, plane_point
 
 
@@ -111,8 +116,45 @@ def test_the_touches_find_a_tilted_plane_within_a_degree(tilt_deg, axis_deg, see
     assert error_deg < 1.0
     assert abs(height_mm) < 3.0
     assert len(probe.touches) == 3
-    # it ends where it started, in free air: the arm can be handed over
-    assert np.allclose(out.command_w, probe.start_w)
+    # it ends re-aligned to the found normal, in free air: the arm can be handed over
+    final = probe.rotation_command
+    assert abs(gripper_to_normal_rad(final, estimate.normal_w)) < 1e-9  # square, as set up
+    # turned about the grasp axis alone (ProbeParams.realign_into_plane false): the axis stays
+    assert np.allclose(final @ GRASP_IN_TOOL, ROTATION @ GRASP_IN_TOOL, atol=1e-12)
+    assert math.degrees(abs(gripper_to_normal_rad(final, normal))) < 1.0  # the true table's
+    # the true tip (the plant's contact vector, after any turn in the grasp) while turning and
+    # after: clear of the true table by the clearance, less the estimate's error
+    r_tool = run_probe.plant.r_tool
+    turning = [(g, r) for g, r, phase in run_probe.poses if phase == "turn"]
+    assert turning, "the gripper did not turn"
+    lowest = min(tip_height_m(g, r, r_tool, normal, point) for g, r in turning)
+    assert lowest > ProbeParams().turn_clearance_m - 4e-3
+    start_tip = tip_height_m(probe.start_w, ROTATION, r_tool, normal, point)
+    end_tip = tip_height_m(probe.command, final, r_tool, normal, point)
+    print(f"tip: lowest {lowest * 1e3:.1f} mm while turning, {start_tip * 1e3:.1f} mm at the "
+          f"start, {end_tip * 1e3:.1f} mm at the end")
+    assert abs(end_tip - start_tip) < 4e-3  # back at the start's clearance
+
+
+def test_the_grasp_axis_can_be_turned_into_the_found_plane_too():
+    """Tilted about x̂ the grasp axis stands 10° out of the table's plane (TaskFrame's limit)."""
+    probe, out, normal, point = run_probe(10.0, 0.0, 3, params=ProbeParams(
+        realign_into_plane=True))
+    assert out.done, out.failed
+    final = probe.rotation_command
+    assert abs(final @ GRASP_IN_TOOL @ probe.estimate.normal_w) < 1e-9
+    assert math.degrees(math.asin(abs(final @ GRASP_IN_TOOL @ normal))) < 1.0
+    assert abs(gripper_to_normal_rad(final, probe.estimate.normal_w)) < 1e-9
+    turning = [(g, r) for g, r, phase in run_probe.poses if phase == "turn"]
+    lowest = min(tip_height_m(g, r, run_probe.plant.r_tool, normal, point) for g, r in turning)
+    assert lowest > ProbeParams().turn_clearance_m - 4e-3
+
+
+def test_without_realign_it_ends_where_it_started():
+    probe, out, _, _ = run_probe(10.0, 90.0, 3, params=ProbeParams(realign=False))
+    assert out.done, out.failed
+    assert np.allclose(probe.command, probe.start_w)
+    assert np.allclose(probe.rotation_command, ROTATION)
 
 
 @pytest.mark.parametrize("tilt_deg,axis_deg,seed", [(10.0, 0.0, 7), (-10.0, 90.0, 8)])
@@ -172,6 +214,14 @@ def test_a_free_air_force_level_above_the_contact_threshold_is_not_a_contact():
     tips = probe.contact_points()
     assert max(abs(normal @ (q - point)) for q in tips) < 3e-3
     assert math.degrees(angle_between_rad(probe.estimate.normal_w, normal)) < 1.0
+
+
+def test_a_turn_past_its_limit_fails_before_turning():
+    """A found normal further from the prior than max_turn_rad is not turned to (a wrong fit)."""
+    probe, out, _, _ = run_probe(10.0, 90.0, 3, params=ProbeParams(max_turn_rad=math.radians(5)))
+    assert out.failed and "max_turn_deg" in out.failed and "10." in out.failed, out.failed
+    assert np.allclose(probe.rotation_command, ROTATION)  # the gripper did not turn
+    assert not [phase for _g, _r, phase in run_probe.poses if phase == "turn"]
 
 
 def test_no_table_fails_safely_and_holds():
