@@ -95,7 +95,7 @@ test-jazzy: $(STAMP)
 	# colcon test, as a ROS user runs it: ROS's own Python (numpy 1.26), a clean clone of HEAD
 	rm -rf $(JAZZY_WS) && mkdir -p $(JAZZY_WS)/src && git clone -q . $(JAZZY_WS)/src/prehensile_push
 	bash -c 'source $(ROS_SETUP) >/dev/null && cd $(JAZZY_WS) && \
-	  if [ -n "$$VIRTUAL_ENV" ]; then python -m pip install -q "hypothesis>=6.100" "pytest>=7"; fi && \
+	  if [ -n "$$VIRTUAL_ENV" ]; then python -m pip install -q "hypothesis>=6.100" "pytest>=7" "websockets>=12"; fi && \
 	  colcon build --packages-select prehensile_push && \
 	  colcon test --packages-select prehensile_push --event-handlers console_direct- && \
 	  colcon test-result --verbose'
