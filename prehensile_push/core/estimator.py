@@ -44,6 +44,23 @@ Units and tuning (the thesis gives w = 0.01, q = 0.0001, σ₀ = 0.01 without un
     kinematic models (sliding, pivoting) predict the motion, so their model error is small:
     q_kinematic_m2_per_s = 1e-6.
 
+The torque bias (beyond the thesis; ``bias_sigma0_nm`` > 0 turns it on). The wrist sensor drifts
+(6.1 names it the method's main error source; the simulator's Gauss–Markov drift of 0.05 N and
+0.002 N·m), and a drift δ in the compensated wrench enters the torque balance as
+β = δτ + r_y·δf_x − r_x·δf_y: z = r_x + β/f_y. At a constant f_y nothing tells β from r_x, and
+the scalar filter takes it as r_x (at f_y = 0.75 N a drift of 0.03 N in f_x, r_y = −0.12 m, is
+4.8 mm of r_x). With β as a second state the measurement is y = τ + r_y·f_x = f_y·r_x + β
+(H = [f_y, 1]; its variance R = w·f_ref², the same noise as w's in z-space), and wherever f_y
+varies — the contact's onset, the estimation's two press levels (core/task_plan.py), P1's
+reference force rising towards the goal — the two separate (held while sliding: see
+``update``). β is a random walk of intensity
+``q_bias_nm2_per_s`` (default 3e-6 (N·m)²/s: the drift's 2σ²/τ per axis, the forces' through
+lever arms of about 0.12 m, summed: 1.3e-7 + 1.2e-6 + 8e-7 ≈ 2e-6, rounded up for the lever
+arms' change while pivoting), from 0 with σ ``bias_sigma0_nm`` at each reset (the planner
+re-tares the sensor before contact). Measured offline on captured closed-loop P1 inputs
+(p1_to_minus45, every default error source, seeds 1 and 3): θ̂'s error at the stop 2.10° and
+2.59° with the scalar filter, 0.33° and 0.58° with β (MEASURED notes, session 25).
+
 NaN policy: a non-finite wrench sample is a sensor fault; the update is skipped (prediction
 only, STATIC) and the result says so (``skip_reason``). Non-finite kinematics (dt, gripper
 position) raise ValueError.
@@ -90,6 +107,10 @@ class EstimatorParams:
     r_x0_m: float = 0.0
     w_reference_force_n: float = 0.75
     contact_threshold_n: float = 0.1
+    #: the torque-bias state (module docstring): prior σ [N·m] (0: off, the thesis's scalar
+    #: filter) and random-walk intensity [(N·m)²/s]
+    bias_sigma0_nm: float = 0.0
+    q_bias_nm2_per_s: float = 0.0
 
     def __post_init__(self) -> None:
         _checks.positive("w_m2", self.w_m2, "m²")
@@ -99,6 +120,13 @@ class EstimatorParams:
         _checks.finite("r_x0_m", self.r_x0_m, "m")
         _checks.positive("w_reference_force_n", self.w_reference_force_n, "N")
         _checks.positive("contact_threshold_n", self.contact_threshold_n, "N")
+        _checks.non_negative("bias_sigma0_nm", self.bias_sigma0_nm, "N·m")
+        _checks.non_negative("q_bias_nm2_per_s", self.q_bias_nm2_per_s, "(N·m)²/s")
+
+    @property
+    def estimates_bias(self) -> bool:
+        """Whether the torque bias β is a state (the module docstring)."""
+        return self.bias_sigma0_nm > 0.0 or self.q_bias_nm2_per_s > 0.0
 
 
 @dataclass(frozen=True)
@@ -109,7 +137,8 @@ class ContactEstimate:
     (4.38–4.39); variance_m2: σ of r̂_x [m²]; l_variance_m2 [m²], theta_variance_rad2 [rad²]:
     σ mapped through (4.38–4.39) to first order (∂l/∂r_x = sin θ, ∂θ/∂r_x = cos θ / l);
     measurement_m: z of (4.26) when an update was made; updated: the update ran;
-    in_contact: f_y above the threshold; skip_reason: why the update was skipped.
+    in_contact: f_y above the threshold; skip_reason: why the update was skipped;
+    bias_nm, bias_variance_nm2: the torque bias β and its variance (0 where it is not a state).
     """
 
     r_x_m: float
@@ -124,6 +153,8 @@ class ContactEstimate:
     in_contact: bool
     skip_reason: str | None
     model_used: ProcessModel
+    bias_nm: float = 0.0
+    bias_variance_nm2: float = 0.0
 
 
 def virtual_measurement(f_x_n: float, f_y_n: float, tau_nm: float, r_y_m: float) -> float:
@@ -138,7 +169,10 @@ def virtual_measurement(f_x_n: float, f_y_n: float, tau_nm: float, r_y_m: float)
 
 
 class ContactEstimator:
-    """Scalar Kalman filter on r_x (4.27–4.39); call :meth:`update` at the estimator rate."""
+    """Kalman filter on r_x (4.27–4.39), the torque bias β its second state if asked.
+
+    Call :meth:`update` at the estimator rate.
+    """
 
     def __init__(self, params: EstimatorParams) -> None:
         # Imported here, not at the top: filterpy pulls in scipy.stats (≈ 1 s of CPU), which every
@@ -146,24 +180,24 @@ class ContactEstimator:
         from filterpy.kalman import KalmanFilter
 
         self.params = params
-        self._kf = KalmanFilter(dim_x=1, dim_z=1)
-        self._kf.F = np.eye(1)
-        self._kf.H = np.eye(1)
-        self._kf.B = np.eye(1)
-        self._kf.R = np.array([[params.w_m2]])
+        self._n = 2 if params.estimates_bias else 1
+        self._kf = KalmanFilter(dim_x=self._n, dim_z=1)
+        self._kf.F = np.eye(self._n)
+        self._kf.B = np.eye(self._n)[:, :1]
         self._prev_gripper: tuple[float, float] | None = None
         self.reset()
 
     def reset(self, r_x0_m: float | None = None, variance_m2: float | None = None) -> None:
         """Restart from r̂_x = ``r_x0_m`` [m] with variance ``variance_m2`` [m²].
 
-        Defaults: the parameters' r_x0 and σ₀.
+        Defaults: the parameters' r_x0 and σ₀. The torque bias restarts from 0 with its prior.
         """
         r0 = self.params.r_x0_m if r_x0_m is None else _checks.finite("r_x0_m", r_x0_m, "m")
         s0 = (self.params.sigma0_m2 if variance_m2 is None
               else _checks.positive("variance_m2", variance_m2, "m²"))
-        self._kf.x = np.array([[r0]])
-        self._kf.P = np.array([[s0]])
+        self._kf.x = np.zeros((self._n, 1))
+        self._kf.x[0, 0] = r0
+        self._kf.P = np.diag([s0, self.params.bias_sigma0_nm ** 2][:self._n])
         self._prev_gripper = None
 
     @property
@@ -173,6 +207,11 @@ class ContactEstimator:
     @property
     def variance_m2(self) -> float:
         return float(self._kf.P[0, 0])
+
+    @property
+    def bias_nm(self) -> float:
+        """The torque bias β [N·m] (0 where it is not a state)."""
+        return float(self._kf.x[1, 0]) if self._n == 2 else 0.0
 
     def update(
         self,
@@ -226,15 +265,33 @@ class ContactEstimator:
                 used = ProcessModel.STATIC
         q_rate = (self.params.q_static_m2_per_s if used is ProcessModel.STATIC
                   else self.params.q_kinematic_m2_per_s)
-        self._kf.predict(u=np.array([[delta]]), Q=np.array([[q_rate * dt]]))
+        # While sliding β is held (no growth, no update, its correlation with r_x dropped): in
+        # S the stick-slip swings f_y against torques the measurement model lacks, and β ran
+        # to 18 mN·m over a slide (θ̂ 5° off, against 0.5° held; s_to_6cm seeds 1–5, session
+        # 25); at S's 4 N a bias matters 5× less than at the pivots' 0.75 N anyway.
+        hold_bias = self._n == 2 and used is ProcessModel.SLIDING
+        q = np.diag([q_rate * dt, 0.0 if hold_bias else self.params.q_bias_nm2_per_s * dt]
+                    [:self._n])
+        self._kf.predict(u=np.array([[delta]]), Q=q)
+        if hold_bias:
+            self._kf.P[0, 1] = self._kf.P[1, 0] = 0.0
         self._prev_gripper = (x_g, y_g)
 
         # Update (4.33–4.36).
         z = None
         if in_contact:
             z = virtual_measurement(float(f_x_n), float(f_y_n), float(tau_nm), r_y)  # (4.26)
-            r = self.params.w_m2 * (self.params.w_reference_force_n / float(f_y_n)) ** 2
-            self._kf.update(np.array([[z]]), R=np.array([[r]]))
+            if self._n == 1:
+                r = self.params.w_m2 * (self.params.w_reference_force_n / float(f_y_n)) ** 2
+                self._kf.update(np.array([[z]]), R=np.array([[r]]), H=np.eye(1))
+            else:
+                # y = z·f_y = τ + r_y·f_x = f_y·r_x + β: z's noise model in y-space
+                r = self.params.w_m2 * self.params.w_reference_force_n ** 2
+                y, h_bias = z * float(f_y_n), 1.0
+                if hold_bias:  # y − β̂ = f_y·r_x: β is taken as known
+                    y, h_bias = y - self.bias_nm, 0.0
+                self._kf.update(np.array([[y]]), R=np.array([[r]]),
+                                H=np.array([[float(f_y_n), h_bias]]))
 
         r_x, var = self.r_x_m, max(self.variance_m2, 0.0)
         rod = RodState(r_x, r_y)
@@ -252,6 +309,8 @@ class ContactEstimator:
             in_contact=in_contact,
             skip_reason=skip_reason,
             model_used=used,
+            bias_nm=self.bias_nm,
+            bias_variance_nm2=float(self._kf.P[1, 1]) if self._n == 2 else 0.0,
         )
 
 

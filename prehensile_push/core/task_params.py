@@ -23,6 +23,11 @@ class TaskPlanParams:
     estimation_primitive: str = "P1"  # whose f_d,y, ẏ_d to estimate with for auto / none
     sigma_threshold_m2: float = 5e-6
     min_estimation_s: float = 2.0
+    #: while estimating, the press alternates every ``estimation_press_period_s`` [s] between
+    #: the primitive's f_d,y and this × it (1: one level, the thesis's): at one level the wrench
+    #: drift's torque bias cannot be told from r_x (core/estimator.py), at two it can
+    estimation_low_press_factor: float = 0.5
+    estimation_press_period_s: float = 1.0
     min_clearance_m: float = 0.02
     surface_mu: float = 0.21
     tolerance_l_m: float = 0.002

@@ -54,6 +54,7 @@ class TaskPlan:
         self._converged_since_ns: int | None = None
         self._step_start: tuple[float, float] | None = None
         self._step_start_ns: int | None = None
+        self._estimating_since_ns: int | None = None  # the estimation round's press clock
         self._progress_ref: tuple[float, int] | None = None
         self._settle_ref: tuple[float, int] | None = None
         #: × the running step's f_d,y (raised on a pivot's stall, see TaskPlanParams)
@@ -102,6 +103,7 @@ class TaskPlan:
         self.goal = goal
         if self.phase != WAITING:  # from estimation again
             self.phase, self.reason, self.plan = ESTIMATING, "", []
+            self._estimating_since_ns = None
         return True
 
     def update(self, now_ns: int, params: TaskPlanParams,
@@ -118,6 +120,7 @@ class TaskPlan:
             if self.goal is not None or params.primitive == "none":
                 self.goal = self.goal or (None, None)
                 self.phase, self.start_ns = ESTIMATING, now_ns
+                self._estimating_since_ns = None
             return HOLD
         if self.phase in (DONE, FAILED):
             return HOLD
@@ -139,12 +142,17 @@ class TaskPlan:
         self._last_fresh_ns = now_ns
         l_hat, theta_hat, variance = state
         if self.phase == ESTIMATING:
+            if self._estimating_since_ns is None:
+                self._estimating_since_ns = now_ns  # each round starts at the full press
             converged = variance < params.sigma_threshold_m2
             self._converged_since_ns = (self._converged_since_ns or now_ns) if converged else None
             since_ns = self._converged_since_ns
             if not converged or (now_ns - since_ns) * 1e-9 < params.min_estimation_s:
                 primitive = default_params(self.active_primitive(params))
                 press = params.gravity_touch_force_n if self.gravity_round else primitive.f_d_y_n
+                held_s = (now_ns - self._estimating_since_ns) * 1e-9
+                if int(held_s / params.estimation_press_period_s) % 2:
+                    press *= params.estimation_low_press_factor
                 return SetPoint(0.0, primitive.y_dot_d_m_per_s, press)
             if params.primitive == "none":
                 return self._end(DONE, "estimated")
@@ -192,6 +200,7 @@ class TaskPlan:
 
     def _reestimate(self, reason: str) -> None:
         self.phase, self.plan, self.step_index, self.switch = ESTIMATING, [], 0, None
+        self._estimating_since_ns = None
         self.process_model = ProcessModel.STATIC
         self._converged_since_ns = None
         self.push_scale = 1.0
@@ -262,6 +271,7 @@ class TaskPlan:
         # a sequence keeps the steps run so far (the status shows them; update re-joins them)
         self._ran = self.plan[:self.step_index + 1]
         self.phase, self.plan, self.step_index = ESTIMATING, [], 0
+        self._estimating_since_ns = None
         self._converged_since_ns = None
         self.process_model = ProcessModel.STATIC
         return HOLD

@@ -70,6 +70,11 @@ PARAMS = [
     Param("seed", 0, "seed of the random initial guess", 0, 2**31 - 1, live=False),
     Param("contact_threshold_n", _DEFAULTS.contact_threshold_n,
           "no update below this normal force [N]", 0.001, 100.0, live=False),
+    Param("bias_sigma0_nm", 0.002, "the wrench drift's torque bias β as a second state: its "
+          "prior σ after each restart [N·m] (0 and bias_process_noise 0: the thesis's scalar "
+          "filter; core/estimator.py)", 0.0, 1.0, live=False),
+    Param("bias_process_noise_nm2_per_s", 3e-6, "β's random-walk intensity [(N·m)²/s] (the "
+          "ATI drift's 2σ²/τ through the lever arms)", 0.0, 1.0, live=False),
     Param("wrench_timeout_s", 0.05, "skip updates when the wrench is older than this [s]",
           0.001, 5.0),
     Param("gravity_k_prior_nm", 0.010, "G: the rod's weight moment W·d assumed for the first "
@@ -115,7 +120,9 @@ class StateEstimatorNode(ros.Node):
             q_static_m2_per_s=self.p["process_noise_static_m2_per_s"],
             q_kinematic_m2_per_s=self.p["process_noise_kinematic_m2_per_s"],
             sigma0_m2=self.p["initial_variance_m2"], r_x0_m=r0,
-            contact_threshold_n=self.p["contact_threshold_n"]))
+            contact_threshold_n=self.p["contact_threshold_n"],
+            bias_sigma0_nm=self.p["bias_sigma0_nm"],
+            q_bias_nm2_per_s=self.p["bias_process_noise_nm2_per_s"]))
         self.get_logger().info(f"initial guess r_x = {r0 * 100:.1f} cm")
         self.geometry = TaskGeometry(mount_from(self.get_name(), self.p))
         self.wrench = FilteredPlanarWrench(self.geometry, self.p["filter_gamma_per_s"])

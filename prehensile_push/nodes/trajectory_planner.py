@@ -76,6 +76,10 @@ PARAMS = [
           "estimation has converged when σ of r̂_x is below this [m²]", 1e-12, 1.0),
     Param("min_estimation_s", 2.0,
           "estimate at least this long in contact before moving [s]", 0.0, 60.0),
+    Param("estimation_low_press_factor", 0.5, "while estimating, the press alternates "
+          "between f_d,y and this × f_d,y (1: one level, the thesis's; two let the estimator "
+          "tell the wrench drift's torque bias from r_x) [-]", 0.05, 1.0),
+    Param("estimation_press_period_s", 1.0, "... each level held this long [s]", 0.05, 60.0),
     Param("min_clearance_m", 0.02,
           "stop (failed) when the gripping point comes this close to the surface [m]", 0.0, 0.5),
     Param("retare_before_contact", True, "ask ft_compensator to re-tare (~/retare) before the "
@@ -181,6 +185,8 @@ class TrajectoryPlannerNode(ros.Node):
         return TaskPlanParams(
             primitive=p["primitive"], estimation_primitive=p["estimation_primitive"],
             sigma_threshold_m2=p["sigma_threshold_m2"], min_estimation_s=p["min_estimation_s"],
+            estimation_low_press_factor=p["estimation_low_press_factor"],
+            estimation_press_period_s=p["estimation_press_period_s"],
             min_clearance_m=p["min_clearance_m"], surface_mu=self.friction.mu_for_planning,
             tolerance_l_m=p["tolerance_l_m"],
             tolerance_theta_rad=math.radians(p["tolerance_theta_deg"]),

@@ -309,3 +309,18 @@ def test_a_clock_that_goes_back_mid_task_means_estimating_again():
     assert task.phase != "failed"
     task.update(2150 * MS, params, (0.156, DEG(-20.5), 1e-8), True, HIGH)
     assert task.phase == "failed" and task.reason.startswith("timeout")
+
+
+@pytest.mark.parametrize("factor", [0.5, 1.0])
+def test_the_estimation_presses_at_two_levels(factor):
+    """f_d,y and factor × f_d,y in turn, each for the period, from each round's start."""
+    params = TaskPlanParams(primitive="P1", estimation_low_press_factor=factor,
+                            estimation_press_period_s=1.0)
+    task = TaskPlan((None, DEG(-45.0)))
+    f_d = default_params(Primitive.P1).f_d_y_n
+    presses = [task.update(t * 10 * MS, params, (0.156, DEG(-20.0), 1e-3), True, HIGH).f_d_y_n
+               for t in range(400)]  # 4 s, σ not converged
+    assert task.phase == "estimating"
+    # the first step starts the estimation (HOLD), its clock at the second (10 ms)
+    assert presses[1:101] == [f_d] * 100 and presses[201:301] == [f_d] * 100
+    assert presses[101:201] == [f_d * factor] * 100 and presses[301:] == [f_d * factor] * 99

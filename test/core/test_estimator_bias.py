@@ -1,0 +1,101 @@
+"""The contact estimator's torque-bias state (core/estimator.py): the wrench drift told from r_x."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from prehensile_push.core import ContactEstimator, EstimatorParams, ProcessModel
+
+L, THETA = 0.16, math.radians(-40.0)
+R_X, R_Y = L * math.sin(THETA), -L * math.cos(THETA)
+F_Y = 0.75
+#: a drift since the re-tare: δf_x, δf_y [N], δτ [N·m] in the compensated wrench (the
+#: simulator's drift has a stationary σ of 0.05 N and 0.002 N·m)
+DRIFT = np.array([0.03, -0.02, 0.001])
+BETA = DRIFT[2] + R_Y * DRIFT[0] - R_X * DRIFT[1]  # what it does to the torque balance
+WITH_BIAS = EstimatorParams(bias_sigma0_nm=0.002, q_bias_nm2_per_s=3e-6)
+
+
+def held_rod(mini45, params, press_n, seconds=5.0, seed=3):
+    """A static rod (the rigid grasp) pressed at ``press_n(t)``; the wrench drifted by DRIFT."""
+    sensor = mini45(seed, gamma_per_s=30.0)  # the estimator node's low-pass
+    est = ContactEstimator(params)
+    out = None
+    for k in range(int(seconds / 0.01)):
+        t = k * 0.01
+        f_y = press_n(t) * min(1.0, (k + 1) * 0.01 / 0.3)  # the contact builds up over 0.3 s
+        truth = np.array([0.0, f_y, R_X * f_y])  # (4.24), f_x = 0
+        w = sensor.sample_10ms(lambda _: truth + DRIFT)
+        out = est.update(0.01, 0.0, -R_Y, *w, model=ProcessModel.STATIC)
+    return out
+
+
+def two_levels(t):
+    return F_Y if int(t) % 2 == 0 else 0.5 * F_Y  # the planner's estimation presses
+
+
+def test_two_press_levels_tell_the_drift_from_r_x(mini45):
+    scalar = held_rod(mini45, EstimatorParams(), two_levels)
+    biased = held_rod(mini45, WITH_BIAS, two_levels)
+    # the thesis's filter takes β/f_y as r_x: ≈ 6 mm at 0.75 N, 12 mm at 0.375 N
+    assert abs(scalar.r_x_m - R_X) > 0.004
+    assert biased.r_x_m == pytest.approx(R_X, abs=0.0015)
+    assert biased.bias_nm == pytest.approx(BETA, abs=0.001)
+    assert biased.variance_m2 < 5e-6  # the planner's convergence threshold
+    assert abs(math.degrees(biased.theta_rad - THETA)) < 0.6
+
+
+def test_at_one_press_level_the_bias_leaves_r_x_uncertain(mini45):
+    """Nothing tells β from r_x at a constant f_y: σ says so instead of converging falsely."""
+    one = held_rod(mini45, WITH_BIAS, lambda _t: F_Y)
+    assert one.variance_m2 > 5e-6  # so the planner keeps estimating (with its two levels)
+    assert held_rod(mini45, EstimatorParams(), lambda _t: F_Y).variance_m2 < 5e-6
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(st.tuples(st.floats(-0.5, 0.5), st.floats(0.0, 2.0), st.floats(-0.1, 0.1)),
+                min_size=1, max_size=60))
+def test_without_a_bias_prior_it_is_the_scalar_filter(samples):
+    """bias σ₀ = 0 and q = 0 give the thesis's filter: the scalar path is the same numbers."""
+    scalar = ContactEstimator(EstimatorParams())
+    two = ContactEstimator(EstimatorParams(bias_sigma0_nm=1e-12, q_bias_nm2_per_s=0.0))
+    for f_x, f_y, tau in samples:
+        a = scalar.update(0.01, 0.0, 0.12, f_x, f_y, tau)
+        b = two.update(0.01, 0.0, 0.12, f_x, f_y, tau)
+        assert b.r_x_m == pytest.approx(a.r_x_m, rel=1e-6, abs=1e-9)
+        assert b.variance_m2 == pytest.approx(a.variance_m2, rel=1e-6, abs=1e-15)
+        assert abs(b.bias_nm) < 1e-9
+
+
+def test_bias_params_are_checked_and_reset_restarts_the_bias():
+    with pytest.raises(ValueError, match="bias_sigma0_nm"):
+        EstimatorParams(bias_sigma0_nm=-1.0)
+    with pytest.raises(ValueError, match="q_bias_nm2_per_s"):
+        EstimatorParams(q_bias_nm2_per_s=math.nan)
+    est = ContactEstimator(WITH_BIAS)
+    for k in range(300):
+        est.update(0.01, 0.0, -R_Y, 0.03, two_levels(k * 0.01), R_X * two_levels(k * 0.01) + 0.004)
+    assert est.bias_nm == pytest.approx(0.004 + R_Y * 0.03, abs=1e-3)
+    est.reset(0.02)
+    assert (est.r_x_m, est.bias_nm) == (0.02, 0.0)
+    assert est.update(0.01, 0.0, -R_Y, 0.0, 0.0, 0.0).bias_variance_nm2 == pytest.approx(
+        0.002 ** 2 + 3e-6 * 0.01)
+
+
+def test_while_sliding_the_bias_is_held(mini45):
+    """S swings f_y against torques the model lacks: β keeps its value and its variance."""
+    est = ContactEstimator(WITH_BIAS)
+    for k in range(300):  # estimated at two levels first
+        f_y = two_levels(k * 0.01)
+        est.update(0.01, 0.0, -R_Y, *(np.array([0.0, f_y, R_X * f_y]) + DRIFT))
+    before = est.update(0.01, 0.0, -R_Y, *(np.array([0.0, F_Y, R_X * F_Y]) + DRIFT))
+    rng = np.random.default_rng(1)
+    out = before
+    for k in range(500):  # a slide: f_y swings, an extra torque rides on it
+        f_y = 4.0 + rng.normal(0.0, 1.0)
+        out = est.update(0.01, 0.0, -R_Y, DRIFT[0], f_y, R_X * f_y + 0.01 * (f_y - 4.0),
+                         model=ProcessModel.SLIDING)
+    assert out.bias_nm == before.bias_nm
+    assert out.bias_variance_nm2 == pytest.approx(before.bias_variance_nm2)
