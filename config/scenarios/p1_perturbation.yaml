@@ -9,6 +9,6 @@ primitive: P1
 perturbations:
 # 1.3 N for 0.5 s pushes the rod back from about −31° to −20°, its start, as the thesis's user did
 # (seed 1, measured); 0.6 N moved it 0.0°, 1.0 N 4.4°, 2.0 N turned it over (115°).
-  - {t_s: 10.0, duration_s: 0.5, force_n: [1.3, 0.0, 0.0]}   # along +x̂: against the pivot (P1 runs 8.6–17 s)
+  - {t_s: 12.0, duration_s: 0.5, force_n: [1.3, 0.0, 0.0]}   # along +x̂: against the pivot (P1 runs 10.7–19 s)
 seed: 1
 timeout_s: 40

@@ -79,20 +79,26 @@ def push_back_deg(trial: Trial, true_series: list, duration_s: float) -> float |
     return math.degrees(max([0.0] + back))
 
 
-def run_trial(job: tuple[Trial, str]) -> dict:
-    """One trial on one variant (closed_loop | baseline): its record for the report."""
+def run_trial(job: tuple) -> dict:
+    """One trial on one variant (closed_loop | baseline): its record for the report.
+
+    ``job``: (trial, variant) or (trial, variant, overrides), overrides {node: {name: value}}
+    laid over the trial's own node parameters (``--param``).
+    """
     import logging
 
     logging.disable(logging.WARNING)
     from prehensile_push.launching.run import RunOptions, run_inproc
 
-    trial, variant = job
+    trial, variant, overrides = (*job, {})[:3]
     nominal, world = controller_scenario(trial), world_scenario(trial)
     node_parameters = {
         "sim_bridge": {"seed": trial.sim_seed, "grip_friction_scale": trial.grip_friction_scale},
         "state_estimator": {"seed": trial.estimator_seed},
         "trajectory_planner": dict(PLANNER_PARAMETERS.get(trial.case, {})),
     }
+    for node, values in overrides.items():
+        node_parameters[node] = {**node_parameters.get(node, {}), **values}
     if variant == "baseline":
         node_parameters["open_loop_baseline"] = {
             "primitive": trial.primitive,
@@ -172,19 +178,65 @@ def run_trial(job: tuple[Trial, str]) -> dict:
     }
 
 
-def jobs_of(trials: list[Trial]) -> list[tuple[Trial, str]]:
-    """Every (trial, variant) to run: the baseline on the identical trials.
+def jobs_of(trials: list[Trial], overrides: dict | None = None,
+            baseline: bool = True) -> list[tuple]:
+    """Every (trial, variant, overrides) to run: the baseline on the identical trials.
 
     Not for estimation (no goal) nor for ``auto`` (the baseline follows one primitive's path:
-    nodes/open_loop_baseline.py refuses ``auto``).
+    nodes/open_loop_baseline.py refuses ``auto``), nor with ``baseline`` False.
     """
     return [
-        (t, v) for t in trials for v in VARIANTS
-        if v == "closed_loop" or t.primitive not in ("none", "auto")
+        (t, v, overrides or {}) for t in trials for v in VARIANTS
+        if v == "closed_loop" or (baseline and t.primitive not in ("none", "auto"))
     ]
 
 
-def run_jobs(jobs: list[tuple[Trial, str]], processes: int, progress: bool = True) -> list[dict]:
+def parse_param(text: str) -> tuple[str, str, object]:
+    """Return (node, name, value) of ``--param NODE.NAME=VALUE`` (VALUE read as YAML)."""
+    key, sep, raw = text.partition("=")
+    node, dot, name = key.partition(".")
+    if not sep or not dot or not node or not name:
+        raise ValueError(f"--param {text!r}: expected NODE.NAME=VALUE, e.g. "
+                         f"state_estimator.bias_sigma0_nm=0")
+    return node, name, yaml.safe_load(raw)
+
+
+def checked_param(node: str, name: str, value: object) -> object:
+    """Return ``value`` for ``node``'s ``name`` (an int where a float is declared: as float).
+
+    Raises ValueError unless ``node`` declares ``name`` and ``value`` has its type and range.
+
+    A node ignores a parameter it does not declare, so a misspelt ``--param`` would run the
+    whole evaluation unchanged: it is refused here, before any trial.
+    """
+    import difflib
+    import importlib
+
+    from prehensile_push.system import node_spec
+
+    try:
+        spec = node_spec(node)
+    except KeyError:
+        raise ValueError(f"--param: no node {node!r}") from None
+    declared = {p.name: p for p in importlib.import_module(
+        spec.node_class.partition(":")[0]).PARAMS}
+    if name not in declared:
+        near = difflib.get_close_matches(name, declared, n=3)
+        raise ValueError(f"--param: {node} declares no {name!r}"
+                         + (f" (did you mean {', '.join(near)}?)" if near else ""))
+    param = declared[name]
+    if isinstance(param.default, float) and type(value) is int:
+        value = float(value)
+    if type(value) is not type(param.default):
+        raise ValueError(f"--param {node}.{name}: {value!r} is not a "
+                         f"{type(param.default).__name__} ({param.description})")
+    if not param.in_range(value):
+        raise ValueError(f"--param {node}.{name}: {value!r} outside [{param.low}, "
+                         f"{param.high}] ({param.description})")
+    return value
+
+
+def run_jobs(jobs: list[tuple], processes: int, progress: bool = True) -> list[dict]:
     from tqdm import tqdm
 
     records = []
@@ -207,7 +259,8 @@ def run_jobs(jobs: list[tuple[Trial, str]], processes: int, progress: bool = Tru
                 records.append(record)
                 bar.update()
     bar.close()
-    order = {(t.experiment, t.case, t.index, v): k for k, (t, v) in enumerate(jobs)}
+    order = {(job[0].experiment, job[0].case, job[0].index, job[1]): k
+             for k, job in enumerate(jobs)}
     return sorted(
         records, key=lambda r: order[(r["experiment"], r["case"], r["index"], r["variant"])]
     )
@@ -245,11 +298,14 @@ def report(records: list[dict], trials: list[Trial], seed: int) -> dict:
 
 
 def evaluate(
-    experiments: list[str], trials: int | None, seed: int, jobs: int, progress: bool = True
+    experiments: list[str], trials: int | None, seed: int, jobs: int, progress: bool = True,
+    overrides: dict | None = None, baseline: bool = True,
 ) -> tuple[dict, list[dict]]:
     trial_list = generate_trials(experiments, seed, trials)
-    records = run_jobs(jobs_of(trial_list), jobs, progress)
-    return report(records, trial_list, seed), records
+    records = run_jobs(jobs_of(trial_list, overrides, baseline), jobs, progress)
+    doc = report(records, trial_list, seed)
+    doc["node_parameters"] = overrides or {}
+    return doc, records
 
 
 def evaluate_main(argv: list[str]) -> int:
@@ -286,7 +342,21 @@ def evaluate_main(argv: list[str]) -> int:
              "on --seeds, one table row per run (what `batch` runs)")
     parser.add_argument("--seeds", type=int, nargs="+", default=[1, 2],
                         help="with --fixed: the seeds each scenario runs on")
+    parser.add_argument(
+        "--param", action="append", default=[], metavar="NODE.NAME=VALUE",
+        help="a node parameter for every trial, over the trials' own (repeatable), e.g. "
+             "state_estimator.bias_sigma0_nm=0 for an ablation; the report records them")
+    parser.add_argument("--no-baseline", action="store_true",
+                        help="run the closed loop only (no open-loop baseline runs)")
     args = parser.parse_args(argv)
+    overrides: dict[str, dict] = {}
+    for text in args.param:
+        try:
+            node, name, value = parse_param(text)
+            value = checked_param(node, name, value)
+        except (ValueError, yaml.YAMLError) as error:
+            parser.error(str(error))
+        overrides.setdefault(node, {})[name] = value
     if args.fixed is not None:
         from .batch import run_fixed
         return run_fixed(args.fixed, args.seeds, max(1, args.jobs),
@@ -294,7 +364,8 @@ def evaluate_main(argv: list[str]) -> int:
     if args.trials is not None and args.trials < 1:
         parser.error("--trials must be at least 1")
     started = time.monotonic()
-    doc, records = evaluate(args.experiments, args.trials, args.seed, max(1, args.jobs))
+    doc, records = evaluate(args.experiments, args.trials, args.seed, max(1, args.jobs),
+                            overrides=overrides, baseline=not args.no_baseline)
     doc["wall_time_s"] = round(time.monotonic() - started, 1)
     doc["jobs"] = max(1, args.jobs)
     print(table(doc))

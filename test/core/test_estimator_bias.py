@@ -1,4 +1,4 @@
-"""The contact estimator's torque-bias state (core/estimator.py): the wrench drift told from r_x."""
+"""The contact estimator's torque-bias state (core/estimator.py): the drift told from r_x."""
 import math
 
 import numpy as np

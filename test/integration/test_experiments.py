@@ -129,7 +129,7 @@ def test_goal_reached_after_a_perturbation(closed_loop_run):
     """5.4.1: the rod tip is pushed back during P1; tracking continues and the goal is reached."""
     result, monitor = closed_loop_run("p1_perturbation", 1)
     _ref, ref_monitor = closed_loop_run("p1_to_minus45", 1)  # the same run without the push
-    push_s, push_end_s = 10.0, 10.5  # config/scenarios/p1_perturbation.yaml
+    push_s, push_end_s = 12.0, 12.5  # config/scenarios/p1_perturbation.yaml
     assert phase_at(result, push_s) == ("executing", "P1"), "the push comes during the pivot"
     reference = dict((round(t, 3), th) for t, _l, th in ref_monitor.series["true"])
     pushed_back = [th - reference[round(t, 3)] for t, _l, th in monitor.series["true"]

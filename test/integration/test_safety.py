@@ -12,11 +12,12 @@ N_MIN_P1 = 5.0
 MIN_CLEARANCE_M = 0.02
 
 
-#: P1 runs from about 8.6 s (calibration ≈ 5.3 s, re-tare, estimation ≈ 3 s) to about 13 s.
-KILL_S = 10.0
+#: P1 runs from about 10.7 s (calibration ≈ 5.3 s, re-tare, estimation ≈ 5 s at its two press
+#: levels) to about 19 s.
+KILL_S = 13.0
 
 
-def run_with_kill(node: str, at_s: float, timeout_s: float = 16.0):
+def run_with_kill(node: str, at_s: float, timeout_s: float = 20.0):
     path = scenario_file("p1_to_minus45")
     scenario = with_overrides(load_scenario(path), timeout_s=timeout_s)
     return run_inproc(scenario, str(path), RunOptions(kill_at_s={node: at_s}))
