@@ -87,6 +87,32 @@ def turned_about_grasp_axis(rotation_w: np.ndarray, normal_w: np.ndarray,
     return (np.eye(3) + np.sin(delta) * k + (1.0 - np.cos(delta)) * k @ k) @ rotation
 
 
+def grasp_axis_tilt_rad(rotation_w: np.ndarray, normal_w: np.ndarray) -> float:
+    """Return how far the tool's grasp axis stands out of the plane ⟂ ``normal_w`` [rad]."""
+    g = np.asarray(rotation_w, float) @ GRASP_IN_TOOL
+    return float(np.arcsin(min(1.0, abs(float(g @ _unit(normal_w, "normal_w"))))))
+
+
+def within_grasp_tilt(rotation_w: np.ndarray, normal_w: np.ndarray, gripper_to_normal: float,
+                      max_tilt_rad: float) -> np.ndarray:
+    """Return the tool turned about its grasp axis, the axis brought to ``max_tilt_rad`` [rad].
+
+    :func:`turned_about_grasp_axis` leaves the grasp axis out of the found plane by the table's
+    tilt about x̂; TaskFrame refuses past 10° (the fingertip normal parallel to the surface,
+    thesis 4.2), and a 10° table found 0.2° steeper was refused (session 25: 4 of 10 runs
+    on ±10° about x̂ never started). Past ``max_tilt_rad`` the turn goes on towards
+    :func:`aligned_rotation` (the axis in the plane) by the fraction 1 − max/tilt, so the
+    axis ends at about the limit: the least turn into the plane that the frame accepts with
+    margin (the whole turn into the plane cost P1 on one seed, session 24).
+    """
+    about = turned_about_grasp_axis(rotation_w, normal_w, gripper_to_normal)
+    tilt = grasp_axis_tilt_rad(about, normal_w)
+    if tilt <= max_tilt_rad:
+        return about
+    return turn_between(about, aligned_rotation(rotation_w, normal_w, gripper_to_normal),
+                        1.0 - max_tilt_rad / tilt)
+
+
 def rotation_angle_rad(rotation_a_w: np.ndarray, rotation_b_w: np.ndarray) -> float:
     """Return the angle of the rotation from ``rotation_a_w`` to ``rotation_b_w`` [rad]."""
     relative = np.asarray(rotation_b_w, float) @ np.asarray(rotation_a_w, float).T

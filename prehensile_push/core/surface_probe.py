@@ -18,9 +18,11 @@ contact point is then p = g + R·r_tool (the rigid grasp's hand map), and every 
 plane. Last, lift, return to the start, re-align the gripper to the found normal (``realign``:
 lift until the tip clears the found surface by ``turn_clearance_m`` all along the turn, turn
 about the gripping point — about the grasp axis (core.realign.turned_about_grasp_axis) until
-the grasp's angle to the found normal is what it was to the believed one; with
-``realign_into_plane`` the grasp axis into the found plane as well (aligned_rotation), which
-measured worse in closed loop (README "Unknown surface") — and come down to the start's tip
+the grasp's angle to the found normal is what it was to the believed one, and towards the
+found plane only where the grasp axis would stay more than ``max_grasp_tilt_rad`` out of it
+(core.realign.within_grasp_tilt: the task frame refuses past 10°); with ``realign_into_plane``
+the grasp axis into the found plane as well (aligned_rotation), which measured worse in closed
+loop (README "Unknown surface") — and come down to the start's tip
 clearance), hold and report done: only then may the caller hand the arm to the controllers.
 
 Safe ends: no contact within ``max_travel_m`` past the predicted one, or a stale wrench for
@@ -33,7 +35,7 @@ import numpy as np
 
 from .realign import (
     aligned_rotation, gripper_to_normal_rad, lowest_tip_height_m, rotation_angle_rad,
-    tip_height_m, turn_between, turned_about_grasp_axis,
+    tip_height_m, turn_between, within_grasp_tilt,
 )
 from .surface_estimation import (
     ContactLocation, PlaneEstimate, PlanePrior, fit_plane, locate_contact,
@@ -92,6 +94,9 @@ class ProbeParams:
     #: also turn the grasp axis into the found plane (False: only about the grasp axis, the
     #: angle Table 5.1's rule checks; the axis stays out of the plane by the tilt about x̂)
     realign_into_plane: bool = False
+    #: where it stays out of the plane by more than this, it is turned towards the plane to
+    #: this [rad] (core.realign.within_grasp_tilt; TaskFrame refuses past 10°)
+    max_grasp_tilt_rad: float = math.radians(7.0)
     turn_clearance_m: float = 0.03
     turn_speed_rad_per_s: float = math.radians(5.0)
     #: a re-alignment past this fails the probe instead of turning [rad]: the issue's tables
@@ -325,8 +330,9 @@ class SurfaceProbe:
         """
         estimate, p = self.estimate, self.params
         n, o = estimate.normal_w, estimate.origin_w
-        turn = aligned_rotation if p.realign_into_plane else turned_about_grasp_axis
-        to = turn(self.rotation0, n, gripper_to_normal_rad(self.rotation0, self.prior.normal_w))
+        angle_to_normal = gripper_to_normal_rad(self.rotation0, self.prior.normal_w)
+        to = (aligned_rotation(self.rotation0, n, angle_to_normal) if p.realign_into_plane
+              else within_grasp_tilt(self.rotation0, n, angle_to_normal, p.max_grasp_tilt_rad))
         angle = rotation_angle_rad(self.rotation0, to)
         if not p.realign or self.r_tool is None or angle < 1e-6:
             self._enter("settle")

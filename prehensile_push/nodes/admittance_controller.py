@@ -63,7 +63,8 @@ class AdmittanceControllerNode(ros.Node):
     def __init__(self, **kwargs) -> None:
         super().__init__("admittance_controller", **kwargs)
         self.p = declare(self, PARAMS)
-        self.geometry = TaskGeometry(mount_from(self.get_name(), self.p))
+        self.geometry = TaskGeometry(mount_from(self.get_name(), self.p),
+                                     on_error=self.get_logger().error)
         self.wrench = FilteredPlanarWrench(self.geometry, self.p["filter_gamma_per_s"],
                                            components=(1,))
         self.controller: AdmittanceController | None = None

@@ -123,7 +123,8 @@ class GraspControllerNode(ros.Node):
         reason = _grip_limits_problem(self.p)
         if reason:
             raise ros.ParameterError(f"node 'grasp_controller', {reason}")
-        self.geometry = TaskGeometry(mount_from(self.get_name(), self.p))
+        self.geometry = TaskGeometry(mount_from(self.get_name(), self.p),
+                                     on_error=self.get_logger().error)
         self.wrench = FilteredPlanarWrench(self.geometry, self.p["filter_gamma_per_s"],
                                            components=(1,))
         self.estimate = None

@@ -60,7 +60,7 @@ class OpenLoopBaselineNode(ros.Node):
                 f"node 'open_loop_baseline', parameter 'primitive': "
                 f"'{self.p['primitive']}' is not one of S, P1, P2, P1+2"
             )
-        self.geometry = TaskGeometry()
+        self.geometry = TaskGeometry(on_error=self.get_logger().error)
         self.goal = None
         self.start_pose = None  # the first /arm/pose: g₀ and the orientation held throughout
         self.calibrated = False

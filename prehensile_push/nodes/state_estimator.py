@@ -124,7 +124,8 @@ class StateEstimatorNode(ros.Node):
             bias_sigma0_nm=self.p["bias_sigma0_nm"],
             q_bias_nm2_per_s=self.p["bias_process_noise_nm2_per_s"]))
         self.get_logger().info(f"initial guess r_x = {r0 * 100:.1f} cm")
-        self.geometry = TaskGeometry(mount_from(self.get_name(), self.p))
+        self.geometry = TaskGeometry(mount_from(self.get_name(), self.p),
+                                     on_error=self.get_logger().error)
         self.wrench = FilteredPlanarWrench(self.geometry, self.p["filter_gamma_per_s"])
         self.model = ProcessModel.STATIC
         self.gravity: OffSurfaceTracker | None = None  # while a G task runs, and after it

@@ -87,6 +87,9 @@ PARAMS = [
           "[deg]", 0.0, 90.0, live=False),
     Param("realign_into_plane", _P.realign_into_plane, "re-aligning, also turn the grasp "
           "axis into the found plane (false: only about the grasp axis)", live=False),
+    Param("max_grasp_tilt_deg", math.degrees(_P.max_grasp_tilt_rad), "re-aligning about the "
+          "grasp axis, a grasp axis further out of the found plane than this is turned towards "
+          "it, to this (the task frame refuses past 10°) [deg]", 0.0, 10.0, live=False),
     Param("turn_clearance_m", _P.turn_clearance_m, "the rod's tip clears the found surface by "
           "this while the gripper turns [m]", 0.0, 0.3, live=False),
     Param("retare_timeout_s", 30.0, "give up asking for the re-tare after this and touch "
@@ -121,8 +124,10 @@ class SurfaceEstimatorNode(ros.Node):
             torque_sigma_nm=p["torque_sigma_nm"], wrench_timeout_s=p["wrench_timeout_s"],
             realign=p["realign"], realign_into_plane=p["realign_into_plane"],
             turn_clearance_m=p["turn_clearance_m"],
-            max_turn_rad=math.radians(p["max_turn_deg"]))
-        self.geometry = TaskGeometry(mount_from(self.get_name(), p))
+            max_turn_rad=math.radians(p["max_turn_deg"]),
+            max_grasp_tilt_rad=math.radians(p["max_grasp_tilt_deg"]))
+        self.geometry = TaskGeometry(mount_from(self.get_name(), p),
+                                     on_error=self.get_logger().error)
         self.filter = WrenchLowPass(WrenchLowPassParams(p["filter_gamma_per_s"], size=6))
         self.wrench_ns: int | None = None
         self.probe: SurfaceProbe | None = None

@@ -5,6 +5,7 @@ TaskGeometry latches /surface/pose and follows /arm/pose, building the core's Ta
 of 5.1–5.2; SensorMount is where the F/T sensor sits relative to the gripping point.
 """
 import math
+from typing import Callable
 
 import numpy as np
 
@@ -28,8 +29,12 @@ class TaskGeometry:
     (it stays parallel to the surface during a task).
     """
 
-    def __init__(self, mount: "SensorMount | None" = None) -> None:
+    def __init__(self, mount: "SensorMount | None" = None,
+                 on_error: "Callable[[str], None] | None" = None) -> None:
+        """``on_error(text)``: told once each time the task frame cannot be built for a new
+        reason (a grasp axis out of the found plane: without it the node waits in silence)."""
         self.mount = mount or SensorMount()
+        self._on_error = on_error
         self._planar_map: np.ndarray | None = None
         self.frame: TaskFrame | None = None
         self._surface: tuple[np.ndarray, np.ndarray] | None = None
@@ -70,6 +75,12 @@ class TaskGeometry:
                 self._surface[0], self._surface[1], self.gripper_rotation_w @ GRASP_AXIS_IN_TOOL)
             self.error = None
         except ValueError as exc:
+            # the reason without its numbers: the same refusal, re-tried at each arm pose,
+            # is told once, not at the pose's rate
+            kind = str(exc).split(" deg")[0].rstrip("0123456789.")
+            if self._on_error is not None and (self.error is None
+                                               or not self.error.startswith(kind)):
+                self._on_error(f"no task frame: {exc}")
             self.frame, self.error = None, str(exc)
 
     @property

@@ -135,7 +135,7 @@ class TrajectoryPlannerNode(ros.Node):
                                                         and self.p[key] in ("auto", "none")):
                 raise ros.ParameterError(f"node 'trajectory_planner', parameter '{key}': "
                                          f"{self.p[key]!r} is not one of {PRIMITIVE_CHOICES}")
-        self.geometry = TaskGeometry()
+        self.geometry = TaskGeometry(on_error=self.get_logger().error)
         self.estimate = None
         self.estimate_ns: int | None = None
         goal = None
@@ -349,6 +349,8 @@ class TrajectoryPlannerNode(ros.Node):
                  and (now - self.estimate_ns) * 1e-9 <= self.p["estimate_timeout_s"]
                  and self.watchdog.stale_reason() is None)
         if not self.geometry.ready:
+            if self.geometry.error is not None:  # a surface the grasp cannot work on: say so
+                self._publish_status(waiting_for=f"a task frame ({self.geometry.error})")
             return
         if self.x_d is None:
             gripper_t = self.geometry.gripper_in_task()

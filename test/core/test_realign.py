@@ -8,8 +8,9 @@ import pytest
 from prehensile_push.core.frames import TaskFrame
 from prehensile_push.core.quaternion import matrix_to_quat
 from prehensile_push.core.realign import (
-    APPROACH_IN_TOOL, GRASP_IN_TOOL, aligned_rotation, gripper_to_normal_rad,
-    lowest_tip_height_m, rotation_angle_rad, tip_height_m, turn_between, turned_about_grasp_axis,
+    APPROACH_IN_TOOL, GRASP_IN_TOOL, aligned_rotation, grasp_axis_tilt_rad,
+    gripper_to_normal_rad, lowest_tip_height_m, rotation_angle_rad, tip_height_m, turn_between,
+    turned_about_grasp_axis, within_grasp_tilt,
 )
 
 #: the tool square to a flat table: approach down, grasp axis along world y
@@ -124,3 +125,35 @@ def test_a_turn_about_the_grasp_axis_sets_the_angle_and_leaves_the_axis(tilt_deg
     assert turn == pytest.approx(error, abs=math.radians(0.5))
     if axis_deg == 90.0:
         assert math.degrees(turn) == pytest.approx(abs(tilt_deg), abs=1e-9)
+
+
+@pytest.mark.parametrize("tilt_deg,axis_deg", [(10.0, 0.0), (-10.0, 0.0), (10.2, 0.0),
+                                               (9.0, 30.0), (5.0, 0.0), (10.0, 90.0)])
+@pytest.mark.parametrize("angle_deg", [0.0, 45.0])
+def test_a_grasp_axis_past_the_limit_is_turned_to_it(tilt_deg, axis_deg, angle_deg):
+    """The least turn into the plane that leaves the axis at 7°, where the frame takes it."""
+    n, limit = tilted(tilt_deg, axis_deg), math.radians(7.0)
+    start = aligned_rotation(SQUARE, np.array([0.0, 0.0, 1.0]), math.radians(angle_deg))
+    about = turned_about_grasp_axis(start, n, math.radians(angle_deg))
+    rotation = within_grasp_tilt(start, n, math.radians(angle_deg), limit)
+    before = grasp_axis_tilt_rad(about, n)
+    if before <= limit:
+        assert np.array_equal(rotation, about)  # nothing beyond the turn about the axis
+        return
+    assert math.degrees(grasp_axis_tilt_rad(rotation, n)) == pytest.approx(7.0, abs=0.3)
+    assert gripper_to_normal_rad(rotation, n) == pytest.approx(math.radians(angle_deg),
+                                                               abs=math.radians(0.3))
+    assert np.allclose(rotation.T @ rotation, np.eye(3), atol=1e-12)
+    TaskFrame.from_surface(np.zeros(3), matrix_to_quat(_frame_of(n)), rotation @ GRASP_IN_TOOL)
+    if before > math.radians(10.0):  # as it was, the task frame refused it
+        with pytest.raises(ValueError, match="out of the surface plane"):
+            TaskFrame.from_surface(np.zeros(3), matrix_to_quat(_frame_of(n)),
+                                   about @ GRASP_IN_TOOL)
+
+
+def _frame_of(normal: np.ndarray) -> np.ndarray:
+    """A rotation whose z axis is ``normal`` (a surface pose's orientation)."""
+    z = normal / np.linalg.norm(normal)
+    x = np.cross([0.0, 1.0, 0.0], z)
+    x /= np.linalg.norm(x)
+    return np.column_stack([x, np.cross(z, x), z])
