@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from prehensile_push.core.realign import (
-    GRASP_IN_TOOL, gripper_to_normal_rad, tip_height_m,
+    GRASP_IN_TOOL, grasp_axis_tilt_rad, gripper_to_normal_rad, tip_height_m,
 )
 from prehensile_push.core.surface_estimation import PlanePrior, angle_between_rad
 from prehensile_push.core.surface_probe import ProbeParams, SurfaceProbe
@@ -118,9 +118,16 @@ def test_the_touches_find_a_tilted_plane_within_a_degree(tilt_deg, axis_deg, see
     assert len(probe.touches) == 3
     # it ends re-aligned to the found normal, in free air: the arm can be handed over
     final = probe.rotation_command
-    assert abs(gripper_to_normal_rad(final, estimate.normal_w)) < 1e-9  # square, as set up
-    # turned about the grasp axis alone (ProbeParams.realign_into_plane false): the axis stays
-    assert np.allclose(final @ GRASP_IN_TOOL, ROTATION @ GRASP_IN_TOOL, atol=1e-12)
+    tilt_before = grasp_axis_tilt_rad(ROTATION, estimate.normal_w)
+    limit = ProbeParams().max_grasp_tilt_rad
+    if tilt_before <= limit:
+        assert abs(gripper_to_normal_rad(final, estimate.normal_w)) < 1e-9  # square, as set up
+        # turned about the grasp axis alone (realign_into_plane false): the axis stays
+        assert np.allclose(final @ GRASP_IN_TOOL, ROTATION @ GRASP_IN_TOOL, atol=1e-12)
+    else:  # 10° about x̂: the axis turned towards the found plane, to the limit (7°)
+        assert abs(gripper_to_normal_rad(final, estimate.normal_w)) < math.radians(0.3)
+        assert grasp_axis_tilt_rad(final, estimate.normal_w) == pytest.approx(
+            limit, abs=math.radians(0.3))
     assert math.degrees(abs(gripper_to_normal_rad(final, normal))) < 1.0  # the true table's
     # the true tip (the plant's contact vector, after any turn in the grasp) while turning and
     # after: clear of the true table by the clearance, less the estimate's error
