@@ -8,7 +8,9 @@ meet them on every run. Each bound below is the worst of seeds 1–3 and of the 
 arms (seeds 3, 4; P1's θ̂: 3.75° with 1.0° of calibration allowance), +25 %, after taking
 off what the run's own surface calibration error adds (calibration_allowance), which is added
 back per run; test_experiments.py, test_dds_runs.py and test_two_arms.py assert them. Tighten as
-the method improves (e.g. a torque-bias state in the estimator, a surface touch-off).
+the method improves: measured before the estimator's torque-bias state (session 25, README "The
+drift as a state"; P1's θ on seeds 1–3 went 1.73 / 0.08 / 3.07° → 0.36 / 0.69 / 1.75°), not
+re-measured over the two-arm run since.
 """
 import math
 
