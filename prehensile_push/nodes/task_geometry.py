@@ -31,8 +31,11 @@ class TaskGeometry:
 
     def __init__(self, mount: "SensorMount | None" = None,
                  on_error: "Callable[[str], None] | None" = None) -> None:
-        """``on_error(text)``: told once each time the task frame cannot be built for a new
-        reason (a grasp axis out of the found plane: without it the node waits in silence)."""
+        """Hold the sensor's mount; ``on_error(text)`` hears each new refusal of the frame.
+
+        Told once per reason (a grasp axis out of the found plane, say): without it the
+        node would wait in silence.
+        """
         self.mount = mount or SensorMount()
         self._on_error = on_error
         self._planar_map: np.ndarray | None = None

@@ -24,7 +24,7 @@ def test_both_cases_draw_the_same_pairs_with_both_goals_and_the_sequences_timeou
     # only the waived case changes the planner, and only the grasp's orientation tolerance
     assert PLANNER_PARAMETERS == {"random_both_one_grasp": {"orientation_tolerance_deg": 50.0}}
     # auto has no open-loop baseline (the baseline follows one primitive's path)
-    assert {v for _t, v in jobs_of(trials)} == {"closed_loop"}
+    assert {job[1] for job in jobs_of(trials)} == {"closed_loop"}
 
 
 def test_the_one_goal_random_case_draws_as_before():
