@@ -267,8 +267,8 @@ class ContactEstimator:
                   else self.params.q_kinematic_m2_per_s)
         # While sliding β is held (no growth, no update, its correlation with r_x dropped): in
         # S the stick-slip swings f_y against torques the measurement model lacks, and β ran
-        # to 18 mN·m over a slide (θ̂ 5° off, against 0.5° held; s_to_6cm seeds 1–5, session
-        # 25); at S's 4 N a bias matters 5× less than at the pivots' 0.75 N anyway.
+        # to 18 mN·m over a slide (θ̂ 4.7–6.6° off at S's end, 0.7–2.0° held; s_to_6cm seeds
+        # 1–5, session 25); at S's 4 N a bias matters 5× less than at the pivots' 0.75 N anyway.
         hold_bias = self._n == 2 and used is ProcessModel.SLIDING
         q = np.diag([q_rate * dt, 0.0 if hold_bias else self.params.q_bias_nm2_per_s * dt]
                     [:self._n])

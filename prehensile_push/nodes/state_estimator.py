@@ -206,7 +206,9 @@ class StateEstimatorNode(ros.Node):
         self.diagnostics.count("step")
         self.watchdog.step_ran()
         if not self.geometry.ready:
-            self.diagnostics.set_state(WARN, "waiting for /arm/pose and /surface/pose")
+            self.diagnostics.set_state(WARN, f"no task frame: {self.geometry.error}"
+                                       if self.geometry.error else
+                                       "waiting for /arm/pose and /surface/pose")
             return
         now = self.get_clock().now().nanoseconds
         gripper = self.geometry.gripper_in_task()
@@ -235,6 +237,8 @@ class StateEstimatorNode(ros.Node):
                                          f_x, f_y, tau,
                                          ProcessModel.STATIC if turning else self.model,
                                          contact=touch_confirmed)
+        if self.estimator.params.estimates_bias:  # the drift the filter reads (core/estimator.py)
+            self.diagnostics.values["torque bias [mN·m]"] = round(estimate.bias_nm * 1e3, 3)
         if self.gravity is not None:
             couple = self._couple_nm(f_x, f_y, tau)
             moment_z = (None if self.payload_moment_w is None
