@@ -40,7 +40,8 @@ class TaskPlan:
 
     def __init__(self, goal: tuple[float | None, float | None] | None = None) -> None:
         self.goal = goal  # (l_d [m] or None: free, θ_d [rad] or None: free)
-        self.phase = WAITING
+        self._estimating_since_ns: int | None = None  # the estimation round's press clock
+        self._phase = WAITING
         self.reason = ""
         self.plan: list[PlanStep] = []
         self.step_index = 0
@@ -54,7 +55,6 @@ class TaskPlan:
         self._converged_since_ns: int | None = None
         self._step_start: tuple[float, float] | None = None
         self._step_start_ns: int | None = None
-        self._estimating_since_ns: int | None = None  # the estimation round's press clock
         self._progress_ref: tuple[float, int] | None = None
         self._settle_ref: tuple[float, int] | None = None
         #: × the running step's f_d,y (raised on a pivot's stall, see TaskPlanParams)
@@ -67,6 +67,17 @@ class TaskPlan:
         self._ran: list[PlanStep] = []  # a sequence's steps before its last G turn
 
     # -- state for the status ----------------------------------------------------------------
+    @property
+    def phase(self) -> str:
+        """waiting | estimating | executing | done | failed."""
+        return self._phase
+
+    @phase.setter
+    def phase(self, value: str) -> None:
+        if value == ESTIMATING and self._phase != ESTIMATING:
+            self._estimating_since_ns = None  # each round starts at the full press
+        self._phase = value
+
     @property
     def current_step(self) -> PlanStep | None:
         """The step being executed, or None."""
@@ -103,7 +114,6 @@ class TaskPlan:
         self.goal = goal
         if self.phase != WAITING:  # from estimation again
             self.phase, self.reason, self.plan = ESTIMATING, "", []
-            self._estimating_since_ns = None
         return True
 
     def update(self, now_ns: int, params: TaskPlanParams,
@@ -120,7 +130,6 @@ class TaskPlan:
             if self.goal is not None or params.primitive == "none":
                 self.goal = self.goal or (None, None)
                 self.phase, self.start_ns = ESTIMATING, now_ns
-                self._estimating_since_ns = None
             return HOLD
         if self.phase in (DONE, FAILED):
             return HOLD
@@ -143,7 +152,7 @@ class TaskPlan:
         l_hat, theta_hat, variance = state
         if self.phase == ESTIMATING:
             if self._estimating_since_ns is None:
-                self._estimating_since_ns = now_ns  # each round starts at the full press
+                self._estimating_since_ns = now_ns
             converged = variance < params.sigma_threshold_m2
             self._converged_since_ns = (self._converged_since_ns or now_ns) if converged else None
             since_ns = self._converged_since_ns
@@ -200,7 +209,6 @@ class TaskPlan:
 
     def _reestimate(self, reason: str) -> None:
         self.phase, self.plan, self.step_index, self.switch = ESTIMATING, [], 0, None
-        self._estimating_since_ns = None
         self.process_model = ProcessModel.STATIC
         self._converged_since_ns = None
         self.push_scale = 1.0
@@ -271,7 +279,6 @@ class TaskPlan:
         # a sequence keeps the steps run so far (the status shows them; update re-joins them)
         self._ran = self.plan[:self.step_index + 1]
         self.phase, self.plan, self.step_index = ESTIMATING, [], 0
-        self._estimating_since_ns = None
         self._converged_since_ns = None
         self.process_model = ProcessModel.STATIC
         return HOLD
