@@ -69,7 +69,7 @@ class TaskPlan:
     # -- state for the status ----------------------------------------------------------------
     @property
     def phase(self) -> str:
-        """waiting | estimating | executing | done | failed."""
+        """Return the phase: waiting, estimating, executing, done or failed."""
         return self._phase
 
     @phase.setter
