@@ -12,7 +12,8 @@
 - ``sensors.py``: the wrist wrench and link-inertia model, the ATI Mini45 and Optoforce models;
 - ``truth.py``: the ground truth (l, θ) from the actual contact;
 - ``table.py``: the table and the true surface, the published surface's calibration error;
-- ``contacts.py``: the fingertip and table contact sums of a step; ``tip_patch.py``: the soft
+- ``contacts.py``: the fingertip and table contact sums of a step; ``slip_friction.py``: the
+  tips' friction mode while the rod slips on them; ``tip_patch.py``: the soft
   tips' contact patch on a round rod (a force pair rod/finger); ``camera.py``: PNG frames;
 - ``floats.py``: the plain-float helpers of the hot path; ``config.py``: every parameter.
 
@@ -39,6 +40,7 @@ from .contacts import table_contacts, tip_contacts
 from .gripper import Gripper
 from .outputs import WorldOutputs
 from .rod import Rod
+from .slip_friction import SlipFriction
 from .scene import URDF_PATH  # noqa: F401 (re-exported)
 from .scene import connect, hand_links, load_robot, settle_grasp, start_pose
 from .tip_patch import patch_corrections
@@ -66,6 +68,9 @@ class SimWorld(WorldOutputs):
         self.robot = load_robot(c)
         self.arm = Arm(c, self.robot, config.arm, self.dt_s)
         self.gripper = Gripper(c, self.robot, config.gripper, config.tip, self.material, self.dt_s)
+        # the tips' friction mode: pyramid while the rod slips on them (slip_friction.py); from
+        # the clock's start on: the set-up settles the grasp with the cone throughout
+        self.slip_friction = None
         # links beyond the F/T sensor; one batched getLinkStates per step serves every pose the
         # world needs (see _post_step)
         (self.beyond_links, self.beyond_mass, self._i_tool, self._i_ft, self._i_palm,
@@ -129,6 +134,7 @@ class SimWorld(WorldOutputs):
 
         # --- settle the grasp (scene.py); the clock starts after it ------------------------------
         settle_grasp(self, self.rod_model.start_pos, self.rod_model.start_quat, g_pos)
+        self.slip_friction = SlipFriction(c, config.tip)
 
     # --- geometry --------------------------------------------------------------------------------
     def _update_task_frame(self, grasp_axis) -> None:
@@ -268,6 +274,10 @@ class SimWorld(WorldOutputs):
         self._update_task_frame((Rg[0][1], Rg[1][1], Rg[2][1]))
 
         normals, tip_forces, tip_points, depths, stale, nvecs, offsets = self._tip_contacts()
+        rod_velocity = p.getBaseVelocity(self.rod, physicsClientId=c)
+        if self.slip_friction is not None:
+            self.slip_friction.update(self.time_s, self.robot, self.rod, self._rod_state,
+                                      rod_velocity, ls, self._i_tipf, self._tip_of_link)
         self._patch = []
         # not while the grasp is being formed (anchors off, rod welded): with it on then, the
         # settled grasp crept 0.13 mm/s at 5 N afterwards (measured; 0 without)
@@ -291,7 +301,7 @@ class SimWorld(WorldOutputs):
         self.arm.external_force = (F[0], F[1], F[2])
         self.wrench.add_links(F, Tq, s_pos, ls, self.arm.reset_count)
         if self.cfg.ati.rod_inertia:
-            v_rod, w_rod = p.getBaseVelocity(self.rod, physicsClientId=c)
+            v_rod, w_rod = rod_velocity
             self.wrench.add_rod_inertia(F, Tq, s_pos, rod_pos, rod_q, self._rod_com_z, v_rod,
                                         w_rod, self.rod_inertia, self.rod_mass,
                                         self.arm.reset_count)

@@ -27,11 +27,13 @@ F_D = 4.0  # N, Table 5.1 (S)
 Y_DOT = -0.04  # m/s
 
 
-def _world(section: str, flat_patch: bool = True) -> SimWorld:
+def _world(section: str, flat_patch: bool = True, theta_rad: float = 0.0,
+           pyramid_while_slipping: bool = True) -> SimWorld:
     cfg = WorldConfig(rod=RodConfig(length_m=0.30, section=section), initial_l_m=0.156,
-                      initial_theta_rad=0.0, gripper_vs_normal_rad=math.radians(45.0),
+                      initial_theta_rad=theta_rad, gripper_vs_normal_rad=math.radians(45.0),
                       initial_grip_n=50.0).noiseless()
     cfg.tip.flat_patch = flat_patch
+    cfg.tip.pyramid_friction_while_slipping = pyramid_while_slipping
     return SimWorld(cfg)
 
 
@@ -74,16 +76,17 @@ def _push(w: SimWorld, seconds: float, cmd, q, l_stop: float = 0.0, log=None, si
     return cmd
 
 
-def _slide(section: str, grip_n: float, seconds: float = 3.0, flat_patch: bool = True):
+def _slide(section: str, grip_n: float, seconds: float = 3.0, flat_patch: bool = True,
+           theta_rad: float = 0.0, pyramid_while_slipping: bool = True, l_stop: float = 0.065):
     """Slide at ``grip_n``; return the start and end truth, max tilt, f_y, the log, offsets."""
-    w = _world(section, flat_patch)
+    w = _world(section, flat_patch, theta_rad, pyramid_while_slipping)
     g, q = w.gripping_point_pose()
     log = []
     cmd = _push(w, 2.0, g.copy(), q, log=log)  # rigid grasp (50 N): touch down, f_y → 4 N
     gt0 = w.ground_truth()
     w.command_grip_force(grip_n)
     log, side = [gt0], [_sideways_offset(w)]
-    _push(w, seconds, cmd, q, l_stop=0.065, log=log, side=side)
+    _push(w, seconds, cmd, q, l_stop=l_stop, log=log, side=side)
     gt1 = w.ground_truth()
     w.close()
     tilt = max(abs(math.degrees(g_.axis_theta_rad - gt0.axis_theta_rad)) for g_ in log)
@@ -137,10 +140,56 @@ def test_round_rod_stays_on_the_tips_patch_while_sliding_to_6cm():
 def test_round_rod_squeezes_out_of_rigid_spherical_tips_while_sliding():
     """The mechanism, kept on record: without the patch model (Bullet's rigid-sphere normal) the
     capsule rod at 1 N tilts out of the grasp within a few centimetres of slide (measured:
-    off-axis offset e-folding every 6–8 mm of slide, 4.8 mm and 2.8° before it dropped)."""
-    gt0, gt1, tilt, f_y, log, side = _slide("round", 1.0, seconds=3.5, flat_patch=False)
+    off-axis offset e-folding every 6–8 mm of slide, 4.8 mm and 2.8° before it dropped).
+
+    Measured with Bullet's cone friction, whose sideways share is Coulomb's or less. With the
+    pyramid a slide gets by default (slip_friction.py) the rigid spheres hold the rod: 0.12 mm of
+    drift over 7.5 cm, since each pyramid row resists up to μ·N sideways while the rod slips along
+    — stickier sideways than Coulomb, which would let the squeeze-out grow as above.
+    """
+    gt0, gt1, tilt, f_y, log, side = _slide("round", 1.0, seconds=3.5, flat_patch=False,
+                                            pyramid_while_slipping=False)
     dropped = any(g_.object_dropped for g_ in log)
     print(f"\nround rod, rigid spheres, 1 N: l {100 * gt0.l_m:.2f} → {100 * gt1.l_m:.2f} cm, "
           f"max sideways drift {1000 * np.abs(side).max():.2f} mm, max axis tilt {tilt:.2f}°, "
           f"dropped {dropped}")
     assert tilt > 1.0 or dropped
+
+
+def _tilted_slide(theta_deg: float, pyramid_while_slipping: bool = True):
+    """Slide the round rod from 15.6 to 10 cm at 1.2 N, leaning at ``theta_deg``, x held."""
+    gt0, gt1, _, _, log, _ = _slide("round", 1.2, seconds=4.0, theta_rad=math.radians(theta_deg),
+                                    pyramid_while_slipping=pyramid_while_slipping, l_stop=0.10)
+    dropped = any(g_.object_dropped for g_ in log)
+    # the tip sticks and the gripper moves along ŷ only: r_x stays and θ = asin(r_x / l)
+    expected = math.degrees(math.asin(gt0.r_task[0] / gt1.l_m))
+    tip_moved = float(np.linalg.norm(gt1.contact_point_world - gt0.contact_point_world))
+    return gt0, gt1, dropped, expected, tip_moved
+
+
+@pytest.mark.parametrize("theta_deg", [-5.0, 5.0])
+def test_leaning_rod_slides_as_the_geometry_says(theta_deg):
+    """A rod leaning inside the cone slides in the grasp with its tip stuck: θ = asin(r_x / l).
+
+    With the gripper moving along ŷ only (S's ẋ_d = 0), r_x stays, so θ grows as l shrinks
+    (5° at 15.6 cm → 7.8° at 10 cm). Bullet's cone friction let the rod drift sideways on the
+    tips instead, turn about its tip and squeeze out (slip_friction.py; the test below).
+    """
+    gt0, gt1, dropped, expected, tip_moved = _tilted_slide(theta_deg)
+    print(f"\nleaning {theta_deg:+.0f}°, 1.2 N: l {100 * gt0.l_m:.2f} → {100 * gt1.l_m:.2f} cm, "
+          f"θ {math.degrees(gt0.theta_rad):.2f} → {math.degrees(gt1.theta_rad):.2f}° "
+          f"(geometry: {expected:.2f}°), tip moved {1000 * tip_moved:.2f} mm, dropped {dropped}")
+    assert not dropped and gt1.in_contact
+    assert gt1.l_m < 0.105  # slid at least 5 cm
+    assert tip_moved < 1e-3
+    assert abs(math.degrees(gt1.theta_rad) - expected) < 0.75  # measured 0.19 / 0.46°
+
+
+def test_leaning_rod_leaves_the_tips_with_bullets_cone_friction():
+    """The mechanism, kept on record: with Bullet's cone friction throughout the same slide
+    turns the rod about its stuck tip faster than the geometry (measured: 4.8° → 5.5° after
+    2 cm, sideways drift 2.9 mm/s against 20 mm/s along, then off the tips' patch and dropped)."""
+    gt0, gt1, dropped, expected, _ = _tilted_slide(5.0, pyramid_while_slipping=False)
+    print(f"\ncone friction, leaning +5°: l {100 * gt0.l_m:.2f} → {100 * gt1.l_m:.2f} cm, "
+          f"θ {math.degrees(gt1.theta_rad):.2f}° (geometry: {expected:.2f}°), dropped {dropped}")
+    assert dropped or abs(math.degrees(gt1.theta_rad) - expected) > 1.0

@@ -1,0 +1,110 @@
+"""The tips' friction while the rod slips along them: Bullet's pyramid instead of its cone.
+
+Coulomb friction on a slipping contact acts against the slip's direction (maximal dissipation).
+Bullet's cone friction (``enableConeFriction``, its default) does not: its solver finds the two
+friction rows' impulses first and then scales them back onto the cone, so a slipping contact's
+force points along the impulse that would have stopped the slip, which weighs each direction by
+its effective mass. Along the rod the arm drives the slip (a heavy, position-servoed body); across
+it only the light rod moves. The scaled force therefore lies almost along the rod and the rod
+drifts sideways unresisted. Measured in S (s_to_10cm, trial 0: θ₀ = 4.8°, 1.2 N): the rod
+slipped 20 mm/s along itself and 2.9 mm/s across, Coulomb's 12 % share, but Bullet's friction
+across was 0.004 N against 0.8 N along, 0.5 % where Coulomb needs 12 %. The rod turned about its
+stuck tip, slid off the tips' patch and squeezed out (tip_patch.py): 9 of 12 S trials dropped.
+Bullet's maintainer on the same symptom: "cone friction adds sliding in this case, it shouldn't"
+(bulletphysics/bullet3#1473).
+
+The pyramid (``enableConeFriction=0``) clamps each friction row on its own, so the small
+sideways impulse the rod needs is not scaled away, and the slide goes as the geometry says: tip
+stuck, r_x constant, θ = asin(r_x / l) (test_sliding.py). Its own error: a row's limit is μ·N
+along each of its two directions, so along a diagonal the contact holds up to √2·μ·N. The rows
+are Bullet's fixed directions about the contact normal (the grasp axis); with the grasp axis
+horizontal they are world-horizontal and vertical, and a rod within the friction cone of the
+upright (|θ| < 13°) slips at most 13° off them: up to 1.2× μ·N along its axis at 13°, 1.08× at
+5°. The sideways capacity while slipping is larger than Coulomb's share.
+
+The pyramid's second error is worse and decides when it may be used: Bullet's spinning friction
+(the grasp's torsion about the grasp axis) all but vanishes with it — measured break-away torque
+0.9 mN·m at 10 N and 2.8 mN·m at 40 N against the cone's 21.9 and 123.8 (the soft-finger model:
+22.3 and 126.1). A grasp whose torsion matters must keep the cone: with the pyramid a 20° wrist
+turn left the 120 N grasp's rod behind by 20°. Hence the pyramid only while the rod slides along
+the tips: every tip contact slipping faster than ``slip_on_m_s`` for ``slip_sustain_s`` (a slide;
+the brief creep of a wrist turn is not one) with the rod turning relative to the tips slower
+than ``slip_max_turn_rad_s`` (torsion not engaged). In a slide the torsion that is lost is
+small: at S's 1–2 N grip τ_max is 2–5 mN·m, and the rod's turn the geometry forces
+(θ = asin(r_x / l)) costs the tip on the table τ/l ≈ 0.02 N sideways. The cone is back as soon as
+a tip slips slower than ``slip_off_m_s`` or the rod turns faster than twice the turn limit.
+
+The switch is the physics engine's (global: the table contact gets the pyramid too while the
+tips slide; in S its tip sticks). It reads only the contact's kinematics, never which primitive
+runs.
+"""
+import pybullet as p
+
+from .config import FingertipConfig
+
+
+class SlipFriction:
+    """Switch Bullet to pyramid friction while the rod slips along the fingertips."""
+
+    def __init__(self, client: int, tip_cfg: FingertipConfig) -> None:
+        self.c = client
+        self.enabled = bool(tip_cfg.pyramid_friction_while_slipping)
+        self.on_m_s = float(tip_cfg.slip_on_m_s)
+        self.off_m_s = float(tip_cfg.slip_off_m_s)
+        self.sustain_s = float(tip_cfg.slip_sustain_s)
+        self.max_turn_rad_s = float(tip_cfg.slip_max_turn_rad_s)
+        self.pyramid = False
+        self._sliding_since_s = None  # when every tip started slipping faster than on_m_s
+        self.switches = 0  # how often the mode changed (diagnostics)
+        self.slip_m_s = 0.0  # the fastest tip contact's tangential slip of the last step
+
+    def update(self, time_s: float, robot: int, rod: int, rod_state, rod_velocity, link_states,
+               tip_frame_indices, tip_of_link: dict) -> None:
+        """Measure the tips' slip after a step; set the friction mode for the next one.
+
+        ``rod_state``: (position, quaternion) of the rod's centre of mass; ``rod_velocity``:
+        (linear, angular) of it; ``link_states``: the batched link states (with velocities) the
+        world already has, ``tip_frame_indices`` into them per tip, ``tip_of_link``: finger link →
+        tip.
+        """
+        if not self.enabled:
+            return
+        (px, py, pz), _ = rod_state
+        (vx, vy, vz), (wx, wy, wz) = rod_velocity
+        slowest, turn = [None, None], 0.0
+        for cp in p.getContactPoints(robot, rod, physicsClientId=self.c):
+            i = tip_of_link.get(cp[3])
+            if i is None or cp[9] <= 0.0:
+                continue
+            ls = link_states[tip_frame_indices[i]]
+            (ax, ay, az), (lvx, lvy, lvz), (lwx, lwy, lwz) = ls[0], ls[6], ls[7]
+            qx, qy, qz = cp[6]  # the contact point on the rod
+            # the rod's material velocity there minus the tip's (rigid-body velocities)
+            rx, ry, rz = qx - px, qy - py, qz - pz
+            tx, ty, tz = qx - ax, qy - ay, qz - az
+            dx = (vx + wy * rz - wz * ry) - (lvx + lwy * tz - lwz * ty)
+            dy = (vy + wz * rx - wx * rz) - (lvy + lwz * tx - lwx * tz)
+            dz = (vz + wx * ry - wy * rx) - (lvz + lwx * ty - lwy * tx)
+            nx, ny, nz = cp[7]
+            dn = dx * nx + dy * ny + dz * nz
+            sx, sy, sz = dx - dn * nx, dy - dn * ny, dz - dn * nz
+            speed = (sx * sx + sy * sy + sz * sz) ** 0.5
+            if slowest[i] is None or speed < slowest[i]:
+                slowest[i] = speed
+            ox, oy, oz = wx - lwx, wy - lwy, wz - lwz
+            turn = max(turn, (ox * ox + oy * oy + oz * oz) ** 0.5)
+        # a slide: both tips touch and slip (the slowest point of each tip)
+        slip = min(slowest) if None not in slowest else 0.0
+        self.slip_m_s = slip
+        if slip > self.on_m_s and turn < self.max_turn_rad_s:
+            if self._sliding_since_s is None:
+                self._sliding_since_s = time_s
+        elif not self.pyramid or slip < self.off_m_s or turn > 2.0 * self.max_turn_rad_s:
+            self._sliding_since_s = None
+        want = (self._sliding_since_s is not None
+                and time_s - self._sliding_since_s >= self.sustain_s)
+        if want != self.pyramid:
+            p.setPhysicsEngineParameter(enableConeFriction=0 if want else 1,
+                                        physicsClientId=self.c)
+            self.pyramid = want
+            self.switches += 1
