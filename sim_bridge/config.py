@@ -131,15 +131,13 @@ class FingertipConfig:
     # the rod's axis lies on it (tip_patch.py); False: Bullet's rigid-sphere normal alone, with
     # which a sliding round rod squeezes out of the grasp (kept to measure that, test_sliding.py)
     flat_patch: bool = True
-    # while the rod slides along the tips (both slipping faster than slip_on_m_s for
-    # slip_sustain_s, the rod turning on them slower than slip_max_turn_rad_s), Bullet's pyramid
-    # friction instead of its cone, whose slipping force is not against the slip; back below
-    # slip_off_m_s (slip_friction.py). False: the cone throughout (kept to measure that,
-    # test_sliding.py)
+    # while a tip contact slips faster than slip_on_m_s (until below slip_off_m_s) and the rod
+    # turns on the tips slower than slip_max_turn_rad_s, Bullet's pyramid friction instead of its
+    # cone, whose slipping force is not against the slip (slip_friction.py). False: the cone
+    # throughout (kept to measure that, test_sliding.py)
     pyramid_friction_while_slipping: bool = True
     slip_on_m_s: float = 0.002
     slip_off_m_s: float = 0.001
-    slip_sustain_s: float = 0.05
     slip_max_turn_rad_s: float = 0.2
 
 

@@ -25,14 +25,18 @@ upright (|θ| < 13°) slips at most 13° off them: up to 1.2× μ·N along its a
 The pyramid's second error is worse and decides when it may be used: Bullet's spinning friction
 (the grasp's torsion about the grasp axis) all but vanishes with it — measured break-away torque
 0.9 mN·m at 10 N and 2.8 mN·m at 40 N against the cone's 21.9 and 123.8 (the soft-finger model:
-22.3 and 126.1). A grasp whose torsion matters must keep the cone: with the pyramid a 20° wrist
-turn left the 120 N grasp's rod behind by 20°. Hence the pyramid only while the rod slides along
-the tips: every tip contact slipping faster than ``slip_on_m_s`` for ``slip_sustain_s`` (a slide;
-the brief creep of a wrist turn is not one) with the rod turning relative to the tips slower
-than ``slip_max_turn_rad_s`` (torsion not engaged). In a slide the torsion that is lost is
-small: at S's 1–2 N grip τ_max is 2–5 mN·m, and the rod's turn the geometry forces
-(θ = asin(r_x / l)) costs the tip on the table τ/l ≈ 0.02 N sideways. The cone is back as soon as
-a tip slips slower than ``slip_off_m_s`` or the rod turns faster than twice the turn limit.
+22.3 and 126.1). A grasp whose torsion is engaged must keep the cone: with the pyramid on any
+slip, a 20° wrist turn left the 120 N grasp's rod behind by 20° (test_wrist_turn.py). Hence the
+pyramid only while a tip contact slips faster than ``slip_on_m_s`` (back below ``slip_off_m_s``:
+hysteresis) *and* the rod turns on the tips slower than ``slip_max_turn_rad_s``; a faster turn
+means the torsion is carrying load, and the cone is back at once. In a slide the torsion that is
+lost is small: at S's 1–2 N grip τ_max is 2–5 mN·m, and the rod's turn the geometry forces
+(θ = asin(r_x / l)) costs the tip on the table τ/l ≈ 0.02 N sideways.
+
+Tried and measured worse (S, the same 12 trials): switching only after 50 ms of slide and back
+only after 0.3 s stuck, or only when both tips slip: the cone then ran through the stick-slip
+where the grasp brakes the slide, the rod drifted off the tips' patch there, and the grip's rise
+at the goal squeezed it out (4–6 of 12 dropped, against 0 of 12).
 
 The switch is the physics engine's (global: the table contact gets the pyramid too while the
 tips slide; in S its tip sticks). It reads only the contact's kinematics, never which primitive
@@ -51,12 +55,11 @@ class SlipFriction:
         self.enabled = bool(tip_cfg.pyramid_friction_while_slipping)
         self.on_m_s = float(tip_cfg.slip_on_m_s)
         self.off_m_s = float(tip_cfg.slip_off_m_s)
-        self.sustain_s = float(tip_cfg.slip_sustain_s)
         self.max_turn_rad_s = float(tip_cfg.slip_max_turn_rad_s)
         self.pyramid = False
-        self._sliding_since_s = None  # when every tip started slipping faster than on_m_s
         self.switches = 0  # how often the mode changed (diagnostics)
-        self.slip_m_s = 0.0  # the fastest tip contact's tangential slip of the last step
+        self.slip_m_s = 0.0  # the last step's fastest tangential slip of a tip contact
+        self.turn_rad_s = 0.0  # the last step's fastest turn of the rod relative to a tip
 
     def update(self, time_s: float, robot: int, rod: int, rod_state, rod_velocity, link_states,
                tip_frame_indices, tip_of_link: dict) -> None:
@@ -71,7 +74,7 @@ class SlipFriction:
             return
         (px, py, pz), _ = rod_state
         (vx, vy, vz), (wx, wy, wz) = rod_velocity
-        slowest, turn = [None, None], 0.0
+        slip, turn = 0.0, 0.0
         for cp in p.getContactPoints(robot, rod, physicsClientId=self.c):
             i = tip_of_link.get(cp[3])
             if i is None or cp[9] <= 0.0:
@@ -89,20 +92,18 @@ class SlipFriction:
             dn = dx * nx + dy * ny + dz * nz
             sx, sy, sz = dx - dn * nx, dy - dn * ny, dz - dn * nz
             speed = (sx * sx + sy * sy + sz * sz) ** 0.5
-            if slowest[i] is None or speed < slowest[i]:
-                slowest[i] = speed
+            slip = max(slip, speed)
             ox, oy, oz = wx - lwx, wy - lwy, wz - lwz
             turn = max(turn, (ox * ox + oy * oy + oz * oz) ** 0.5)
-        # a slide: both tips touch and slip (the slowest point of each tip)
-        slip = min(slowest) if None not in slowest else 0.0
-        self.slip_m_s = slip
-        if slip > self.on_m_s and turn < self.max_turn_rad_s:
-            if self._sliding_since_s is None:
-                self._sliding_since_s = time_s
-        elif not self.pyramid or slip < self.off_m_s or turn > 2.0 * self.max_turn_rad_s:
-            self._sliding_since_s = None
-        want = (self._sliding_since_s is not None
-                and time_s - self._sliding_since_s >= self.sustain_s)
+        self.slip_m_s, self.turn_rad_s = slip, turn
+        if turn > self.max_turn_rad_s:  # the torsion is engaged: the cone
+            want = False
+        elif slip > self.on_m_s:
+            want = True
+        elif slip < self.off_m_s:
+            want = False
+        else:  # between the two: as it was (hysteresis)
+            want = self.pyramid
         if want != self.pyramid:
             p.setPhysicsEngineParameter(enableConeFriction=0 if want else 1,
                                         physicsClientId=self.c)
