@@ -18,7 +18,8 @@ the thesis's sign.
 
 The integral is kept as the integral term u_i = K_i·∫e_f [N], started at N_0 (thesis: N_0 =
 N_max, a rigid grasp). Anti-windup by conditional integration: while the output is saturated
-the integral does not move further into the saturation, and u_i stays within [N_min, N_max].
+the integral moves only up to the saturation's edge (u_p + u_i = the limit), not into it, and
+u_i stays within [N_min, N_max].
 """
 from __future__ import annotations
 
@@ -156,9 +157,16 @@ class GraspController:
         u_i = self._u_i + p.k_i_per_s * e_f * dt  # (4.23), as the integral term
         u_i = min(max(u_i, p.n_min_n), p.n_max_n)
         n_unsat = u_p + u_i  # (4.21)
-        # Conditional integration: do not integrate further into a saturation.
-        if (n_unsat > p.n_max_n and e_f > 0.0) or (n_unsat < p.n_min_n and e_f < 0.0):
-            u_i = self._u_i
+        # Conditional integration: do not integrate further into a saturation, but up to its
+        # edge. Freezing u_i at the last unsaturated step instead left the grip up to one
+        # step's K_i·|e_f|·dt above the limit for as long as e_f stayed: S at e_f = −3.9 N held
+        # 2.15 N where N_min is 1 N (15·3.9·0.02 = 1.2 N), and with high fingertip friction
+        # the rod could not slide (2·μ_g·N > f_d,y).
+        if n_unsat > p.n_max_n and e_f > 0.0:
+            u_i = max(self._u_i, min(u_i, p.n_max_n - u_p))
+            n_unsat = u_p + u_i
+        elif n_unsat < p.n_min_n and e_f < 0.0:
+            u_i = min(self._u_i, max(u_i, p.n_min_n - u_p))
             n_unsat = u_p + u_i
         n = min(max(n_unsat, p.n_min_n), p.n_max_n)
         self._u_i, self._last = u_i, n

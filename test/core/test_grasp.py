@@ -60,6 +60,21 @@ def test_anti_windup_recovers_quickly_after_long_saturation():
         assert steps < 3  # no wound-up integral to unwind
 
 
+def test_grip_reaches_n_min_under_a_steady_negative_error():
+    """Far above the goal f_r = 0: the grip goes to N_min and stays there, not a step above.
+
+    S (Table 5.1: K_p 6, K_i 15, N_min 1 N) with the rod sliding at f_y = 3.9 N: the old
+    conditional integration froze the integral one step short and held 2.15 N.
+    """
+    g = GraspController(GraspParams(f_d_y_n=4.0, y_dot_d_m_per_s=-0.04, k_p_n_per_n=6.0,
+                                    k_i_per_s=15.0, n_min_n=1.0, n_max_n=50.0))
+    grips = [g.step(0.02, 3.89, 0.15, 0.06).grip_force_n for _ in range(200)]
+    assert grips[-1] == pytest.approx(1.0)
+    assert all(n == pytest.approx(1.0) for n in grips[-50:])
+    # ... and leaves it as soon as the error turns
+    assert g.step(0.02, 0.0, 0.0601, 0.06).grip_force_n > 1.0
+
+
 @given(
     st.lists(
         st.tuples(st.floats(-2.0, 10.0), st.floats(0.01, 0.3),
