@@ -101,6 +101,9 @@ class TaskPlanParams:
     #: ``auto`` with both goals: plan G into a sequence where no surface primitive reaches
     #: (False: refuse those goals instead; G's turn overshoots, README "Gravity pivoting (G)")
     sequence_gravity: bool = True
+    #: S moves the gripping point along the rod as θ̂ had it when S started, so θ stays (False:
+    #: the thesis's ẋ_d = 0, θ = asin(r_x / l) grows as l shrinks; core/slide.py)
+    slide_along_rod: bool = True
 
     def sequencing(self, goal: tuple[float | None, float | None] | None) -> bool:
         """Whether ``goal`` is planned as a sequence from any start (auto, both l_d and θ_d)."""

@@ -25,6 +25,7 @@ from .primitives import (
     orientation_problem, plan_primitives, plan_single, process_model_for, sideways_velocity,
 )
 from .sequencer import plan_task_sequence
+from .slide import AlongRod
 from .task_params import HOLD, PRIMITIVE_CHOICES, SetPoint, TaskPlanParams
 
 WAITING, ESTIMATING, EXECUTING = "waiting", "estimating", "executing"
@@ -65,6 +66,8 @@ class TaskPlan:
         self.reestimations = 0
         self._grasp_rad: float | None = None  # the grasp's orientation against the normal
         self._ran: list[PlanStep] = []  # a sequence's steps before its last G turn
+        self._along_rod: AlongRod | None = None  # S's sideways motion (core/slide.py)
+        self._x_rate = 0.0  # its rate for this update [m/s]
 
     # -- state for the status ----------------------------------------------------------------
     @property
@@ -336,6 +339,7 @@ class TaskPlan:
         step = self.plan[self.step_index]
         self._step_start = (l_hat, theta_hat)
         self._step_start_ns = self._last_ns  # GS: its release, then its rise, from here
+        self._along_rod = AlongRod(theta_hat) if step.primitive is Primitive.S else None
         self._progress_ref = self._settle_ref = self._push_ref = None
         self.push_scale = 1.0
         self.gravity_turning = False
@@ -347,6 +351,8 @@ class TaskPlan:
                  theta_hat: float, height_m: float) -> SetPoint:
         step = self.plan[self.step_index]
         self._push_on_stall(step, params, l_hat, height_m, now_ns)
+        self._x_rate = self._along_rod.x_rate(now_ns, height_m) \
+            if self._along_rod is not None and params.slide_along_rod else 0.0
         if step.primitive is Primitive.G and not self.gravity_turning:
             return self._lift(step, params, l_hat, height_m, now_ns)
         if not params.stop_on_estimate:
@@ -461,6 +467,8 @@ class TaskPlan:
             x_dot_d = self.switch.update(theta_hat)
         elif step.primitive is Primitive.P2:
             x_dot_d = sideways_velocity(theta_hat, step.theta_goal_rad, primitive.x_dot_d_m_per_s)
+        elif step.primitive is Primitive.S:
+            x_dot_d = self._x_rate  # along the rod (core/slide.py); 0: the thesis's ẋ_d
         if step.primitive is Primitive.G:  # turning: the arm holds, the grasp brakes the rod
             self.process_model = process_model_for(Primitive.G, True)
             return HOLD

@@ -114,6 +114,9 @@ PARAMS = [
     Param("stall_push_max_factor", 4.0, "at most this × the primitive's f_d,y [-]", 1.0, 20.0),
     Param("sequence_gravity", True, "auto with both l_d and θ_d: plan G into a sequence where "
           "no surface primitive reaches (false: refuse those goals; G's turn overshoots)"),
+    Param("slide_along_rod", True, "S moves the gripping point along the rod (θ̂ at S's start), "
+          "so θ stays while l shrinks (false: the thesis's ẋ_d = 0, and θ = asin(r_x / l) grows; "
+          "core/slide.py)"),
     Param("cone_margin_deg", 0.0, "plan P1 only beyond the friction cone's angle α + this, P2 "
           "and S only inside α − this (auto) [deg]", 0.0, 30.0),
     Param("timeout_s", 120.0, "failed when the task takes longer than this [s]", 1.0, 3600.0),
@@ -205,7 +208,7 @@ class TrajectoryPlannerNode(ros.Node):
             mu_grip_max=p["mu_grip_max"], gripper_floor_n=max(p["gripper_floor_n"], 1e-6),
             reestimate_after_gap_s=p["reestimate_after_gap_s"],
             orientation_tolerance_rad=math.radians(p["orientation_tolerance_deg"]),
-            sequence_gravity=p["sequence_gravity"])
+            sequence_gravity=p["sequence_gravity"], slide_along_rod=p["slide_along_rod"])
 
     # -- inputs ------------------------------------------------------------------------------
     def on_estimate(self, message) -> None:
