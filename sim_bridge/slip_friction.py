@@ -13,14 +13,18 @@ stuck tip, slid off the tips' patch and squeezed out (tip_patch.py): 9 of 12 S t
 Bullet's maintainer on the same symptom: "cone friction adds sliding in this case, it shouldn't"
 (bulletphysics/bullet3#1473).
 
-The pyramid (``enableConeFriction=0``) clamps each friction row on its own, so the small
-sideways impulse the rod needs is not scaled away, and the slide goes as the geometry says: tip
-stuck, r_x constant, θ = asin(r_x / l) (test_sliding.py). Its own error: a row's limit is μ·N
-along each of its two directions, so along a diagonal the contact holds up to √2·μ·N. The rows
-are Bullet's fixed directions about the contact normal (the grasp axis); with the grasp axis
-horizontal they are world-horizontal and vertical, and a rod within the friction cone of the
-upright (|θ| < 13°) slips at most 13° off them: up to 1.2× μ·N along its axis at 13°, 1.08× at
-5°. The sideways capacity while slipping is larger than Coulomb's share.
+The pyramid (``enableConeFriction=0``) clamps each friction row on its own, so the sideways
+impulse is not scaled away: the rod slides and is held, its tip stuck on the table
+(test_sliding.py). It is not Coulomb either. A row's limit is μ·N along each of its two
+directions, so along a diagonal the contact holds up to √2·μ·N. The rows are Bullet's fixed
+directions about the contact normal (the grasp axis); with the grasp axis horizontal they are
+world-horizontal and vertical, and a rod within the friction cone of the upright (|θ| < 13°)
+slips at most 13° off them: up to 1.2× μ·N along its axis at 13°, 1.08× at 5°. And the
+horizontal row holds the rod's sideways slip, so a leaning rod slides vertically on the tips
+rather than along its own axis: its axis moves off the tips' centre by sin θ of the slide
+(measured 5 mm over 6 cm at −5°, in S with the gripper moving along the rod too), and the
+sideways capacity holds it there, where Coulomb friction would have kept it on the centre. The
+outcome (the rod slides, is held) is Coulomb's; the rod's offset in the grasp is not.
 
 The pyramid's second error is worse and decides when it may be used: Bullet's spinning friction
 (the grasp's torsion about the grasp axis) all but vanishes with it — measured break-away torque

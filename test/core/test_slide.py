@@ -34,8 +34,8 @@ def test_rate_from_the_measured_heights():
 
 def _sliding(params, theta):
     task = TaskPlan((0.10, None))
-    heights = [height_map(0.156, theta)] * 12 + [height_map(0.156, theta) - 0.0002 * k
-                                                  for k in range(1, 6)]
+    start = height_map(0.156, theta)
+    heights = [start] * 12 + [start - 0.0002 * k for k in range(1, 6)]
     out = None
     for k, h in enumerate(heights):
         out = task.update(k * 10 * MS, params, (0.156, theta, 1e-8), True, h)

@@ -169,11 +169,14 @@ def _tilted_slide(theta_deg: float, pyramid_while_slipping: bool = True):
 
 @pytest.mark.parametrize("theta_deg", [-5.0, 5.0])
 def test_leaning_rod_slides_as_the_geometry_says(theta_deg):
-    """A rod leaning inside the cone slides in the grasp with its tip stuck: θ = asin(r_x / l).
+    """A rod leaning inside the cone slides in the grasp, held, its tip stuck: θ = asin(r_x / l).
 
     With the gripper moving along ŷ only (S's ẋ_d = 0), r_x stays, so θ grows as l shrinks
-    (5° at 15.6 cm → 7.8° at 10 cm). Bullet's cone friction let the rod drift sideways on the
-    tips instead, turn about its tip and squeeze out (slip_friction.py; the test below).
+    (5° at 15.6 cm → 7.8° at 10 cm); θ here is the truth's, the contact point against the
+    gripping point, so with the tip stuck it follows the geometry. Bullet's cone friction let the
+    rod drift sideways on the tips instead, turn about its tip and squeeze out (slip_friction.py;
+    the test below). Under the pyramid the rod's axis still moves off the tips' centre by about
+    sin θ of the slide (slip_friction.py): not asserted here.
     """
     gt0, gt1, dropped, expected, tip_moved = _tilted_slide(theta_deg)
     print(f"\nleaning {theta_deg:+.0f}°, 1.2 N: l {100 * gt0.l_m:.2f} → {100 * gt1.l_m:.2f} cm, "
