@@ -9,9 +9,9 @@ import pybullet as p
 from .floats import mat as _mat
 
 
-def tip_contacts(c: int, robot: int, rod: int, rod_state, link_states, tip_frame_indices,
-                 tip_of_link: dict, rod_model, cos_normal_tol: float):
-    """Return the tips' contact sums.
+def tip_contacts(cps, rod_state, link_states, tip_frame_indices, tip_of_link: dict, rod_model,
+                 cos_normal_tol: float):
+    """Return the tips' contact sums from ``cps``, the step's robot–rod contact points.
 
     Per tip: normal force sum, force on the tip (world), force-weighted point, max depth; also
     flags a tip whose (frozen) contact normal is off the actual sphere–rod normal
@@ -25,7 +25,6 @@ def tip_contacts(c: int, robot: int, rod: int, rod_state, link_states, tip_frame
     offsets = [None, None]
     psum = [[0.0, 0.0, 0.0], [0.0, 0.0, 0.0]]
     stale = [False, False]
-    cps = p.getContactPoints(robot, rod, physicsClientId=c)
     if cps:
         rod_pos, rod_q = rod_state
         R = _mat(rod_q)

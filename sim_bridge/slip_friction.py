@@ -61,25 +61,24 @@ class SlipFriction:
         self.off_m_s = float(tip_cfg.slip_off_m_s)
         self.max_turn_rad_s = float(tip_cfg.slip_max_turn_rad_s)
         self.pyramid = False
-        self.switches = 0  # how often the mode changed (diagnostics)
         self.slip_m_s = 0.0  # the last step's fastest tangential slip of a tip contact
         self.turn_rad_s = 0.0  # the last step's fastest turn of the rod relative to a tip
 
-    def update(self, time_s: float, robot: int, rod: int, rod_state, rod_velocity, link_states,
-               tip_frame_indices, tip_of_link: dict) -> None:
+    def update(self, cps, rod_state, rod_velocity, link_states, tip_frame_indices,
+               tip_of_link: dict) -> None:
         """Measure the tips' slip after a step; set the friction mode for the next one.
 
-        ``rod_state``: (position, quaternion) of the rod's centre of mass; ``rod_velocity``:
-        (linear, angular) of it; ``link_states``: the batched link states (with velocities) the
-        world already has, ``tip_frame_indices`` into them per tip, ``tip_of_link``: finger link →
-        tip.
+        ``cps``: the step's robot–rod contact points (getContactPoints); ``rod_state``:
+        (position, quaternion) of the rod's centre of mass; ``rod_velocity``: (linear, angular)
+        of it; ``link_states``: the batched link states (with velocities) the world already has,
+        ``tip_frame_indices`` into them per tip, ``tip_of_link``: finger link → tip.
         """
         if not self.enabled:
             return
         (px, py, pz), _ = rod_state
         (vx, vy, vz), (wx, wy, wz) = rod_velocity
         slip, turn = 0.0, 0.0
-        for cp in p.getContactPoints(robot, rod, physicsClientId=self.c):
+        for cp in cps:
             i = tip_of_link.get(cp[3])
             if i is None or cp[9] <= 0.0:
                 continue
@@ -112,4 +111,3 @@ class SlipFriction:
             p.setPhysicsEngineParameter(enableConeFriction=0 if want else 1,
                                         physicsClientId=self.c)
             self.pyramid = want
-            self.switches += 1

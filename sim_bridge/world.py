@@ -175,10 +175,10 @@ class SimWorld(WorldOutputs):
     # per call on 3-vectors, more than the arithmetic. Each step it makes one call per kind of
     # query (rod pose and velocity, all link states beyond the sensor, contact lists, joint states)
     # and reuses the results.
-    def _tip_contacts(self):
-        """Return the tips' contact sums (contacts.py)."""
-        return tip_contacts(self.c, self.robot, self.rod, self._rod_state, self._ls, self._i_tipf,
-                            self._tip_of_link, self.rod_model, self._cos_normal_tol)
+    def _tip_contacts(self, cps):
+        """Return the tips' contact sums (contacts.py) from the step's robot–rod contacts."""
+        return tip_contacts(cps, self._rod_state, self._ls, self._i_tipf, self._tip_of_link,
+                            self.rod_model, self._cos_normal_tol)
 
     def _table_contacts_of(self, body, link=-2):
         return table_contacts(self.c, body, self.table, link)
@@ -273,11 +273,13 @@ class SimWorld(WorldOutputs):
         Rg = _mat(ls[self._i_tool][5])
         self._update_task_frame((Rg[0][1], Rg[1][1], Rg[2][1]))
 
-        normals, tip_forces, tip_points, depths, stale, nvecs, offsets = self._tip_contacts()
+        # one contact query serves the tips' sums and the friction mode
+        cps = p.getContactPoints(self.robot, self.rod, physicsClientId=c)
+        normals, tip_forces, tip_points, depths, stale, nvecs, offsets = self._tip_contacts(cps)
         rod_velocity = p.getBaseVelocity(self.rod, physicsClientId=c)
         if self.slip_friction is not None:
-            self.slip_friction.update(self.time_s, self.robot, self.rod, self._rod_state,
-                                      rod_velocity, ls, self._i_tipf, self._tip_of_link)
+            self.slip_friction.update(cps, self._rod_state, rod_velocity, ls, self._i_tipf,
+                                      self._tip_of_link)
         self._patch = []
         # not while the grasp is being formed (anchors off, rod welded): with it on then, the
         # settled grasp crept 0.13 mm/s at 5 N afterwards (measured; 0 without)
