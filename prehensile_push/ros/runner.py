@@ -2,7 +2,8 @@
 
 A bad parameter or file ends the process with a one-line message naming what was wrong and a
 non-zero exit code, never a traceback; Ctrl-C and SIGTERM (``ros2 launch`` stopping, rclpy's
-``ExternalShutdownException``) stop it quietly with exit code 0.
+``ExternalShutdownException``, or any error a callback raises once shutdown has begun) stop it
+quietly with exit code 0.
 """
 import logging
 import os
@@ -12,7 +13,7 @@ from typing import Callable
 
 from prehensile_push.backend import BackendError
 
-from . import PARAMETER_ERRORS, ExternalShutdownException, init, shutdown, spin
+from . import PARAMETER_ERRORS, ExternalShutdownException, init, ok, shutdown, spin
 
 EXIT_BAD_CONFIGURATION = 2
 
@@ -38,6 +39,14 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None) -> 
         return EXIT_BAD_CONFIGURATION
     except (KeyboardInterrupt, ExternalShutdownException):
         return 0
+    except Exception:
+        # rclpy's own SIGINT handler shuts the context down while the executor may be inside a
+        # callback's take: under `ros2 launch` the planner's spin then raised RuntimeError
+        # ("Unable to convert call argument to Python object") from take_message. Once shutdown
+        # has begun that is the stop the user asked for; while the context is up it is a bug.
+        if _shutdown_begun():
+            return 0
+        raise
     finally:
         # Under `ros2 launch` a Ctrl-C reaches a node twice (the terminal's, then launch's own
         # SIGINT); the second must not break the clean-up with a traceback.
@@ -48,6 +57,13 @@ def run_node(make_node: Callable[[], object], args: list[str] | None = None) -> 
             shutdown()
         except (Exception, KeyboardInterrupt):  # already shut down (signal) or never initialised
             pass
+
+
+def _shutdown_begun() -> bool:
+    try:
+        return not ok()
+    except Exception:  # the context is already gone
+        return True
 
 
 def _ignore_stop_signals() -> None:

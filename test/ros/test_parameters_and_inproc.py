@@ -175,3 +175,26 @@ def test_publish_refuses_the_wrong_type(inproc):
     pub = ros.Node("talker").create_publisher(ros.String, "/s", 10)
     with pytest.raises(TypeError, match="takes String"):
         pub.publish(ros.Float64())
+
+
+def test_an_error_escaping_spin_after_shutdown_is_a_clean_stop_and_before_it_is_not(monkeypatch):
+    """rclpy's SIGINT handler can shut the context down mid-take (`ros2 launch` stopping).
+
+    The RuntimeError then escaping spin is the stop that was asked for (exit 0); the same error
+    while the context is up is a real fault and must propagate.
+    """
+    from prehensile_push.ros import runner
+
+    def spin_that_fails(_node):
+        raise RuntimeError("Unable to convert call argument to Python object")
+
+    monkeypatch.setattr(runner, "init", lambda args=None: None)
+    monkeypatch.setattr(runner, "shutdown", lambda: None)
+    monkeypatch.setattr(runner, "_sigterm_as_interrupt", lambda: None)
+    monkeypatch.setattr(runner, "_ignore_stop_signals", lambda: None)
+    monkeypatch.setattr(runner, "spin", spin_that_fails)
+    monkeypatch.setattr(runner, "ok", lambda: False)
+    assert runner.run_node(lambda: None) == 0
+    monkeypatch.setattr(runner, "ok", lambda: True)
+    with pytest.raises(RuntimeError, match="Unable to convert"):
+        runner.run_node(lambda: None)
