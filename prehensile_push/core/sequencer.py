@@ -204,12 +204,28 @@ def _verdict(state, goal, mu_s: float, l_tol_m: float, theta_tol_rad: float,
             f"{deg(th_d):.1f}°) from ({l_m * 100:.1f} cm, {deg(th):.1f}°)")
 
 
+def l_within_estimate(l_hat_m: float, l_d_m: float, band_m: float) -> float:
+    """Return the l to plan from: l_d where it lies above l̂ by at most ``band_m`` [m], else l̂.
+
+    Only a longer l_d is moved: a shorter one is what S does, by the measured descent, and is
+    planned as it is; a longer one would need GS (the weight), which the 14 g rod cannot use,
+    while the estimate itself cannot tell it from l̂.
+    """
+    if math.isfinite(band_m) and band_m > 0.0 and l_hat_m < l_d_m <= l_hat_m + band_m:
+        return l_d_m
+    return l_hat_m
+
+
 def plan_task_sequence(params, state: tuple[float, float], goal: tuple[float, float],
-                       gripper_vs_normal_rad: float | None) -> Plan | Unreachable:
+                       gripper_vs_normal_rad: float | None,
+                       l_sigma_m: float = 0.0) -> Plan | Unreachable:
     """Run :func:`plan_sequence` with the task plan's settings (a TaskPlanParams).
 
+    ``l_sigma_m``: l̂'s standard deviation [m]; an l_d above l̂ by at most
+    ``params.l_goal_sigmas`` of it is planned as reached in l (:func:`l_within_estimate`).
     Bad input gives its reason as an Unreachable: a node must not crash on it.
     """
+    state = (l_within_estimate(state[0], goal[0], params.l_goal_sigmas * l_sigma_m), state[1])
     try:
         return plan_sequence(
             state, goal, params.surface_mu, l_tol_m=params.tolerance_l_m,

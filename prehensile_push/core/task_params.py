@@ -104,6 +104,11 @@ class TaskPlanParams:
     #: S moves the gripping point along the rod as θ̂ had it when S started, so θ stays (False:
     #: the thesis's ẋ_d = 0, θ = asin(r_x / l) grows as l shrinks; core/slide.py)
     slide_along_rod: bool = True
+    #: ``auto`` with both goals: an l_d longer than l̂ by at most this many of l̂'s standard
+    #: deviations counts as reached in l (the estimate cannot tell them apart; 0: l̂'s value
+    #: only). Measured: a touch after G put l̂ 6 mm short (σ 2.9 mm), and l_d 5 mm above l̂ was
+    #: refused mid-task as "longer than l", which only GS could then reach
+    l_goal_sigmas: float = 2.0
 
     def sequencing(self, goal: tuple[float | None, float | None] | None) -> bool:
         """Whether ``goal`` is planned as a sequence from any start (auto, both l_d and θ_d)."""

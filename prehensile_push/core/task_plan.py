@@ -68,6 +68,7 @@ class TaskPlan:
         self._ran: list[PlanStep] = []  # a sequence's steps before its last G turn
         self._along_rod: AlongRod | None = None  # S's sideways motion (core/slide.py)
         self._x_rate = 0.0  # its rate for this update [m/s]
+        self._variance_m2 = 0.0  # the latest estimate's l̂ variance (the sequencer's l band)
 
     # -- state for the status ----------------------------------------------------------------
     @property
@@ -153,6 +154,7 @@ class TaskPlan:
             self._after_gap(now_ns, params)
         self._last_fresh_ns = now_ns
         l_hat, theta_hat, variance = state
+        self._variance_m2 = variance if math.isfinite(variance) else 0.0
         if self.phase == ESTIMATING:
             if self._estimating_since_ns is None:
                 self._estimating_since_ns = now_ns
@@ -246,7 +248,8 @@ class TaskPlan:
         goal = (l_hat if l_d is None else l_d, theta_hat if theta_d is None else theta_d)
         planning = self._touch_params(params)
         if params.sequencing(self.goal):
-            result = plan_task_sequence(params, (l_hat, theta_hat), goal, self._grasp_rad)
+            result = plan_task_sequence(params, (l_hat, theta_hat), goal, self._grasp_rad,
+                                        l_sigma_m=math.sqrt(max(self._variance_m2, 0.0)))
         elif params.primitive == "auto":
             try:
                 result = plan_primitives((l_hat, theta_hat), goal, params.surface_mu,

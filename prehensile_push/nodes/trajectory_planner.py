@@ -117,6 +117,9 @@ PARAMS = [
     Param("slide_along_rod", True, "S moves the gripping point along the rod (θ̂ at S's start), "
           "so θ stays while l shrinks (false: the thesis's ẋ_d = 0, and θ = asin(r_x / l) grows; "
           "core/slide.py)"),
+    Param("l_goal_sigmas", 2.0, "auto with both goals: an l_d longer than l̂ by at most this many "
+          "of l̂'s standard deviations counts as reached in l, not refused as longer than l "
+          "(0: l̂'s value only) [-]", 0.0, 10.0),
     Param("cone_margin_deg", 0.0, "plan P1 only beyond the friction cone's angle α + this, P2 "
           "and S only inside α − this (auto) [deg]", 0.0, 30.0),
     Param("timeout_s", 120.0, "failed when the task takes longer than this [s]", 1.0, 3600.0),
@@ -208,7 +211,8 @@ class TrajectoryPlannerNode(ros.Node):
             mu_grip_max=p["mu_grip_max"], gripper_floor_n=max(p["gripper_floor_n"], 1e-6),
             reestimate_after_gap_s=p["reestimate_after_gap_s"],
             orientation_tolerance_rad=math.radians(p["orientation_tolerance_deg"]),
-            sequence_gravity=p["sequence_gravity"], slide_along_rod=p["slide_along_rod"])
+            sequence_gravity=p["sequence_gravity"], slide_along_rod=p["slide_along_rod"],
+            l_goal_sigmas=p["l_goal_sigmas"])
 
     # -- inputs ------------------------------------------------------------------------------
     def on_estimate(self, message) -> None:

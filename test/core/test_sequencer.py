@@ -195,3 +195,24 @@ def test_g_then_the_touch_then_s_in_one_task(past_deg):
     assert task.phase == "executing", task.reason
     assert [s.primitive for s in task.plan] == [G, S, P2]  # the G turn stays in the status
     assert task.current_step.primitive is S and task.step_index == 1
+
+
+@pytest.mark.parametrize("variance_m2, planned", [(4.9e-6, True), (1e-8, False)])
+def test_a_longer_l_d_within_two_sigma_of_l_hat_counts_as_reached(variance_m2, planned):
+    """l_d 4 mm above l̂: within 2 σ of a 2.2 mm σ the estimate cannot tell them apart (P1
+    only), outside 2 σ of a 0.1 mm σ it is longer than l, which no surface primitive makes."""
+    params = TaskPlanParams(primitive="auto", min_estimation_s=0.1)
+    task = TaskPlan((0.160, D(-40.0)))
+    _feed(task, params, [(0.156, D(-14.0), variance_m2)] * 12, 0)
+    if planned:
+        assert task.phase == "executing" and [s.primitive for s in task.plan] == [P1]
+    else:
+        assert task.phase == "failed" and "l_d = 16.0 cm" in task.reason
+
+
+def test_the_l_band_moves_only_a_longer_goal_and_only_within_it():
+    from prehensile_push.core.sequencer import l_within_estimate
+    assert l_within_estimate(0.100, 0.104, 0.005) == 0.104  # longer, within: reached in l
+    assert l_within_estimate(0.100, 0.106, 0.005) == 0.100  # longer, outside: as it is
+    assert l_within_estimate(0.100, 0.096, 0.005) == 0.100  # shorter: S's, as it is
+    assert l_within_estimate(0.100, 0.104, float("nan")) == 0.100
