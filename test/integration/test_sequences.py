@@ -49,9 +49,10 @@ def test_s_then_p12_is_planned_from_inside_the_cone_and_s_runs_first():
     assert primitives[:1] == ["S"], result["phases"]
 
 
-@pytest.mark.xfail(strict=False, reason="open (README 'Plans from any start'): S in the 0° "
-                   "grasp dropped the rod 2 s into the slide on seed 1 (l 15.6 → 12.8 cm)")
 def test_s_then_p12_reaches_both_goals_re_planned_after_s():
+    """Seed 1 (session 28): done, l 4.8 mm and θ 0.25° off; before the l band (l_goal_sigmas)
+    the re-plan after P1+2 refused l_d = 10.0 cm as longer than l̂ = 9.6 cm, and before the
+    session-26 friction and PI fixes S dropped the rod 2 s into the slide."""
     result, _ = _sequence_run(1)
     final = result["final_true"]
     print(f"\nfinal l {final['l_m'] * 100:.2f} cm θ {final['theta_deg']:.2f}°")
