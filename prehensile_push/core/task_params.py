@@ -1,4 +1,4 @@
-"""The task plan's settings and its output (core/task_plan.py re-exports both).
+"""The task plan's settings, phases and output (core/task_plan.py re-exports them).
 
 Pure data: :class:`TaskPlanParams` (SI units, angles in radians; the planner node's PARAMS give
 them in the user's units) and the :class:`SetPoint` the plan returns each step.
@@ -13,6 +13,9 @@ from .gravity_slide import SlideTimeline
 #: ``primitive``: one of Primitive's names, ``auto`` (planned from the goal) or ``none``
 #: (estimate, then hold).
 PRIMITIVE_CHOICES = ("S", "P1", "P2", "P1+2", "G", "GS", "auto", "none")
+#: the task's phases (TaskPlan.phase)
+WAITING, ESTIMATING, EXECUTING = "waiting", "estimating", "executing"
+DONE, FAILED = "done", "failed"
 
 
 @dataclass(frozen=True)

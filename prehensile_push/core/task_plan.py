@@ -16,7 +16,6 @@ and sends the returned :class:`SetPoint` on.
 from __future__ import annotations
 
 import math
-from dataclasses import replace
 
 from .estimator import ProcessModel
 from .geometry import height_map
@@ -26,18 +25,22 @@ from .primitives import (
 )
 from .sequencer import plan_task_sequence
 from .slide import AlongRod
-from .task_params import HOLD, PRIMITIVE_CHOICES, SetPoint, TaskPlanParams
-
-WAITING, ESTIMATING, EXECUTING = "waiting", "estimating", "executing"
-DONE, FAILED = "done", "failed"
+from .task_gravity import GravityRounds
+from .task_params import (  # noqa: F401 (the phases: re-exported)
+    DONE, ESTIMATING, EXECUTING, FAILED, HOLD, PRIMITIVE_CHOICES, WAITING, SetPoint,
+    TaskPlanParams,
+)
 #: A gap between fresh estimates beyond this [s] restarts the stall clock (100 Hz estimates).
 SHORT_GAP_S = 0.05
 #: The clock going back by more than this [ns] means its source restarted (not a reordering).
 CLOCK_RESTART_NS = 1_000_000_000
 
 
-class TaskPlan:
-    """The phase machine of the task; :meth:`update` once per planner step."""
+class TaskPlan(GravityRounds):
+    """The phase machine of the task; :meth:`update` once per planner step.
+
+    G's lift, touch and acceptance come from the mixin (core/task_gravity.py).
+    """
 
     def __init__(self, goal: tuple[float | None, float | None] | None = None) -> None:
         self.goal = goal  # (l_d [m] or None: free, θ_d [rad] or None: free)
@@ -278,66 +281,6 @@ class TaskPlan:
                          if s.primitive is Primitive.G else s for s in self.plan]
         return None
 
-    def _touch_after_gravity(self) -> SetPoint:
-        """After a G turn: lower the rod onto the surface and estimate in contact again."""
-        self.gravity_round += 1
-        self.gravity_turning = False
-        # a sequence keeps the steps run so far (the status shows them; update re-joins them)
-        self._ran = self.plan[:self.step_index + 1]
-        self.phase, self.plan, self.step_index = ESTIMATING, [], 0
-        self._converged_since_ns = None
-        self.process_model = ProcessModel.STATIC
-        return HOLD
-
-    def _touch_params(self, params: TaskPlanParams) -> TaskPlanParams:
-        """Return the settings to plan with after a G touch.
-
-        The accepted part of the θ tolerance, so that a θ̂ the touch did not accept is planned
-        another turn (not "already there"); in a sequence the settings as they are.
-        """
-        if not self.gravity_round or self.goal is None or self.goal[1] is None \
-                or params.sequencing(self.goal):
-            return params
-        return replace(params, tolerance_theta_rad=params.gravity_accept_fraction
-                       * params.tolerance_theta_rad)  # (its other settings as they are)
-
-    def _after_gravity_touch(self, l_hat: float, theta_hat: float,
-                             params: TaskPlanParams) -> SetPoint | None:
-        """End the task when the touch found the goal (or no turns are left); None: plan again.
-
-        In a sequence the plan after the touch tells whether G is still needed (update). θ̂
-        within the tolerance but outside ``gravity_accept_fraction`` of it is turned again
-        while a turn can still bring it closer (:meth:`_gravity_accepts`).
-        """
-        l_d, theta_d = self.goal
-        rounds = f"{self.gravity_round} G turn{'s' if self.gravity_round > 1 else ''}"
-        if self._gravity_accepts(theta_hat, params) and (
-                l_d is None or abs(l_hat - l_d) <= params.tolerance_l_m):
-            return self._end(DONE, f"goal reached (measured in contact after {rounds})")
-        if self.gravity_round >= params.gravity_rounds and not params.sequencing(self.goal):
-            return self._end(FAILED, f"G: θ̂ = {math.degrees(theta_hat):.2f}° in contact, "
-                                     f"{math.degrees(abs(theta_hat - theta_d)):.2f}° from θ_d "
-                                     f"after {rounds}")
-        return None
-
-    def _gravity_accepts(self, theta_hat: float, params: TaskPlanParams) -> bool:
-        """Return whether the touch's θ̂ ends G.
-
-        Within the accepted part of the tolerance, or within the tolerance where no further turn
-        can bring it closer (turns used up; θ̂ at or past θ_d, which G, turning only towards
-        hanging, cannot undo).
-        """
-        theta_d = self.goal[1]
-        if theta_d is None:
-            return True
-        error = abs(theta_hat - theta_d)
-        tolerance = params.tolerance_theta_rad
-        if error <= params.gravity_accept_fraction * tolerance:
-            return True
-        can_turn_closer = theta_hat * theta_d > 0.0 and abs(theta_hat) > abs(theta_d) \
-            and self.gravity_round < params.gravity_rounds
-        return error <= tolerance and not can_turn_closer
-
     def _begin_step(self, l_hat: float, theta_hat: float) -> None:
         step = self.plan[self.step_index]
         self._step_start = (l_hat, theta_hat)
@@ -415,26 +358,6 @@ class TaskPlan:
             return self._end(DONE, "goal reached")
         self.plan, self.step_index = done + new, len(done)
         return None
-
-    def _lift(self, step: PlanStep, params: TaskPlanParams, l_hat: float, height_m: float,
-              now_ns: int) -> SetPoint:
-        """G's first part: lift until the tip will clear the surface at θ_d, then turn.
-
-        The grasp stays rigid (the grasp controller holds N_max while ẏ_d > 0); no stall
-        counting while lifting (θ does not move on purpose).
-        """
-        self._progress_ref = None
-        start_theta = self._step_start[1]
-        tip_below_m = l_hat * max(math.cos(step.theta_goal_rad), math.cos(start_theta))
-        if height_m >= tip_below_m + params.gravity_clearance_m or self._lifted_ns is not None:
-            if self._lifted_ns is None:
-                self._lifted_ns = now_ns
-            if (now_ns - self._lifted_ns) * 1e-9 >= params.gravity_settle_s:
-                self.gravity_turning = True
-                self.process_model = process_model_for(Primitive.G, True)
-            return HOLD
-        self.process_model = process_model_for(Primitive.G, False)
-        return SetPoint(0.0, params.gravity_lift_m_per_s, 0.0)
 
     def _can_push_harder(self, step: PlanStep, params: TaskPlanParams) -> bool:
         in_p1 = step.primitive is Primitive.P1 or (step.primitive is Primitive.P1_2
