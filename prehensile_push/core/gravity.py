@@ -39,6 +39,11 @@ from dataclasses import dataclass
 
 from . import _checks
 
+#: a G turn whose θ̂ moves this far [rad] from its start away from θ_d is stopped
+#: (:func:`turned_away`)
+AWAY_BAND_RAD = math.radians(5.0)
+AWAY_HOLD_S = 0.06  # ... for this long [s]
+
 STANDARD_GRAVITY_M_S2 = 9.80665
 
 
@@ -117,7 +122,8 @@ class GravityBrakeParams:
     normalised by rate_max, acting on ln N (the grip spans 120 N to a few N: equal relative
     steps); rate_filter_s: time constant of the rate estimate [s]; n_floor_n, n_max_n: grip range
     [N] (the floor is raised to the static hold, :func:`brake_floor_n`); stop_band_rad: within
-    this of θ_d the brake clamps to N_max (the stop).
+    this of θ_d the brake clamps to N_max (the stop); away_band_rad: θ̂ this far past the
+    turn's start *away* from θ_d clamps it too (:class:`TurnAwayWatch`).
     """
 
     rate_max_rad_per_s: float = math.radians(4.0)
@@ -128,6 +134,7 @@ class GravityBrakeParams:
     n_floor_n: float = 0.5
     n_max_n: float = 120.0
     stop_band_rad: float = math.radians(0.3)
+    away_band_rad: float = AWAY_BAND_RAD
 
     def __post_init__(self) -> None:
         _checks.positive("rate_max_rad_per_s", self.rate_max_rad_per_s, "rad/s")
@@ -139,6 +146,47 @@ class GravityBrakeParams:
         if _checks.finite("n_max_n", self.n_max_n, "N") <= lo:
             raise ValueError(f"n_max_n ({self.n_max_n} N) must be > n_floor_n ({lo} N)")
         _checks.non_negative("stop_band_rad", self.stop_band_rad, "rad")
+        _checks.positive("away_band_rad", self.away_band_rad, "rad")
+
+
+def turned_away(start_rad: float, theta_rad: float, theta_d_rad: float,
+                band_rad: float = AWAY_BAND_RAD) -> bool:
+    """Whether θ̂ lies more than ``band_rad`` from the turn's start away from θ_d."""
+    toward = math.copysign(1.0, theta_d_rad - start_rad)
+    return toward * (theta_rad - start_rad) < -band_rad
+
+
+class TurnAwayWatch:
+    """Tell a G turn that goes the wrong way: θ̂ past the band for ``hold_s`` without a break.
+
+    Held below its centre of mass the rod falls the other way when the grip loosens (measured:
+    from −40° it passed −90° in 0.3 s once the brake reached its floor, and slid 10 cm in the
+    grasp); no node knows the rod's length, so the turn itself is the first evidence. 5° and
+    0.06 s (three of the brake's steps): a still rod's off-surface θ̂ spread ±3.5° (single
+    samples, k at its prior), and the fall took 0.15 s to pass 5°, 0.3 s to pass 45°. The
+    grasp controller's brake and the planner use this one rule.
+    """
+
+    def __init__(self, band_rad: float = AWAY_BAND_RAD, hold_s: float = AWAY_HOLD_S) -> None:
+        self.band_rad = _checks.positive("band_rad", band_rad, "rad")
+        self.hold_s = _checks.non_negative("hold_s", hold_s, "s")
+        self.start_rad: float | None = None
+        self._away_since_s: float | None = None
+        self.away = False  # latched: the turn went the wrong way
+
+    def update(self, t_s: float, theta_rad: float, theta_d_rad: float) -> bool:
+        """Feed θ̂ [rad] at time ``t_s`` [s]; the first call sets the start. Returns ``away``."""
+        if self.start_rad is None:
+            self.start_rad = theta_rad
+        if self.away:
+            return True
+        if not turned_away(self.start_rad, theta_rad, theta_d_rad, self.band_rad):
+            self._away_since_s = None
+            return False
+        if self._away_since_s is None:
+            self._away_since_s = t_s
+        self.away = t_s - self._away_since_s >= self.hold_s - 1e-9  # (float time)
+        return self.away
 
 
 def brake_floor_n(gripper_floor_n: float, weight_n: float | None, theta_rad: float,
@@ -184,6 +232,13 @@ class GravityBrake:
         self.stopped = False
         self.grip_n = n0
         self._start_direction: float | None = None
+        self._time_s = 0.0
+        self._away = TurnAwayWatch(params.away_band_rad)
+
+    @property
+    def turned_away(self) -> bool:
+        """Whether the turn went the wrong way (the grasp below the centre of mass)."""
+        return self._away.away
 
     def step(self, dt_s: float, theta_rad: float, theta_d_rad: float,
              floor_n: float | None = None) -> BrakeOutput:
@@ -206,8 +261,10 @@ class GravityBrake:
         reference = min(p.rate_max_rad_per_s, p.beta_per_s * abs(error))
         if self._start_direction is None:
             self._start_direction = direction
-        # within the band, or past the goal (the error changed sign): the stop
-        if self.stopped or self._start_direction * error <= p.stop_band_rad:
+        self._time_s += dt
+        away = not self.stopped and self._away.update(self._time_s, theta, goal)
+        # within the band, past the goal (the error changed sign), or turned away: the stop
+        if self.stopped or away or self._start_direction * error <= p.stop_band_rad:
             self.stopped = True
             self._u_i = math.log(p.n_max_n)
             self.grip_n = p.n_max_n

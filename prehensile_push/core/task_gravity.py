@@ -9,6 +9,7 @@ import math
 from dataclasses import replace
 
 from .estimator import ProcessModel
+from .gravity import TurnAwayWatch
 from .primitives import PlanStep, Primitive, process_model_for
 from .task_params import DONE, ESTIMATING, FAILED, HOLD, SetPoint, TaskPlanParams
 
@@ -95,3 +96,16 @@ class GravityRounds:
             return HOLD
         self.process_model = process_model_for(Primitive.G, False)
         return SetPoint(0.0, params.gravity_lift_m_per_s, 0.0)
+
+    def _turned_away(self, step: PlanStep, theta_hat: float, now_ns: int,
+                     params: TaskPlanParams) -> str | None:
+        """Return why the running G turn ends as a failure: it went away from θ_d (else None)."""
+        if self._away is None:
+            self._away = TurnAwayWatch(params.gravity_away_band_rad)
+        if not self._away.update(now_ns * 1e-9, theta_hat, step.theta_goal_rad):
+            return None
+        deg = math.degrees
+        return (f"G: the rod turned away from θ_d (θ̂ {deg(self._away.start_rad):.1f}° → "
+                f"{deg(theta_hat):.1f}°, θ_d {deg(step.theta_goal_rad):.1f}°): held below its "
+                "centre of mass, the weight turns it away from hanging, and G cannot work in "
+                "this grasp")

@@ -8,6 +8,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from .gravity import AWAY_BAND_RAD
 from .gravity_slide import SlideTimeline
 
 #: ``primitive``: one of Primitive's names, ``auto`` (planned from the goal) or ``none``
@@ -97,6 +98,10 @@ class TaskPlanParams:
     #: (δτ + r_y·δf_x − r_x·δf_y)/f_y (4.26): measured, 10–20 mN over the 2 s in contact put
     #: θ̂ 1.0–1.7° off at 0.75 N; the same drift at 2 N is 2.7 × smaller in θ̂
     gravity_touch_force_n: float = 2.0
+    #: a G turn whose θ̂ moves this far [rad] from the turn's start away from θ_d ends the task
+    #: (the grasp below the centre of mass: the weight turns the rod away from hanging; the
+    #: grasp controller's brake clamps the grip by the same rule, core.gravity.turned_away)
+    gravity_away_band_rad: float = AWAY_BAND_RAD
     #: an estimate lost for longer than this [s] while executing is not trusted when it comes
     #: back (a restarted estimator starts from its prior): the task estimates again, in the
     #: rigid grasp, then plans from where the rod is (0: never)

@@ -19,6 +19,7 @@ import math
 
 from .estimator import ProcessModel
 from .geometry import height_map
+from .gravity import TurnAwayWatch
 from .primitives import (
     MOVES_L, P12Switch, PlanStep, Primitive, Progress, Unreachable, check_progress, default_params,
     orientation_problem, plan_primitives, plan_single, process_model_for, sideways_velocity,
@@ -72,6 +73,7 @@ class TaskPlan(GravityRounds):
         self._along_rod: AlongRod | None = None  # S's sideways motion (core/slide.py)
         self._x_rate = 0.0  # its rate for this update [m/s]
         self._variance_m2 = 0.0  # the latest estimate's l̂ variance (the sequencer's l band)
+        self._away: TurnAwayWatch | None = None  # the running G turn's (core/gravity.py)
 
     # -- state for the status ----------------------------------------------------------------
     @property
@@ -290,6 +292,7 @@ class TaskPlan(GravityRounds):
         self.push_scale = 1.0
         self.gravity_turning = False
         self._lifted_ns = None
+        self._away = None
         self.switch = P12Switch(default_params(step.primitive), step.theta_goal_rad) \
             if step.primitive is Primitive.P1_2 else None
 
@@ -301,6 +304,10 @@ class TaskPlan(GravityRounds):
             if self._along_rod is not None and params.slide_along_rod else 0.0
         if step.primitive is Primitive.G and not self.gravity_turning:
             return self._lift(step, params, l_hat, height_m, now_ns)
+        if step.primitive is Primitive.G:
+            away = self._turned_away(step, theta_hat, now_ns, params)
+            if away is not None:
+                return self._end(FAILED, away)
         if not params.stop_on_estimate:
             return self._command(step, params, theta_hat)
         progress = self._progress(step, l_hat, theta_hat, now_ns, params)

@@ -57,3 +57,19 @@ def test_gravity_pivot_never_drops_the_rod_and_keeps_the_grip_above_the_static_h
     hold = _static_hold_n(0.0)  # the largest static hold, rod hanging
     grips = [n for t, n in monitor.series["grip"] if t >= start]
     assert min(grips) > 10.0 * hold, f"lowest grip {min(grips):.2f} N vs hold {hold:.3f} N"
+
+
+def test_held_below_its_centre_of_mass_g_stops_the_fall_and_says_why(closed_loop_run):
+    """The wrong way: caught within a few degrees, the grasp kept, the reason given.
+
+    Before the turned-away rule (session 28) the brake went to its floor, the rod fell from
+    −40° through −90° in 0.3 s and slid 10 cm in the grasp; the task then stalled.
+    """
+    result, monitor = closed_loop_run("g_below_com", 1)
+    final = result["final_true"]
+    print(f"\nG below the centre of mass: {result['phase']} ({result['reason']}), final "
+          f"θ {final['theta_deg']:.2f}°, l {final['l_m'] * 100:.2f} cm")
+    assert result["phase"] == "failed" and "turned away from θ_d" in result["reason"]
+    assert not result["object_dropped"]
+    assert -50.0 < final["theta_deg"] < -35.0, "caught near where it started (−40°)"
+    assert abs(final["l_m"] - 0.10) < 0.01, "the rod did not slide out of the grasp"
