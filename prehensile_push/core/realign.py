@@ -113,6 +113,24 @@ def within_grasp_tilt(rotation_w: np.ndarray, normal_w: np.ndarray, gripper_to_n
                         1.0 - max_tilt_rad / tilt)
 
 
+def kept_angle_rad(set_up_rad: float, to_found_rad: float, within_rad: float) -> float:
+    """Return the grasp's angle to the found normal to turn to [rad].
+
+    Within ``within_rad`` of the angle it was set up with (``set_up_rad``, to the prior's
+    normal), as near as that allows to where it is now (``to_found_rad``); 0 turns it all the
+    way back to ``set_up_rad``.
+
+    Why not always all the way: the turn is about the grasp axis, so it turns the held rod
+    against the table by the same angle between the touches and the task (README "Unknown
+    surface": on a table tilted −10° about the grasp axis P1 then started 3° past the friction
+    cone's edge and stalled, 0 of 5 seeds within 1.5°, where the x̂ tables, which keep the
+    rod's angle, met it in 10 of 10).
+    """
+    if not within_rad > 0.0:
+        return set_up_rad
+    return set_up_rad + float(np.clip(to_found_rad - set_up_rad, -within_rad, within_rad))
+
+
 def rotation_angle_rad(rotation_a_w: np.ndarray, rotation_b_w: np.ndarray) -> float:
     """Return the angle of the rotation from ``rotation_a_w`` to ``rotation_b_w`` [rad]."""
     relative = np.asarray(rotation_b_w, float) @ np.asarray(rotation_a_w, float).T

@@ -34,8 +34,8 @@ import math
 import numpy as np
 
 from .realign import (
-    aligned_rotation, gripper_to_normal_rad, lowest_tip_height_m, rotation_angle_rad,
-    tip_height_m, turn_between, within_grasp_tilt,
+    aligned_rotation, gripper_to_normal_rad, kept_angle_rad, lowest_tip_height_m,
+    rotation_angle_rad, tip_height_m, turn_between, within_grasp_tilt,
 )
 from .surface_estimation import (
     ContactLocation, PlaneEstimate, PlanePrior, fit_plane, locate_contact,
@@ -104,6 +104,9 @@ class ProbeParams:
     #: the 5° table, session 24: the touches put the normal 16.7° off, and the gripper turned
     #: towards it in free air)
     max_turn_rad: float = math.radians(15.0)
+    #: turn the grasp only until its angle to the found normal is within this [rad] of the
+    #: set-up angle (0: all the way; core.realign.kept_angle_rad)
+    realign_within_rad: float = 0.0
 
 
 @dataclass
@@ -330,7 +333,9 @@ class SurfaceProbe:
         """
         estimate, p = self.estimate, self.params
         n, o = estimate.normal_w, estimate.origin_w
-        angle_to_normal = gripper_to_normal_rad(self.rotation0, self.prior.normal_w)
+        set_up = gripper_to_normal_rad(self.rotation0, self.prior.normal_w)
+        angle_to_normal = kept_angle_rad(set_up, gripper_to_normal_rad(self.rotation0, n),
+                                         p.realign_within_rad)
         to = (aligned_rotation(self.rotation0, n, angle_to_normal) if p.realign_into_plane
               else within_grasp_tilt(self.rotation0, n, angle_to_normal, p.max_grasp_tilt_rad))
         angle = rotation_angle_rad(self.rotation0, to)

@@ -85,6 +85,10 @@ PARAMS = [
     Param("max_turn_deg", math.degrees(_P.max_turn_rad), "a re-alignment past this fails the "
           "probe instead of turning (a wrong fit, or a table tilted beyond what is handled) "
           "[deg]", 0.0, 90.0, live=False),
+    Param("realign_within_deg", math.degrees(_P.realign_within_rad), "re-aligning, turn the "
+          "grasp only until its angle to the found normal is within this of the set-up angle "
+          "(0: all the way; each degree of turn turns the rod against the table) [deg]", 0.0,
+          10.0, live=False),
     Param("realign_into_plane", _P.realign_into_plane, "re-aligning, also turn the grasp "
           "axis into the found plane (false: only about the grasp axis)", live=False),
     Param("max_grasp_tilt_deg", math.degrees(_P.max_grasp_tilt_rad), "re-aligning about the "
@@ -125,7 +129,8 @@ class SurfaceEstimatorNode(ros.Node):
             realign=p["realign"], realign_into_plane=p["realign_into_plane"],
             turn_clearance_m=p["turn_clearance_m"],
             max_turn_rad=math.radians(p["max_turn_deg"]),
-            max_grasp_tilt_rad=math.radians(p["max_grasp_tilt_deg"]))
+            max_grasp_tilt_rad=math.radians(p["max_grasp_tilt_deg"]),
+            realign_within_rad=math.radians(p["realign_within_deg"]))
         self.geometry = TaskGeometry(mount_from(self.get_name(), p),
                                      on_error=self.get_logger().error)
         self.filter = WrenchLowPass(WrenchLowPassParams(p["filter_gamma_per_s"], size=6))

@@ -157,3 +157,12 @@ def _frame_of(normal: np.ndarray) -> np.ndarray:
     x = np.cross([0.0, 1.0, 0.0], z)
     x /= np.linalg.norm(x)
     return np.column_stack([x, np.cross(z, x), z])
+
+
+def test_the_kept_angle_is_the_set_up_one_within_the_band():
+    from prehensile_push.core.realign import kept_angle_rad
+    d = math.radians
+    assert kept_angle_rad(0.0, d(10.0), 0.0) == 0.0  # all the way back
+    assert kept_angle_rad(0.0, d(10.0), d(5.0)) == pytest.approx(d(5.0))
+    assert kept_angle_rad(0.0, d(-3.0), d(5.0)) == pytest.approx(d(-3.0))  # within: no turn
+    assert kept_angle_rad(d(45.0), d(32.0), d(5.0)) == pytest.approx(d(40.0))

@@ -157,6 +157,18 @@ def test_the_grasp_axis_can_be_turned_into_the_found_plane_too():
     assert lowest > ProbeParams().turn_clearance_m - 4e-3
 
 
+@pytest.mark.parametrize("tilt_deg", [-10.0, 3.0])
+def test_a_partial_realignment_stops_within_its_band_of_the_set_up_angle(tilt_deg):
+    """realign_within 5°: on a 10° table it turns 5° (the rod turns 5° less against the
+    table between the touches and the task); on a 3° table it does not turn at all."""
+    probe, out, _, _ = run_probe(tilt_deg, 90.0, 2, params=ProbeParams(
+        realign_within_rad=math.radians(5.0)))
+    assert out.done, out.failed
+    kept = math.degrees(abs(gripper_to_normal_rad(probe.rotation_command,
+                                                  probe.estimate.normal_w)))
+    assert kept == pytest.approx(min(abs(tilt_deg), 5.0), abs=0.5)
+
+
 def test_without_realign_it_ends_where_it_started():
     probe, out, _, _ = run_probe(10.0, 90.0, 3, params=ProbeParams(realign=False))
     assert out.done, out.failed
