@@ -58,6 +58,8 @@ def test_our_launcher_in_a_jazzy_shell(overlay, tmp_path, domain, how):
                    f"--results {results}", timeout=600, ROS_DOMAIN_ID=domain)
     # exit 1: ran, but outside the thesis's 2 mm / 1° (README); anything else is a broken run
     assert done.returncode in (0, 1), done.stdout[-3000:] + done.stderr[-3000:]
+    # exit 1 is also Python's for a traceback (a missing requirement in ROS's Python): no results
+    assert results.exists(), done.stdout[-3000:] + done.stderr[-3000:]
     result = json.loads(results.read_text())
     assert result["phase"] == "done" and result["reason"] == "goal reached"
     assert result["error"]["theta_deg"] <= 2.5  # P1's bound under the default error sources
