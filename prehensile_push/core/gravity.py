@@ -41,7 +41,7 @@ from . import _checks
 
 #: a G turn whose θ̂ moves this far [rad] from its start away from θ_d is stopped
 #: (:func:`turned_away`)
-AWAY_BAND_RAD = math.radians(5.0)
+AWAY_BAND_RAD = math.radians(10.0)
 AWAY_HOLD_S = 0.06  # ... for this long [s]
 
 STANDARD_GRAVITY_M_S2 = 9.80665
@@ -161,10 +161,11 @@ class TurnAwayWatch:
 
     Held below its centre of mass the rod falls the other way when the grip loosens (measured:
     from −40° it passed −90° in 0.3 s once the brake reached its floor, and slid 10 cm in the
-    grasp); no node knows the rod's length, so the turn itself is the first evidence. 5° and
-    0.06 s (three of the brake's steps): a still rod's off-surface θ̂ spread ±3.5° (single
-    samples, k at its prior), and the fall took 0.15 s to pass 5°, 0.3 s to pass 45°. The
-    grasp controller's brake and the planner use this one rule.
+    grasp); no node knows the rod's length, so the turn itself is the first evidence. 10° and
+    0.06 s (three of the brake's steps): a still rod's off-surface θ̂ (k at its prior) moved
+    5.2° from its start at 120 N, and a 5° band stopped 5 of 14 G turns of the random-goals
+    evaluation on rods held above the centre of mass (session 28); the fall took 0.15 s to
+    pass 5°, 0.3 s to pass 45°. The grasp controller's brake and the planner use this one rule.
     """
 
     def __init__(self, band_rad: float = AWAY_BAND_RAD, hold_s: float = AWAY_HOLD_S) -> None:

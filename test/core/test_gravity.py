@@ -341,7 +341,7 @@ def test_the_touch_after_a_turn_presses_harder_than_the_first_estimate():
 
 def test_brake_clamps_when_the_rod_turns_away_below_its_centre_of_mass():
     """Held below its centre of mass (k < 0) the loosened rod falls away from hanging: the
-    brake clamps N_max once θ̂ is 5° past the turn's start the wrong way for 0.06 s, and keeps
+    brake clamps N_max once θ̂ is 10° past the turn's start the wrong way for 0.06 s, and keeps
     it (this toy rod falls faster than the simulated one: 30° more before the clamp holds)."""
     rod = _Rod(DEG(-40.0), k=-K)
     brake = GravityBrake(GravityBrakeParams())
@@ -355,10 +355,10 @@ def test_brake_clamps_when_the_rod_turns_away_below_its_centre_of_mass():
 
 def test_a_turn_within_the_band_either_way_goes_on():
     from prehensile_push.core.gravity import turned_away
-    assert not turned_away(DEG(-40), DEG(-44.9), DEG(-25))  # noise the wrong way: within 5°
-    assert turned_away(DEG(-40), DEG(-45.1), DEG(-25))
+    assert not turned_away(DEG(-40), DEG(-49.9), DEG(-25))  # noise the wrong way: within 10°
+    assert turned_away(DEG(-40), DEG(-50.1), DEG(-25))
     assert not turned_away(DEG(-40), DEG(-20), DEG(-25))  # towards (and past) θ_d: not away
-    assert turned_away(DEG(40), DEG(45.1), DEG(25))  # the other side
+    assert turned_away(DEG(40), DEG(50.1), DEG(25))  # the other side
 
 
 def test_task_plan_ends_a_turn_that_went_away_with_the_reason():
@@ -367,15 +367,15 @@ def test_task_plan_ends_a_turn_that_went_away_with_the_reason():
     l, t = 0.10, 0
     clear = l + params.gravity_clearance_m + 1e-3
     for theta, height, n in ((DEG(-40.0), 0.08, 13), (DEG(-40.0), clear, 102),
-                             (DEG(-43.0), clear, 5)):
+                             (DEG(-48.0), clear, 5)):
         for _ in range(n):
             task.update(t * MS, params, (l, theta, 1e-8), True, height)
             t += 10
-    assert task.phase == "executing" and task.sub_phase == "turn"  # 3° the wrong way: on
-    for _ in range(6):  # 6° the wrong way for 0.05 s: a spike of noise, still on
-        task.update(t * MS, params, (l, DEG(-46.0), 1e-8), True, clear)
+    assert task.phase == "executing" and task.sub_phase == "turn"  # 8° the wrong way: on
+    for _ in range(6):  # 11° the wrong way for 0.05 s: a spike of noise, still on
+        task.update(t * MS, params, (l, DEG(-51.0), 1e-8), True, clear)
         t += 10
     assert task.phase == "executing"
-    task.update(t * MS, params, (l, DEG(-46.0), 1e-8), True, clear)  # 0.06 s: away
+    task.update(t * MS, params, (l, DEG(-51.0), 1e-8), True, clear)  # 0.06 s: away
     assert task.phase == "failed" and "turned away from θ_d" in task.reason
     assert "below its centre of mass" in task.reason
