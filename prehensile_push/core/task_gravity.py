@@ -106,6 +106,6 @@ class GravityRounds:
             return None
         deg = math.degrees
         return (f"G: the rod turned away from θ_d (θ̂ {deg(self._away.start_rad):.1f}° → "
-                f"{deg(theta_hat):.1f}°, θ_d {deg(step.theta_goal_rad):.1f}°): held below its "
-                "centre of mass, the weight turns it away from hanging, and G cannot work in "
-                "this grasp")
+                f"{deg(theta_hat):.1f}°, θ_d {deg(step.theta_goal_rad):.1f}°), as a rod held "
+                "below its centre of mass turns under its weight (or the off-surface estimate "
+                "erred that far): stopped, the grip clamped")

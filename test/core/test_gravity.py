@@ -378,4 +378,4 @@ def test_task_plan_ends_a_turn_that_went_away_with_the_reason():
     assert task.phase == "executing"
     task.update(t * MS, params, (l, DEG(-51.0), 1e-8), True, clear)  # 0.06 s: away
     assert task.phase == "failed" and "turned away from θ_d" in task.reason
-    assert "below its centre of mass" in task.reason
+    assert "below its centre of mass" in task.reason and "stopped" in task.reason
