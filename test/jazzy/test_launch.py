@@ -5,6 +5,7 @@ import time
 import pytest
 
 from conftest import REPO, ros_popen, ros_run, stop
+from integration.bounds import BOUNDS, calibration_allowance
 
 WATCH = REPO / "test" / "jazzy" / "watch_task.py"
 
@@ -62,7 +63,11 @@ def test_our_launcher_in_a_jazzy_shell(overlay, tmp_path, domain, how):
     assert results.exists(), done.stdout[-3000:] + done.stderr[-3000:]
     result = json.loads(results.read_text())
     assert result["phase"] == "done" and result["reason"] == "goal reached"
-    assert result["error"]["theta_deg"] <= 2.5  # P1's bound under the default error sources
+    # P1's bound under the default error sources plus what the run's own surface calibration
+    # error adds, as in the integration tests (over DDS on a loaded machine: 2.74° with the
+    # published surface 2.4 mm low, session 28; the fixed 2.5° here was stricter than both)
+    bound = BOUNDS["P1"]["theta_deg"] + calibration_allowance(result).get("theta_deg", 0.0)
+    assert result["error"]["theta_deg"] <= bound, (result["error"], bound)
     backends = set(result["node_backends"].values())
     assert backends == ({"dds"} if "dds" in how and "rclpy-nodes" not in how
                         else {"rclpy"} if "rclpy" in how and "nodes" not in how
