@@ -105,8 +105,10 @@ class ProbeParams:
     #: towards it in free air)
     max_turn_rad: float = math.radians(15.0)
     #: turn the grasp only until its angle to the found normal is within this [rad] of the
-    #: set-up angle (0: all the way; core.realign.kept_angle_rad)
-    realign_within_rad: float = 0.0
+    #: set-up angle (0: all the way; core.realign.kept_angle_rad). 5°: half the planner's
+    #: orientation tolerance; measured with the touches at −25° on tables tilted ±10°/5° about
+    #: the grasp axis (5 seeds each), P1 within 1.5° in 11 of 15 against 8 of 15 all the way
+    realign_within_rad: float = math.radians(5.0)
 
 
 @dataclass

@@ -75,8 +75,13 @@ class Plant:
                 torque + self.torque_error, tip)
 
 
+#: the full re-alignment (square to the found normal), what most of these tests check; the
+#: default turns only into realign_within_rad of it (test_a_partial_realignment_…)
+FULL_TURN = ProbeParams(realign_within_rad=0.0)
+
+
 def run_probe(tilt_deg, axis_deg, seed, height_error_m=0.02, table_drop_m=0.0,
-              params=ProbeParams(), grasp_hold_nm=math.inf, force_offset_n=0.0, **plant_options):
+              params=FULL_TURN, grasp_hold_nm=math.inf, force_offset_n=0.0, **plant_options):
     rng = np.random.default_rng(seed)
     axis = np.array([math.cos(math.radians(axis_deg)), math.sin(math.radians(axis_deg)), 0.0])
     t = math.radians(tilt_deg)
@@ -146,7 +151,7 @@ def test_the_touches_find_a_tilted_plane_within_a_degree(tilt_deg, axis_deg, see
 def test_the_grasp_axis_can_be_turned_into_the_found_plane_too():
     """Tilted about x̂ the grasp axis stands 10° out of the table's plane (TaskFrame's limit)."""
     probe, out, normal, point = run_probe(10.0, 0.0, 3, params=ProbeParams(
-        realign_into_plane=True))
+        realign_into_plane=True, realign_within_rad=0.0))
     assert out.done, out.failed
     final = probe.rotation_command
     assert abs(final @ GRASP_IN_TOOL @ probe.estimate.normal_w) < 1e-9
@@ -237,7 +242,8 @@ def test_a_free_air_force_level_above_the_contact_threshold_is_not_a_contact():
 
 def test_a_turn_past_its_limit_fails_before_turning():
     """A found normal further from the prior than max_turn_rad is not turned to (a wrong fit)."""
-    probe, out, _, _ = run_probe(10.0, 90.0, 3, params=ProbeParams(max_turn_rad=math.radians(5)))
+    probe, out, _, _ = run_probe(10.0, 90.0, 3, params=ProbeParams(max_turn_rad=math.radians(5),
+                                                                   realign_within_rad=0.0))
     assert out.failed and "max_turn_deg" in out.failed and "10." in out.failed, out.failed
     assert np.allclose(probe.rotation_command, ROTATION)  # the gripper did not turn
     assert not [phase for _g, _r, phase in run_probe.poses if phase == "turn"]

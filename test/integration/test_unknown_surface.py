@@ -24,9 +24,9 @@ SCENARIO = {
     "name": "p1_unknown_tilted_surface",
     "object": {"length_m": 0.30, "material": "wood"},
     "surface": {"mu": 0.21, "tilt_deg": 5.0, "known": False},
-    # −25° against the gripper, square to the nominal flat table: −20° against the tilted one
-    # while touching it, −25° again once the gripper is re-aligned to the found normal
-    "initial": {"l_m": 0.156, "theta_deg": -25.0},
+    # −30° against the gripper, square to the nominal flat table: −25° against the tilted one
+    # while touching it and in P1 (the 5° tilt is within realign_within_deg: no turn)
+    "initial": {"l_m": 0.156, "theta_deg": -30.0},
     "goal": {"l_m": None, "theta_deg": -45.0},
     "primitive": "P1",
     "tolerances": {"l_mm": 5.0, "theta_deg": 1.5},
@@ -92,12 +92,13 @@ def test_sweep_tilted_tables(tilt_deg, axis_deg, tmp_path):
     """±10° about the grasp axis (turns θ) and about x̂ (out of the task plane)."""
     spec = dict(SCENARIO, surface=dict(SCENARIO["surface"], tilt_deg=tilt_deg,
                                        tilt_axis_deg=axis_deg))
-    # where the tilt turns θ, the re-alignment turns the rod by the tilt between the touches
-    # (at θ + tilt against the true table) and P1 (from θ): −20° − tilt/2 keeps both within
-    # −15…−25° (measured, seed 2: P1 from −10° stalled; touches at −30° put the height 5.6 mm
-    # off); −25° where it does not
+    # the touches at −25° against the true table on every table (at θ + tilt where the tilt
+    # turns θ; touches at −30° put the height 5.6 mm off, session 24); the re-alignment then
+    # turns the rod by the tilt less realign_within_deg (5°) before P1: from −20° (−10°) and
+    # −30° (+10°); the full turn started P1 at −15° on the −10° table, 3° past the friction
+    # cone's edge, where it stalled (0 of 5 seeds within 1.5°, session 25)
     spec["initial"] = dict(SCENARIO["initial"],
-                           theta_deg=-20.0 - tilt_deg / 2.0 if axis_deg == 90.0 else -25.0)
+                           theta_deg=-25.0 - tilt_deg if axis_deg == 90.0 else -25.0)
     path = tmp_path / "tilted.yaml"
     path.write_text(yaml.safe_dump(spec))
     result, _ = run_inproc(load_scenario(path), str(path), RunOptions())
