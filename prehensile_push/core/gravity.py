@@ -163,9 +163,10 @@ class TurnAwayWatch:
     from −40° it passed −90° in 0.3 s once the brake reached its floor, and slid 10 cm in the
     grasp); no node knows the rod's length, so the turn itself is the first evidence. 10° and
     0.06 s (three of the brake's steps): a still rod's off-surface θ̂ (k at its prior) moved
-    5.2° from its start at 120 N, and a 5° band stopped 5 of 14 G turns of the random-goals
-    evaluation on rods held above the centre of mass (session 28); the fall took 0.15 s to
-    pass 5°, 0.3 s to pass 45°. The grasp controller's brake and the planner use this one rule.
+    5.2° from its start at 120 N, and of the 14 G turns a 5° band stopped in the random-goals
+    evaluation 5 were on rods held above the centre of mass (10°: 3 of 10; session 28); the
+    fall took 0.15 s to pass 5°, 0.3 s to pass 45°. The grasp controller's brake and the
+    planner use this one rule.
     """
 
     def __init__(self, band_rad: float = AWAY_BAND_RAD, hold_s: float = AWAY_HOLD_S) -> None:
@@ -238,7 +239,7 @@ class GravityBrake:
 
     @property
     def turned_away(self) -> bool:
-        """Whether the turn went the wrong way (the grasp below the centre of mass)."""
+        """Whether θ̂ went the wrong way (as a rod held below its centre of mass turns)."""
         return self._away.away
 
     def step(self, dt_s: float, theta_rad: float, theta_d_rad: float,

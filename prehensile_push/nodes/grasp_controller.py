@@ -221,8 +221,12 @@ class GraspControllerNode(ros.Node):
                               self.p["G.mu_grip_min"], self.p["G.hold_margin"])
         out = self.brake.step(self.period_s, estimate_theta, theta_goal, floor)
         self.diagnostics.values["G floor [N]"] = round(floor, 3)
-        self.diagnostics.set_state(OK, "G: at θ_d, holding" if out.stopped
-                                   else "G: braking the turn under gravity")
+        if self.brake.turned_away:
+            self.diagnostics.set_state(WARN, "G: θ̂ turned away from θ_d (a grasp below the "
+                                       "rod's centre of mass?): the grip clamped")
+        else:
+            self.diagnostics.set_state(OK, "G: at θ_d, holding" if out.stopped
+                                       else "G: braking the turn under gravity")
         self._publish(out.grip_n, None, f_y)
 
     def _slide_step(self, f_y: float) -> None:
