@@ -191,6 +191,25 @@ class TurnAwayWatch:
         return self.away
 
 
+def turned_away_in_contact(before_rad: float, after_rad: float,
+                           tolerance_rad: float) -> str | None:
+    """Why G cannot work in this grasp, from the contact estimates around a turn (None: it can).
+
+    A stopped turn (:class:`TurnAwayWatch`) is read off the surface, where θ̂ comes from the
+    weight's moment and can err by that much (3 of the 10 stops in session 28's evaluation were
+    rods held above the centre of mass); the touch after it measures θ in contact. Held below
+    its centre of mass the rod went away from hanging, |θ| up by more than ``tolerance_rad``;
+    anything else was the off-surface estimate's error, and G stays usable.
+    """
+    before = _checks.finite("before_rad", before_rad, "rad")
+    after = _checks.finite("after_rad", after_rad, "rad")
+    if after * before < 0.0 or abs(after) - abs(before) <= tolerance_rad:
+        return None  # towards hanging (or through it), or not moved: not the weight's fault
+    deg = math.degrees
+    return (f"G turned this rod away from hanging (measured in contact: θ̂ {deg(before):.1f}° → "
+            f"{deg(after):.1f}°): it is held below its centre of mass")
+
+
 def brake_floor_n(gripper_floor_n: float, weight_n: float | None, theta_rad: float,
                   mu_grip_min: float, hold_margin: float) -> float:
     """Return the lowest grip [N] the brake may command.

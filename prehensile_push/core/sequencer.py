@@ -136,10 +136,13 @@ def plan_sequence(
     rod_weight_n: float | None = None,
     mu_grip_max: float = 1.0,
     gripper_floor_n: float = 0.5,
+    gravity_problem: str | None = None,
 ) -> Plan | Unreachable:
     """Plan a sequence from ``state`` to ``goal`` (both (l [m], θ [rad])), or say why none can.
 
-    ``use_gravity`` False keeps G out of the sequences; ``rod_weight_n`` [N], ``mu_grip_max``,
+    ``use_gravity`` False keeps G out of the sequences, and so does ``gravity_problem``: why G
+    cannot work in this grasp, as measured (:func:`~prehensile_push.core.gravity.
+    turned_away_in_contact`), named in the verdict; ``rod_weight_n`` [N], ``mu_grip_max``,
     ``gripper_floor_n`` [N] go to the gravity-sliding rule of a longer l_d (as in
     :func:`~prehensile_push.core.primitives.plan_primitives`); the rest as :func:`step_problem`.
     """
@@ -167,17 +170,18 @@ def plan_sequence(
                  gripper_vs_normal_rad=gripper_vs_normal_rad,
                  orientation_tolerance_rad=orientation_tolerance_rad)
     waypoint = 0.5 * max(friction_cone_rad(mu_s) - margin, 0.0)
+    use_gravity = use_gravity and gravity_problem is None
     for allowed in (SURFACE, SURFACE + (Primitive.G,)) if use_gravity else (SURFACE,):
         steps = _search((l_m, th), (l_d, th_d), allowed, rules, mu_s, l_tol_m, theta_tol_rad,
                         waypoint)
         if steps is not None:
             return Plan(first + steps)
     return Unreachable(_verdict((l_m, th), (l_d, th_d), mu_s, l_tol_m, theta_tol_rad,
-                                use_gravity, rules))
+                                use_gravity, rules, gravity_problem))
 
 
 def _verdict(state, goal, mu_s: float, l_tol_m: float, theta_tol_rad: float,
-             use_gravity: bool, rules: dict) -> str:
+             use_gravity: bool, rules: dict, gravity_problem: str | None = None) -> str:
     """Return why no sequence reaches ``goal``: the first rule that blocks every one."""
     (l_m, th), (l_d, th_d) = state, goal
     deg, margin = math.degrees, rules["angle_margin_rad"]
@@ -198,10 +202,12 @@ def _verdict(state, goal, mu_s: float, l_tol_m: float, theta_tol_rad: float,
     if not use_gravity and not p2_pivots(th, mu_s, margin) and (
             l_d < l_m - l_tol_m or th * th_d < 0.0 or abs(th_d) < abs(th)):
         return (f"from θ = {deg(th):.1f}°, outside the friction cone (α = {deg(alpha):.1f}°), "
-                "only G (gravity) brings |θ| back, and G is not used in sequences here")
+                "only G (gravity) brings |θ| back, and "
+                + (gravity_problem or "G is not used in sequences here"))
     return (f"no sequence of up to {MAX_STEPS} of S, P1, P2, P1+2"
             + (", G" if use_gravity else "") + f" reaches (l_d, θ_d) = ({l_d * 100:.1f} cm, "
-            f"{deg(th_d):.1f}°) from ({l_m * 100:.1f} cm, {deg(th):.1f}°)")
+            f"{deg(th_d):.1f}°) from ({l_m * 100:.1f} cm, {deg(th):.1f}°)"
+            + (f" ({gravity_problem})" if gravity_problem else ""))
 
 
 def l_within_estimate(l_hat_m: float, l_d_m: float, band_m: float) -> float:
@@ -218,11 +224,13 @@ def l_within_estimate(l_hat_m: float, l_d_m: float, band_m: float) -> float:
 
 def plan_task_sequence(params, state: tuple[float, float], goal: tuple[float, float],
                        gripper_vs_normal_rad: float | None,
-                       l_sigma_m: float = 0.0) -> Plan | Unreachable:
+                       l_sigma_m: float = 0.0,
+                       gravity_problem: str | None = None) -> Plan | Unreachable:
     """Run :func:`plan_sequence` with the task plan's settings (a TaskPlanParams).
 
     ``l_sigma_m``: l̂'s standard deviation [m]; an l_d above l̂ by at most
-    ``params.l_goal_sigmas`` of it is planned as reached in l (:func:`l_within_estimate`).
+    ``params.l_goal_sigmas`` of it is planned as reached in l (:func:`l_within_estimate`);
+    ``gravity_problem``: why G cannot work in this grasp, as the task measured it (or None).
     Bad input gives its reason as an Unreachable: a node must not crash on it.
     """
     state = (l_within_estimate(state[0], goal[0], params.l_goal_sigmas * l_sigma_m), state[1])
@@ -233,6 +241,7 @@ def plan_task_sequence(params, state: tuple[float, float], goal: tuple[float, fl
             min_clearance_m=params.min_clearance_m, gripper_vs_normal_rad=gripper_vs_normal_rad,
             orientation_tolerance_rad=params.orientation_tolerance_rad,
             use_gravity=params.sequence_gravity, rod_weight_n=params.rod_weight_n,
-            mu_grip_max=params.mu_grip_max, gripper_floor_n=params.gripper_floor_n)
+            mu_grip_max=params.mu_grip_max, gripper_floor_n=params.gripper_floor_n,
+            gravity_problem=gravity_problem)
     except ValueError as exc:
         return Unreachable(str(exc))

@@ -9,8 +9,8 @@ import math
 from dataclasses import replace
 
 from .estimator import ProcessModel
-from .gravity import TurnAwayWatch
-from .primitives import PlanStep, Primitive, process_model_for
+from .gravity import TurnAwayWatch, turned_away_in_contact
+from .primitives import PlanStep, Primitive, default_params, process_model_for
 from .task_params import DONE, ESTIMATING, FAILED, HOLD, SetPoint, TaskPlanParams
 
 
@@ -27,6 +27,51 @@ class GravityRounds:
         self._converged_since_ns = None
         self.process_model = ProcessModel.STATIC
         return HOLD
+
+    def _touch_after_away(self, why: str, params: TaskPlanParams) -> SetPoint:
+        """A sequence's G turn went away from θ_d: lower the rod and measure θ in contact.
+
+        The brake has clamped the grip; the touch tells a rod held below its centre of mass
+        (G left out of the plans from then on) from the off-surface estimate's error
+        (:meth:`_confirm_away`), and the plan after it goes on from where the rod is. It
+        presses no harder than the first estimate's moment about the grasp, f·l·|sin θ₀|, at
+        any angle: measured, the G touch's 2 N on a rod that had gone to −61° pivoted it in the
+        120 N grasp to −82° (beyond the cone a push raises |θ|: P1), the gripper down to the
+        minimum clearance.
+        """
+        self._away_from_rad = theta0 = self._step_start[1]
+        first = default_params(Primitive(params.estimation_primitive)).f_d_y_n  # (auto's)
+        self._away_press_n = first * max(abs(math.sin(theta0)), 0.2)
+        self.reason = why
+        return self._touch_after_gravity()
+
+    def _confirm_away(self, theta_hat: float, params: TaskPlanParams) -> None:
+        """At the touch after a turn that went away: keep why G cannot work, if it did."""
+        if self._away_from_rad is None:
+            return
+        self.gravity_problem = self.gravity_problem or turned_away_in_contact(
+            self._away_from_rad, theta_hat, params.tolerance_theta_rad)
+        self._away_from_rad = self._away_press_n = None
+
+    def _away_found_no_surface(self, params: TaskPlanParams) -> str:
+        """Why the task ends when the touch after a turn away reached the minimum clearance.
+
+        No contact down to the clearance h means the tip lies less than h below the gripping
+        point, |θ| > acos(h/l̂), past where the turn began: the rod fell away from hanging
+        (measured: from −40° to −82°, caught late, its θ̂ read with k at its prior).
+        """
+        l_m, theta0 = self._step_start[0], self._away_from_rad
+        self.plan = list(self._ran)  # the steps run stay in the status
+        flat = math.acos(min(1.0, params.min_clearance_m / l_m))
+        self.gravity_problem = turned_away_in_contact(
+            theta0, math.copysign(flat, theta0), params.tolerance_theta_rad) or \
+            "G's turn went away from θ_d"
+        deg = math.degrees
+        return (f"re-planned after G: the touch after the turn found no surface above the "
+                f"minimum clearance ({params.min_clearance_m * 100:.1f} cm): |θ| > "
+                f"{deg(flat):.0f}° at l̂ = {l_m * 100:.1f} cm, from θ̂ = {deg(theta0):.1f}° "
+                "before the turn, so the rod fell away from hanging: it is held below its "
+                "centre of mass; stopped, the grip clamped")
 
     def _touch_params(self, params: TaskPlanParams) -> TaskPlanParams:
         """Return the settings to plan with after a G touch.

@@ -74,6 +74,11 @@ class TaskPlan(GravityRounds):
         self._x_rate = 0.0  # its rate for this update [m/s]
         self._variance_m2 = 0.0  # the latest estimate's l̂ variance (the sequencer's l band)
         self._away: TurnAwayWatch | None = None  # the running G turn's (core/gravity.py)
+        #: why G cannot work in this grasp, measured in contact after a turn went away (None:
+        #: not found); the sequencer leaves G out from then on
+        self.gravity_problem: str | None = None
+        self._away_from_rad: float | None = None  # θ̂ before a turn that went away
+        self._away_press_n: float | None = None  # the touch's press after it [N]
 
     # -- state for the status ----------------------------------------------------------------
     @property
@@ -150,6 +155,8 @@ class TaskPlan(GravityRounds):
         self._last_ns = now_ns if self._last_ns is None else max(now_ns, self._last_ns)
         if (now_ns - self.start_ns) * 1e-9 > params.timeout_s:
             return self._end(FAILED, f"timeout after {params.timeout_s:.0f} s")
+        if height_m < params.min_clearance_m + 1e-4 and self._away_from_rad is not None:
+            return self._end(FAILED, self._away_found_no_surface(params))
         if height_m < params.min_clearance_m + 1e-4:
             return self._end(FAILED, f"gripping point reached the minimum clearance "
                                      f"({params.min_clearance_m * 100:.1f} cm above the surface)")
@@ -169,6 +176,7 @@ class TaskPlan(GravityRounds):
             if not converged or (now_ns - since_ns) * 1e-9 < params.min_estimation_s:
                 primitive = default_params(self.active_primitive(params))
                 press = params.gravity_touch_force_n if self.gravity_round else primitive.f_d_y_n
+                press = self._away_press_n or press  # after a turn away: gently (task_gravity)
                 held_s = (now_ns - self._estimating_since_ns) * 1e-9
                 if int(held_s / params.estimation_press_period_s) % 2:
                     press *= params.estimation_low_press_factor
@@ -177,6 +185,7 @@ class TaskPlan(GravityRounds):
                 return self._end(DONE, "estimated")
             self._grasp_rad = gripper_vs_normal_rad
             if self.gravity_round:
+                self._confirm_away(theta_hat, params)
                 ended = self._after_gravity_touch(l_hat, theta_hat, params)
                 if ended is not None:
                     return ended
@@ -184,6 +193,8 @@ class TaskPlan(GravityRounds):
             if unreachable is not None:
                 reason = "re-planned after G" if self.gravity_round and params.sequencing(
                     self.goal) else "goal unreachable"
+                if reason != "goal unreachable":
+                    self.plan = list(self._ran)  # the steps run stay in the status
                 return self._end(FAILED, f"{reason}: {unreachable.reason}")
             if self.plan and self.plan[0].primitive is Primitive.G \
                     and self.gravity_round >= params.gravity_rounds:
@@ -254,7 +265,8 @@ class TaskPlan(GravityRounds):
         planning = self._touch_params(params)
         if params.sequencing(self.goal):
             result = plan_task_sequence(params, (l_hat, theta_hat), goal, self._grasp_rad,
-                                        l_sigma_m=math.sqrt(max(self._variance_m2, 0.0)))
+                                        l_sigma_m=math.sqrt(max(self._variance_m2, 0.0)),
+                                        gravity_problem=self.gravity_problem)
         elif params.primitive == "auto":
             try:
                 result = plan_primitives((l_hat, theta_hat), goal, params.surface_mu,
@@ -306,6 +318,8 @@ class TaskPlan(GravityRounds):
             return self._lift(step, params, l_hat, height_m, now_ns)
         if step.primitive is Primitive.G:
             away = self._turned_away(step, theta_hat, now_ns, params)
+            if away is not None and params.sequencing(self.goal):
+                return self._touch_after_away(away, params)  # the touch tells if it did
             if away is not None:
                 return self._end(FAILED, away)
         if not params.stop_on_estimate:

@@ -379,3 +379,15 @@ def test_task_plan_ends_a_turn_that_went_away_with_the_reason():
     task.update(t * MS, params, (l, DEG(-51.0), 1e-8), True, clear)  # 0.06 s: away
     assert task.phase == "failed" and "turned away from θ_d" in task.reason
     assert "below its centre of mass" in task.reason and "stopped" in task.reason
+
+
+def test_a_turn_away_is_confirmed_only_by_the_contact_estimate_moving_away():
+    from prehensile_push.core.gravity import turned_away_in_contact
+    tol = DEG(1.0)
+    assert "below its centre of mass" in turned_away_in_contact(DEG(-40), DEG(-52), tol)
+    assert "below its centre of mass" in turned_away_in_contact(DEG(40), DEG(52), tol)
+    assert turned_away_in_contact(DEG(-40), DEG(-33), tol) is None  # towards hanging
+    assert turned_away_in_contact(DEG(-40), DEG(-40.8), tol) is None  # not moved
+    assert turned_away_in_contact(DEG(-5), DEG(8), tol) is None  # through hanging
+    with pytest.raises(ValueError):
+        turned_away_in_contact(float("nan"), DEG(-40), tol)

@@ -216,3 +216,63 @@ def test_the_l_band_moves_only_a_longer_goal_and_only_within_it():
     assert l_within_estimate(0.100, 0.106, 0.005) == 0.100  # longer, outside: as it is
     assert l_within_estimate(0.100, 0.096, 0.005) == 0.100  # shorter: S's, as it is
     assert l_within_estimate(0.100, 0.104, float("nan")) == 0.100
+
+
+# -- a G turn that went away: the touch measures whether the rod is held below its COM -------
+
+
+def _turn_away(task, params, l, touch_deg=None, t=0):
+    """G then S from −40°: lift, turn, θ̂ 11° the wrong way for 0.07 s, touch at ``touch_deg``
+    (None: not yet)."""
+    t = _feed(task, params, [(l, D(-40.0), 1e-8)] * 13, t, height=0.2)
+    assert [s.primitive for s in task.plan] == [G, S]
+    t = _feed(task, params, [(l, D(-40.0), 1e-8)] * 101, t, height=0.4)  # lifted, settled
+    assert task.sub_phase == "turn"
+    t = _feed(task, params, [(l, D(-40.0), 1e-8)] + [(l, D(-51.0), 1e-8)] * 7, t, height=0.4)
+    assert task.phase == "estimating" and "turned away from θ_d" in task.reason
+    if touch_deg is None:
+        return t
+    return _feed(task, params, [(l, D(touch_deg), 1e-8)] * 13, t, height=0.25)
+
+
+def test_a_turn_away_confirmed_in_contact_leaves_g_out_and_says_why():
+    """Held below its centre of mass: the touch finds |θ| up, G is left out, no way back."""
+    params = TaskPlanParams(primitive="auto", min_estimation_s=0.1)
+    task = TaskPlan((0.20, D(-5.0)))
+    _turn_away(task, params, 0.27, -52.0)
+    assert task.phase == "failed" and task.reason.startswith("re-planned after G: from θ = -52.0°")
+    assert "G turned this rod away from hanging (measured in contact: θ̂ -40.0° → -52.0°)" \
+        in task.reason and "below its centre of mass" in task.reason
+    assert task.gravity_problem is not None and [s.primitive for s in task.plan] == [G]
+
+
+def test_a_turn_away_the_touch_does_not_confirm_was_the_estimate_and_g_goes_on():
+    """The touch finds |θ| down (the off-surface θ̂ erred): G stays, another turn is planned."""
+    params = TaskPlanParams(primitive="auto", min_estimation_s=0.1)
+    task = TaskPlan((0.20, D(-5.0)))
+    _turn_away(task, params, 0.27, -33.0)
+    assert task.gravity_problem is None and task.phase == "executing", task.reason
+    assert [s.primitive for s in task.plan][:2] == [G, G] and task.current_step.primitive is G
+
+
+def test_a_measured_gravity_problem_keeps_g_out_of_the_search_and_in_the_verdict():
+    why = "G turned this rod away from hanging (…): it is held below its centre of mass"
+    assert kinds(plan_sequence((0.27, D(-40)), (0.20, D(-5)), MU_S)) == (G, S)
+    result = plan_sequence((0.27, D(-40)), (0.20, D(-5)), MU_S, gravity_problem=why)
+    assert result.reason.endswith("only G (gravity) brings |θ| back, and " + why)
+    # goals the surface primitives reach are planned as before
+    assert kinds(plan_sequence((0.27, D(-40)), (0.27, D(-50)), MU_S, gravity_problem=why)) \
+        == (P1,)
+
+
+def test_a_turn_away_whose_touch_finds_no_surface_fails_saying_the_rod_fell_flat():
+    """Fallen near flat the tip cannot reach the surface before the gripper's clearance."""
+    params = TaskPlanParams(primitive="auto", min_estimation_s=0.1)
+    task = TaskPlan((0.20, D(-5.0)))
+    t = _turn_away(task, params, 0.27)
+    assert task.phase == "estimating"
+    task.update(t * MS, params, (0.27, D(-52.0), 1e-8), True, 0.0199)
+    assert task.phase == "failed" and "found no surface above the minimum clearance" \
+        in task.reason and "|θ| > 86°" in task.reason
+    assert "below its centre of mass" in task.reason and task.gravity_problem is not None
+    assert [s.primitive for s in task.plan] == [G]

@@ -64,3 +64,33 @@ def test_s_then_p12_reaches_both_goals_re_planned_after_s():
     assert abs(final["l_m"] - 0.10) * 1e3 <= BOUNDS["S"]["l_mm"] + allowance.get("l_mm", 0.0)
     assert abs(final["theta_deg"] + 40.0) <= BOUNDS["P1+2"]["theta_deg"] + allowance.get(
         "theta_deg", 0.0)
+
+
+@functools.lru_cache(maxsize=None)
+def _below_com_sequence_run(seed: int):
+    """g_below_com's rod (held 5 cm below its centre of mass at −40°) with both goals given."""
+    scenario = replace(load_scenario(scenario_file("g_below_com")), name="seq_g_below_com",
+                       goal_l_m=0.08, goal_theta_rad=math.radians(-5.0), primitive="auto")
+    with tempfile.TemporaryDirectory(prefix="pp-seq-") as tmp:
+        path = Path(tmp) / "seq_g_below_com.yaml"
+        path.write_text(yaml.safe_dump(scenario.to_dict(), sort_keys=False))
+        options = RunOptions(seed=seed, node_parameters={
+            "trajectory_planner": {"orientation_tolerance_deg": 50.0}})
+        return run_inproc(scenario, str(path), options)
+
+
+def test_a_sequences_g_that_turns_away_is_confirmed_in_contact_and_the_verdict_says_why():
+    """G, then S planned; the turn goes away (held below the COM): stopped, lowered, measured
+    in contact, and the re-plan without G finds no way back into the cone, saying why."""
+    result, _ = _below_com_sequence_run(1)
+    final = result["final_true"]
+    print(f"\nG → S below the COM: {result['phase']} ({result['reason']}), plan "
+          f"{result['plan']}, final θ {final['theta_deg']:.2f}°, l {final['l_m'] * 100:.2f} cm")
+    assert result["plan"][:1] == ["G"], result["plan"]
+    assert result["phase"] == "failed" and result["reason"].startswith("re-planned after G")
+    # measured in contact, or (fallen near flat) no surface above the minimum clearance
+    assert "measured in contact" in result["reason"] or "found no surface" in result["reason"]
+    assert "below its centre of mass" in result["reason"]
+    assert not result["object_dropped"]
+    assert -90.0 < final["theta_deg"] < -35.0, "it fell away from hanging, not through −90°"
+    assert abs(final["l_m"] - 0.10) < 0.01, "the rod did not slide out of the grasp"
