@@ -29,7 +29,7 @@ class GravityRounds:
         return HOLD
 
     def _touch_after_away(self, why: str, params: TaskPlanParams) -> SetPoint:
-        """A sequence's G turn went away from θ_d: lower the rod and measure θ in contact.
+        """Lower the rod after a sequence's G turn went away from θ_d, to measure θ in contact.
 
         The brake has clamped the grip; the touch tells a rod held below its centre of mass
         (G left out of the plans from then on) from the off-surface estimate's error

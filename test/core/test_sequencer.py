@@ -221,18 +221,19 @@ def test_the_l_band_moves_only_a_longer_goal_and_only_within_it():
 # -- a G turn that went away: the touch measures whether the rod is held below its COM -------
 
 
-def _turn_away(task, params, l, touch_deg=None, t=0):
+def _turn_away(task, params, length, touch_deg=None, t=0):
     """G then S from −40°: lift, turn, θ̂ 11° the wrong way for 0.07 s, touch at ``touch_deg``
     (None: not yet)."""
-    t = _feed(task, params, [(l, D(-40.0), 1e-8)] * 13, t, height=0.2)
+    t = _feed(task, params, [(length, D(-40.0), 1e-8)] * 13, t, height=0.2)
     assert [s.primitive for s in task.plan] == [G, S]
-    t = _feed(task, params, [(l, D(-40.0), 1e-8)] * 101, t, height=0.4)  # lifted, settled
+    t = _feed(task, params, [(length, D(-40.0), 1e-8)] * 101, t, height=0.4)  # lifted, settled
     assert task.sub_phase == "turn"
-    t = _feed(task, params, [(l, D(-40.0), 1e-8)] + [(l, D(-51.0), 1e-8)] * 7, t, height=0.4)
+    turn = [(length, D(-40.0), 1e-8)] + [(length, D(-51.0), 1e-8)] * 7
+    t = _feed(task, params, turn, t, height=0.4)
     assert task.phase == "estimating" and "turned away from θ_d" in task.reason
     if touch_deg is None:
         return t
-    return _feed(task, params, [(l, D(touch_deg), 1e-8)] * 13, t, height=0.25)
+    return _feed(task, params, [(length, D(touch_deg), 1e-8)] * 13, t, height=0.25)
 
 
 def test_a_turn_away_confirmed_in_contact_leaves_g_out_and_says_why():
