@@ -16,25 +16,27 @@ from .ft_calibration import STANDARD_GRAVITY_W, FTCalibration, calibrate
 from .geometry import RodState, contact_vector_from_state, height_map, state_from_contact_vector
 from .grasp import GraspController, GraspOutput, GraspParams, reference_force
 from .hand_map import HandMapResult, HandMode, apply_hand_map
-from .primitives import (
-    P12Switch,
+from .planning import (
     Plan,
     PlanStep,
+    Unreachable,
+    p1_raises,
+    plan_primitives,
+    plan_single,
+    slide_shortens,
+)
+from .primitives import (
+    P12Switch,
     Primitive,
     PrimitiveParams,
     Progress,
-    Unreachable,
     beyond_friction_cone,
     check_progress,
     default_params,
     friction_cone_rad,
     goal_height,
-    p1_raises,
-    plan_primitives,
-    plan_single,
     process_model_for,
     sideways_velocity,
-    slide_shortens,
 )
 from .quaternion import (
     matrix_to_quat,

@@ -4,7 +4,7 @@ The thesis constrains its starts so that its primitives reach the goal ("we cons
 initial conditions such that its possible to reach the desired object pose", 6.2). Here both l_d
 and θ_d are given and the start is any grasped (l̂, θ̂): a breadth-first search over short
 sequences in which every step passes its primitive's applicability rules, each kept in one place
-(core.primitives: direction, friction cone, clearance, the grasp's orientation; core.gravity: G).
+(core.planning: direction, friction cone, clearance, the grasp's orientation; core.gravity: G).
 
 What each primitive can do (the search's moves; α = atan μ_s, m the cone margin):
   * S: l down to l_d with θ held, only inside the cone, |θ| < α − m (4.1);
@@ -29,10 +29,11 @@ import math
 
 from . import _checks
 from .gravity import gravity_pivot_problem
-from .primitives import (
-    Plan, PlanStep, Primitive, Unreachable, clearance_problem, friction_cone_rad,
-    lengthen_problem, orientation_problem, p1_pivots, p1_raises, p2_pivots, slide_shortens,
+from .planning import (
+    Plan, PlanStep, Unreachable, clearance_problem, lengthen_problem, orientation_problem,
+    p1_pivots, p1_raises, p2_pivots, slide_shortens,
 )
+from .primitives import Primitive, friction_cone_rad
 
 SURFACE = (Primitive.S, Primitive.P1, Primitive.P2, Primitive.P1_2)
 #: no start needs more than G, S and a pivot out (module docstring); one spare step
@@ -144,7 +145,7 @@ def plan_sequence(
     cannot work in this grasp, as measured (:func:`~prehensile_push.core.gravity.
     turned_away_in_contact`), named in the verdict; ``rod_weight_n`` [N], ``mu_grip_max``,
     ``gripper_floor_n`` [N] go to the gravity-sliding rule of a longer l_d (as in
-    :func:`~prehensile_push.core.primitives.plan_primitives`); the rest as :func:`step_problem`.
+    :func:`~prehensile_push.core.planning.plan_primitives`); the rest as :func:`step_problem`.
     """
     l_m = _checks.positive("l_m (state)", state[0], "m")
     th = _checks.finite("theta_rad (state)", state[1], "rad")

@@ -10,7 +10,8 @@ from dataclasses import replace
 
 from .estimator import ProcessModel
 from .gravity import TurnAwayWatch, turned_away_in_contact
-from .primitives import PlanStep, Primitive, default_params, process_model_for
+from .planning import PlanStep
+from .primitives import Primitive, default_params, process_model_for
 from .task_params import DONE, ESTIMATING, FAILED, HOLD, SetPoint, TaskPlanParams
 
 

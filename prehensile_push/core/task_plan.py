@@ -20,9 +20,10 @@ import math
 from .estimator import ProcessModel
 from .geometry import height_map
 from .gravity import TurnAwayWatch
+from .planning import PlanStep, Unreachable, orientation_problem, plan_primitives, plan_single
 from .primitives import (
-    MOVES_L, P12Switch, PlanStep, Primitive, Progress, Unreachable, check_progress, default_params,
-    orientation_problem, plan_primitives, plan_single, process_model_for, sideways_velocity,
+    MOVES_L, P12Switch, Primitive, Progress, check_progress, default_params, process_model_for,
+    sideways_velocity,
 )
 from .sequencer import plan_task_sequence
 from .slide import AlongRod

@@ -22,7 +22,7 @@ import numpy as np
 from prehensile_push.core import (
     beyond_friction_cone, friction_cone_rad, p1_raises, plan_primitives,
 )
-from prehensile_push.core.primitives import Unreachable
+from prehensile_push.core.planning import Unreachable
 from prehensile_push.paths import scenario_file
 from prehensile_push.scenarios import Perturbation, Scenario, load_scenario
 

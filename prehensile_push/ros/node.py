@@ -4,10 +4,8 @@ The backend (a ``Context``) owns the transport and the executor; this module own
 is: its names, parameters, clock, timers, publishers and subscriptions. Node code written against
 this API runs unchanged on real rclpy.
 """
-import logging
 import math
 import random
-import sys
 import time as _time
 from typing import Any, Callable, Iterable
 
@@ -17,9 +15,11 @@ from .parameters import (
     parse_ros_arguments,
 )
 from .clock_guard import ClockJumpFilter
+from .logger import Logger
 from .qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, as_profile, qos_profile_clock
 from .services import Client, Service
 from .time import Clock, Duration, Time
+from .timer import Timer
 
 
 class Publisher:
@@ -87,111 +87,6 @@ class Subscription:
     def destroy(self) -> None:
         if self.impl is not None:
             self.impl.destroy()
-
-
-class Timer:
-    """A periodic timer on a node's clock. Missed periods are skipped, as rcl does."""
-
-    def __init__(self, period_ns: int, callback: Callable[[], None], clock: Clock) -> None:
-        if period_ns <= 0:
-            raise ValueError(f"timer period must be positive, got {period_ns} ns")
-        self.timer_period_ns = period_ns
-        self.callback = callback
-        self.clock = clock
-        self.next_call_ns = clock.now_ns() + period_ns
-        self.canceled = False
-        self.call_count = 0
-
-    def is_ready(self, now_ns: int | None = None) -> bool:
-        now = self.clock.now_ns() if now_ns is None else now_ns
-        return not self.canceled and now >= self.next_call_ns
-
-    def call(self) -> None:
-        now = self.clock.now_ns()
-        self.next_call_ns += self.timer_period_ns
-        if now >= self.next_call_ns:  # fell behind by more than a period: skip, don't burst
-            missed = (now - self.next_call_ns) // self.timer_period_ns + 1
-            self.next_call_ns += missed * self.timer_period_ns
-        self.call_count += 1
-        self.callback()
-
-    def rearm(self) -> None:
-        """After a clock jump backwards (e.g. bag loop), restart from the current time."""
-        self.next_call_ns = self.clock.now_ns() + self.timer_period_ns
-
-    def cancel(self) -> None:
-        self.canceled = True
-
-    def reset(self) -> None:
-        self.canceled = False
-        self.rearm()
-
-    def is_canceled(self) -> bool:
-        return self.canceled
-
-    def destroy(self) -> None:
-        self.cancel()
-
-
-class Logger:
-    """rclpy's logger surface.
-
-    debug/info/warning/error/fatal, with ``throttle_duration_sec`` and ``once``.
-    """
-
-    def __init__(self, name: str, clock: Clock) -> None:
-        self.name = name
-        self._log = logging.getLogger(name)
-        self._clock = clock
-        self._last_emit: dict[tuple, float] = {}
-        self._once: set = set()
-        self.sink: Callable | None = None  # the node's /rosout publisher
-
-    def get_child(self, suffix: str) -> "Logger":
-        child = Logger(f"{self.name}.{suffix}", self._clock)
-        child.sink = self.sink
-        return child
-
-    def _emit(self, level: int, message: str, throttle_duration_sec: float = 0.0,
-              once: bool = False, skip_first: bool = False, **_: Any) -> bool:
-        key = (level, sys._getframe(2).f_code.co_filename, sys._getframe(2).f_lineno)
-        if once:
-            if key in self._once:
-                return False
-            self._once.add(key)
-        if throttle_duration_sec:
-            now = self._clock.now_ns() * 1e-9
-            last = self._last_emit.get(key)
-            if last is None and skip_first:
-                self._last_emit[key] = now
-                return False
-            if last is not None and now - last < throttle_duration_sec:
-                return False
-            self._last_emit[key] = now
-        sec, nsec = divmod(self._clock.now_ns(), 1_000_000_000)
-        self._log.log(level, "[%d.%09d] [%s]: %s", sec, nsec, self.name, message)
-        if self.sink is not None:
-            frame = sys._getframe(2)
-            self.sink(level, self.name, message, frame.f_code.co_filename, frame.f_code.co_name,
-                      frame.f_lineno)
-        return True
-
-    def debug(self, message: str, **kw: Any) -> bool:
-        return self._emit(logging.DEBUG, message, **kw)
-
-    def info(self, message: str, **kw: Any) -> bool:
-        return self._emit(logging.INFO, message, **kw)
-
-    def warning(self, message: str, **kw: Any) -> bool:
-        return self._emit(logging.WARNING, message, **kw)
-
-    warn = warning
-
-    def error(self, message: str, **kw: Any) -> bool:
-        return self._emit(logging.ERROR, message, **kw)
-
-    def fatal(self, message: str, **kw: Any) -> bool:
-        return self._emit(logging.CRITICAL, message, **kw)
 
 
 def _join(namespace: str, name: str) -> str:

@@ -11,7 +11,7 @@ from prehensile_push.core.gravity import (
     weight_moment_nm,
 )
 from prehensile_push.core.off_surface import OffSurfaceTracker
-from prehensile_push.core.primitives import Plan, Unreachable, plan_primitives, plan_single
+from prehensile_push.core.planning import Plan, Unreachable, plan_primitives, plan_single
 from prehensile_push.core.task_plan import HOLD, TaskPlan, TaskPlanParams
 
 DEG = math.radians

@@ -7,7 +7,7 @@ from prehensile_push.core import Primitive, ProcessModel
 from prehensile_push.core.gravity_slide import (
     SlideGrip, SlideGripParams, SlideTimeline, slide_lengthens, slide_start_grip_n,
 )
-from prehensile_push.core.primitives import Plan, Unreachable, plan_primitives, plan_single
+from prehensile_push.core.planning import Plan, Unreachable, plan_primitives, plan_single
 from prehensile_push.core.sequencer import plan_sequence
 from prehensile_push.core.task_plan import HOLD, TaskPlan, TaskPlanParams
 
