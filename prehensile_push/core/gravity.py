@@ -43,6 +43,9 @@ from . import _checks
 #: (:func:`turned_away`)
 AWAY_BAND_RAD = math.radians(10.0)
 AWAY_HOLD_S = 0.06  # ... for this long [s]
+#: the touch after a stopped turn confirms a fall away when |θ̂| grew this much [rad]
+#: (:func:`turned_away_in_contact`)
+AWAY_CONFIRM_RAD = math.radians(5.0)
 
 STANDARD_GRAVITY_M_S2 = 9.80665
 
@@ -192,18 +195,21 @@ class TurnAwayWatch:
 
 
 def turned_away_in_contact(before_rad: float, after_rad: float,
-                           tolerance_rad: float) -> str | None:
+                           threshold_rad: float = AWAY_CONFIRM_RAD) -> str | None:
     """Why G cannot work in this grasp, from the contact estimates around a turn (None: it can).
 
     A stopped turn (:class:`TurnAwayWatch`) is read off the surface, where θ̂ comes from the
     weight's moment and can err by that much (3 of the 10 stops in session 28's evaluation were
     rods held above the centre of mass); the touch after it measures θ in contact. Held below
-    its centre of mass the rod went away from hanging, |θ| up by more than ``tolerance_rad``;
-    anything else was the off-surface estimate's error, and G stays usable.
+    its centre of mass the rod went away from hanging, |θ| up by more than ``threshold_rad``;
+    anything else was the off-surface estimate's error. 5°: the contact θ̂ errs 1–3° after a
+    touch, and at 1° a rod held above the centre of mass read −42.7° → −43.9° and was taken for
+    one below it (session 29's evaluation); the 4 true falls it stopped grew |θ̂| by 6.6–39°.
     """
     before = _checks.finite("before_rad", before_rad, "rad")
     after = _checks.finite("after_rad", after_rad, "rad")
-    if after * before < 0.0 or abs(after) - abs(before) <= tolerance_rad:
+    threshold = _checks.non_negative("threshold_rad", threshold_rad, "rad")
+    if after * before < 0.0 or abs(after) - abs(before) <= threshold:
         return None  # towards hanging (or through it), or not moved: not the weight's fault
     deg = math.degrees
     return (f"G turned this rod away from hanging (measured in contact: θ̂ {deg(before):.1f}° → "

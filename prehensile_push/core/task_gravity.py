@@ -46,13 +46,25 @@ class GravityRounds:
         self.reason = why
         return self._touch_after_gravity()
 
-    def _confirm_away(self, theta_hat: float, params: TaskPlanParams) -> None:
-        """At the touch after a turn that went away: keep why G cannot work, if it did."""
+    def _confirm_away(self, theta_hat: float) -> None:
+        """At the touch after a turn that went away: keep why G cannot work, if it did.
+
+        Confirmed in contact: held below the centre of mass. Not confirmed twice: G's
+        off-surface estimate cannot steer it in this grasp (measured: retried after each
+        unconfirmed stop, three such sequences ran into the 150 s timeout in G turns).
+        """
         if self._away_from_rad is None:
             return
-        self.gravity_problem = self.gravity_problem or turned_away_in_contact(
-            self._away_from_rad, theta_hat, params.tolerance_theta_rad)
-        self._away_from_rad = self._away_press_n = None
+        before, self._away_from_rad, self._away_press_n = self._away_from_rad, None, None
+        self._away_stops += 1
+        problem = turned_away_in_contact(before, theta_hat)
+        if problem is None and self._away_stops >= 2:
+            deg = math.degrees
+            problem = (f"G's turns went away from θ_d {self._away_stops} times on the "
+                       f"off-surface estimate, not confirmed in contact (θ̂ {deg(before):.1f}° → "
+                       f"{deg(theta_hat):.1f}°): the weight's moment is too small here for G's "
+                       "estimate (the grasp near the centre of mass)")
+        self.gravity_problem = self.gravity_problem or problem
 
     def _away_found_no_surface(self, params: TaskPlanParams) -> str:
         """Why the task ends when the touch after a turn away reached the minimum clearance.
@@ -64,9 +76,8 @@ class GravityRounds:
         l_m, theta0 = self._step_start[0], self._away_from_rad
         self.plan = list(self._ran)  # the steps run stay in the status
         flat = math.acos(min(1.0, params.min_clearance_m / l_m))
-        self.gravity_problem = turned_away_in_contact(
-            theta0, math.copysign(flat, theta0), params.tolerance_theta_rad) or \
-            "G's turn went away from θ_d"
+        self.gravity_problem = turned_away_in_contact(theta0, math.copysign(flat, theta0)) \
+            or "G's turn went away from θ_d"
         deg = math.degrees
         return (f"re-planned after G: the touch after the turn found no surface above the "
                 f"minimum clearance ({params.min_clearance_m * 100:.1f} cm): |θ| > "

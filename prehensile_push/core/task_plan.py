@@ -80,6 +80,7 @@ class TaskPlan(GravityRounds):
         self.gravity_problem: str | None = None
         self._away_from_rad: float | None = None  # θ̂ before a turn that went away
         self._away_press_n: float | None = None  # the touch's press after it [N]
+        self._away_stops = 0  # G turns stopped as gone away, in this task
 
     # -- state for the status ----------------------------------------------------------------
     @property
@@ -186,7 +187,7 @@ class TaskPlan(GravityRounds):
                 return self._end(DONE, "estimated")
             self._grasp_rad = gripper_vs_normal_rad
             if self.gravity_round:
-                self._confirm_away(theta_hat, params)
+                self._confirm_away(theta_hat)
                 ended = self._after_gravity_touch(l_hat, theta_hat, params)
                 if ended is not None:
                     return ended

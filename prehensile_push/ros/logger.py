@@ -1,4 +1,4 @@
-"""rclpy's logger for our two backends: Python logging, stamped with the node's clock, to /rosout."""
+"""rclpy's logger for our two backends: Python logging on the node's clock, and /rosout."""
 import logging
 import sys
 from typing import Any, Callable

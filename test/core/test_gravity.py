@@ -383,11 +383,11 @@ def test_task_plan_ends_a_turn_that_went_away_with_the_reason():
 
 def test_a_turn_away_is_confirmed_only_by_the_contact_estimate_moving_away():
     from prehensile_push.core.gravity import turned_away_in_contact
-    tol = DEG(1.0)
-    assert "below its centre of mass" in turned_away_in_contact(DEG(-40), DEG(-52), tol)
-    assert "below its centre of mass" in turned_away_in_contact(DEG(40), DEG(52), tol)
-    assert turned_away_in_contact(DEG(-40), DEG(-33), tol) is None  # towards hanging
-    assert turned_away_in_contact(DEG(-40), DEG(-40.8), tol) is None  # not moved
-    assert turned_away_in_contact(DEG(-5), DEG(8), tol) is None  # through hanging
+    assert "below its centre of mass" in turned_away_in_contact(DEG(-40), DEG(-52))
+    assert "below its centre of mass" in turned_away_in_contact(DEG(40), DEG(46))
+    assert turned_away_in_contact(DEG(-40), DEG(-33)) is None  # towards hanging
+    assert turned_away_in_contact(DEG(-42.7), DEG(-43.9)) is None  # within the estimate's error
+    assert turned_away_in_contact(DEG(-40), DEG(-44.9)) is None  # 5° is the threshold
+    assert turned_away_in_contact(DEG(-5), DEG(8)) is None  # through hanging
     with pytest.raises(ValueError):
-        turned_away_in_contact(float("nan"), DEG(-40), tol)
+        turned_away_in_contact(float("nan"), DEG(-40))

@@ -277,3 +277,19 @@ def test_a_turn_away_whose_touch_finds_no_surface_fails_saying_the_rod_fell_flat
         in task.reason and "|θ| > 86°" in task.reason
     assert "below its centre of mass" in task.reason and task.gravity_problem is not None
     assert [s.primitive for s in task.plan] == [G]
+
+
+def test_two_unconfirmed_turn_aways_leave_g_out_as_too_weak_to_steer():
+    """Each stop the touch does not confirm lets G run again, but only once."""
+    params = TaskPlanParams(primitive="auto", min_estimation_s=0.1)
+    task = TaskPlan((0.20, D(-5.0)))
+    t = _turn_away(task, params, 0.27, -41.0)  # |θ| up 1°: the estimate's error, G again
+    assert task.gravity_problem is None and task.current_step.primitive is G
+    t = _feed(task, params, [(0.27, D(-41.0), 1e-8)] * 101, t, height=0.4)  # lifted, settled
+    assert task.sub_phase == "turn"
+    turn = [(0.27, D(-41.0), 1e-8)] + [(0.27, D(-52.0), 1e-8)] * 7
+    t = _feed(task, params, turn, t, height=0.4)
+    assert task.phase == "estimating"
+    _feed(task, params, [(0.27, D(-42.0), 1e-8)] * 13, t, height=0.25)
+    assert task.phase == "failed" and "went away from θ_d 2 times" in task.reason
+    assert "not confirmed in contact" in task.reason and "re-planned after G" in task.reason
