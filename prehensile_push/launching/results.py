@@ -70,6 +70,21 @@ def _running_real_time_factor(monitor, wall_s: float) -> float | None:
     return round((stamps[-1] - stamps[0]) * 1e-9 / (arrivals[-1] - arrivals[0]), 2)
 
 
+def _unfinished_reason(scenario: Scenario, monitor, status) -> str:
+    """Say why a run without a reason of its own ended (else "").
+
+    The run stops at the scenario's ``timeout_s`` of simulated time, the planner's own timeout
+    counts from its first estimate, a few seconds later: a task still running then ended with
+    no reason (session 29: three sequences in G turns at 150 s).
+    """
+    if status.phase in ("done", "failed") or monitor.dropped \
+            or monitor.now_s() < scenario.timeout_s:
+        return ""
+    step = f", {status.primitive}" if status.phase == "executing" and status.primitive else ""
+    return (f"run ended at its {scenario.timeout_s:.0f} s limit with the task still "
+            f"{status.phase}{step}")
+
+
 def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) -> dict:
     status = monitor.task
     end_s = monitor.end_time_s if monitor.end_time_s is not None else monitor.now_s()
@@ -85,7 +100,7 @@ def compute_results(scenario: Scenario, monitor, wall_s: float, backend: str) ->
         "primitive": scenario.primitive,
         "plan": list(status.plan),
         "phase": status.phase,
-        "reason": status.reason,
+        "reason": status.reason or _unfinished_reason(scenario, monitor, status),
         "goal": {"l_m": scenario.goal_l_m,
                  "theta_deg": None if scenario.goal_theta_rad is None
                  else math.degrees(scenario.goal_theta_rad)},
