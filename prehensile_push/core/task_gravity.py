@@ -62,8 +62,8 @@ class GravityRounds:
             deg = math.degrees
             problem = (f"G's turns went away from θ_d {self._away_stops} times on the "
                        f"off-surface estimate, not confirmed in contact (θ̂ {deg(before):.1f}° → "
-                       f"{deg(theta_hat):.1f}°): the weight's moment is too small here for G's "
-                       "estimate (the grasp near the centre of mass)")
+                       f"{deg(theta_hat):.1f}° the last time): G's off-surface estimate cannot "
+                       "steer it in this grasp")
         self.gravity_problem = self.gravity_problem or problem
 
     def _away_found_no_surface(self, params: TaskPlanParams) -> str:
