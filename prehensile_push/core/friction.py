@@ -62,8 +62,16 @@ class OnlineFriction:
         self._fy: list[float] = []
         self._fit: FrictionFit | None = None
 
-    def update(self, dt_s: float, contact_x_m: float, f_x_n: float, f_y_n: float) -> None:
-        """One sample; non-finite input (no estimate, no wrench) is skipped and resets ẋ_c."""
+    def update(self, dt_s: float, contact_x_m: float, f_x_n: float, f_y_n: float,
+               tip_may_slide: bool = True) -> None:
+        """One sample; non-finite input (no estimate, no wrench) is skipped and resets ẋ_c.
+
+        ``tip_may_slide`` False (a primitive that keeps the tip stuck: the estimator's SLIDING
+        model, S and P2): a moving x̂_c is the estimate's lag, not slip, and the sample only
+        bounds μ_s from below. Measured: after S to 10 cm in the random-goals evaluation the fit
+        had taken S's stuck tip (|f_x|/f_y ≈ tan 1°) as slip, μ_s = 0.017, and the rest of the
+        sequence was refused as beyond the cone at θ̂ = −1.1°.
+        """
         if not all(math.isfinite(v) for v in (dt_s, contact_x_m, f_x_n, f_y_n)) or dt_s <= 0:
             self._x = None
             return
@@ -74,7 +82,7 @@ class OnlineFriction:
         if f_y_n < self.min_f_y_n:
             self._v = 0.0  # off the surface: no slip to speak of
             return
-        if abs(self._v) >= self.slide_speed_m_per_s:
+        if tip_may_slide and abs(self._v) >= self.slide_speed_m_per_s:
             self._fx.append(f_x_n)
             self._fy.append(f_y_n)
             if len(self._fx) > self.max_samples:

@@ -29,7 +29,7 @@ import sys
 import numpy as np
 
 import prehensile_push.ros as ros
-from prehensile_push.core import matrix_to_quat
+from prehensile_push.core import ProcessModel, matrix_to_quat
 from prehensile_push.core.friction import OnlineFriction
 from prehensile_push.core.gravity_slide import SlideTimeline
 from prehensile_push.core.task_plan import (
@@ -259,7 +259,9 @@ class TrajectoryPlannerNode(ros.Node):
         estimate = decode_object_state(self.estimate)
         contact_x = float(self.geometry.gripper_in_task()[0]) + estimate.r_x_m
         force = self.contact_wrench.wrench.force
-        self.friction.update(self.period_s, contact_x, force.x, force.y)
+        # slip only where the running primitive lets the tip move on the surface (PIVOTING)
+        self.friction.update(self.period_s, contact_x, force.x, force.y,
+                             tip_may_slide=self.task.process_model is ProcessModel.PIVOTING)
 
     def _publish_mu(self) -> None:
         fit = self.friction.fit
