@@ -66,11 +66,12 @@ class OnlineFriction:
                tip_may_slide: bool = True) -> None:
         """One sample; non-finite input (no estimate, no wrench) is skipped and resets ẋ_c.
 
-        ``tip_may_slide`` False (a primitive that keeps the tip stuck: the estimator's SLIDING
-        model, S and P2): a moving x̂_c is the estimate's lag, not slip, and the sample only
-        bounds μ_s from below. Measured: after S to 10 cm in the random-goals evaluation the fit
-        had taken S's stuck tip (|f_x|/f_y ≈ tan 1°) as slip, μ_s = 0.017, and the rest of the
-        sequence was refused as beyond the cone at θ̂ = −1.1°.
+        ``tip_may_slide`` False (a primitive that keeps the tip stuck while l changes, S and
+        GS: core.primitives.tip_may_slide): a moving x̂_c is the estimate's lag, not slip, and
+        the sample only bounds μ_s from below. Measured: after S to 10 cm in the random-goals
+        evaluation the fit had taken S's stuck tip (|f_x|/f_y ≈ tan 1°) as slip, μ_s = 0.017,
+        and the rest of the sequence was refused as beyond the cone at θ̂ = −1.1°. (Leaving out
+        P2 as well lost the slip that teaches a μ_s below the prior: no fit at μ_s 0.15.)
         """
         if not all(math.isfinite(v) for v in (dt_s, contact_x_m, f_x_n, f_y_n)) or dt_s <= 0:
             self._x = None

@@ -172,6 +172,17 @@ class P12Switch:
         return -side * self.params.x_dot_d_m_per_s
 
 
+def tip_may_slide(primitive: Primitive | None) -> bool:
+    """Whether the tip may move on the surface while ``primitive`` runs (None: no step).
+
+    Not while l changes (S, GS): their rule keeps the tip stuck inside the cone, and l̂'s fast
+    change moves the estimated contact point while it stays (the μ_s fit, core/friction.py,
+    then counts no slip there). P2 and P1+2 may slip where the true cone is narrower than
+    planned: that slip is how μ_s is learnt.
+    """
+    return primitive is None or Primitive(primitive).value not in MOVES_L
+
+
 def process_model_for(
     primitive: Primitive, p1_phase: bool = False, theta_rad: float | None = None,
     mu_s: float | None = None,

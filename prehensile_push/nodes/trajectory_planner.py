@@ -29,9 +29,10 @@ import sys
 import numpy as np
 
 import prehensile_push.ros as ros
-from prehensile_push.core import ProcessModel, matrix_to_quat
+from prehensile_push.core import matrix_to_quat
 from prehensile_push.core.friction import OnlineFriction
 from prehensile_push.core.gravity_slide import SlideTimeline
+from prehensile_push.core.primitives import tip_may_slide
 from prehensile_push.core.task_plan import (
     DONE, EXECUTING, FAILED, PRIMITIVE_CHOICES, TaskPlan, TaskPlanParams,
 )
@@ -259,9 +260,9 @@ class TrajectoryPlannerNode(ros.Node):
         estimate = decode_object_state(self.estimate)
         contact_x = float(self.geometry.gripper_in_task()[0]) + estimate.r_x_m
         force = self.contact_wrench.wrench.force
-        # slip only where the running primitive lets the tip move on the surface (PIVOTING)
+        step = self.task.current_step
         self.friction.update(self.period_s, contact_x, force.x, force.y,
-                             tip_may_slide=self.task.process_model is ProcessModel.PIVOTING)
+                             tip_may_slide=tip_may_slide(step.primitive if step else None))
 
     def _publish_mu(self) -> None:
         fit = self.friction.fit

@@ -47,3 +47,11 @@ def test_non_finite_or_off_surface_samples_are_skipped():
     assert fit.sliding_samples == 0 and fit.lower_bound == 0.0
     with pytest.raises(ValueError):
         OnlineFriction(float("nan"))
+
+
+def test_the_tip_may_slide_except_while_l_changes():
+    from prehensile_push.core import Primitive
+    from prehensile_push.core.primitives import tip_may_slide
+    assert not tip_may_slide(Primitive.S) and not tip_may_slide(Primitive.GS)
+    # P2's slip beyond a cone narrower than planned is how μ_s is learnt (test_honest_evidence)
+    assert all(tip_may_slide(p) for p in (Primitive.P1, Primitive.P2, Primitive.P1_2, None))
