@@ -25,18 +25,23 @@ from .bounds import BOUNDS, calibration_allowance
 pytestmark = pytest.mark.beyond
 
 
-@functools.lru_cache(maxsize=None)
-def _sequence_run(seed: int):
-    scenario = replace(load_scenario(scenario_file("s_to_10cm")), name="seq_s_then_p12",
-                       initial_gripper_vs_normal_rad=0.0, initial_theta_rad=math.radians(3.0),
-                       goal_l_m=0.10, goal_theta_rad=math.radians(-40.0), primitive="auto",
-                       timeout_s=120.0)
+def _run_auto(base: str, name: str, seed: int, **changes):
+    """``base`` with ``changes`` as `auto`, S's 45° waived (module docstring), closed loop."""
+    scenario = replace(load_scenario(scenario_file(base)), name=name, primitive="auto",
+                       **changes)
     with tempfile.TemporaryDirectory(prefix="pp-seq-") as tmp:
-        path = Path(tmp) / "seq_s_then_p12.yaml"
+        path = Path(tmp) / f"{name}.yaml"
         path.write_text(yaml.safe_dump(scenario.to_dict(), sort_keys=False))
         options = RunOptions(seed=seed, node_parameters={
             "trajectory_planner": {"orientation_tolerance_deg": 50.0}})
         return run_inproc(scenario, str(path), options)
+
+
+@functools.lru_cache(maxsize=None)
+def _sequence_run(seed: int):
+    return _run_auto("s_to_10cm", "seq_s_then_p12", seed, initial_gripper_vs_normal_rad=0.0,
+                     initial_theta_rad=math.radians(3.0), goal_l_m=0.10,
+                     goal_theta_rad=math.radians(-40.0), timeout_s=120.0)
 
 
 def test_s_then_p12_is_planned_from_inside_the_cone_and_s_runs_first():
@@ -69,14 +74,8 @@ def test_s_then_p12_reaches_both_goals_re_planned_after_s():
 @functools.lru_cache(maxsize=None)
 def _below_com_sequence_run(seed: int):
     """g_below_com's rod (held 5 cm below its centre of mass at −40°) with both goals given."""
-    scenario = replace(load_scenario(scenario_file("g_below_com")), name="seq_g_below_com",
-                       goal_l_m=0.08, goal_theta_rad=math.radians(-5.0), primitive="auto")
-    with tempfile.TemporaryDirectory(prefix="pp-seq-") as tmp:
-        path = Path(tmp) / "seq_g_below_com.yaml"
-        path.write_text(yaml.safe_dump(scenario.to_dict(), sort_keys=False))
-        options = RunOptions(seed=seed, node_parameters={
-            "trajectory_planner": {"orientation_tolerance_deg": 50.0}})
-        return run_inproc(scenario, str(path), options)
+    return _run_auto("g_below_com", "seq_g_below_com", seed, goal_l_m=0.08,
+                     goal_theta_rad=math.radians(-5.0))
 
 
 def test_a_sequences_g_that_turns_away_is_confirmed_in_contact_and_the_verdict_says_why():
