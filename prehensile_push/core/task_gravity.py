@@ -76,14 +76,13 @@ class GravityRounds:
         l_m, theta0 = self._step_start[0], self._away_from_rad
         self.plan = list(self._ran)  # the steps run stay in the status
         flat = math.acos(min(1.0, params.min_clearance_m / l_m))
-        self.gravity_problem = turned_away_in_contact(theta0, math.copysign(flat, theta0)) \
-            or "G's turn went away from θ_d"
         deg = math.degrees
-        return (f"re-planned after G: the touch after the turn found no surface above the "
-                f"minimum clearance ({params.min_clearance_m * 100:.1f} cm): |θ| > "
-                f"{deg(flat):.0f}° at l̂ = {l_m * 100:.1f} cm, from θ̂ = {deg(theta0):.1f}° "
-                "before the turn, so the rod fell away from hanging: it is held below its "
-                "centre of mass; stopped, the grip clamped")
+        self.gravity_problem = (
+            f"the touch after the turn found no surface above the minimum clearance "
+            f"({params.min_clearance_m * 100:.1f} cm): |θ| > {deg(flat):.0f}° at l̂ = "
+            f"{l_m * 100:.1f} cm, from θ̂ = {deg(theta0):.1f}° before the turn, so the rod fell "
+            "away from hanging: it is held below its centre of mass")
+        return f"re-planned after G: {self.gravity_problem}; stopped, the grip clamped"
 
     def _touch_params(self, params: TaskPlanParams) -> TaskPlanParams:
         """Return the settings to plan with after a G touch.

@@ -155,11 +155,11 @@ class TaskPlan(GravityRounds, StepRunning):
         self._last_ns = now_ns if self._last_ns is None else max(now_ns, self._last_ns)
         if (now_ns - self.start_ns) * 1e-9 > params.timeout_s:
             return self._end(FAILED, f"timeout after {params.timeout_s:.0f} s")
-        if height_m < params.min_clearance_m + 1e-4 and self._away_from_rad is not None:
-            return self._end(FAILED, self._away_found_no_surface(params))
         if height_m < params.min_clearance_m + 1e-4:
-            return self._end(FAILED, f"gripping point reached the minimum clearance "
-                                     f"({params.min_clearance_m * 100:.1f} cm above the surface)")
+            return self._end(FAILED, self._away_found_no_surface(params)
+                             if self._away_from_rad is not None else
+                             f"gripping point reached the minimum clearance "
+                             f"({params.min_clearance_m * 100:.1f} cm above the surface)")
         if not fresh or state is None:
             return SetPoint(waiting_for="estimate")  # hold still (the grip holds N_max meanwhile)
         if self._last_fresh_ns is not None:
@@ -191,10 +191,10 @@ class TaskPlan(GravityRounds, StepRunning):
                     return ended
             unreachable = self._make_plan(l_hat, theta_hat, params)
             if unreachable is not None:
-                reason = "re-planned after G" if self.gravity_round and params.sequencing(
-                    self.goal) else "goal unreachable"
-                if reason != "goal unreachable":
+                after_g = bool(self.gravity_round) and params.sequencing(self.goal)
+                if after_g:
                     self.plan = list(self._ran)  # the steps run stay in the status
+                reason = "re-planned after G" if after_g else "goal unreachable"
                 return self._end(FAILED, f"{reason}: {unreachable.reason}")
             if self.plan and self.plan[0].primitive is Primitive.G \
                     and self.gravity_round >= params.gravity_rounds:
@@ -318,10 +318,9 @@ class TaskPlan(GravityRounds, StepRunning):
             return self._lift(step, params, l_hat, height_m, now_ns)
         if step.primitive is Primitive.G:
             away = self._turned_away(step, theta_hat, now_ns, params)
-            if away is not None and params.sequencing(self.goal):
-                return self._touch_after_away(away, params)  # the touch tells if it did
-            if away is not None:
-                return self._end(FAILED, away)
+            if away is not None:  # in a sequence the touch tells whether it really did
+                return self._touch_after_away(away, params) if params.sequencing(self.goal) \
+                    else self._end(FAILED, away)
         if not params.stop_on_estimate:
             return self._command(step, params, theta_hat)
         progress = self._progress(step, l_hat, theta_hat, now_ns, params)
