@@ -26,6 +26,19 @@ def height_map(l_m: float, theta_rad: float) -> float:
     return l_m * math.cos(theta_rad)
 
 
+def angle_from_height_change(theta0_rad: float, height0_m: float, height_m: float) -> float:
+    """Return |θ| [rad] of a rod pivoting with l fixed, from its gripping point's heights [m].
+
+    h = l·cos θ (4.20) at both: cos θ = cos θ₀·h/h₀. Taken relative to the start (θ₀, h₀), an
+    offset of the surface's calibrated height and l̂'s error cancel to first order, where
+    acos(h/l̂) alone reads a rod at 0° with l̂ 4 mm long (of 16 cm) as 13°.
+    """
+    if height0_m <= 0.0:
+        raise ValueError(f"height0_m must be > 0 [m] (got {height0_m!r})")
+    ratio = math.cos(theta0_rad) * height_m / height0_m
+    return math.acos(max(-1.0, min(1.0, ratio)))
+
+
 def state_from_contact_vector(r_x_m: float, r_y_m: float) -> tuple[float, float]:
     """(l [m], θ [rad]) from the contact vector r = c − g [m] (4.38, 4.39)."""
     return math.hypot(r_x_m, r_y_m), math.atan2(r_x_m, -r_y_m)

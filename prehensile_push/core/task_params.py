@@ -47,13 +47,16 @@ class TaskPlanParams:
     #: how far [rad] the grasp's orientation may be from the one a primitive requires (Table 5.1:
     #: S at 45° to the normal, the pivots at 0°) before the plan is refused
     orientation_tolerance_rad: float = math.radians(10.0)
-    #: P1 (alone or in P1+2) pushes harder when the gripping point has not descended by
-    #: ``stall_push_descent_m`` for ``stall_push_after_s``: f_d,y × the factor, up to
-    #: ``stall_push_max_factor`` × the primitive's (0 s: never). Near the friction cone's edge
-    #: the table's torque about the grasp, f_y·l·sin(|θ| − α)/cos α, is too small to turn the rod
-    #: even at N_min; it grows with f_y, the grip's torsional limit does not. The descent, not θ̂,
-    #: tells the stall: P1 lowers the gripper as it turns the rod (h = l·cos θ), and a stuck rod
-    #: leaves the estimate free to wander in the pivoting model (measured: ±6° over 30 s).
+    #: A pivot pushes harder when the gripping point has not moved by ``stall_push_descent_m``
+    #: for ``stall_push_after_s``: f_d,y × the factor, up to ``stall_push_max_factor`` × the
+    #: primitive's (0 s: never). P1 (alone or P1+2's P1 phase) lowers it as it turns the rod
+    #: (h = l·cos θ); P2 (alone or P1+2's P2 phase) raises it while |θ| falls towards 0, from
+    #: half the cone's angle on. Near the friction cone's edge the table's torque about the
+    #: grasp is too small to turn the rod even at N_min (P1's f_y·l·sin(|θ| − α)/cos α, P2's
+    #: f_y·l·sin(α − |θ|)/cos α); it grows with f_y, the grip's torsional limit does not. The
+    #: height, not θ̂, tells the stall: a stuck rod leaves the estimate free to wander in the
+    #: pivoting model (measured: ±6° over 30 s), a P2 tip that slides instead of sticking in the
+    #: sliding model (1–10°). Through 0, and in P1+2's P1 phase, the thesis's f_d,y again.
     stall_push_after_s: float = 1.5
     stall_push_factor: float = 1.5
     stall_push_max_factor: float = 4.0

@@ -59,6 +59,9 @@ class TaskPlan(GravityRounds, StepRunning):
         self._converged_since_ns: int | None = None
         self._step_start: tuple[float, float] | None = None
         self._step_start_ns: int | None = None
+        self._start_height_m: float | None = None  # the step's first gripping-point height [m]
+        self._seen_goal_side = False  # P1+2: θ̂ has been on θ_d's side
+        self._crossed_zero = False  # P2, P1+2: θ̂ has been on the other side of 0 from the start
         self._progress_ref: tuple[float, int] | None = None
         self._settle_ref: tuple[float, int] | None = None
         #: × the running step's f_d,y (raised on a pivot's stall, see TaskPlanParams)
@@ -299,6 +302,8 @@ class TaskPlan(GravityRounds, StepRunning):
         step = self.plan[self.step_index]
         self._step_start = (l_hat, theta_hat)
         self._step_start_ns = self._last_ns  # GS: its release, then its rise, from here
+        self._start_height_m, self._seen_goal_side = None, False  # P2's, P1+2's height reading
+        self._crossed_zero = False
         self._along_rod = AlongRod(theta_hat) if step.primitive is Primitive.S else None
         self._progress_ref = self._settle_ref = self._push_ref = None
         self.push_scale = 1.0
@@ -311,7 +316,7 @@ class TaskPlan(GravityRounds, StepRunning):
     def _execute(self, now_ns: int, params: TaskPlanParams, l_hat: float,
                  theta_hat: float, height_m: float) -> SetPoint:
         step = self.plan[self.step_index]
-        self._push_on_stall(step, params, l_hat, height_m, now_ns)
+        self._push_on_stall(step, params, l_hat, theta_hat, height_m, now_ns)
         self._x_rate = self._along_rod.x_rate(now_ns, height_m) \
             if self._along_rod is not None and params.slide_along_rod else 0.0
         if step.primitive is Primitive.G and not self.gravity_turning:
@@ -321,8 +326,11 @@ class TaskPlan(GravityRounds, StepRunning):
             if away is not None:  # in a sequence the touch tells whether it really did
                 return self._touch_after_away(away, params) if params.sequencing(self.goal) \
                     else self._end(FAILED, away)
+        away = self._turned_away_problem(step, params, theta_hat, height_m)
+        if away is not None:  # P2 near the cone's edge: only G brings the rod back
+            return self._end(FAILED, away)
         if not params.stop_on_estimate:
-            return self._command(step, params, theta_hat)
+            return self._command(step, params, theta_hat, height_m)
         progress = self._progress(step, l_hat, theta_hat, now_ns, params)
         # on to the next step not yet reached; in a sequence, also past a step that overshot its
         # goal (an intermediate angle passed is no failure: the rest is planned from there)
@@ -354,12 +362,12 @@ class TaskPlan(GravityRounds, StepRunning):
         moving = l_hat if sliding else theta_hat
         scale = params.tolerance_l_m if sliding else params.tolerance_theta_rad
         if self._progress_ref is None or abs(moving - self._progress_ref[0]) > 0.5 * scale \
-                or self._can_push_harder(step, params):  # a stall counts at the highest push
+                or self._can_push_harder(step, params, theta_hat):  # stalls count at the top push
             self._progress_ref = (moving, now_ns)
         elif (now_ns - self._progress_ref[1]) * 1e-9 > params.stall_timeout_s:
             return self._end(FAILED, f"stalled: {step.primitive.value} made no progress for "
                                      f"{params.stall_timeout_s:.0f} s")
-        return self._command(step, params, theta_hat)
+        return self._command(step, params, theta_hat, height_m)
 
     def _replan(self, l_hat: float, theta_hat: float, params: TaskPlanParams) -> SetPoint | None:
         """After a step of a sequence: plan the rest from the new estimate (None: go on).

@@ -106,11 +106,11 @@ PARAMS = [
           "moved for this long [s]", 0.1, 60.0),
     Param("stall_timeout_s", 8.0,
           "failed when the primitive's variable has not moved for this long [s]", 0.5, 600.0),
-    Param("stall_push_after_s", 1.5, "P1 pushes harder (f_d,y × stall_push_factor) when the "
-          "gripping point has not descended by stall_push_descent_m for this long (0: never) "
-          "[s]", 0.0, 60.0),
-    Param("stall_push_descent_m", 0.0005, "the descent that counts as P1 turning the rod [m]",
-          1e-5, 0.05),
+    Param("stall_push_after_s", 1.5, "a pivot pushes harder (f_d,y × stall_push_factor) when "
+          "the gripping point has not moved by stall_push_descent_m for this long: P1 down, P2 "
+          "(from half the cone's angle towards 0) up (0: never) [s]", 0.0, 60.0),
+    Param("stall_push_descent_m", 0.0005, "the height change that counts as the pivot turning "
+          "the rod [m]", 1e-5, 0.05),
     Param("stall_push_factor", 1.5, "how much harder each time [-]", 1.0, 10.0),
     Param("stall_push_max_factor", 4.0, "at most this × the primitive's f_d,y [-]", 1.0, 20.0),
     Param("sequence_gravity", True, "auto with both l_d and θ_d: plan G into a sequence where "

@@ -155,6 +155,87 @@ def test_a_stalled_pivot_pushes_harder_before_it_is_called_stalled():
     assert task.phase == "executing" and out.f_d_y_n == pytest.approx(f_d)
 
 
+def test_p2_near_the_cone_edge_pushes_harder_until_the_gripping_point_rises():
+    # P1+2 from 9° with α = 11.9° (μ_s 0.21): the tip slides instead of sticking (measured:
+    # the gripper 15 cm along in 30 s, the rod still, the gripping point level)
+    params = TaskPlanParams(primitive="P1+2", min_estimation_s=0.1, stall_timeout_s=20.0)
+    task = TaskPlan((None, DEG(-45.0)))
+    f_d = default_params(Primitive.P1_2).f_d_y_n
+    _, t = estimated(task, params, theta=DEG(9.0))
+    out, t = run(task, params, [(0.156, DEG(9.0), 1e-8)] * 320, t)  # level for 3.2 s
+    assert out.f_d_y_n == pytest.approx(2.25 * f_d) and out.x_dot_d_m_per_s > 0.0
+    # the rod turns towards 0: the gripping point rises (h = l·cos θ), the push stays
+    rising = [(0.156, DEG(9.0 - 0.02 * i), 1e-8) for i in range(300)]
+    heights = [HIGH + 0.156 * (math.cos(DEG(9.0 - 0.02 * i)) - math.cos(DEG(9.0)))
+               for i in range(300)]
+    for state, h in zip(rising, heights):
+        out, t = run(task, params, [state], t, height=h)
+    assert out.f_d_y_n == pytest.approx(2.25 * f_d)
+    # through 0 the thesis's f_d,y again (the torque is large; a harder push speeds the jump
+    # beyond the cone's far edge), and so in P1's phase after the switch
+    out, t = run(task, params, [(0.156, DEG(-0.5), 1e-8)], t, height=heights[-1])
+    assert out.f_d_y_n == pytest.approx(f_d) and not task.p1_phase
+    out, _ = run(task, params, [(0.156, DEG(-31.0), 1e-8)], t, height=heights[-1])
+    assert task.p1_phase and out.f_d_y_n == pytest.approx(f_d)
+
+
+def test_p2_near_zero_keeps_its_push():
+    # within half the cone's angle the rise is too small to tell a stall from a turn
+    params = TaskPlanParams(primitive="P1+2", min_estimation_s=0.1, stall_timeout_s=20.0)
+    task = TaskPlan((None, DEG(-45.0)))
+    _, t = estimated(task, params, theta=DEG(4.0))
+    out, _ = run(task, params, [(0.156, DEG(4.0), 1e-8)] * 400, t)
+    assert out.f_d_y_n == pytest.approx(default_params(Primitive.P1_2).f_d_y_n)
+
+
+def test_the_height_reading_of_theta_cancels_the_surface_offset_and_l_error():
+    from prehensile_push.core.geometry import angle_from_height_change
+    l_true, offset = 0.157, 0.002  # the published surface 2 mm low: every height reads 2 mm more
+    h = [l_true * math.cos(DEG(a)) + offset for a in (8.0, -17.0, -30.0)]
+    for height, angle in ((h[1], 17.0), (h[2], 30.0)):
+        by_height = math.degrees(angle_from_height_change(DEG(8.0), h[0], height))
+        assert by_height == pytest.approx(angle, abs=0.3)
+    assert angle_from_height_change(DEG(8.0), h[0], h[0] * 1.02) == 0.0  # clipped, not NaN
+    with pytest.raises(ValueError, match="height0_m"):
+        angle_from_height_change(0.0, 0.0, 0.1)
+
+
+def test_p12_switches_on_the_gripping_point_s_descent_when_the_estimate_trails():
+    # beyond the cone's far edge the rod jumps; θ̂ stays near 0 in the sliding model while the
+    # gripping point falls (measured: θ̂ −5° → +1°, the rod −16° → −52°)
+    params = TaskPlanParams(primitive="P1+2", min_estimation_s=0.1, stall_timeout_s=20.0)
+    task = TaskPlan((None, DEG(-45.0)))
+    l_m = 0.156
+    h0 = l_m * math.cos(DEG(3.0))
+    _, t = run(task, params, [(l_m, DEG(3.0), 1e-8)] * 12, height=h0)  # estimated, started
+    # θ̂ on the start side: the height is not read for the switch (a fall there is the rod
+    # turning away: the test above)
+    out, t = run(task, params, [(l_m, DEG(2.0), 1e-8)] * 5, t, height=l_m * math.cos(DEG(7.0)))
+    assert not task.p1_phase and out.x_dot_d_m_per_s > 0.0
+    out, t = run(task, params, [(l_m, DEG(-1.0), 1e-8)] * 5, t, height=h0)  # through 0
+    assert not task.p1_phase and task.process_model is ProcessModel.SLIDING
+    out, t = run(task, params, [(l_m, DEG(-1.0), 1e-8)], t, height=l_m * math.cos(DEG(20.0)))
+    assert not task.p1_phase and task.process_model is ProcessModel.PIVOTING  # beyond α
+    out, _ = run(task, params, [(l_m, DEG(1.0), 1e-8)], t, height=l_m * math.cos(DEG(33.0)))
+    assert task.p1_phase and out.x_dot_d_m_per_s == 0.0
+
+
+def test_p2_that_turns_the_rod_away_on_its_start_side_stops_and_says_so():
+    # pushed near the cone's edge the rod can pass it on its start side; θ̂ does not see it
+    # (measured: θ̂ 8–10° while the rod went from 9° to 70°), the gripping point's fall does
+    params = TaskPlanParams(primitive="P1+2", min_estimation_s=0.1, stall_timeout_s=20.0)
+    task = TaskPlan((None, DEG(-45.0)))
+    l_m = 0.156
+    h0 = l_m * math.cos(DEG(9.0))
+    _, t = run(task, params, [(l_m, DEG(9.0), 1e-8)] * 12, height=h0)
+    _, t = run(task, params, [(l_m, DEG(9.0), 1e-8)] * 5, t, height=l_m * math.cos(DEG(13.0)))
+    assert task.phase == "executing"  # inside 5° of the start: not yet
+    out, _ = run(task, params, [(l_m, DEG(9.0), 1e-8)], t, height=l_m * math.cos(DEG(16.0)))
+    assert task.phase == "failed" and out == HOLD
+    assert task.reason.startswith("P1+2 turned the rod away on its start side")
+    assert "|θ| ≈ 16° from 9.0°" in task.reason and "only G brings it back" in task.reason
+
+
 def test_timeout_and_clearance_end_the_task():
     params = TaskPlanParams(primitive="P1", min_estimation_s=0.1, timeout_s=0.5)
     task = TaskPlan((None, DEG(-45.0)))
