@@ -18,8 +18,11 @@ from .task_params import HOLD, SetPoint, TaskPlanParams
 #: the height's reading of θ counts only this far [rad] past θ̂ (its error: l̂'s and the
 #: contact's compliance, ≈ 1° at 20°)
 PIVOT_READING_MARGIN_RAD = math.radians(2.0)
-#: P2 turned the rod away: |θ| by the height this far [rad] past the start (and beyond α)
+#: P2 turned the rod away: |θ| by the height this far [rad] past the start (and beyond α),
+#: and the gripping point this much lower [m]: the stall push's 3 N alone lowered it 2 mm
+#: (the contact's compliance; measured: a rod still at 8.8° read as 11° from θ̂₀ = 6.5°)
 TURNED_AWAY_RAD = math.radians(5.0)
+TURNED_AWAY_DROP_M = 0.005
 
 
 class StepRunning:
@@ -118,7 +121,7 @@ class StepRunning:
         brings it back; the estimate, in the sliding model, does not see it (measured: from 9°
         at α = 9.9°, θ̂ 8–10° while the rod went to 70°). The gripping point's descent does:
         |θ| by the height (:func:`angle_from_height_change`) beyond the cone and 5° past the
-        start, before θ̂ has been on the other side of 0.
+        start, the gripping point 5 mm lower, before θ̂ has been on the other side of 0.
         """
         if step.primitive not in (Primitive.P2, Primitive.P1_2) or self.p1_phase \
                 or self._step_start is None or not self._start_height_m:
@@ -130,7 +133,8 @@ class StepRunning:
                                   and start * step.theta_goal_rad >= 0.0):
             return None  # (P1+2 from θ_d's side turns the rod away on purpose)
         by_height = angle_from_height_change(start, self._start_height_m, height_m)
-        if by_height < max(abs(start) + TURNED_AWAY_RAD, friction_cone_rad(params.surface_mu)):
+        if by_height < max(abs(start) + TURNED_AWAY_RAD, friction_cone_rad(params.surface_mu)) \
+                or self._start_height_m - height_m < TURNED_AWAY_DROP_M:
             return None
         return (f"{step.primitive.value} turned the rod away on its start side: the gripping "
                 f"point fell {(self._start_height_m - height_m) * 1000:.0f} mm, |θ| ≈ "

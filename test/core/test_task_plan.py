@@ -230,10 +230,14 @@ def test_p2_that_turns_the_rod_away_on_its_start_side_stops_and_says_so():
     _, t = run(task, params, [(l_m, DEG(9.0), 1e-8)] * 12, height=h0)
     _, t = run(task, params, [(l_m, DEG(9.0), 1e-8)] * 5, t, height=l_m * math.cos(DEG(13.0)))
     assert task.phase == "executing"  # inside 5° of the start: not yet
-    out, _ = run(task, params, [(l_m, DEG(9.0), 1e-8)], t, height=l_m * math.cos(DEG(16.0)))
+    # 5° and more past the start but only 4 mm lower: the harder push's compliance alone can
+    # lower the gripping point 2 mm (measured), so not yet either
+    _, t = run(task, params, [(l_m, DEG(9.0), 1e-8)] * 5, t, height=h0 - 0.004)
+    assert task.phase == "executing"
+    out, _ = run(task, params, [(l_m, DEG(9.0), 1e-8)], t, height=l_m * math.cos(DEG(18.0)))
     assert task.phase == "failed" and out == HOLD
     assert task.reason.startswith("P1+2 turned the rod away on its start side")
-    assert "|θ| ≈ 16° from 9.0°" in task.reason and "only G brings it back" in task.reason
+    assert "|θ| ≈ 18° from 9.0°" in task.reason and "only G brings it back" in task.reason
 
 
 def test_timeout_and_clearance_end_the_task():
