@@ -158,7 +158,9 @@ class P12Switch:
         self.in_p1 = False
 
     def update(self, theta_rad: float) -> float:
-        """Return ẋ_d [m/s] for the current θ [rad] (θ̂, or :func:`pivot_reading`'s).
+        """Return ẋ_d [m/s] for the current θ [rad] (θ̂, or the gripping point's reading).
+
+        The reading: ``StepRunning._pivot_reading`` in core/task_step.py.
 
         Afterwards :attr:`in_p1` tells the phase (:func:`process_model_for` turns it into the
         estimator's model).
