@@ -124,7 +124,8 @@ class StepRunning:
         start, the gripping point 5 mm lower, before θ̂ has been on the other side of 0.
         """
         if step.primitive not in (Primitive.P2, Primitive.P1_2) or self.p1_phase \
-                or self._step_start is None or not self._start_height_m:
+                or self._step_start is None or self._start_height_m is None \
+                or self._start_height_m <= 0.0:
             return None
         start = self._step_start[1]
         if self._past_zero(step, theta_hat):
