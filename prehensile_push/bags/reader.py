@@ -24,6 +24,7 @@ from mcap.records import Channel, Chunk, Header, Message, Metadata, Schema
 from mcap.stream_reader import breakup_chunk
 
 from .qos import QosProfile, parse_qos_yaml
+from .summary import summary_crc_problem
 
 MAGIC = b"\x89MCAP0\r\n"
 _FOOTER_LEN = 1 + 8 + 20          # opcode, length, Footer body
@@ -190,6 +191,11 @@ class _Bag:
         except Exception as exc:  # mcap, struct, ...: a damaged summary (fuzzing)
             self.truncated, self.note = True, f"unreadable summary ({type(exc).__name__}: {exc})"
             return None
+        if summary is not None:
+            problem = summary_crc_problem(self.file, self.size, tail)
+            if problem is not None:  # damaged summary: the data section is scanned instead
+                self.truncated, self.note = True, problem
+                return None
         try:
             self.header = reader.get_header()
         except Exception:

@@ -4,7 +4,9 @@ Grouped records (Schemas, Channels, Statistics, ChunkIndexes, MetadataIndex), on
 SummaryOffset per group, and the Footer with the CRC of the summary (MCAP specification,
 "Summary Section" and "Footer").
 """
+import struct
 import zlib
+from typing import BinaryIO
 
 from mcap.data_stream import RecordBuilder
 from mcap.opcode import Opcode
@@ -36,3 +38,25 @@ def summary_section(summary_start: int, groups) -> bytes:
     Footer(summary_start=summary_start, summary_offset_start=summary_offset_start,
            summary_crc=crc).write(out)
     return summary + out.end()
+
+
+def summary_crc_problem(file: BinaryIO, size: int, footer_and_magic: bytes) -> str | None:
+    """Why a file's summary fails its Footer's CRC (None: it passes, or the writer gave none).
+
+    ``file`` (``size`` bytes) ends in ``footer_and_magic`` (the Footer record and the magic).
+    mcap 1.6's SeekingReader reads the summary without checking ``summary_crc`` (it validates
+    chunks only), so a Channel record damaged there would pass as a real topic name (fuzzing:
+    "/object/pose" read as "\\x00object/pose"); the CRC covers the summary up to and including
+    the Footer's summary_offset_start (MCAP specification, "Footer").
+    """
+    summary_start, _offsets, expected = struct.unpack_from("<QQI", footer_and_magic, 1 + 8)
+    if expected == 0:  # the writer chose not to compute it
+        return None
+    crc_end = size - len(footer_and_magic) + 1 + 8 + 16  # up to summary_crc
+    if not 0 < summary_start < crc_end:
+        return f"summary start {summary_start} outside the file ({size} bytes)"
+    file.seek(summary_start)
+    actual = zlib.crc32(file.read(crc_end - summary_start))
+    if actual != expected:
+        return f"summary CRC mismatch (0x{actual:08x}, the Footer says 0x{expected:08x})"
+    return None

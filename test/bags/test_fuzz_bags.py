@@ -82,6 +82,9 @@ def test_cut_bag(size):
 @example([(6908, 1)])      # inside a chunk's data: came out as a changed message, no warning
 @example([(8, 7)])         # the Header record's opcode: struct.error out of bag_info (make fuzz)
 @example([(8, 0), (6364, 0)])  # Header + a Channel's topic: summary dropped, name changed
+# a topic name in the summary's Channel record: mcap's reader does not check the summary's CRC,
+# the name came out changed ("\x00object/pose", make fuzz in session 30)
+@example([(FULL.rindex(b"/object/pose"), 0)])
 def test_corrupted_bag(changes):
     data = bytearray(FULL)
     for at, byte in changes:
