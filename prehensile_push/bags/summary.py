@@ -46,7 +46,7 @@ def summary_crc_problem(file: BinaryIO, size: int, footer_and_magic: bytes) -> s
     ``file`` (``size`` bytes) ends in ``footer_and_magic`` (the Footer record and the magic).
     mcap 1.6's SeekingReader reads the summary without checking ``summary_crc`` (it validates
     chunks only), so a Channel record damaged there would pass as a real topic name (fuzzing:
-    "/object/pose" read as "\\x00object/pose"); the CRC covers the summary up to and including
+    "/object/pose" read with a NUL for its slash); the CRC covers the summary up to and including
     the Footer's summary_offset_start (MCAP specification, "Footer").
     """
     summary_start, _offsets, expected = struct.unpack_from("<QQI", footer_and_magic, 1 + 8)
