@@ -60,7 +60,6 @@ class TaskPlan(GravityRounds, StepRunning):
         self._step_start: tuple[float, float] | None = None
         self._step_start_ns: int | None = None
         self._start_height_m: float | None = None  # the step's first gripping-point height [m]
-        self._seen_goal_side = False  # P1+2: θ̂ has been on θ_d's side
         self._crossed_zero = False  # P2, P1+2: θ̂ has been on the other side of 0 from the start
         self._progress_ref: tuple[float, int] | None = None
         self._settle_ref: tuple[float, int] | None = None
@@ -302,8 +301,7 @@ class TaskPlan(GravityRounds, StepRunning):
         step = self.plan[self.step_index]
         self._step_start = (l_hat, theta_hat)
         self._step_start_ns = self._last_ns  # GS: its release, then its rise, from here
-        self._start_height_m, self._seen_goal_side = None, False  # P2's, P1+2's height reading
-        self._crossed_zero = False
+        self._start_height_m, self._crossed_zero = None, False  # P2's, P1+2's height reading
         self._along_rod = AlongRod(theta_hat) if step.primitive is Primitive.S else None
         self._progress_ref = self._settle_ref = self._push_ref = None
         self.push_scale = 1.0
@@ -316,6 +314,7 @@ class TaskPlan(GravityRounds, StepRunning):
     def _execute(self, now_ns: int, params: TaskPlanParams, l_hat: float,
                  theta_hat: float, height_m: float) -> SetPoint:
         step = self.plan[self.step_index]
+        self._note_height_and_side(step, theta_hat, height_m)
         self._push_on_stall(step, params, l_hat, theta_hat, height_m, now_ns)
         self._x_rate = self._along_rod.x_rate(now_ns, height_m) \
             if self._along_rod is not None and params.slide_along_rod else 0.0

@@ -89,6 +89,13 @@ class StepRunning:
                                   params.stall_push_max_factor)
             self._push_ref = (height_m, now_ns)
 
+    def _note_height_and_side(self, step: PlanStep, theta_hat: float, height_m: float) -> None:
+        """Keep the step's first gripping-point height and whether θ̂ has passed 0 (latched)."""
+        if self._start_height_m is None:
+            self._start_height_m = height_m
+        if self._past_zero(step, theta_hat):
+            self._crossed_zero = True
+
     def _pivot_reading(self, step: PlanStep, theta_hat: float, height_m: float) -> float:
         """Return θ [rad] for P1+2's switch and model: θ̂, or the height's if it is further on.
 
@@ -97,15 +104,14 @@ class StepRunning:
         point's descent (measured: θ̂ −5° → +1° with the rod −16° → −52°, the contact down to
         0.08 N; the switch at −30° never came and the rod overshot to −71°). With l fixed the
         descent itself tells |θ| (:func:`~prehensile_push.core.geometry.angle_from_height_change`
-        from the step's start); it is read once θ̂ has been on the goal's side.
+        from the step's start); it is read once θ̂ has been on the goal's side (through 0,
+        or from a start on it).
         """
-        if self._start_height_m is None:
-            self._start_height_m = height_m
-        if step.primitive is not Primitive.P1_2 or self._step_start is None:
+        if step.primitive is not Primitive.P1_2 or self._step_start is None \
+                or self._start_height_m is None or self._start_height_m <= 0.0:
             return theta_hat
-        if theta_hat * step.theta_goal_rad > 0.0:
-            self._seen_goal_side = True
-        if not self._seen_goal_side or self._start_height_m <= 0.0:
+        on_goal_side = self._crossed_zero or self._step_start[1] * step.theta_goal_rad > 0.0
+        if not on_goal_side:
             return theta_hat
         by_height = angle_from_height_change(self._step_start[1], self._start_height_m, height_m)
         if by_height - PIVOT_READING_MARGIN_RAD <= abs(theta_hat):
@@ -128,8 +134,6 @@ class StepRunning:
                 or self._start_height_m <= 0.0:
             return None
         start = self._step_start[1]
-        if self._past_zero(step, theta_hat):
-            self._crossed_zero = True
         if self._crossed_zero or (step.primitive is Primitive.P1_2
                                   and start * step.theta_goal_rad >= 0.0):
             return None  # (P1+2 from θ_d's side turns the rod away on purpose)
