@@ -134,7 +134,7 @@ def _probes(hosts, sink: dict):
     """Run a link_probe on each host for the block; put what they heard in ``sink["probes"]``."""
     import subprocess
     import tempfile
-    from prehensile_push.launching.run import _side_environment
+    from prehensile_push.launching.processes import side_environment
     env = dict(os.environ, PREHENSILE_PUSH_BACKEND="dds", PYTHONUNBUFFERED="1")
     children, outputs = {}, {}
     with tempfile.TemporaryDirectory(prefix="netbench-") as tmp:
@@ -143,7 +143,7 @@ def _probes(hosts, sink: dict):
             children[side] = subprocess.Popen(
                 host.command([sys.executable, "-m", "prehensile_push.launching.link_probe",
                               "--side", side, "--out", str(outputs[side])]),
-                env=_side_environment(env, host), stdout=subprocess.DEVNULL)
+                env=side_environment(env, host), stdout=subprocess.DEVNULL)
         try:
             yield
         finally:
@@ -251,7 +251,7 @@ def qos_compare(loss: float = 0.10, seconds: float = 10.0) -> list[dict]:
     """
     import subprocess
     from prehensile_push.launching import impair, netns
-    from prehensile_push.launching.run import _side_environment
+    from prehensile_push.launching.processes import side_environment
     env = dict(os.environ, PREHENSILE_PUSH_BACKEND="dds", PYTHONUNBUFFERED="1")
     rows = []
     with netns.two_hosts() as hosts:
@@ -265,10 +265,10 @@ def qos_compare(loss: float = 0.10, seconds: float = 10.0) -> list[dict]:
             module = [sys.executable, "-m", "prehensile_push.launching.qos_probe"]
             sub = subprocess.Popen(hosts["pc"].command(
                 [*module, "sub", reader, str(seconds + 4.0)]),
-                env=_side_environment(env, hosts["pc"]), stdout=subprocess.PIPE, text=True)
+                env=side_environment(env, hosts["pc"]), stdout=subprocess.PIPE, text=True)
             pub = subprocess.Popen(hosts["robot"].command(
                 [*module, "pub", writer, str(seconds)]),
-                env=_side_environment(env, hosts["robot"]), stdout=subprocess.PIPE, text=True)
+                env=side_environment(env, hosts["robot"]), stdout=subprocess.PIPE, text=True)
             sent = json.loads(pub.communicate(timeout=seconds + 60)[0])["sent"]
             got = json.loads(sub.communicate(timeout=seconds + 60)[0])
             ages = got["ages_ms"]

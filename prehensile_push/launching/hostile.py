@@ -132,9 +132,9 @@ class HostileTrial:
                                      env=dict(os.environ, PREHENSILE_PUSH_BACKEND="dds"))
 
     def _cpu_now(self) -> dict:
-        from .run import _cpu_seconds
+        from .processes import cpu_seconds
         children = self.processes.children if self.processes is not None else {}
-        return {node: _cpu_seconds(children[node].pid) for node in self.consumers
+        return {node: cpu_seconds(children[node].pid) for node in self.consumers
                 if node in children}
 
     def tick(self, now_s: float, monitor, processes) -> bool:

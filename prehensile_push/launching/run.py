@@ -7,7 +7,6 @@ dds:    every node its own OS process (`prehensile-push run <node>`), this proce
 """
 import importlib
 import os
-import signal
 import socket
 import subprocess
 import sys
@@ -20,17 +19,17 @@ from typing import ContextManager
 
 import prehensile_push.ros as ros
 from prehensile_push.scenarios import Scenario
-from prehensile_push.system import (
-    CONTAINERS, FOXGLOVE_BRIDGE, SURFACE_ESTIMATOR, NodeSpec, node_spec, system_for,
-)
+from prehensile_push.system import FOXGLOVE_BRIDGE, NodeSpec, system_for
 
-from prehensile_push.ros.discovery import (
-    crossing_problem, discovery_range_in_use, interface_fragment,
-)
+from prehensile_push.ros.discovery import discovery_range_in_use
 from prehensile_push.ros.link_delay import LinkDelay
 
 from . import netns
 from .monitor import RunMonitor
+from .processes import (
+    Processes, cpu_seconds, foxglove_arguments, process_commands, process_executables,
+    side_environment,
+)
 from .results import compute_results
 
 
@@ -95,15 +94,6 @@ def scenario_parameters(scenario: Scenario, scenario_path: str,
     return params
 
 
-def _cpu_seconds(pid: int) -> float | None:
-    """User + system CPU time of a process (Linux /proc), or None where that is not available."""
-    try:
-        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-    except (OSError, ValueError, IndexError):
-        return None
-
-
 def _load_class(spec: NodeSpec):
     module, _, name = spec.node_class.partition(":")
     return getattr(importlib.import_module(module), name)
@@ -128,7 +118,7 @@ def run_inproc(scenario: Scenario, scenario_path: str,
             observer(context)
         if options.foxglove_port is not None:
             _load_class(FOXGLOVE_BRIDGE)(context=context, use_global_arguments=False,
-                                         cli_args=_foxglove_arguments(options))
+                                         cli_args=foxglove_arguments(options))
         if options.record:
             from prehensile_push.bags.record import Recorder
             recorder = Recorder(options.record, context=context)
@@ -151,126 +141,6 @@ def run_inproc(scenario: Scenario, scenario_path: str,
         for node in list(context.nodes):
             node.destroy_node()
         ros.shutdown(context)
-
-
-def _foxglove_arguments(options: RunOptions) -> list[str]:
-    return FOXGLOVE_BRIDGE.ros_arguments({"port": options.foxglove_port})
-
-
-def _process_commands(options: RunOptions, params: dict,
-                      nodes: tuple[NodeSpec, ...] | None = None) -> list[tuple[str, list[str]]]:
-    """Return (process name, prehensile-push arguments) for each OS process of a dds run.
-
-    ``nodes``: the system's (default: the closed loop on a known surface).
-    """
-    nodes = system_for() if nodes is None else nodes
-    viewer = [] if options.foxglove_port is None else [
-        (FOXGLOVE_BRIDGE.executable, ["run", FOXGLOVE_BRIDGE.executable,
-                                      *_foxglove_arguments(options)])]
-    if options.layout == "processes":
-        return [(spec.executable, ["run", spec.executable,
-                                   *spec.ros_arguments(params.get(spec.executable))])
-                for spec in nodes] + viewer
-    if options.layout != "containers":
-        raise ValueError(f"unknown layout {options.layout!r} (processes or containers)")
-    if options.kill_at_s:
-        raise ValueError("--layout containers cannot kill one node of a container")
-    commands = []
-    for name, executables in _containers(options).items():
-        if name == "controllers" and SURFACE_ESTIMATOR in nodes:
-            executables = executables + (SURFACE_ESTIMATOR.executable,)
-        on_rclpy = {e in options.rclpy_nodes for e in executables}
-        if len(on_rclpy) > 1:  # one process, one client library
-            raise ValueError(f"container {name!r} mixes rclpy and our layer: "
-                             f"{', '.join(executables)} all or none in rclpy_nodes")
-        if len(executables) == 1:
-            spec = node_spec(executables[0])
-            commands.append((name, ["run", spec.executable,
-                                    *spec.ros_arguments(params.get(spec.executable))]))
-            continue
-        command = ["container"]
-        for executable in executables:
-            spec = node_spec(executable)
-            command += ["--node", executable, *spec.ros_arguments(params.get(executable))]
-        commands.append((name, command))
-    return commands + viewer
-
-
-def _containers(options: RunOptions) -> dict[str, tuple[str, ...]]:
-    """Return the container layout: system.CONTAINERS, or per host when split over two.
-
-    On two hosts a process cannot span both: the compensator stays by its sensor on the robot
-    (netns.ROBOT_NODES), the other controllers share one process on the pc, so each 1 kHz
-    wrench sample crosses the link once per process that reads it (README "Two machines").
-    """
-    if not (options.netns or options.only):
-        return CONTAINERS
-    nodes = [executable for group in CONTAINERS.values() for executable in group]
-    return {"sim_bridge": ("sim_bridge",),
-            "ft_compensator": tuple(e for e in nodes if e != "sim_bridge"
-                                    and netns.side_of(e) == "robot"),
-            "controllers": tuple(e for e in nodes if netns.side_of(e) == "pc")}
-
-
-def _process_executables(name: str, options: RunOptions) -> tuple[str, ...]:
-    return _containers(options).get(name, (name,))
-
-
-def _side_environment(env: dict, host: "netns.Host | None") -> dict:
-    """Return a host's environment: discovery that crosses to the other host, on its link."""
-    env = dict(env)
-    if host is not None:
-        # the link is private to the run: ROS's own SUBNET default announces to nobody else
-        env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "SUBNET")
-        env["CYCLONEDDS_URI"] = ",".join(
-            part for part in (interface_fragment(host.interface), env.get("CYCLONEDDS_URI"))
-            if part)
-    problem = crossing_problem(env)
-    if problem:
-        raise ValueError(f"two hosts: {problem}")
-    return env
-
-
-class Processes:
-    """The run's OS processes by name: start, kill -9, restart (launch's ``respawn``).
-
-    Times are wall clock (``time.time_ns()``, what the nodes' watchdogs report on our DDS layer).
-    """
-
-    def __init__(self, children: dict) -> None:
-        self.children = children
-        self.commands: dict[str, tuple[list, dict, Path]] = {}
-        self.killed: dict[str, int] = {}  # name -> wall ns of the last kill
-        self.respawns: list[dict] = []  # {name, exited_ns, started_ns, returncode}
-        self._due: dict[str, tuple[float, int, int]] = {}  # name -> (monotonic, exited_ns, rc)
-
-    def start(self, name: str, argv: list, env: dict, log_path: Path,
-              cwd: str | None = None) -> None:
-        self.commands[name] = (argv, env, log_path, cwd)
-        log = open(log_path, "a" if name in self.children else "w")
-        self.children[name] = subprocess.Popen(argv, stdout=log, stderr=subprocess.STDOUT,
-                                               env=env, cwd=cwd)
-
-    def kill(self, name: str) -> int:
-        """SIGKILL ``name``; return the wall ns just before the signal."""
-        now = time.time_ns()
-        self.children[name].kill()
-        self.killed[name] = now
-        return now
-
-    def respawn_exited(self, names, delay_s: float) -> None:
-        for name in names:
-            child = self.children.get(name)
-            if child is None or name not in self.commands:
-                continue
-            if child.poll() is not None and name not in self._due:
-                self._due[name] = (time.monotonic() + delay_s, time.time_ns(), child.returncode)
-            due = self._due.get(name)
-            if due is not None and time.monotonic() >= due[0]:
-                del self._due[name]
-                self.start(name, *self.commands[name])
-                self.respawns.append({"name": name, "exited_ns": due[1],
-                                      "started_ns": time.time_ns(), "returncode": due[2]})
 
 
 def run_dds(scenario: Scenario, scenario_path: str, options: RunOptions,
@@ -301,7 +171,7 @@ def _run_dds(scenario: Scenario, scenario_path: str, options: RunOptions, progre
     log_dir.mkdir(parents=True, exist_ok=True)
     env = dict(os.environ, PREHENSILE_PUSH_BACKEND="dds", PYTHONUNBUFFERED="1")
     split = hosts is not None or options.only is not None
-    sides = {side: _side_environment(env, hosts[side] if hosts else None) if split else env
+    sides = {side: side_environment(env, hosts[side] if hosts else None) if split else env
              for side in ("robot", "pc")}
     for side_env in sides.values():
         # Every process of the run discovers the others the same way: rclpy children would
@@ -349,19 +219,19 @@ def _run_dds(scenario: Scenario, scenario_path: str, options: RunOptions, progre
                 argv = hosts[monitor_side].command(argv)
             processes.start(name, argv, sides[monitor_side], log_dir / f"{name}.log", cwd)
         nodes = system_for("closed_loop", scenario.surface_known)
-        for name, command in _process_commands(options, params, nodes):
+        for name, command in process_commands(options, params, nodes):
             side = netns.side_of(name)
             if options.only is not None and side != options.only:
                 continue
             argv = [sys.executable, "-m", "prehensile_push.cli", *command]
             if hosts is not None:
                 argv = hosts[side].command(argv)
-            on_rclpy = all(e in options.rclpy_nodes for e in _process_executables(name, options))
+            on_rclpy = all(e in options.rclpy_nodes for e in process_executables(name, options))
             env = (dict(sides[side], PREHENSILE_PUSH_BACKEND="rclpy")
                    if on_rclpy else sides[side])
             processes.start(name, argv, env, log_dir / f"{name}.log")
             started_on.update({executable: host_names[side]
-                               for executable in _process_executables(name, options)})
+                               for executable in process_executables(name, options)})
         pending_kills = dict(options.kill_at_s)
         wall_limit = 60.0 + 4.0 * scenario.timeout_s
         died: list[str] = []
@@ -406,7 +276,7 @@ def _run_dds(scenario: Scenario, scenario_path: str, options: RunOptions, progre
         result["node_backends"] = {
             spec.executable: "rclpy" if spec.executable in on_rclpy else "dds"
             for spec in nodes}
-        cpu = {name: _cpu_seconds(child.pid) for name, child in children.items()}
+        cpu = {name: cpu_seconds(child.pid) for name, child in children.items()}
         result["cpu_percent"] = {name: round(100.0 * c / wall, 1) for name, c in cpu.items()
                                  if c is not None}
         # CPU seconds too: per cent of the wall time moves with how long start-up took
@@ -419,16 +289,7 @@ def _run_dds(scenario: Scenario, scenario_path: str, options: RunOptions, progre
     finally:
         if recorder is not None:
             recorder.close()
-        for child in children.values():
-            if child.poll() is None:
-                child.send_signal(signal.SIGINT)
-        deadline = time.monotonic() + 5.0
-        for child in children.values():
-            try:
-                child.wait(timeout=max(0.1, deadline - time.monotonic()))
-            except subprocess.TimeoutExpired:
-                child.kill()
-                child.wait()
+        processes.stop_all()
         ros.shutdown(context)
         if hosts is not None:
             from prehensile_push.ros import dds

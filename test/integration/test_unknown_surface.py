@@ -112,11 +112,11 @@ def test_sweep_tilted_tables(tilt_deg, axis_deg, tmp_path):
 
 
 def test_the_surface_estimator_runs_in_each_layout():
-    from prehensile_push.launching.run import _process_commands
+    from prehensile_push.launching.processes import process_commands
     unknown = system_for("closed_loop", False)
-    processes = dict(_process_commands(RunOptions(), {}, unknown))
+    processes = dict(process_commands(RunOptions(), {}, unknown))
     assert processes["surface_estimator"][:2] == ["run", "surface_estimator"]
-    containers = dict(_process_commands(RunOptions(layout="containers"), {}, unknown))
+    containers = dict(process_commands(RunOptions(layout="containers"), {}, unknown))
     assert "surface_estimator" in containers["controllers"]
-    assert "surface_estimator" not in dict(_process_commands(RunOptions(layout="containers"), {}))[
+    assert "surface_estimator" not in dict(process_commands(RunOptions(layout="containers"), {}))[
         "controllers"]

@@ -24,7 +24,8 @@ import prehensile_push.ros as ros
 from prehensile_push.bags import contract
 from prehensile_push.bags.schema import message_definition
 from prehensile_push.launching.cli import launch_main
-from prehensile_push.launching.run import RunOptions, _process_commands, run_inproc
+from prehensile_push.launching.processes import process_commands
+from prehensile_push.launching.run import RunOptions, run_inproc
 from prehensile_push.nodes.foxglove_bridge import (
     FoxgloveBridgeNode, RateLimit, ServedTopic, served_topics,
 )
@@ -338,11 +339,11 @@ def test_bad_settings_stop_the_process_with_one_line(tmp_path):
 
 def test_launch_foxglove_adds_the_bridge_to_either_layout():
     for layout in ("processes", "containers"):
-        commands = dict(_process_commands(RunOptions(layout=layout, foxglove_port=9001), {}))
+        commands = dict(process_commands(RunOptions(layout=layout, foxglove_port=9001), {}))
         bridge = commands["foxglove_bridge"]
         assert bridge[:2] == ["run", "foxglove_bridge"]
         assert "port:=9001" in bridge and "use_sim_time:=true" in bridge
-        assert "foxglove_bridge" not in dict(_process_commands(RunOptions(layout=layout), {}))
+        assert "foxglove_bridge" not in dict(process_commands(RunOptions(layout=layout), {}))
     with pytest.raises(SystemExit) as exit_info:
         launch_main(["--scenario", "p1_to_minus45", "--foxglove", "0"])
     assert exit_info.value.code == 2

@@ -4,7 +4,8 @@ import signal
 import pytest
 
 from prehensile_push.launching.container import container_main, parse_groups
-from prehensile_push.launching.run import RunOptions, _process_commands
+from prehensile_push.launching.processes import process_commands
+from prehensile_push.launching.run import RunOptions
 
 
 def test_groups_keep_each_nodes_own_arguments():
@@ -32,7 +33,7 @@ def test_an_unknown_node_is_a_configuration_error(capsys):
 
 
 def test_containers_layout_starts_every_node_once_with_its_params_file():
-    commands = dict(_process_commands(RunOptions(layout="containers"), {}))
+    commands = dict(process_commands(RunOptions(layout="containers"), {}))
     assert commands["sim_bridge"][:2] == ["run", "sim_bridge"]
     container = commands["controllers"]
     assert container[0] == "container"
