@@ -192,13 +192,20 @@ def jobs_of(trials: list[Trial], overrides: dict | None = None,
 
 
 def parse_param(text: str) -> tuple[str, str, object]:
-    """Return (node, name, value) of ``--param NODE.NAME=VALUE`` (VALUE read as YAML)."""
+    """Return (node, name, value) of ``--param NODE.NAME=VALUE`` (VALUE read as ``-p`` reads it).
+
+    Raises ValueError on a malformed argument.
+    """
+    from prehensile_push.ros.parameters import ParameterError, value_from_text
     key, sep, raw = text.partition("=")
     node, dot, name = key.partition(".")
     if not sep or not dot or not node or not name:
         raise ValueError(f"--param {text!r}: expected NODE.NAME=VALUE, e.g. "
                          f"state_estimator.bias_sigma0_nm=0")
-    return node, name, yaml.safe_load(raw)
+    try:
+        return node, name, value_from_text(raw)
+    except ParameterError as exc:
+        raise ValueError(f"--param {text!r}: {exc}") from None
 
 
 def checked_param(node: str, name: str, value: object) -> object:

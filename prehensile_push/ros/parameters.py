@@ -179,6 +179,19 @@ def _quoted(text: str) -> bool:
     return len(text) >= 2 and text[0] == text[-1] and text[0] in "'\""
 
 
+def value_from_text(text: str) -> Any:
+    """Return a parameter value given as text (``-p name:=TEXT``), read as rcl reads it.
+
+    YAML, with unquoted numbers as numbers ('1e-8' a double, which PyYAML alone reads as a
+    string); a quoted value stays a string. Raises ParameterError on invalid YAML.
+    """
+    try:
+        parsed = yaml.safe_load(text) if text != "" else ""
+    except yaml.YAMLError as exc:
+        raise ParameterError(f"not a valid YAML value ({exc})") from None
+    return parsed if _quoted(text) else _numeric(parsed)
+
+
 def _split_assignment(text: str, flag: str) -> tuple[str, str]:
     if ":=" not in text:
         raise ParameterError(f"'{flag} {text}': expected NAME:=VALUE")
@@ -209,11 +222,9 @@ def parse_ros_arguments(argv: list[str]) -> tuple[RosArguments, list[str]]:
             if arg in ("-p", "--param"):
                 name, text = _split_assignment(value, arg)
                 try:
-                    parsed = yaml.safe_load(text) if text != "" else ""
-                    if not _quoted(text):
-                        parsed = _numeric(parsed)
-                except yaml.YAMLError as exc:
-                    raise ParameterError(f"-p {value}: not a valid YAML value ({exc})") from None
+                    parsed = value_from_text(text)
+                except ParameterError as exc:
+                    raise ParameterError(f"-p {value}: {exc}") from None
                 ros.parameter_overrides[name] = (parsed, f"-p {value}")
             elif arg == "--params-file":
                 ros.params_files.append(Path(value))
