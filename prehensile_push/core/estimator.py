@@ -41,8 +41,16 @@ Units and tuning (the thesis gives w = 0.01, q = 0.0001, σ₀ = 0.01 without un
     seeds 1, 2): mean |θ̂ − θ| at the end 0.24° (max 0.37°) against 0.33° (max 0.82°) with the
     thesis's ratio (2e-5): the static model is exact while estimating, so less process noise
     averages more of the sensor noise. The
-    kinematic models (sliding, pivoting) predict the motion, so their model error is small:
-    q_kinematic_m2_per_s = 1e-6.
+    kinematic models predict the motion, so their model error is small: q_sliding_m2_per_s =
+    1e-6 (S's stick-slip and P2's tip sliding along with the gripper near the cone's edge break
+    the fixed tip, and the measurement has to follow). q_pivoting_m2_per_s = 1e-7, from the
+    pivot model's measured error: l is not quite fixed while the rod turns in the grasp (the
+    capsule's round tip rolls, the soft grasp gives as the grip falls): the true l shrank
+    1.83 ± 0.56 mm over P1's 20 s in the 60 thesis-sized P1 trials (session 30's records), so
+    r_x = l·sin θ strays ≈ 1.5 mm from the model, (1.5 mm)²/20 s ≈ 1e-7 m²/s. At 1e-6 the torque
+    measurement led instead, and with it the wrist's drift: θ̂ 1.24 ± 0.97° off at the stop,
+    l̂ up to 24 mm off, against 0.54 ± 0.31° at 1e-7 (P1, 10 trials per case, seed 1, every
+    default error source on; README "Evaluation").
 
 The torque bias (beyond the thesis; ``bias_sigma0_nm`` > 0 turns it on). The wrist sensor drifts
 (6.1 names it the method's main error source; the simulator's Gauss–Markov drift of 0.05 N and
@@ -95,14 +103,15 @@ class EstimatorParams:
     """Noise model, prior and contact threshold of :class:`ContactEstimator`.
 
     w_m2 [m²]: variance of z at the reaction w_reference_force_n [N]; q_*_m2_per_s [m²/s]:
-    process noise intensities (STATIC; SLIDING and PIVOTING); sigma0_m2 [m²], r_x0_m [m]: prior;
+    process noise intensities (STATIC, SLIDING, PIVOTING); sigma0_m2 [m²], r_x0_m [m]: prior;
     contact_threshold_n [N]: no update below this reaction. See the module docstring for the
     units and the noise model behind the defaults.
     """
 
     w_m2: float = 2e-5
     q_static_m2_per_s: float = 2e-7
-    q_kinematic_m2_per_s: float = 1e-6
+    q_sliding_m2_per_s: float = 1e-6
+    q_pivoting_m2_per_s: float = 1e-7
     sigma0_m2: float = 0.01
     r_x0_m: float = 0.0
     w_reference_force_n: float = 0.75
@@ -115,7 +124,8 @@ class EstimatorParams:
     def __post_init__(self) -> None:
         _checks.positive("w_m2", self.w_m2, "m²")
         _checks.non_negative("q_static_m2_per_s", self.q_static_m2_per_s, "m²/s")
-        _checks.non_negative("q_kinematic_m2_per_s", self.q_kinematic_m2_per_s, "m²/s")
+        _checks.non_negative("q_sliding_m2_per_s", self.q_sliding_m2_per_s, "m²/s")
+        _checks.non_negative("q_pivoting_m2_per_s", self.q_pivoting_m2_per_s, "m²/s")
         _checks.positive("sigma0_m2", self.sigma0_m2, "m²")
         _checks.finite("r_x0_m", self.r_x0_m, "m")
         _checks.positive("w_reference_force_n", self.w_reference_force_n, "N")
@@ -263,8 +273,9 @@ class ContactEstimator:
                 delta = moved.state.r_x_m - self.r_x_m
             else:
                 used = ProcessModel.STATIC
-        q_rate = (self.params.q_static_m2_per_s if used is ProcessModel.STATIC
-                  else self.params.q_kinematic_m2_per_s)
+        q_rate = {ProcessModel.STATIC: self.params.q_static_m2_per_s,
+                  ProcessModel.SLIDING: self.params.q_sliding_m2_per_s,
+                  ProcessModel.PIVOTING: self.params.q_pivoting_m2_per_s}[used]
         # While sliding β is held (no growth, no update, its correlation with r_x dropped): in
         # S the stick-slip swings f_y against torques the measurement model lacks, and β ran
         # to 18 mN·m over a slide (θ̂ 4.7–6.6° off at S's end, 0.7–2.0° held; s_to_6cm seeds

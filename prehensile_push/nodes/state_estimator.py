@@ -61,8 +61,11 @@ PARAMS = [
           "w: variance of z = r_x at the reference force [m²]", 1e-12, 1.0, live=False),
     Param("process_noise_static_m2_per_s", _DEFAULTS.q_static_m2_per_s,
           "q with the static model [m²/s]", 0.0, 1.0, live=False),
-    Param("process_noise_kinematic_m2_per_s", _DEFAULTS.q_kinematic_m2_per_s,
-          "q with the sliding/pivoting models [m²/s]", 0.0, 1.0, live=False),
+    Param("process_noise_sliding_m2_per_s", _DEFAULTS.q_sliding_m2_per_s,
+          "q with the sliding model (S, P2) [m²/s]", 0.0, 1.0, live=False),
+    Param("process_noise_pivoting_m2_per_s", _DEFAULTS.q_pivoting_m2_per_s,
+          "q with the pivoting model (P1) [m²/s]: the model's measured error, l shrinking "
+          "≈ 2 mm over a pivot (core/estimator.py)", 0.0, 1.0, live=False),
     Param("initial_variance_m2", _DEFAULTS.sigma0_m2, "σ₀ [m²]", 1e-12, 10.0, live=False),
     Param("initial_r_x_m", 0.0, "initial guess r̂_x₀ [m]", -1.0, 1.0, live=False),
     Param("initial_r_x_random_m", 0.0,
@@ -118,7 +121,8 @@ class StateEstimatorNode(ros.Node):
         self.estimator = ContactEstimator(EstimatorParams(
             w_m2=self.p["measurement_variance_m2"],
             q_static_m2_per_s=self.p["process_noise_static_m2_per_s"],
-            q_kinematic_m2_per_s=self.p["process_noise_kinematic_m2_per_s"],
+            q_sliding_m2_per_s=self.p["process_noise_sliding_m2_per_s"],
+            q_pivoting_m2_per_s=self.p["process_noise_pivoting_m2_per_s"],
             sigma0_m2=self.p["initial_variance_m2"], r_x0_m=r0,
             contact_threshold_n=self.p["contact_threshold_n"],
             bias_sigma0_nm=self.p["bias_sigma0_nm"],

@@ -15,8 +15,8 @@ def test_a_param_is_parsed_and_checked_against_the_nodes_declaration():
         "state_estimator", "bias_sigma0_nm", 0)
     assert parse_param("grasp_controller.P1.k_p=250") == ("grasp_controller", "P1.k_p", 250)
     # as `-p` reads it (rcl): '1e-8' is a double, though PyYAML alone reads it as a string
-    assert parse_param("state_estimator.process_noise_kinematic_m2_per_s=1e-8") == (
-        "state_estimator", "process_noise_kinematic_m2_per_s", 1e-8)
+    assert parse_param("state_estimator.process_noise_pivoting_m2_per_s=1e-8") == (
+        "state_estimator", "process_noise_pivoting_m2_per_s", 1e-8)
     assert parse_param("trajectory_planner.primitive='1e-8'")[2] == "1e-8"
     assert checked_param("state_estimator", "bias_sigma0_nm", 0) == 0.0  # int → float
     assert isinstance(checked_param("state_estimator", "bias_sigma0_nm", 0), float)
