@@ -50,7 +50,14 @@ Units and tuning (the thesis gives w = 0.01, q = 0.0001, σ₀ = 0.01 without un
     r_x = l·sin θ strays ≈ 1.5 mm from the model, (1.5 mm)²/20 s ≈ 1e-7 m²/s. At 1e-6 the torque
     measurement led instead, and with it the wrist's drift: θ̂ 1.24 ± 0.97° off at the stop,
     l̂ up to 24 mm off, against 0.54 ± 0.31° at 1e-7 (P1, 10 trials per case, seed 1, every
-    default error source on; README "Evaluation").
+    default error source on; seeds 2 and 3: README "Evaluation"). A second reason, found on
+    the synthetic Mini45 (test_estimator_bias.py): with β a state, at one press r_x and β
+    separate only through the model, and the measured f_y's noise in H = [f_y, 1] (also in the
+    residual, as −n·r̂_x) pulls r̂_x towards 0 along the direction the measurement cannot see
+    (errors-in-variables, in proportion to r̂_x's variance): a pivot with the model exact and
+    no drift ended 1.5° short at 1e-6, 0.3° at 1e-7. Building the gain from a low-passed f_y
+    removed it there but, lagging the press steps that tell β from r_x, cost the estimation's
+    two-level separation 1–2 mm, so it was left out.
 
 The torque bias (beyond the thesis; ``bias_sigma0_nm`` > 0 turns it on). The wrist sensor drifts
 (6.1 names it the method's main error source; the simulator's Gauss–Markov drift of 0.05 N and

@@ -18,8 +18,8 @@ BETA = DRIFT[2] + R_Y * DRIFT[0] - R_X * DRIFT[1]  # what it does to the torque 
 WITH_BIAS = EstimatorParams(bias_sigma0_nm=0.002, q_bias_nm2_per_s=3e-6)
 
 
-def held_rod(mini45, params, press_n, seconds=5.0, seed=3):
-    """A static rod (the rigid grasp) pressed at ``press_n(t)``; the wrench drifted by DRIFT."""
+def held_rod(mini45, params, press_n, seconds=5.0, seed=3, drift=DRIFT):
+    """A static rod (rigid grasp) pressed at ``press_n(t)``, its wrench drifted by ``drift``."""
     sensor = mini45(seed, gamma_per_s=30.0)  # the estimator node's low-pass
     est = ContactEstimator(params)
     out = None
@@ -27,7 +27,7 @@ def held_rod(mini45, params, press_n, seconds=5.0, seed=3):
         t = k * 0.01
         f_y = press_n(t) * min(1.0, (k + 1) * 0.01 / 0.3)  # the contact builds up over 0.3 s
         truth = np.array([0.0, f_y, R_X * f_y])  # (4.24), f_x = 0
-        w = sensor.sample_10ms(lambda _: truth + DRIFT)
+        w = sensor.sample_10ms(lambda _: truth + drift)
         out = est.update(0.01, 0.0, -R_Y, *w, model=ProcessModel.STATIC)
     return out
 
@@ -99,3 +99,58 @@ def test_while_sliding_the_bias_is_held(mini45):
                          model=ProcessModel.SLIDING)
     assert out.bias_nm == before.bias_nm
     assert out.bias_variance_nm2 == pytest.approx(before.bias_variance_nm2)
+
+
+NODE_FILTER = EstimatorParams(bias_sigma0_nm=0.002, q_bias_nm2_per_s=3e-6)  # the node's defaults
+
+
+def pivot_to_minus45(mini45, params, seed, l_change_m=0.0, drift=True, seconds=20.0):
+    """P1's pivot, −20° → −45° at l = 0.156 m over ``seconds``, the tip sliding at the cone
+    (f_x = 0.21·f_y); l changing by ``l_change_m`` meanwhile (the closed loop's measured
+    −1.8 mm), the wrench drifting as the simulator's Gauss–Markov drift (σ 0.05 N, 0.002 N·m,
+    τ 30 s) if ``drift``. Return θ̂ − θ [°] at the end."""
+    sensor = mini45(seed, gamma_per_s=30.0)
+    est = ContactEstimator(params)
+    l0, th0, th1 = 0.156, math.radians(-20.0), math.radians(-45.0)
+    est.reset(l0 * math.sin(th0), 1e-6)
+    rng = np.random.default_rng(seed + 100)
+    offset = np.zeros(3)
+    step = np.array([0.05, 0.05, 0.002]) * math.sqrt(2 * 0.01 / 30.0)
+    for k in range(int(seconds / 0.01)):
+        if drift:
+            offset = offset * math.exp(-0.01 / 30.0) + rng.normal(0.0, 1.0, 3) * step
+
+        def state(t):
+            s = min(t / seconds, 1.0)
+            th, length = th0 + (th1 - th0) * s, l0 + l_change_m * s
+            return length * math.sin(th), -length * math.cos(th)
+
+        def truth(ms, k=k):
+            r_x, r_y = state(k * 0.01 + (ms + 1) * 1e-3)
+            return np.array([0.21 * F_Y, F_Y, r_x * F_Y - r_y * 0.21 * F_Y]) + offset
+        w = sensor.sample_10ms(truth)
+        r_x, r_y = state((k + 1) * 0.01)
+        out = est.update(0.01, 0.0, -r_y, *w, model=ProcessModel.PIVOTING)
+    return math.degrees(out.theta_rad - math.atan2(r_x, -r_y))
+
+
+def test_a_pivot_is_read_through_its_model(mini45):
+    """The pivot model's own q (1e-7, from its measured error; core/estimator.py).
+
+    At one press r_x and β separate only through the model, and the measured f_y's noise in
+    H = [f_y, 1] pulls r̂_x towards 0 along the direction the measurement cannot see
+    (errors-in-variables, ∝ r̂_x's variance): at the sliding model's 1e-6 a pivot with the
+    model exact and no drift ended 1.5° short. With l shrinking 1.8 mm (the closed loop's) and
+    the wrench drifting, θ̂ stays within 0.6° of θ at P1's stop (1.3° at 1e-6).
+    """
+    loose = EstimatorParams(bias_sigma0_nm=0.002, q_bias_nm2_per_s=3e-6,
+                            q_pivoting_m2_per_s=1e-6)
+    exact = [pivot_to_minus45(mini45, NODE_FILTER, s, drift=False) for s in range(4)]
+    real = [pivot_to_minus45(mini45, NODE_FILTER, s, l_change_m=-0.0018) for s in range(4)]
+    loose_exact = [pivot_to_minus45(mini45, loose, s, drift=False) for s in range(4)]
+    loose_real = [pivot_to_minus45(mini45, loose, s, l_change_m=-0.0018) for s in range(4)]
+    print(f"\nθ̂ − θ at the stop [°], model exact / l −1.8 mm and drift: q 1e-7 "
+          f"{np.round(exact, 2)} / {np.round(real, 2)}; 1e-6 {np.round(loose_exact, 2)} / "
+          f"{np.round(loose_real, 2)}")
+    assert max(abs(e) for e in exact) < 0.5
+    assert max(abs(e) for e in real) < 0.6
