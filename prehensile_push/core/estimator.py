@@ -58,6 +58,15 @@ Units and tuning (the thesis gives w = 0.01, q = 0.0001, σ₀ = 0.01 without un
     no drift ended 1.5° short at 1e-6, 0.3° at 1e-7. Building the gain from a low-passed f_y
     removed it there but, lagging the press steps that tell β from r_x, cost the estimation's
     two-level separation 1–2 mm, so it was left out.
+  * Where the pivot model stops holding, the measurement leads again: a push on the tip
+    during P1 (the perturbation) turns the rod back and slips it in the grasp, which the
+    model (l fixed, r_x from the height) cannot follow, and at 1e-7 θ̂ lagged it (perturbation
+    trials 0.1–0.3° off went to 1.3–2.9°). The normalized innovation ν²/S, low-passed over
+    ``misfit_time_constant_s``, stays below 1.6 in a plain P1 and rises to 13–15 after the
+    push (p1_to_minus45 and p1_perturbation draw 2, seed 1); above ``misfit_gate``, and for
+    ``misfit_hold_s`` after it was last above, the pivot is predicted with q_sliding_m2_per_s
+    instead (the push leaves r̂_x off along the direction one press cannot see, β making up
+    the rest, so the innovations fall back long before the estimate is right again).
 
 The torque bias (beyond the thesis; ``bias_sigma0_nm`` > 0 turns it on). The wrist sensor drifts
 (6.1 names it the method's main error source; the simulator's Gauss–Markov drift of 0.05 N and
@@ -119,6 +128,11 @@ class EstimatorParams:
     q_static_m2_per_s: float = 2e-7
     q_sliding_m2_per_s: float = 1e-6
     q_pivoting_m2_per_s: float = 1e-7
+    #: above this low-passed ν²/S the pivot takes q_sliding_m2_per_s (module docstring); the
+    #: low-pass's time constant [s]
+    misfit_gate: float = 4.0
+    misfit_time_constant_s: float = 0.5
+    misfit_hold_s: float = 5.0
     sigma0_m2: float = 0.01
     r_x0_m: float = 0.0
     w_reference_force_n: float = 0.75
@@ -133,6 +147,9 @@ class EstimatorParams:
         _checks.non_negative("q_static_m2_per_s", self.q_static_m2_per_s, "m²/s")
         _checks.non_negative("q_sliding_m2_per_s", self.q_sliding_m2_per_s, "m²/s")
         _checks.non_negative("q_pivoting_m2_per_s", self.q_pivoting_m2_per_s, "m²/s")
+        _checks.positive("misfit_gate", self.misfit_gate, "")
+        _checks.positive("misfit_time_constant_s", self.misfit_time_constant_s, "s")
+        _checks.non_negative("misfit_hold_s", self.misfit_hold_s, "s")
         _checks.positive("sigma0_m2", self.sigma0_m2, "m²")
         _checks.finite("r_x0_m", self.r_x0_m, "m")
         _checks.positive("w_reference_force_n", self.w_reference_force_n, "N")
@@ -155,7 +172,8 @@ class ContactEstimate:
     σ mapped through (4.38–4.39) to first order (∂l/∂r_x = sin θ, ∂θ/∂r_x = cos θ / l);
     measurement_m: z of (4.26) when an update was made; updated: the update ran;
     in_contact: f_y above the threshold; skip_reason: why the update was skipped;
-    bias_nm, bias_variance_nm2: the torque bias β and its variance (0 where it is not a state).
+    bias_nm, bias_variance_nm2: the torque bias β and its variance (0 where it is not a state);
+    model_misfit: the pivot's low-passed ν²/S (0 under the other models; module docstring).
     """
 
     r_x_m: float
@@ -172,6 +190,7 @@ class ContactEstimate:
     model_used: ProcessModel
     bias_nm: float = 0.0
     bias_variance_nm2: float = 0.0
+    model_misfit: float = 0.0
 
 
 def virtual_measurement(f_x_n: float, f_y_n: float, tau_nm: float, r_y_m: float) -> float:
@@ -216,6 +235,8 @@ class ContactEstimator:
         self._kf.x[0, 0] = r0
         self._kf.P = np.diag([s0, self.params.bias_sigma0_nm ** 2][:self._n])
         self._prev_gripper = None
+        self._misfit = 0.0  # low-passed ν²/S while pivoting
+        self._loose_left_s = 0.0  # how much longer the pivot takes the looser q
 
     @property
     def r_x_m(self) -> float:
@@ -280,9 +301,18 @@ class ContactEstimator:
                 delta = moved.state.r_x_m - self.r_x_m
             else:
                 used = ProcessModel.STATIC
+        if used is not ProcessModel.PIVOTING:
+            self._misfit, self._loose_left_s = 0.0, 0.0
+        elif self._misfit > self.params.misfit_gate:
+            self._loose_left_s = self.params.misfit_hold_s
+        else:
+            self._loose_left_s = max(0.0, self._loose_left_s - dt)
+        misfit = used is ProcessModel.PIVOTING and (self._misfit > self.params.misfit_gate
+                                                    or self._loose_left_s > 0.0)
         q_rate = {ProcessModel.STATIC: self.params.q_static_m2_per_s,
                   ProcessModel.SLIDING: self.params.q_sliding_m2_per_s,
-                  ProcessModel.PIVOTING: self.params.q_pivoting_m2_per_s}[used]
+                  ProcessModel.PIVOTING: (self.params.q_sliding_m2_per_s if misfit
+                                          else self.params.q_pivoting_m2_per_s)}[used]
         # While sliding β is held (no growth, no update, its correlation with r_x dropped): in
         # S the stick-slip swings f_y against torques the measurement model lacks, and β ran
         # to 18 mN·m over a slide (θ̂ 4.7–6.6° off at S's end, 0.7–2.0° held; s_to_6cm seeds
@@ -310,6 +340,10 @@ class ContactEstimator:
                     y, h_bias = y - self.bias_nm, 0.0
                 self._kf.update(np.array([[y]]), R=np.array([[r]]),
                                 H=np.array([[float(f_y_n), h_bias]]))
+            if used is ProcessModel.PIVOTING:
+                nis = float(self._kf.y.item() ** 2 / self._kf.S.item())
+                self._misfit += min(1.0, dt / self.params.misfit_time_constant_s) * (
+                    nis - self._misfit)
 
         r_x, var = self.r_x_m, max(self.variance_m2, 0.0)
         rod = RodState(r_x, r_y)
@@ -327,6 +361,7 @@ class ContactEstimator:
             in_contact=in_contact,
             skip_reason=skip_reason,
             model_used=used,
+            model_misfit=self._misfit,
             bias_nm=self.bias_nm,
             bias_variance_nm2=float(self._kf.P[1, 1]) if self._n == 2 else 0.0,
         )

@@ -154,3 +154,33 @@ def test_a_pivot_is_read_through_its_model(mini45):
           f"{np.round(loose_real, 2)}")
     assert max(abs(e) for e in exact) < 0.5
     assert max(abs(e) for e in real) < 0.6
+
+
+def test_where_the_pivot_model_stops_holding_the_measurement_leads_again(mini45):
+    """The misfit gate (core/estimator.py): a plain pivot's low-passed ν²/S stays under the
+    gate; a wrench the model cannot explain (a 30 mN·m torque step for 1 s at 8 s, as a push
+    on the rod does) takes it over, and for the 5 s hold the pivot is predicted with the
+    sliding model's q: r̂_x's variance grows as at 1e-6, then tight again."""
+    params = NODE_FILTER
+    sensor = mini45(2, gamma_per_s=30.0)
+    est = ContactEstimator(params)
+    l0, th0 = 0.156, math.radians(-20.0)
+    est.reset(l0 * math.sin(th0), 1e-6)
+    misfit, variance = [], []
+    for k in range(2000):
+        t = (k + 1) * 0.01
+        th = th0 + math.radians(-25.0) * t / 20.0
+        r_x, r_y = l0 * math.sin(th), -l0 * math.cos(th)
+        push = 0.030 if 8.0 <= t < 9.0 else 0.0
+        truth = np.array([0.21 * F_Y, F_Y, r_x * F_Y - r_y * 0.21 * F_Y + push])
+        out = est.update(0.01, 0.0, -r_y, *sensor.sample_10ms(lambda _: truth),
+                         model=ProcessModel.PIVOTING)
+        misfit.append(out.model_misfit)
+        variance.append(out.variance_m2)
+    before, during = max(misfit[100:790]), max(misfit[800:900])
+    print(f"\nlow-passed ν²/S: plain pivot ≤ {before:.2f}, with the unexplained torque "
+          f"{during:.1f} (gate {params.misfit_gate})")
+    assert before < 0.5 * params.misfit_gate < params.misfit_gate < during
+    loose_growth = variance[1200] - variance[1100]  # within the hold: q_sliding
+    tight_growth = variance[1999] - variance[1899]  # after it
+    assert loose_growth > 3.0 * tight_growth
