@@ -66,6 +66,12 @@ PARAMS = [
     Param("process_noise_pivoting_m2_per_s", _DEFAULTS.q_pivoting_m2_per_s,
           "q with the pivoting model (P1) [m²/s]: the model's measured error, l shrinking "
           "≈ 2 mm over a pivot (core/estimator.py)", 0.0, 1.0, live=False),
+    Param("pivot_misfit_gate", _DEFAULTS.misfit_gate,
+          "above this low-passed ν²/S the pivot model takes the sliding model's q, for "
+          "pivot_misfit_hold_s after (a push the model cannot follow; core/estimator.py)",
+          0.01, 1e6, live=False),
+    Param("pivot_misfit_hold_s", _DEFAULTS.misfit_hold_s,
+          "how long the pivot keeps the looser q after the misfit [s]", 0.0, 60.0, live=False),
     Param("initial_variance_m2", _DEFAULTS.sigma0_m2, "σ₀ [m²]", 1e-12, 10.0, live=False),
     Param("initial_r_x_m", 0.0, "initial guess r̂_x₀ [m]", -1.0, 1.0, live=False),
     Param("initial_r_x_random_m", 0.0,
@@ -123,6 +129,7 @@ class StateEstimatorNode(ros.Node):
             q_static_m2_per_s=self.p["process_noise_static_m2_per_s"],
             q_sliding_m2_per_s=self.p["process_noise_sliding_m2_per_s"],
             q_pivoting_m2_per_s=self.p["process_noise_pivoting_m2_per_s"],
+            misfit_gate=self.p["pivot_misfit_gate"], misfit_hold_s=self.p["pivot_misfit_hold_s"],
             sigma0_m2=self.p["initial_variance_m2"], r_x0_m=r0,
             contact_threshold_n=self.p["contact_threshold_n"],
             bias_sigma0_nm=self.p["bias_sigma0_nm"],
