@@ -62,7 +62,7 @@ Units and tuning (the thesis gives w = 0.01, q = 0.0001, σ₀ = 0.01 without un
     during P1 (the perturbation) turns the rod back and slips it in the grasp, which the
     model (l fixed, r_x from the height) cannot follow, and at 1e-7 θ̂ lagged it (perturbation
     trials 0.1–0.3° off went to 1.3–2.9°). The normalized innovation ν²/S, low-passed over
-    ``misfit_time_constant_s``, stays below 1.6 in a plain P1 and rises to 13–15 after the
+    ``misfit_time_constant_s``, stays below 1.7 in a plain P1 and rises to 13–17 after the
     push (p1_to_minus45 and p1_perturbation draw 2, seed 1); above ``misfit_gate``, and for
     ``misfit_hold_s`` after it was last above, the pivot is predicted with q_sliding_m2_per_s
     instead (the push leaves r̂_x off along the direction one press cannot see, β making up
