@@ -307,11 +307,10 @@ class ContactEstimator:
             self._loose_left_s = self.params.misfit_hold_s
         else:
             self._loose_left_s = max(0.0, self._loose_left_s - dt)
-        misfit = used is ProcessModel.PIVOTING and (self._misfit > self.params.misfit_gate
-                                                    or self._loose_left_s > 0.0)
+        loose = self._misfit > self.params.misfit_gate or self._loose_left_s > 0.0
         q_rate = {ProcessModel.STATIC: self.params.q_static_m2_per_s,
                   ProcessModel.SLIDING: self.params.q_sliding_m2_per_s,
-                  ProcessModel.PIVOTING: (self.params.q_sliding_m2_per_s if misfit
+                  ProcessModel.PIVOTING: (self.params.q_sliding_m2_per_s if loose
                                           else self.params.q_pivoting_m2_per_s)}[used]
         # While sliding β is held (no growth, no update, its correlation with r_x dropped): in
         # S the stick-slip swings f_y against torques the measurement model lacks, and β ran

@@ -107,16 +107,24 @@ class StepRunning:
         from the step's start); it is read once θ̂ has been on the goal's side (through 0,
         or from a start on it).
         """
-        if step.primitive is not Primitive.P1_2 or self._step_start is None \
-                or self._start_height_m is None or self._start_height_m <= 0.0:
+        if step.primitive is not Primitive.P1_2 or not self._reads_height():
             return theta_hat
         on_goal_side = self._crossed_zero or self._step_start[1] * step.theta_goal_rad > 0.0
         if not on_goal_side:
             return theta_hat
-        by_height = angle_from_height_change(self._step_start[1], self._start_height_m, height_m)
+        by_height = self._angle_by_height(height_m)
         if by_height - PIVOT_READING_MARGIN_RAD <= abs(theta_hat):
             return theta_hat
         return math.copysign(by_height - PIVOT_READING_MARGIN_RAD, step.theta_goal_rad)
+
+    def _reads_height(self) -> bool:
+        """Whether the step has a start (θ̂₀ and a positive gripping-point height) to read from."""
+        return self._step_start is not None and self._start_height_m is not None \
+            and self._start_height_m > 0.0
+
+    def _angle_by_height(self, height_m: float) -> float:
+        """|θ| [rad] from the gripping point's height change since the step's start (4.20)."""
+        return angle_from_height_change(self._step_start[1], self._start_height_m, height_m)
 
     def _turned_away_problem(self, step: PlanStep, params: TaskPlanParams, theta_hat: float,
                              height_m: float) -> str | None:
@@ -130,14 +138,13 @@ class StepRunning:
         start, the gripping point 5 mm lower, before θ̂ has been on the other side of 0.
         """
         if step.primitive not in (Primitive.P2, Primitive.P1_2) or self.p1_phase \
-                or self._step_start is None or self._start_height_m is None \
-                or self._start_height_m <= 0.0:
+                or not self._reads_height():
             return None
         start = self._step_start[1]
         if self._crossed_zero or (step.primitive is Primitive.P1_2
                                   and start * step.theta_goal_rad >= 0.0):
             return None  # (P1+2 from θ_d's side turns the rod away on purpose)
-        by_height = angle_from_height_change(start, self._start_height_m, height_m)
+        by_height = self._angle_by_height(height_m)
         if by_height < max(abs(start) + TURNED_AWAY_RAD, friction_cone_rad(params.surface_mu)) \
                 or self._start_height_m - height_m < TURNED_AWAY_DROP_M:
             return None

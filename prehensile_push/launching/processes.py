@@ -118,7 +118,7 @@ class Processes:
 
     def __init__(self, children: dict) -> None:
         self.children = children
-        self.commands: dict[str, tuple[list, dict, Path]] = {}
+        self.commands: dict[str, tuple[list, dict, Path, str | None]] = {}  # argv, env, log, cwd
         self.killed: dict[str, int] = {}  # name -> wall ns of the last kill
         self.respawns: list[dict] = []  # {name, exited_ns, started_ns, returncode}
         self._due: dict[str, tuple[float, int, int]] = {}  # name -> (monotonic, exited_ns, rc)
