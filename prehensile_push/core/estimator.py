@@ -237,6 +237,35 @@ class ContactEstimator:
         self._prev_gripper = None
         self._misfit = 0.0  # low-passed ν²/S while pivoting
         self._loose_left_s = 0.0  # how much longer the pivot takes the looser q
+        #: while β is held: the press r̂_x was measured at, low-passed [N] (None: no hold)
+        self._held_f_y_n: float | None = None
+
+    #: the held press's low-pass time constant [s] (:meth:`_note_held_press`)
+    HELD_PRESS_TIME_CONSTANT_S = 1.0
+
+    def _note_held_press(self, dt_s: float, f_y_n: float) -> None:
+        """Keep the press at which the held-β updates measured r_x (low-passed, recent-weighted)."""
+        if self._held_f_y_n is None:
+            self._held_f_y_n = f_y_n
+        else:
+            a = min(1.0, dt_s / self.HELD_PRESS_TIME_CONSTANT_S)
+            self._held_f_y_n += a * (f_y_n - self._held_f_y_n)
+
+    def _end_bias_hold(self) -> None:
+        """Tie r̂_x to β again after a hold: its updates measured r_x as (y − β̂)/f_y.
+
+        So r̂_x's error is −(β − β̂)/f̄_y, f̄_y the press they were made at: P_rβ = −P_ββ/f̄_y
+        and P_rr grows by P_ββ/f̄_y² (what the hold's dropped correlation left out; the
+        determinant stays P_rr·P_ββ ≥ 0). The next press that varies f_y — the re-estimation
+        after S in a sequence (core/task_plan.py), a pivot's pushes — then moves the two apart
+        again. Measured (random-goals draw 17, seed 1, truth for diagnosis only): over S's 9 s
+        the wrist's effective bias y − f_y·r_x went from +6 to −13 mN·m with β̂ held at 3, and
+        the P1+2 after it started 23 mm of r_x off at its 0.7 N (forgotten: r̂_x's σ 0.3 mm).
+        """
+        f_y, self._held_f_y_n = self._held_f_y_n, None
+        p_bb = float(self._kf.P[1, 1])
+        self._kf.P[0, 0] += p_bb / (f_y * f_y)
+        self._kf.P[0, 1] = self._kf.P[1, 0] = -p_bb / f_y
 
     @property
     def r_x_m(self) -> float:
@@ -312,13 +341,16 @@ class ContactEstimator:
                   ProcessModel.SLIDING: self.params.q_sliding_m2_per_s,
                   ProcessModel.PIVOTING: (self.params.q_sliding_m2_per_s if loose
                                           else self.params.q_pivoting_m2_per_s)}[used]
-        # While sliding β is held (no growth, no update, its correlation with r_x dropped): in
-        # S the stick-slip swings f_y against torques the measurement model lacks, and β ran
-        # to 18 mN·m over a slide (θ̂ 4.7–6.6° off at S's end, 0.7–2.0° held; s_to_6cm seeds
+        # While sliding β is held (no update, its correlation with r_x dropped): in S the
+        # stick-slip swings f_y against torques the measurement model lacks, and β ran to
+        # 18 mN·m over a slide (θ̂ 4.7–6.6° off at S's end, 0.7–2.0° held; s_to_6cm seeds
         # 1–5, session 25); at S's 4 N a bias matters 5× less than at the pivots' 0.75 N anyway.
+        # Held, not forgotten: its variance still grows with the drift, and where the hold
+        # ends r̂_x is tied to it again (:meth:`_end_bias_hold`).
         hold_bias = self._n == 2 and used is ProcessModel.SLIDING
-        q = np.diag([q_rate * dt, 0.0 if hold_bias else self.params.q_bias_nm2_per_s * dt]
-                    [:self._n])
+        if self._n == 2 and not hold_bias and self._held_f_y_n is not None:
+            self._end_bias_hold()
+        q = np.diag([q_rate * dt, self.params.q_bias_nm2_per_s * dt][:self._n])
         self._kf.predict(u=np.array([[delta]]), Q=q)
         if hold_bias:
             self._kf.P[0, 1] = self._kf.P[1, 0] = 0.0
@@ -337,6 +369,7 @@ class ContactEstimator:
                 y, h_bias = z * float(f_y_n), 1.0
                 if hold_bias:  # y − β̂ = f_y·r_x: β is taken as known
                     y, h_bias = y - self.bias_nm, 0.0
+                    self._note_held_press(dt, float(f_y_n))
                 self._kf.update(np.array([[y]]), R=np.array([[r]]),
                                 H=np.array([[float(f_y_n), h_bias]]))
             if used is ProcessModel.PIVOTING:

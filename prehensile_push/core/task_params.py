@@ -109,6 +109,11 @@ class TaskPlanParams:
     #: back (a restarted estimator starts from its prior): the task estimates again, in the
     #: rigid grasp, then plans from where the rod is (0: never)
     reestimate_after_gap_s: float = 0.5
+    #: ``auto`` with both goals: after S, estimate again in the rigid grasp (the two-level
+    #: press, ``min_estimation_s``) before the next step. S holds the torque bias β while the
+    #: wrist drifts, and the pivots after it run at 0.75 N, where 10 mN·m of bias is 13 mm of
+    #: r_x (core/estimator.py, ``_end_bias_hold``); the press tells β from r_x again
+    reestimate_after_slide: bool = True
     #: ``auto`` with both goals: plan G into a sequence where no surface primitive reaches
     #: (False: refuse those goals instead; G's turn overshoots, README "Gravity pivoting (G)")
     sequence_gravity: bool = True

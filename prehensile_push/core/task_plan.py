@@ -81,6 +81,8 @@ class TaskPlan(GravityRounds, StepRunning):
         self._away_from_rad: float | None = None  # θ̂ before a turn that went away
         self._away_press_n: float | None = None  # the touch's press after it [N]
         self._away_stops = 0  # G turns stopped as gone away, in this task
+        #: a sequence's re-estimation after S runs (TaskPlanParams.reestimate_after_slide)
+        self._after_slide = False
 
     # -- state for the status ----------------------------------------------------------------
     @property
@@ -177,7 +179,8 @@ class TaskPlan(GravityRounds, StepRunning):
             since_ns = self._converged_since_ns
             if not converged or (now_ns - since_ns) * 1e-9 < params.min_estimation_s:
                 primitive = default_params(self.active_primitive(params))
-                press = params.gravity_touch_force_n if self.gravity_round else primitive.f_d_y_n
+                press = params.gravity_touch_force_n \
+                    if self.gravity_round and not self._after_slide else primitive.f_d_y_n
                 press = self._away_press_n or press  # after a turn away: gently (task_gravity)
                 held_s = (now_ns - self._estimating_since_ns) * 1e-9
                 if int(held_s / params.estimation_press_period_s) % 2:
@@ -186,7 +189,8 @@ class TaskPlan(GravityRounds, StepRunning):
             if params.primitive == "none":
                 return self._end(DONE, "estimated")
             self._grasp_rad = gripper_vs_normal_rad
-            if self.gravity_round:
+            after_slide, self._after_slide = self._after_slide, False
+            if self.gravity_round and not after_slide:
                 self._confirm_away(theta_hat)
                 ended = self._after_gravity_touch(l_hat, theta_hat, params)
                 if ended is not None:
@@ -194,9 +198,10 @@ class TaskPlan(GravityRounds, StepRunning):
             unreachable = self._make_plan(l_hat, theta_hat, params)
             if unreachable is not None:
                 after_g = bool(self.gravity_round) and params.sequencing(self.goal)
-                if after_g:
+                if after_g or after_slide:
                     self.plan = list(self._ran)  # the steps run stay in the status
-                reason = "re-planned after G" if after_g else "goal unreachable"
+                reason = "re-planned after S" if after_slide else \
+                    "re-planned after G" if after_g else "goal unreachable"
                 return self._end(FAILED, f"{reason}: {unreachable.reason}")
             if self.plan and self.plan[0].primitive is Primitive.G \
                     and self.gravity_round >= params.gravity_rounds:
@@ -211,7 +216,8 @@ class TaskPlan(GravityRounds, StepRunning):
             if mismatch is not None:
                 self.plan = []
                 return self._end(FAILED, f"refused: {mismatch}")
-            ran = self._ran if self.gravity_round and params.sequencing(self.goal) else []
+            ran = self._ran if (self.gravity_round or after_slide) \
+                and params.sequencing(self.goal) else []
             self.plan = ran + self.plan
             self.phase, self.step_index, self.reason = EXECUTING, len(ran), ""
             self._begin_step(l_hat, theta_hat)
@@ -378,10 +384,24 @@ class TaskPlan(GravityRounds, StepRunning):
             return self._end(FAILED, f"re-planned {len(done)} times without reaching the goal")
         unreachable = self._make_plan(l_hat, theta_hat, params)
         new, self.plan = self.plan, done
+        if unreachable is None and not new:
+            return self._end(DONE, "goal reached")
+        if done[-1].primitive is Primitive.S and params.reestimate_after_slide:
+            return self._estimate_after_slide(done)  # the rest (or its verdict) from there
         if unreachable is not None:
             return self._end(FAILED, f"re-planned after {done[-1].primitive.value}: "
                                      f"{unreachable.reason}")
-        if not new:
-            return self._end(DONE, "goal reached")
         self.plan, self.step_index = done + new, len(done)
         return None
+
+    def _estimate_after_slide(self, done: list[PlanStep]) -> SetPoint:
+        """After a sequence's S: estimate again in the rigid grasp, then plan the rest.
+
+        The steps run stay in the status (re-joined as after a G touch); the two-level press
+        separates the torque bias, held through the slide, from r_x before the pivot at 0.75 N.
+        """
+        self._ran, self._after_slide = list(done), True
+        self.phase, self.plan, self.step_index, self.switch = ESTIMATING, list(done), 0, None
+        self._converged_since_ns = None
+        self.process_model = ProcessModel.STATIC
+        return HOLD

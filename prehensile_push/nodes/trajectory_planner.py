@@ -115,6 +115,9 @@ PARAMS = [
     Param("stall_push_max_factor", 4.0, "at most this × the primitive's f_d,y [-]", 1.0, 20.0),
     Param("sequence_gravity", True, "auto with both l_d and θ_d: plan G into a sequence where "
           "no surface primitive reaches (false: refuse those goals; G's turn overshoots)"),
+    Param("reestimate_after_slide", True, "auto with both l_d and θ_d: after S, estimate again "
+          "in the rigid grasp (the two-level press) before the next step, so that the torque "
+          "bias the slide held is measured again before a 0.75 N pivot"),
     Param("slide_along_rod", True, "S moves the gripping point along the rod (θ̂ at S's start), "
           "so θ stays while l shrinks (false: the thesis's ẋ_d = 0, and θ = asin(r_x / l) grows; "
           "core/slide.py)"),
@@ -213,6 +216,7 @@ class TrajectoryPlannerNode(ros.Node):
             reestimate_after_gap_s=p["reestimate_after_gap_s"],
             orientation_tolerance_rad=math.radians(p["orientation_tolerance_deg"]),
             sequence_gravity=p["sequence_gravity"], slide_along_rod=p["slide_along_rod"],
+            reestimate_after_slide=p["reestimate_after_slide"],
             l_goal_sigmas=p["l_goal_sigmas"])
 
     # -- inputs ------------------------------------------------------------------------------

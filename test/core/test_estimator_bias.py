@@ -85,7 +85,7 @@ def test_bias_params_are_checked_and_reset_restarts_the_bias():
 
 
 def test_while_sliding_the_bias_is_held(mini45):
-    """S swings f_y against torques the model lacks: β keeps its value and its variance."""
+    """S swings f_y against torques the model lacks: β keeps its value, its variance grows."""
     est = ContactEstimator(WITH_BIAS)
     for k in range(300):  # estimated at two levels first
         f_y = two_levels(k * 0.01)
@@ -98,7 +98,33 @@ def test_while_sliding_the_bias_is_held(mini45):
         out = est.update(0.01, 0.0, -R_Y, DRIFT[0], f_y, R_X * f_y + 0.01 * (f_y - 4.0),
                          model=ProcessModel.SLIDING)
     assert out.bias_nm == before.bias_nm
-    assert out.bias_variance_nm2 == pytest.approx(before.bias_variance_nm2)
+    assert out.bias_variance_nm2 == pytest.approx(before.bias_variance_nm2 + 500 * 0.01 * 3e-6)
+
+
+def test_a_bias_that_drifted_while_held_is_measured_again_by_the_press():
+    """After S the two-level press finds the drift the slide held β through.
+
+    The wrist's effective bias moves by 10 mN·m during a 10 s slide at 4 N (measured in the
+    closed loop: +6 → −13 mN·m over S's 9 s, random-goals draw 17); then 2 s of the
+    re-estimation's press at 0.75/0.375 N. Forgotten (the hold's variance frozen, its
+    correlation dropped, as before), r̂_x stayed 2.7 mm off after the press (β̂ −9.0 mN·m);
+    held but not forgotten, 0.1 mm (β̂ −10.0).
+    """
+    est = ContactEstimator(WITH_BIAS)
+    for k in range(300):  # estimated at two levels first, no drift
+        f_y = two_levels(k * 0.01)
+        est.update(0.01, 0.0, -R_Y, 0.0, f_y, R_X * f_y, model=ProcessModel.STATIC)
+    drift_nm = -0.010
+    for k in range(1000):  # the slide: the tip stuck, the gripper still (r_x fixed here)
+        ramp = drift_nm * (k + 1) / 1000
+        est.update(0.01, 0.0, -R_Y, 0.0, 4.0, R_X * 4.0 + ramp, model=ProcessModel.SLIDING)
+    assert est.r_x_m == pytest.approx(R_X + drift_nm / 4.0, abs=5e-4)  # S took part as r_x
+    for k in range(200):  # the re-estimation: rigid grasp, two press levels
+        f_y = F_Y if (k // 100) % 2 == 0 else 0.5 * F_Y
+        out = est.update(0.01, 0.0, -R_Y, 0.0, f_y, R_X * f_y + drift_nm,
+                         model=ProcessModel.STATIC)
+    assert out.r_x_m == pytest.approx(R_X, abs=1e-3)
+    assert out.bias_nm == pytest.approx(drift_nm, abs=1e-3)
 
 
 NODE_FILTER = EstimatorParams(bias_sigma0_nm=0.002, q_bias_nm2_per_s=3e-6)  # the node's defaults

@@ -140,11 +140,15 @@ def _feed(task, params, states, t_ms, height=0.15):
 
 def test_after_s_the_rest_is_planned_from_the_new_estimate():
     params = TaskPlanParams(primitive="auto", min_estimation_s=0.1)
+    assert params.reestimate_after_slide  # the default
     task = TaskPlan((0.10, D(-45.0)))
     t = _feed(task, params, [(0.156, D(-3.0), 1e-8)] * 12, 0)
     assert [s.primitive for s in task.plan] == [S, P12] and task.current_step.primitive is S
-    # S reached l_d, but the rod turned to −14°, beyond the cone: P1 now, not P1+2
+    # S reached l_d: estimated again (the press tells the bias S held from r_x) ...
     t = _feed(task, params, [(0.1002, D(-14.0), 1e-8)], t)
+    assert task.phase == "estimating" and [s.primitive for s in task.plan] == [S]
+    # ... the rod turned to −14°, beyond the cone: P1 now, not P1+2
+    t = _feed(task, params, [(0.1002, D(-14.0), 1e-8)] * 12, t)
     assert [s.primitive for s in task.plan] == [S, P1] and task.step_index == 1
     assert task.phase == "executing" and task.current_step.theta_goal_rad == D(-45.0)
     _feed(task, params, [(0.1002, D(-44.9), 1e-8)], t)
@@ -155,7 +159,7 @@ def test_a_rest_no_sequence_reaches_fails_with_the_reason():
     params = TaskPlanParams(primitive="auto", min_estimation_s=0.1, sequence_gravity=False)
     task = TaskPlan((0.10, D(-45.0)))
     t = _feed(task, params, [(0.156, D(-3.0), 1e-8)] * 12, 0)
-    _feed(task, params, [(0.1002, D(20.0), 1e-8)], t)  # S left it beyond the cone, across 0
+    _feed(task, params, [(0.1002, D(20.0), 1e-8)] * 13, t)  # S left it beyond the cone, across 0
     assert task.phase == "failed" and task.reason.startswith("re-planned after S: ")
     assert "only G" in task.reason
 
@@ -172,7 +176,7 @@ def test_an_overshoot_in_a_sequence_is_planned_on_from_where_it_left_the_rod():
     params = TaskPlanParams(primitive="auto", min_estimation_s=0.1)
     task = TaskPlan((0.10, D(-45.0)))
     t = _feed(task, params, [(0.156, D(-3.0), 1e-8)] * 12, 0)
-    _feed(task, params, [(0.09, D(-3.0), 1e-8)], t)  # S slid 1 cm past l_d: no way back
+    _feed(task, params, [(0.09, D(-3.0), 1e-8)] * 13, t)  # S slid 1 cm past l_d: no way back
     assert task.phase == "failed" and task.reason.startswith("re-planned after S: l_d = 10.0 cm")
 
 

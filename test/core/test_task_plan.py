@@ -266,7 +266,9 @@ def test_auto_runs_its_steps_in_order():
     _, t = estimated(task, params, theta=DEG(-5.0))
     assert [s.primitive for s in task.plan] == [Primitive.S, Primitive.P1_2]
     assert task.active_primitive(params) is Primitive.S
-    _, t = run(task, params, [(0.1001, DEG(-5.0), 1e-8)], t)  # S reached: on to P1+2
+    _, t = run(task, params, [(0.1001, DEG(-5.0), 1e-8)], t)  # S reached: estimate again
+    assert task.phase == "estimating" and task.active_primitive(params) is Primitive.P1
+    _, t = run(task, params, [(0.1001, DEG(-5.0), 1e-8)] * 12, t)  # then on to P1+2
     assert task.step_index == 1 and task.active_primitive(params) is Primitive.P1_2
 
 
