@@ -251,18 +251,24 @@ class ContactEstimator:
             a = min(1.0, dt_s / self.HELD_PRESS_TIME_CONSTANT_S)
             self._held_f_y_n += a * (f_y_n - self._held_f_y_n)
 
-    def _end_bias_hold(self) -> None:
-        """Tie r̂_x to β again after a hold: its updates measured r_x as (y − β̂)/f_y.
+    def _end_bias_hold(self, tie: bool) -> None:
+        """Where a hold ends into the static model, tie r̂_x to β again (``tie``).
 
-        So r̂_x's error is −(β − β̂)/f̄_y, f̄_y the press they were made at: P_rβ = −P_ββ/f̄_y
-        and P_rr grows by P_ββ/f̄_y² (what the hold's dropped correlation left out; the
-        determinant stays P_rr·P_ββ ≥ 0). The next press that varies f_y — the re-estimation
-        after S in a sequence (core/task_plan.py), a pivot's pushes — then moves the two apart
-        again. Measured (random-goals draw 17, seed 1, truth for diagnosis only): over S's 9 s
-        the wrist's effective bias y − f_y·r_x went from +6 to −13 mN·m with β̂ held at 3, and
-        the P1+2 after it started 23 mm of r_x off at its 0.7 N (forgotten: r̂_x's σ 0.3 mm).
+        The hold's updates measured r_x as (y − β̂)/f_y, so r̂_x's error is −(β − β̂)/f̄_y,
+        f̄_y the press they were made at: P_rβ = −P_ββ/f̄_y and P_rr grows by P_ββ/f̄_y² (what
+        the hold's dropped correlation left out; the determinant stays P_rr·P_ββ ≥ 0). The
+        static model comes with the estimation's two-level press (core/task_plan.py: after S
+        in a sequence), which moves the two apart again. Not into a pivot (P1+2's switch): at
+        one press the pivot cannot, and the loosened r̂_x then followed the measurement's
+        errors (random-goals draw 1: 4 mm of r_x within a second of the switch, 2.4° off at
+        the end against 1.3° untied). Measured (draw 17, seed 1, truth for diagnosis only):
+        over S's 9 s the wrist's effective bias y − f_y·r_x went from +6 to −13 mN·m with β̂
+        held at 3, and the P1+2 after it started 23 mm of r_x off at its 0.7 N (forgotten:
+        r̂_x's σ 0.3 mm).
         """
         f_y, self._held_f_y_n = self._held_f_y_n, None
+        if not tie:
+            return
         p_bb = float(self._kf.P[1, 1])
         self._kf.P[0, 0] += p_bb / (f_y * f_y)
         self._kf.P[0, 1] = self._kf.P[1, 0] = -p_bb / f_y
@@ -349,7 +355,7 @@ class ContactEstimator:
         # ends r̂_x is tied to it again (:meth:`_end_bias_hold`).
         hold_bias = self._n == 2 and used is ProcessModel.SLIDING
         if self._n == 2 and not hold_bias and self._held_f_y_n is not None:
-            self._end_bias_hold()
+            self._end_bias_hold(used is ProcessModel.STATIC)
         q = np.diag([q_rate * dt, self.params.q_bias_nm2_per_s * dt][:self._n])
         self._kf.predict(u=np.array([[delta]]), Q=q)
         if hold_bias:
