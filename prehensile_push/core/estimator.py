@@ -239,6 +239,8 @@ class ContactEstimator:
         self._loose_left_s = 0.0  # how much longer the pivot takes the looser q
         #: while β is held: the press r̂_x was measured at, low-passed [N] (None: no hold)
         self._held_f_y_n: float | None = None
+        #: after a hold: its press, until :meth:`tie_bias_after_hold` uses it (None: nothing)
+        self._tie_press_n: float | None = None
 
     #: the held press's low-pass time constant [s] (:meth:`_note_held_press`)
     HELD_PRESS_TIME_CONSTANT_S = 1.0
@@ -246,32 +248,35 @@ class ContactEstimator:
     def _note_held_press(self, dt_s: float, f_y_n: float) -> None:
         """Keep the press at which the held-β updates measured r_x (low-passed, recent-weighted)."""
         if self._held_f_y_n is None:
-            self._held_f_y_n = f_y_n
+            self._held_f_y_n, self._tie_press_n = f_y_n, None  # a new hold
         else:
             a = min(1.0, dt_s / self.HELD_PRESS_TIME_CONSTANT_S)
             self._held_f_y_n += a * (f_y_n - self._held_f_y_n)
 
-    def _end_bias_hold(self, tie: bool) -> None:
-        """Where a hold ends into the static model, tie r̂_x to β again (``tie``).
+    def tie_bias_after_hold(self) -> bool:
+        """Tie r̂_x to β again after a hold, for the press that follows (False: no hold ended).
 
-        The hold's updates measured r_x as (y − β̂)/f_y, so r̂_x's error is −(β − β̂)/f̄_y,
-        f̄_y the press they were made at: P_rβ = −P_ββ/f̄_y and P_rr grows by P_ββ/f̄_y² (what
-        the hold's dropped correlation left out; the determinant stays P_rr·P_ββ ≥ 0). The
-        static model comes with the estimation's two-level press (core/task_plan.py: after S
-        in a sequence), which moves the two apart again. Not into a pivot (P1+2's switch): at
-        one press the pivot cannot, and the loosened r̂_x then followed the measurement's
-        errors (random-goals draw 1: 4 mm of r_x within a second of the switch, 2.4° off at
-        the end against 1.3° untied). Measured (draw 17, seed 1, truth for diagnosis only):
-        over S's 9 s the wrist's effective bias y − f_y·r_x went from +6 to −13 mN·m with β̂
-        held at 3, and the P1+2 after it started 23 mm of r_x off at its 0.7 N (forgotten:
-        r̂_x's σ 0.3 mm).
+        Call it where the estimation's two-level press begins after a slide (the estimator
+        node does, when the plan estimates again: core/task_plan.py, a sequence after S). The
+        hold's updates measured r_x as (y − β̂)/f_y, so r̂_x's error is −(β − β̂)/f̄_y, f̄_y the
+        press they were made at: P_rβ = −P_ββ/f̄_y and P_rr grows by P_ββ/f̄_y² (what the hold's
+        dropped correlation left out; the determinant stays P_rr·P_ββ ≥ 0), and the press moves
+        the two apart again. Not where no such press follows: into a pivot (P1+2's switch) the
+        loosened r̂_x followed the measurement's errors (random-goals draw 1: 4 mm of r_x
+        within a second, 2.4° off at the end against 1.6° untied; P1+2 and materials, 60
+        trials: the same successes, θ's error 0.65 / 0.96° against 0.70 / 0.81°), and after a
+        task's end at one press it wandered (draw 0: θ̂ 4° in the hold after "done").
+        Measured (draw 17, seed 1, truth for diagnosis only): over S's 9 s the wrist's
+        effective bias y − f_y·r_x went from +6 to −13 mN·m with β̂ held at 3, and the P1+2
+        after it started 23 mm of r_x off at its 0.7 N (forgotten: r̂_x's σ 0.3 mm).
         """
-        f_y, self._held_f_y_n = self._held_f_y_n, None
-        if not tie:
-            return
+        f_y, self._tie_press_n = self._tie_press_n, None
+        if f_y is None or self._n != 2:
+            return False
         p_bb = float(self._kf.P[1, 1])
         self._kf.P[0, 0] += p_bb / (f_y * f_y)
         self._kf.P[0, 1] = self._kf.P[1, 0] = -p_bb / f_y
+        return True
 
     @property
     def r_x_m(self) -> float:
@@ -351,11 +356,11 @@ class ContactEstimator:
         # stick-slip swings f_y against torques the measurement model lacks, and β ran to
         # 18 mN·m over a slide (θ̂ 4.7–6.6° off at S's end, 0.7–2.0° held; s_to_6cm seeds
         # 1–5, session 25); at S's 4 N a bias matters 5× less than at the pivots' 0.75 N anyway.
-        # Held, not forgotten: its variance still grows with the drift, and where the hold
-        # ends r̂_x is tied to it again (:meth:`_end_bias_hold`).
+        # Held, not forgotten: its variance still grows with the drift, and where a press
+        # follows the hold r̂_x is tied to it again (:meth:`tie_bias_after_hold`).
         hold_bias = self._n == 2 and used is ProcessModel.SLIDING
-        if self._n == 2 and not hold_bias and self._held_f_y_n is not None:
-            self._end_bias_hold(used is ProcessModel.STATIC)
+        if not hold_bias and self._held_f_y_n is not None:  # a hold ended: keep its press
+            self._tie_press_n, self._held_f_y_n = self._held_f_y_n, None
         q = np.diag([q_rate * dt, self.params.q_bias_nm2_per_s * dt][:self._n])
         self._kf.predict(u=np.array([[delta]]), Q=q)
         if hold_bias:

@@ -142,6 +142,7 @@ class StateEstimatorNode(ros.Node):
         self.gravity: OffSurfaceTracker | None = None  # while a G task runs, and after it
         self.off_surface = False  # G has lifted the rod (until the plan lowers it to touch)
         self.payload_moment_w = None  # the calibrated payload's moment about the gripping point
+        self.phase = "waiting"  # the plan's phase, as /task/status last said
         self.period_s = 1.0 / self.p["rate_hz"]
         # the free air's wrench, taken off in contact after a G turn (core/free_air.py)
         self.free_air = FreeAirReference(self.p["gravity_reference_span_s"],
@@ -177,6 +178,11 @@ class StateEstimatorNode(ros.Node):
 
     def on_status(self, message) -> None:
         status = TaskStatus.decode(message.data)
+        if status.phase == "estimating" and self.phase == "executing" \
+                and self.estimator.tie_bias_after_hold():  # after S: the press follows
+            self.get_logger().info("estimating again after a slide: r̂_x tied to the torque "
+                                   "bias it held")
+        self.phase = status.phase
         g_running = status.phase == "executing" and status.primitive == Primitive.G.value
         if g_running and self.gravity is None:
             self.gravity = OffSurfaceTracker(

@@ -119,12 +119,25 @@ def test_a_bias_that_drifted_while_held_is_measured_again_by_the_press():
         ramp = drift_nm * (k + 1) / 1000
         est.update(0.01, 0.0, -R_Y, 0.0, 4.0, R_X * 4.0 + ramp, model=ProcessModel.SLIDING)
     assert est.r_x_m == pytest.approx(R_X + drift_nm / 4.0, abs=5e-4)  # S took part as r_x
+    est.update(0.01, 0.0, -R_Y, 0.0, 4.0, R_X * 4.0 + drift_nm, model=ProcessModel.STATIC)
+    assert est.tie_bias_after_hold() and not est.tie_bias_after_hold()  # once per hold
     for k in range(200):  # the re-estimation: rigid grasp, two press levels
         f_y = F_Y if (k // 100) % 2 == 0 else 0.5 * F_Y
         out = est.update(0.01, 0.0, -R_Y, 0.0, f_y, R_X * f_y + drift_nm,
                          model=ProcessModel.STATIC)
     assert out.r_x_m == pytest.approx(R_X, abs=1e-3)
     assert out.bias_nm == pytest.approx(drift_nm, abs=1e-3)
+
+
+def test_no_hold_no_tie():
+    """Without a slide before it (or with β not a state) there is nothing to tie."""
+    est = ContactEstimator(WITH_BIAS)
+    est.update(0.01, 0.0, -R_Y, 0.0, F_Y, R_X * F_Y, model=ProcessModel.STATIC)
+    assert not est.tie_bias_after_hold()
+    scalar = ContactEstimator(EstimatorParams())
+    scalar.update(0.01, 0.0, -R_Y, 0.0, 4.0, R_X * 4.0, model=ProcessModel.SLIDING)
+    scalar.update(0.01, 0.0, -R_Y, 0.0, F_Y, R_X * F_Y, model=ProcessModel.STATIC)
+    assert not scalar.tie_bias_after_hold()
 
 
 NODE_FILTER = EstimatorParams(bias_sigma0_nm=0.002, q_bias_nm2_per_s=3e-6)  # the node's defaults
