@@ -246,7 +246,7 @@ class ContactEstimator:
     HELD_PRESS_TIME_CONSTANT_S = 1.0
 
     def _note_held_press(self, dt_s: float, f_y_n: float) -> None:
-        """Keep the press at which the held-β updates measured r_x (low-passed, recent-weighted)."""
+        """Keep the press at which the held-β updates measured r_x (low-passed, recent first)."""
         if self._held_f_y_n is None:
             self._held_f_y_n, self._tie_press_n = f_y_n, None  # a new hold
         else:

@@ -24,22 +24,22 @@ from .primitives import MOVES_L, P12Switch, Primitive, Progress, default_params
 from .sequencer import plan_task_sequence
 from .slide import AlongRod
 from .task_gravity import GravityRounds
+from .task_reestimate import Reestimation
 from .task_params import (  # noqa: F401 (the phases: re-exported)
     DONE, ESTIMATING, EXECUTING, FAILED, HOLD, PRIMITIVE_CHOICES, WAITING, SetPoint,
     TaskPlanParams,
 )
 from .task_step import StepRunning
-#: A gap between fresh estimates beyond this [s] restarts the stall clock (100 Hz estimates).
-SHORT_GAP_S = 0.05
 #: The clock going back by more than this [ns] means its source restarted (not a reordering).
 CLOCK_RESTART_NS = 1_000_000_000
 
 
-class TaskPlan(GravityRounds, StepRunning):
+class TaskPlan(GravityRounds, Reestimation, StepRunning):
     """The phase machine of the task; :meth:`update` once per planner step.
 
-    G's lift, touch and acceptance come from a mixin (core/task_gravity.py), a step's set point
-    and progress from another (core/task_step.py).
+    G's lift, touch and acceptance come from a mixin (core/task_gravity.py), the re-estimations
+    from another (core/task_reestimate.py), a step's set point and progress from a third
+    (core/task_step.py).
     """
 
     def __init__(self, goal: tuple[float | None, float | None] | None = None) -> None:
@@ -223,42 +223,6 @@ class TaskPlan(GravityRounds, StepRunning):
             self._begin_step(l_hat, theta_hat)
         return self._execute(now_ns, params, l_hat, theta_hat, height_m)
 
-    def _time_jumped_back(self, now_ns: int) -> None:
-        """Estimate again after the clock went backwards (its source restarted: a new world).
-
-        The timeout keeps counting across the jump; what was measured in the old time is void.
-        """
-        back_s = (self._last_ns - now_ns) * 1e-9
-        self.start_ns = now_ns - (self._last_ns - self.start_ns)
-        self._last_fresh_ns = None
-        self._converged_since_ns = None
-        if self.phase == EXECUTING:
-            self._reestimate(f"re-estimating: the clock went back {back_s:.1f} s mid-task (its "
-                             "source restarted)")
-
-    def _reestimate(self, reason: str) -> None:
-        self.phase, self.plan, self.step_index, self.switch = ESTIMATING, [], 0, None
-        self.process_model = ProcessModel.STATIC
-        self._converged_since_ns = None
-        self.push_scale = 1.0
-        self.reestimations += 1
-        self.reason = reason
-
-    def _after_gap(self, now_ns: int, params: TaskPlanParams) -> None:
-        """Estimate again when the estimate is back after a long gap mid-task.
-
-        After a short one, the stall clock restarts: time without an estimate (held still) is
-        not the primitive's failure to move the rod.
-        """
-        gap_s = (now_ns - self._last_fresh_ns) * 1e-9
-        if self.phase != EXECUTING or gap_s <= SHORT_GAP_S:
-            return
-        self._progress_ref = None
-        if params.reestimate_after_gap_s <= 0.0 or gap_s <= params.reestimate_after_gap_s:
-            return
-        self._reestimate(f"re-estimating: the estimate was lost for {gap_s:.1f} s mid-task (a "
-                         "restarted estimator starts from its prior)")
-
     # -- the plan ----------------------------------------------------------------------------
     def _end(self, phase: str, reason: str) -> SetPoint:
         self.phase, self.reason = phase, reason
@@ -393,15 +357,3 @@ class TaskPlan(GravityRounds, StepRunning):
                                      f"{unreachable.reason}")
         self.plan, self.step_index = done + new, len(done)
         return None
-
-    def _estimate_after_slide(self, done: list[PlanStep]) -> SetPoint:
-        """After a sequence's S: estimate again in the rigid grasp, then plan the rest.
-
-        The steps run stay in the status (re-joined as after a G touch); the two-level press
-        separates the torque bias, held through the slide, from r_x before the pivot at 0.75 N.
-        """
-        self._ran, self._after_slide = list(done), True
-        self.phase, self.plan, self.step_index, self.switch = ESTIMATING, list(done), 0, None
-        self._converged_since_ns = None
-        self.process_model = ProcessModel.STATIC
-        return HOLD
