@@ -16,7 +16,9 @@
 
 Every wrench sample (1 kHz) goes through the task-frame low-pass (5.1–5.2); the filter runs at
 100 Hz on it, with the process model of the running primitive: static while estimating, sliding
-for S and P2, pivoting for P1 (core.process_model_for). Below the contact threshold, or with a
+for S and P2, pivoting for P1 (core.process_model_for); where the plan goes back to estimating
+after a step (a sequence after S) r̂_x is tied again to the torque bias the slide held
+(ContactEstimator.tie_bias_after_hold). Below the contact threshold, or with a
 NaN or stale wrench (on sim time, or on the wall clock: nodes/watchdog.py), the update is
 skipped and the estimate only predicted (its σ grows). A restarted estimator starts from its
 prior: the planner does not trust it mid-task (it re-estimates, core/task_plan.py).

@@ -21,7 +21,10 @@ node feeds it the estimate and the gripping point's height and publishes its set
 estimate is also watched on the wall clock (nodes/watchdog.py): when sim time stops with the
 bridge, the hold set points (ẏ_d = 0, f_d,y = 0) are sent from a wall-clock timer. An estimate
 lost mid-task (a restarted estimator starts from its prior) is not trusted: the task estimates
-again before it moves on (``reestimate_after_gap_s``, the reason in /task/status).
+again before it moves on (``reestimate_after_gap_s``, the reason in /task/status). A sequence
+(``auto``, both goals) estimates again after S, the two-level press, before its next step
+(``reestimate_after_slide``): the torque bias the slide held is measured again (the state
+estimator ties r̂_x to it when the phase goes back to estimating).
 """
 import math
 import sys
