@@ -157,3 +157,28 @@ def test_planner_refuses_an_unreachable_goal_with_the_reason(ctx):
     ctx.spin(timeout_s=1.0)
     final = robot.statuses[-1]
     assert '"phase":"failed"' in final and "unreachable" in final and "P1 only increases" in final
+
+
+def _status(phase: str, primitive: str) -> "ros.String":
+    return ros.String(data='{"phase":"%s","primitive":"%s","step":0,"model":"sliding"}'
+                      % (phase, primitive))
+
+
+def test_estimator_ties_the_held_bias_only_when_the_plan_estimates_again(ctx):
+    """After S the planner estimates again (a sequence): the node ties r̂_x to the held β then.
+
+    Not at a task's end ("done"): no press follows there to separate them.
+    """
+    node = StateEstimatorNode(context=ctx, use_global_arguments=False, cli_args=SIM)
+    est = node.estimator
+    for model, f_y in ((node.model.SLIDING, 4.0), (node.model.STATIC, 0.75)):
+        est.update(0.01, 0.0, 0.1, 0.0, f_y, -0.05 * f_y, model=model)  # a slide, then held
+    held = est._kf.P.copy()
+    node.on_status(_status("executing", "S"))
+    node.on_status(_status("done", "S"))
+    assert (est._kf.P == held).all()  # the end of a task: untied
+    node.on_status(_status("executing", "S"))
+    node.on_status(_status("estimating", "P1"))
+    p_bb = held[1, 1]  # tied at S's 4 N: r̂_x's error is −(β − β̂)/4 N
+    assert est._kf.P[0, 0] == pytest.approx(held[0, 0] + p_bb / 16.0)
+    assert est._kf.P[0, 1] == pytest.approx(-p_bb / 4.0)
