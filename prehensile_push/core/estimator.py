@@ -168,7 +168,7 @@ class ContactEstimator:
         """Tie r̂_x to β again after a hold, for the press that follows (False: no hold ended).
 
         Call it where the estimation's two-level press begins after a slide (the estimator
-        node does, when the plan estimates again: core/task_plan.py, a sequence after S). The
+        node does, when the plan estimates again: core/task_reestimate.py, after S). The
         hold's updates measured r_x as (y − β̂)/f_y, so r̂_x's error is −(β − β̂)/f̄_y, f̄_y the
         press they were made at: P_rβ = −P_ββ/f̄_y and P_rr grows by P_ββ/f̄_y² (what the hold's
         dropped correlation left out; the determinant stays P_rr·P_ββ ≥ 0), and the press moves

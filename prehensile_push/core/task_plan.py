@@ -24,11 +24,11 @@ from .primitives import MOVES_L, P12Switch, Primitive, Progress, default_params
 from .sequencer import plan_task_sequence
 from .slide import AlongRod
 from .task_gravity import GravityRounds
-from .task_reestimate import Reestimation
 from .task_params import (  # noqa: F401 (the phases: re-exported)
     DONE, ESTIMATING, EXECUTING, FAILED, HOLD, PRIMITIVE_CHOICES, WAITING, SetPoint,
     TaskPlanParams,
 )
+from .task_reestimate import Reestimation
 from .task_step import StepRunning
 #: The clock going back by more than this [ns] means its source restarted (not a reordering).
 CLOCK_RESTART_NS = 1_000_000_000
