@@ -112,7 +112,7 @@ class TaskPlanParams:
     #: ``auto`` with both goals: after S, estimate again in the rigid grasp (the two-level
     #: press, ``min_estimation_s``) before the next step. S holds the torque bias β while the
     #: wrist drifts, and the pivots after it run at 0.75 N, where 10 mN·m of bias is 13 mm of
-    #: r_x (core/estimator.py, ``_end_bias_hold``); the press tells β from r_x again
+    #: r_x (core/estimator.py, ``tie_bias_after_hold``); the press tells β from r_x again
     reestimate_after_slide: bool = True
     #: ``auto`` with both goals: plan G into a sequence where no surface primitive reaches
     #: (False: refuse those goals instead; G's turn overshoots, README "Gravity pivoting (G)")
