@@ -60,6 +60,13 @@ class TaskPlanParams:
     stall_push_after_s: float = 1.5
     stall_push_factor: float = 1.5
     stall_push_max_factor: float = 4.0
+    #: P2 (alone or P1+2's P2 phase) in a grasp shorter than this [m] pushes with f_d,y ×
+    #: this / l̂ (up to ``stall_push_max_factor``) from its start: the table's friction moment
+    #: about the grasp, μ_s·f_y·l·cos θ, is what turns the rod against the grip's torsion at
+    #: N_min, and Table 5.1's 0.75 N was set for the thesis's 15.6 cm grasp (5.3.3). Shorter
+    #: (S leaves 6–9 cm in a sequence) the tip slides along with the gripper instead (measured:
+    #: l 5.9 cm, 34 s of P2 moved the rod 0.5° while θ̂ went 10° in the sliding model). 0: never.
+    pivot_reference_l_m: float = 0.156
     stall_push_descent_m: float = 0.0005
     #: plan P1 only beyond α + this, P2 and S only inside α − this [rad] (the cone's edge, where
     #: neither pivot's torque is large, METHOD.md "with margin"; α from the planner's μ_s)

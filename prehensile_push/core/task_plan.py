@@ -65,6 +65,8 @@ class TaskPlan(GravityRounds, Reestimation, StepRunning):
         self._settle_ref: tuple[float, int] | None = None
         #: × the running step's f_d,y (raised on a pivot's stall, see TaskPlanParams)
         self.push_scale = 1.0
+        #: × P2's f_d,y in a grasp shorter than the thesis's (TaskPlanParams pivot_reference_l_m)
+        self.short_grasp_scale = 1.0
         self._push_ref: tuple[float, int] | None = None
         self._last_fresh_ns: int | None = None  # the last update with a fresh estimate
         self._last_ns: int | None = None  # the previous update's time
@@ -285,6 +287,7 @@ class TaskPlan(GravityRounds, Reestimation, StepRunning):
                  theta_hat: float, height_m: float) -> SetPoint:
         step = self.plan[self.step_index]
         self._note_height_and_side(step, theta_hat, height_m)
+        self._note_grasp_length(step, params, l_hat)
         self._push_on_stall(step, params, l_hat, theta_hat, height_m, now_ns)
         self._x_rate = self._along_rod.x_rate(now_ns, height_m) \
             if self._along_rod is not None and params.slide_along_rod else 0.0

@@ -56,7 +56,29 @@ class StepRunning:
                          theta_hat: float) -> bool:
         return self._push_direction(step, params, theta_hat) != 0 \
             and params.stall_push_after_s > 0.0 \
-            and self.push_scale < params.stall_push_max_factor
+            and self._push_factor() < params.stall_push_max_factor
+
+    def _push_factor(self) -> float:
+        """× the running step's f_d,y: the stall's push or the short grasp's, the larger."""
+        return max(self.push_scale, self.short_grasp_scale)
+
+    def _note_grasp_length(self, step: PlanStep, params: TaskPlanParams, l_hat: float) -> None:
+        """Keep P2's push at the moment about the grasp it has at the thesis's grasp length.
+
+        The table's friction moment about the gripping point, μ_s·f_y·l·cos θ, turns the rod
+        against the grip's torsion at N_min, which does not shrink with l (TaskPlanParams
+        ``pivot_reference_l_m``). Only in P2 (alone or P1+2's P2 phase): P1's push has its own
+        stall rule, read on the height, which falls fast beyond the cone.
+        """
+        p2_phase = step.primitive is Primitive.P2 \
+            or (step.primitive is Primitive.P1_2 and not self.p1_phase)
+        if self._step_start is not None:
+            l_hat = self._step_start[0]  # l is held in a pivot: not each update's noise
+        if not p2_phase or params.pivot_reference_l_m <= 0.0 or l_hat <= 0.0:
+            self.short_grasp_scale = 1.0
+            return
+        self.short_grasp_scale = min(max(1.0, params.pivot_reference_l_m / l_hat),
+                                     params.stall_push_max_factor)
 
     def _push_on_stall(self, step: PlanStep, params: TaskPlanParams, l_hat: float,
                        theta_hat: float, height_m: float, now_ns: int) -> None:
@@ -85,7 +107,7 @@ class StepRunning:
         if ref is None or direction * (height_m - ref[0]) > params.stall_push_descent_m:
             self._push_ref = (height_m, now_ns)
         elif (now_ns - ref[1]) * 1e-9 >= params.stall_push_after_s:
-            self.push_scale = min(self.push_scale * params.stall_push_factor,
+            self.push_scale = min(self._push_factor() * params.stall_push_factor,
                                   params.stall_push_max_factor)
             self._push_ref = (height_m, now_ns)
 
@@ -164,7 +186,7 @@ class StepRunning:
             in_p2 = not self.switch.in_p1
             x_dot_d = self.switch.update(theta_hat)
             if in_p2 and self.switch.in_p1:  # P1's push is its own (the thesis's 0.75 N first)
-                self.push_scale, self._push_ref = 1.0, None
+                self.push_scale, self.short_grasp_scale, self._push_ref = 1.0, 1.0, None
         elif step.primitive is Primitive.P2:
             x_dot_d = sideways_velocity(theta_hat, step.theta_goal_rad, primitive.x_dot_d_m_per_s)
         elif step.primitive is Primitive.S:
@@ -179,7 +201,7 @@ class StepRunning:
             return SetPoint(*params.gravity_slide.set_point(elapsed_s, self._step_start[1]))
         self.process_model = process_model_for(step.primitive, self.p1_phase, theta_hat,
                                                params.surface_mu)
-        return SetPoint(x_dot_d, primitive.y_dot_d_m_per_s, primitive.f_d_y_n * self.push_scale)
+        return SetPoint(x_dot_d, primitive.y_dot_d_m_per_s, primitive.f_d_y_n * self._push_factor())
 
     def _progress(self, step: PlanStep, l_hat: float, theta_hat: float, now_ns: int,
                   params: TaskPlanParams) -> Progress:

@@ -116,6 +116,10 @@ PARAMS = [
           "the rod [m]", 1e-5, 0.05),
     Param("stall_push_factor", 1.5, "how much harder each time [-]", 1.0, 10.0),
     Param("stall_push_max_factor", 4.0, "at most this × the primitive's f_d,y [-]", 1.0, 20.0),
+    Param("pivot_reference_l_m", 0.156, "P2 (and P1+2's P2 phase) in a grasp shorter than this "
+          "pushes with f_d,y × this / l̂ (up to stall_push_max_factor), so that the table's "
+          "friction moment about the grasp stays at the thesis's 15.6 cm grasp's (0: never) [m]",
+          0.0, 1.0),
     Param("sequence_gravity", True, "auto with both l_d and θ_d: plan G into a sequence where "
           "no surface primitive reaches (false: refuse those goals; G's turn overshoots)"),
     Param("reestimate_after_slide", True, "auto with both l_d and θ_d: after S, estimate again "
@@ -209,6 +213,7 @@ class TrajectoryPlannerNode(ros.Node):
             stop_on_estimate=p["stop_on_estimate"],
             stall_push_after_s=p["stall_push_after_s"], stall_push_factor=p["stall_push_factor"],
             stall_push_max_factor=p["stall_push_max_factor"],
+            pivot_reference_l_m=p["pivot_reference_l_m"],
             stall_push_descent_m=p["stall_push_descent_m"],
             cone_margin_rad=math.radians(p["cone_margin_deg"]),
             gravity_lift_m_per_s=p["gravity_lift_m_per_s"],
@@ -381,6 +386,7 @@ class TrajectoryPlannerNode(ros.Node):
             return self._publish_status(waiting_for="re-tare of the F/T sensor")
         params = self._plan_params()
         before, push_before = self.task.phase, self.task.push_scale
+        short_before = self.task.short_grasp_scale
         height = float(self.geometry.gripper_in_task()[1])
         approach_w = self.geometry.gripper_rotation_w @ APPROACH_AXIS_IN_TOOL
         out = self.task.update(now, params, state, fresh, height,
@@ -393,6 +399,12 @@ class TrajectoryPlannerNode(ros.Node):
                 f"the pivot stalls: pushing harder, f_d,y = {out.f_d_y_n:.2f} N "
                 f"(× {self.task.push_scale:.2f})")
             self.diagnostics.values["stall push × f_d,y"] = round(self.task.push_scale, 3)
+        if self.task.short_grasp_scale > short_before:
+            self.get_logger().info(
+                f"P2 in a short grasp: f_d,y = {out.f_d_y_n:.2f} N "
+                f"(× {self.task.short_grasp_scale:.2f}, pivot_reference_l_m / l̂)")
+            self.diagnostics.values["short-grasp push × f_d,y"] = \
+                round(self.task.short_grasp_scale, 3)
         if out.x_dot_d_m_per_s:
             self.x_d += out.x_dot_d_m_per_s * self.period_s
         self._publish_set_points(out.x_dot_d_m_per_s, out.y_dot_d_m_per_s, out.f_d_y_n)

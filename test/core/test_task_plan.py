@@ -188,6 +188,31 @@ def test_p2_near_zero_keeps_its_push():
     assert out.f_d_y_n == pytest.approx(default_params(Primitive.P1_2).f_d_y_n)
 
 
+@pytest.mark.parametrize("l_m, reference_m, factor", [
+    (0.06, 0.156, 0.156 / 0.06),  # after S in a sequence: the thesis's moment about the grasp
+    (0.03, 0.156, 4.0),  # at most stall_push_max_factor
+    (0.20, 0.156, 1.0),  # longer than the thesis's grasp: Table 5.1's 0.75 N
+    (0.06, 0.0, 1.0),  # 0: never
+])
+def test_p2_in_a_short_grasp_pushes_with_the_thesis_moment_about_the_grasp(l_m, reference_m,
+                                                                         factor):
+    # measured: at l 5.9 cm and 0.75 N the tip slid along with the gripper for 34 s (the rod
+    # turned 0.5°); at 0.156/0.059 × 0.75 N it turned through 0 in 2 s
+    params = TaskPlanParams(primitive="P1+2", min_estimation_s=0.1, stall_timeout_s=20.0,
+                            pivot_reference_l_m=reference_m)
+    task = TaskPlan((None, DEG(-45.0)))
+    f_d = default_params(Primitive.P1_2).f_d_y_n
+    _, t = estimated(task, params, l_m=l_m, theta=DEG(2.0))
+    out, t = run(task, params, [(l_m, DEG(2.0), 1e-8)] * 50, t)
+    assert out.f_d_y_n == pytest.approx(factor * f_d) and out.x_dot_d_m_per_s > 0.0
+    # the step's start l̂, not each update's: a noisy l̂ leaves the push where it was
+    out, t = run(task, params, [(2.0 * l_m, DEG(1.0), 1e-8)], t)
+    assert out.f_d_y_n == pytest.approx(factor * f_d)
+    # P1's phase after the switch: the thesis's f_d,y (P1 has its own stall rule)
+    out, _ = run(task, params, [(l_m, DEG(-31.0), 1e-8)], t)
+    assert task.p1_phase and out.f_d_y_n == pytest.approx(f_d)
+
+
 def test_the_height_reading_of_theta_cancels_the_surface_offset_and_l_error():
     from prehensile_push.core.geometry import angle_from_height_change
     l_true, offset = 0.157, 0.002  # the published surface 2 mm low: every height reads 2 mm more
