@@ -301,6 +301,9 @@ class TaskPlan(GravityRounds, Reestimation, StepRunning):
         away = self._turned_away_problem(step, params, theta_hat, height_m)
         if away is not None:  # P2 near the cone's edge: only G brings the rod back
             return self._end(FAILED, away)
+        left = self._slide_left_cone_problem(step, params, theta_hat)
+        if left is not None:  # in a sequence the rest is planned from where the rod went
+            return self._after_slide_left_cone(left, l_hat, theta_hat, params)
         if not params.stop_on_estimate:
             return self._command(step, params, theta_hat, height_m)
         progress = self._progress(step, l_hat, theta_hat, now_ns, params)
@@ -340,6 +343,18 @@ class TaskPlan(GravityRounds, Reestimation, StepRunning):
             return self._end(FAILED, f"stalled: {step.primitive.value} made no progress for "
                                      f"{params.stall_timeout_s:.0f} s")
         return self._command(step, params, theta_hat, height_m)
+
+    def _after_slide_left_cone(self, problem: str, l_hat: float, theta_hat: float,
+                               params: TaskPlanParams) -> SetPoint:
+        """Stop an S that pivoted the rod: alone, fail; in a sequence, plan on from there."""
+        if not params.sequencing(self.goal):
+            return self._end(FAILED, problem)
+        self.reason = problem
+        ended = self._replan(l_hat, theta_hat, params)
+        if ended is not None:
+            return ended
+        self._begin_step(l_hat, theta_hat)
+        return HOLD  # the next step's set point from the next update on
 
     def _replan(self, l_hat: float, theta_hat: float, params: TaskPlanParams) -> SetPoint | None:
         """After a step of a sequence: plan the rest from the new estimate (None: go on).

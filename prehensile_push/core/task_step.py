@@ -23,6 +23,10 @@ PIVOT_READING_MARGIN_RAD = math.radians(2.0)
 #: (the contact's compliance; measured: a rod still at 8.8° read as 11° from θ̂₀ = 6.5°)
 TURNED_AWAY_RAD = math.radians(5.0)
 TURNED_AWAY_DROP_M = 0.005
+#: S turned the rod out of the friction cone: |θ̂| this far [rad] beyond α and past S's start
+#: (S holds θ within ≈ 1° of its start while the tip sticks; measured: a rod G left at −13.7°
+#: against α = 11.6° pivoted to −84° in 9 s of S's 4 N push, which then ran 30 s more)
+SLIDE_LEFT_CONE_RAD = math.radians(5.0)
 
 
 class StepRunning:
@@ -175,6 +179,24 @@ class StepRunning:
                 f"{math.degrees(by_height):.0f}° from {math.degrees(start):.1f}°, beyond the "
                 f"friction cone (α = {math.degrees(friction_cone_rad(params.surface_mu)):.1f}°),"
                 " where only G brings it back; stopped, the rod held")
+
+    def _slide_left_cone_problem(self, step: PlanStep, params: TaskPlanParams,
+                                 theta_hat: float) -> str | None:
+        """Why S must stop: the push turned the rod out of the friction cone (None: it did not).
+
+        S needs the tip stuck (|θ| < α, 4.1); beyond the cone the push pivots the rod under the
+        normal force instead (P1's physics, 4.2), which no slide undoes.
+        """
+        if step.primitive is not Primitive.S or self._step_start is None:
+            return None
+        alpha = friction_cone_rad(params.surface_mu)
+        start = self._step_start[1]
+        if abs(theta_hat) < alpha + SLIDE_LEFT_CONE_RAD \
+                or abs(theta_hat) - abs(start) < SLIDE_LEFT_CONE_RAD:
+            return None
+        return (f"S turned the rod out of the friction cone: θ̂ {math.degrees(start):.1f}° → "
+                f"{math.degrees(theta_hat):.1f}°, beyond α = {math.degrees(alpha):.1f}°, where "
+                "the tip cannot stick and the push pivots the rod; stopped, the rod held")
 
     def _command(self, step: PlanStep, params: TaskPlanParams, theta_hat: float,
                  height_m: float) -> SetPoint:

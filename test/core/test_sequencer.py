@@ -164,6 +164,23 @@ def test_a_rest_no_sequence_reaches_fails_with_the_reason():
     assert "only G" in task.reason
 
 
+def test_an_s_that_pivots_the_rod_out_of_the_cone_stops_and_is_planned_on_from_there():
+    # measured: a rod G had left at −13.7° (α 11.6°) pivoted to −84° in S's 4 N push, and S ran
+    # on for 30 s; now S stops 5° beyond α and the rest is planned from a fresh estimate
+    params = TaskPlanParams(primitive="auto", min_estimation_s=0.1)
+    task = TaskPlan((0.10, D(-45.0)))
+    t = _feed(task, params, [(0.156, D(-3.0), 1e-8)] * 12, 0)
+    assert task.current_step.primitive is S
+    t = _feed(task, params, [(0.150, D(-16.0), 1e-8)], t)  # 4.1° beyond α = 11.9°: on
+    assert task.phase == "executing" and task.current_step.primitive is S
+    t = _feed(task, params, [(0.150, D(-17.5), 1e-8)], t)
+    assert task.phase == "estimating" and "S turned the rod out of the friction cone" \
+        in task.reason and "−3.0° → −17.5°" in task.reason.replace("-", "−")
+    # the rest from there: l still to shorten, so G back into the cone first, then S again
+    _feed(task, params, [(0.150, D(-17.5), 1e-8)] * 12, t)
+    assert [s.primitive for s in task.plan] == [S, G, S, P12] and task.phase == "executing"
+
+
 def test_refused_before_moving_with_the_grasps_orientation():
     params = TaskPlanParams(primitive="auto", min_estimation_s=0.1)
     task = TaskPlan((0.10, D(-45.0)))

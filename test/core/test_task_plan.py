@@ -213,6 +213,15 @@ def test_p2_in_a_short_grasp_pushes_with_the_thesis_moment_about_the_grasp(l_m, 
     assert task.p1_phase and out.f_d_y_n == pytest.approx(f_d)
 
 
+def test_s_alone_stops_when_it_pivots_the_rod_out_of_the_friction_cone():
+    params = TaskPlanParams(primitive="S", min_estimation_s=0.1)
+    task = TaskPlan((0.10, None))
+    _, t = estimated(task, params, theta=DEG(2.0))
+    run(task, params, [(0.150, DEG(2.0 + 0.1 * i), 1e-8) for i in range(150)], t)
+    assert task.phase == "failed" and task.reason.startswith("S turned the rod out of the "
+                                                             "friction cone: θ̂ 2.0° → 16.9°")
+
+
 def test_the_height_reading_of_theta_cancels_the_surface_offset_and_l_error():
     from prehensile_push.core.geometry import angle_from_height_change
     l_true, offset = 0.157, 0.002  # the published surface 2 mm low: every height reads 2 mm more
