@@ -223,7 +223,8 @@ class StepRunning:
             return SetPoint(*params.gravity_slide.set_point(elapsed_s, self._step_start[1]))
         self.process_model = process_model_for(step.primitive, self.p1_phase, theta_hat,
                                                params.surface_mu)
-        return SetPoint(x_dot_d, primitive.y_dot_d_m_per_s, primitive.f_d_y_n * self._push_factor())
+        return SetPoint(x_dot_d, primitive.y_dot_d_m_per_s,
+                        primitive.f_d_y_n * self._push_factor())
 
     def _progress(self, step: PlanStep, l_hat: float, theta_hat: float, now_ns: int,
                   params: TaskPlanParams) -> Progress:

@@ -194,8 +194,8 @@ def test_p2_near_zero_keeps_its_push():
     (0.20, 0.156, 1.0),  # longer than the thesis's grasp: Table 5.1's 0.75 N
     (0.06, 0.0, 1.0),  # 0: never
 ])
-def test_p2_in_a_short_grasp_pushes_with_the_thesis_moment_about_the_grasp(l_m, reference_m,
-                                                                         factor):
+def test_p2_in_a_short_grasp_pushes_with_the_thesis_moment_about_the_grasp(
+        l_m, reference_m, factor):
     # measured: at l 5.9 cm and 0.75 N the tip slid along with the gripper for 34 s (the rod
     # turned 0.5°); at 0.156/0.059 × 0.75 N it turned through 0 in 2 s
     params = TaskPlanParams(primitive="P1+2", min_estimation_s=0.1, stall_timeout_s=20.0,
