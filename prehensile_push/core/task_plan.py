@@ -287,7 +287,7 @@ class TaskPlan(GravityRounds, Reestimation, StepRunning):
                  theta_hat: float, height_m: float) -> SetPoint:
         step = self.plan[self.step_index]
         self._note_height_and_side(step, theta_hat, height_m)
-        self._note_grasp_length(step, params, l_hat)
+        self._note_grasp_length(step, params)
         self._push_on_stall(step, params, l_hat, theta_hat, height_m, now_ns)
         self._x_rate = self._along_rod.x_rate(now_ns, height_m) \
             if self._along_rod is not None and params.slide_along_rod else 0.0

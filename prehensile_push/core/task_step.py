@@ -66,18 +66,18 @@ class StepRunning:
         """× the running step's f_d,y: the stall's push or the short grasp's, the larger."""
         return max(self.push_scale, self.short_grasp_scale)
 
-    def _note_grasp_length(self, step: PlanStep, params: TaskPlanParams, l_hat: float) -> None:
+    def _note_grasp_length(self, step: PlanStep, params: TaskPlanParams) -> None:
         """Keep P2's push at the moment about the grasp it has at the thesis's grasp length.
 
         The table's friction moment about the gripping point, μ_s·f_y·l·cos θ, turns the rod
         against the grip's torsion at N_min, which does not shrink with l (TaskPlanParams
         ``pivot_reference_l_m``). Only in P2 (alone or P1+2's P2 phase): P1's push has its own
-        stall rule, read on the height, which falls fast beyond the cone.
+        stall rule, read on the height, which falls fast beyond the cone. l̂ is the step's
+        start's: l is held in a pivot, and each update's l̂ carries its noise.
         """
         p2_phase = step.primitive is Primitive.P2 \
             or (step.primitive is Primitive.P1_2 and not self.p1_phase)
-        if self._step_start is not None:
-            l_hat = self._step_start[0]  # l is held in a pivot: not each update's noise
+        l_hat = self._step_start[0] if self._step_start is not None else 0.0
         if not p2_phase or params.pivot_reference_l_m <= 0.0 or l_hat <= 0.0:
             self.short_grasp_scale = 1.0
             return
