@@ -27,6 +27,7 @@ from .planning import (
 )
 from .primitives import (
     P12Switch,
+    PivotHeightTarget,
     Primitive,
     PrimitiveParams,
     Progress,
@@ -57,9 +58,10 @@ __all__ = [
     "RodState", "contact_vector_from_state", "height_map", "state_from_contact_vector",
     "GraspController", "GraspOutput", "GraspParams", "reference_force",
     "HandMapResult", "HandMode", "apply_hand_map",
-    "P12Switch", "Plan", "PlanStep", "Primitive", "PrimitiveParams", "Progress",
-    "Unreachable", "beyond_friction_cone", "check_progress", "default_params", "friction_cone_rad",
-    "goal_height", "p1_raises", "plan_primitives", "plan_single", "process_model_for",
+    "P12Switch", "PivotHeightTarget", "Plan", "PlanStep", "Primitive", "PrimitiveParams",
+    "Progress", "Unreachable", "beyond_friction_cone", "check_progress", "default_params",
+    "friction_cone_rad", "goal_height", "p1_raises", "plan_primitives", "plan_single",
+    "process_model_for",
     "sideways_velocity", "slide_shortens",
     "matrix_to_quat", "quat_from_axis_angle", "quat_multiply", "quat_normalize", "quat_to_matrix",
     "WrenchLowPass", "WrenchLowPassParams",

@@ -16,6 +16,13 @@ Sign check with f_y ≥ 0 the surface reaction: f_y < f_r,y means the rod yields
 and the gripper descends faster than the trajectory, so the grip must rise: e_f > 0 → N up,
 the thesis's sign.
 
+A pivot that lifts the gripping point (P2 turning |θ| towards 0: core.primitives.
+PivotHeightTarget) inverts the causality: a looser grip lets the rod turn and push the gripper
+up faster. The admittance rises at the trajectory's rate at the same reaction, f_r,y from
+(4.19), now above f_d,y (clamped to [f_d,y, 2·f_d,y], the descent's range mirrored: the rise
+rate at most |ẏ_d|), and the error's sign turns: e_f = f_y − f_r,y (below the trajectory, the
+grip falls; past the goal height, f_r,y = f_d,y brakes as in the descent).
+
 The integral is kept as the integral term u_i = K_i·∫e_f [N], started at N_0 (thesis: N_0 =
 N_max, a rigid grasp). Anti-windup by conditional integration: while the output is saturated
 the integral moves only up to the saturation's edge (u_p + u_i = the limit), not into it, and
@@ -73,11 +80,13 @@ class GraspParams:
 
 def reference_force(
     f_d_y_n: float, beta_per_s: float, y_dot_d_m_per_s: float, goal_height_m: float,
-    height_m: float,
+    height_m: float, rising: bool = False,
 ) -> float:
     """Return the reference reaction f_r,y [N] (4.18–4.19), clamped to [0, f_d,y].
 
-    Heights [m] of the goal ȳ_d and of the gripping point y, β [1/s], ẏ_d < 0 [m/s].
+    Heights [m] of the goal ȳ_d and of the gripping point y, β [1/s], ẏ_d < 0 [m/s];
+    ``rising``: the way to the goal lifts the gripping point, clamped to [f_d,y, 2·f_d,y]
+    (module docstring).
     """
     f_d = _checks.positive("f_d_y_n", f_d_y_n, "N")
     beta = _checks.positive("beta_per_s", beta_per_s, "1/s")
@@ -87,6 +96,8 @@ def reference_force(
     e_y = (_checks.finite("goal_height_m", goal_height_m, "m")
            - _checks.finite("height_m", height_m, "m"))
     f_r = f_d * (1.0 - beta * e_y / v_d)  # (4.19)
+    if rising:
+        return min(max(f_r, f_d), 2.0 * f_d)
     return min(max(f_r, 0.0), f_d)
 
 
@@ -136,12 +147,14 @@ class GraspController:
         f_y_n: float,
         height_m: float,
         goal_height_m: float | None,
+        rising: bool = False,
     ) -> GraspOutput:
         """One period ``dt_s`` [s] (50 Hz in the thesis).
 
         f_y_n: surface reaction [N] (filtered); height_m: gripping point's height y above the
         surface [m] (in contact y = g(l̂, θ̂) = −r_y, 4.20); goal_height_m: ȳ_d = g(l_d, θ_d) [m]
-        (4.16), or None when there is no valid estimate/goal — then N_max is held.
+        (4.16), or None when there is no valid estimate/goal — then N_max is held; ``rising``:
+        the way to ȳ_d lifts the gripping point (module docstring).
         """
         dt = _checks.positive("dt_s", dt_s, "s")
         f_y = _checks.finite("f_y_n", f_y_n, "N")
@@ -151,8 +164,9 @@ class GraspController:
         y_goal = _checks.finite("goal_height_m", goal_height_m, "m")
         p = self.params
 
-        f_r = reference_force(p.f_d_y_n, p.beta_per_s, p.y_dot_d_m_per_s, y_goal, y)  # (4.19)
-        e_f = f_r - f_y  # (4.22)
+        f_r = reference_force(p.f_d_y_n, p.beta_per_s, p.y_dot_d_m_per_s, y_goal, y,
+                              rising)  # (4.19)
+        e_f = f_y - f_r if rising else f_r - f_y  # (4.22): > 0 raises the grip
         u_p = p.k_p_n_per_n * e_f
         u_i = self._u_i + p.k_i_per_s * e_f * dt  # (4.23), as the integral term
         u_i = min(max(u_i, p.n_min_n), p.n_max_n)

@@ -224,6 +224,43 @@ def goal_height(
     return height_map(l_hat_m, theta_d_rad)
 
 
+class PivotHeightTarget:
+    """The height the grip law steers a pivot to, and whether the way there rises.
+
+    The thesis's grip law (4.19) brakes a descent: every P1 and P1+2 of its experiments lowers
+    the gripping point, h = l·cos θ. P2 turning |θ| down towards 0 lifts it instead, and there
+    the same law holds the rigid grasp (below ȳ_d it reads "past the goal": f_r = f_d,y, which
+    the admittance already holds, so e_f ≈ 0 and N stays at N_0 = N_max; measured: P2 from
+    10.5° towards 5.9° at l 13.7 cm crept 0.08°/s at 120 N for 100 s). The way is fixed when the
+    step starts (θ̂ then; its overshoot must brake, not release): P2 to θ_d on its side (or 0)
+    with |θ_d| < |θ̂| rises to ȳ_d = g(l̂, θ_d); P2 across 0 to a goal above rises to the top,
+    g(l̂, 0) = l̂, until θ̂ has crossed 0 and then descends to ȳ_d as the thesis's law does;
+    everything else descends (S to g(l_d, θ̂), the pivots to g(l̂, θ_d): :func:`goal_height`).
+    """
+
+    def __init__(self, primitive: Primitive, theta_start_rad: float, theta_d_rad: float,
+                 l_hat_m: float) -> None:
+        self.primitive = Primitive(primitive)
+        th = _checks.finite("theta_start_rad", theta_start_rad, "rad")
+        th_d = _checks.finite("theta_d_rad", theta_d_rad, "rad")
+        l_m = _checks.positive("l_hat_m", l_hat_m, "m")
+        self.start_rad = th
+        self.to_goal = self.primitive is Primitive.P2 and th * th_d >= 0.0 \
+            and abs(th_d) < abs(th)  # (θ_d = 0: to the top)
+        self.to_top = self.primitive is Primitive.P2 and th * th_d < 0.0 \
+            and height_map(l_m, th_d) > height_map(l_m, th)
+
+    def target(self, l_hat_m: float, theta_hat_rad: float, l_d_m: float,
+               theta_d_rad: float) -> tuple[float, bool]:
+        """Return (height [m], rising) for the estimate (l̂, θ̂) and the goal (l_d, θ_d)."""
+        if self.to_top and theta_hat_rad * self.start_rad <= 0.0:
+            self.to_top = False  # crossed 0: the descent to θ_d from here (latched)
+        if self.to_top:
+            return _checks.positive("l_hat_m", l_hat_m, "m"), True
+        return goal_height(self.primitive, l_hat_m, theta_hat_rad, l_d_m, theta_d_rad), \
+            self.to_goal
+
+
 class Progress(Enum):
     RUNNING = "running"
     REACHED = "reached"

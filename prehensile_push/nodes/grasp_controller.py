@@ -17,7 +17,9 @@
 
 While a primitive runs, the core's GraspController tracks the reference reaction f_r,y of the
 exponential height trajectory (β) with its gains from Table 5.1 (per primitive, overridable as
-parameters ``<primitive>.k_p`` ...). Otherwise — before the task, while estimating, without a fresh
+parameters ``<primitive>.k_p`` ...); a P2 that turns |θ| towards 0 lifts the gripping point and
+is braked in the rising form (core.primitives.PivotHeightTarget, fixed at the step's start by
+θ̂ then). Otherwise — before the task, while estimating, without a fresh
 estimate (> ``estimate_timeout_s``) or wrench, or if the planner is silent — it holds N_max: the
 rigid grasp. When the task is done it keeps the grip it has. The command never leaves
 [N_min, N_max] and the gripper is never told to open. The wrench, the estimate and the planner are
@@ -42,7 +44,7 @@ import sys
 
 import prehensile_push.ros as ros
 from prehensile_push.core import (
-    GraspController, Primitive, default_params, goal_height,
+    GraspController, PivotHeightTarget, Primitive, default_params,
 )
 from prehensile_push.core.gravity import (
     STANDARD_GRAVITY_M_S2, GravityBrake, GravityBrakeParams, brake_floor_n,
@@ -135,6 +137,8 @@ class GraspControllerNode(ros.Node):
         self.y_dot_d: float | None = None
         self.f_d: float | None = None
         self.controller_key = None
+        self.height_target: PivotHeightTarget | None = None  # the running pivot's way
+        self.height_target_key = None
         self.brake: GravityBrake | None = None  # the running G turn's
         self.slide: SlideGrip | None = None  # the running GS step's
         self.after_gravity = False  # a G turn has run: at the end the grip holds N_max
@@ -272,6 +276,16 @@ class GraspControllerNode(ros.Node):
             self.controller, self.controller_key = GraspController(params), key
         return self.controller
 
+    def _height_target_for(self, primitive: Primitive, estimate,
+                           theta_goal_rad: float) -> PivotHeightTarget:
+        """Return the step's height target, its way (rising or not) fixed by θ̂ at its start."""
+        key = (primitive, self.status.step, theta_goal_rad)
+        if self.height_target is None or self.height_target_key != key:
+            self.height_target = PivotHeightTarget(primitive, estimate.theta_rad,
+                                                   theta_goal_rad, estimate.l_m)
+            self.height_target_key = key
+        return self.height_target
+
     def _publish(self, grip_n: float, reference_n: float | None, f_y: float | None) -> None:
         self.grip_n = grip_n
         self.force_pub.publish(ros.Float64(data=float(grip_n)))
@@ -349,10 +363,12 @@ class GraspControllerNode(ros.Node):
                 or l_goal is None or theta_goal is None:
             self.controller = None
             return self._publish(n_max, None, f_y)
-        target = goal_height(primitive, estimate.l_m, estimate.theta_rad,
-                             float(l_goal), float(theta_goal))
-        out = self._controller_for(primitive).step(self.period_s, f_y, estimate.height_m, target)
-        self.diagnostics.set_state(OK, f"controlling the grip ({primitive.value})")
+        target, rising = self._height_target_for(primitive, estimate, float(theta_goal)).target(
+            estimate.l_m, estimate.theta_rad, float(l_goal), float(theta_goal))
+        out = self._controller_for(primitive).step(self.period_s, f_y, estimate.height_m, target,
+                                                   rising)
+        self.diagnostics.set_state(OK, f"controlling the grip ({primitive.value}"
+                                       + (", rising: a pivot towards 0)" if rising else ")"))
         self.watchdog.note_released()
         self._publish(out.grip_force_n, out.reference_force_n, f_y)
 

@@ -24,6 +24,34 @@ def test_reference_force_clamped_and_equal_to_desired_at_the_goal():
     assert reference_force(0.75, 0.75, -0.02, 0.11, 0.10) == 0.75  # below the goal: full brake
 
 
+def test_a_rising_reference_mirrors_the_descents_range_above_f_d():
+    # the gripping point below the goal height on a way that rises: f_r from (4.19), in
+    # [f_d, 2·f_d]; above the goal height (past it): f_d, the brake
+    assert reference_force(0.75, 0.75, -0.02, 0.11, 0.11, rising=True) == pytest.approx(0.75)
+    assert reference_force(0.75, 0.75, -0.02, 0.11, 0.10, rising=True) == pytest.approx(
+        0.75 * (1 + 0.75 * 0.01 / 0.02))
+    assert reference_force(0.75, 0.75, -0.02, 0.20, 0.10, rising=True) == 1.5
+    assert reference_force(0.75, 0.75, -0.02, 0.11, 0.12, rising=True) == 0.75
+
+
+def test_a_rising_pivot_lets_go_of_the_rigid_grasp_and_brakes_past_its_goal():
+    # P2 turning |θ| towards 0: the admittance holds f_y = f_d,y while the rod does not turn.
+    # The thesis's law reads the goal above as "past it" and keeps N_0 = N_max; the rising
+    # form lets go, and once past the goal height a rod still pushing up is braked.
+    f_d = 3.0
+    params = GraspParams(f_d_y_n=f_d)
+    descent, rising = GraspController(params), GraspController(params)
+    for _ in range(100):  # 2 s, the goal 1.6 mm above (P2 10.5° → 5.9° at l 13.7 cm)
+        held = descent.step(0.02, f_d, 0.1347, 0.1363)
+        loose = rising.step(0.02, f_d, 0.1347, 0.1363, rising=True)
+    assert held.grip_force_n == 120.0
+    assert loose.grip_force_n == params.n_min_n and loose.force_error_n < 0.0
+    grip = rising.grip_force_n
+    for _ in range(10):  # past the goal height, the rod still pushing the gripper up
+        out = rising.step(0.02, 1.5 * f_d, 0.1370, 0.1363, rising=True)
+    assert out.grip_force_n > grip + 10.0
+
+
 def test_height_map():
     assert height_map(0.16, math.radians(60)) == pytest.approx(0.08)  # (4.20)
 

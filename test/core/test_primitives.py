@@ -6,6 +6,7 @@ from hypothesis import strategies as st
 
 from prehensile_push.core import (
     P12Switch,
+    PivotHeightTarget,
     beyond_friction_cone,
     friction_cone_rad,
     Primitive,
@@ -76,6 +77,35 @@ def test_process_model_and_goal_height():
     assert Primitive.P1_2.param_key == "P1_2" and Primitive.S.param_key == "S"
     assert goal_height(Primitive.S, 0.156, 0.0, 0.10, 0.0) == pytest.approx(0.10)
     assert goal_height(Primitive.P1, 0.156, D(-20), 0.156, D(-60)) == pytest.approx(0.078)
+
+
+@pytest.mark.parametrize("primitive, start_deg, goal_deg, rising", [
+    (Primitive.P2, 10.5, 5.9, True),  # |θ| down on its side: the gripping point rises
+    (Primitive.P2, 10.5, 0.0, True),  # to 0: to the top
+    (Primitive.P2, 2.0, -11.0, False),  # across 0 to a lower goal: the thesis's descent
+    (Primitive.P2, -3.0, -9.0, False),  # |θ| up on its side
+    (Primitive.P1, -46.0, -45.0, False),  # P1 past its goal brakes as the thesis's law does
+    (Primitive.P1_2, 5.0, -45.0, False),
+    (Primitive.S, 8.0, 8.0, False),
+])
+def test_a_pivot_towards_0_rises_to_its_goal_height(primitive, start_deg, goal_deg, rising):
+    l_m = 0.137
+    target = PivotHeightTarget(primitive, D(start_deg), D(goal_deg), l_m)
+    height, up = target.target(l_m, D(start_deg), 0.10, D(goal_deg))
+    assert up is rising
+    assert height == pytest.approx(goal_height(primitive, l_m, D(start_deg), 0.10, D(goal_deg)))
+    # the way is the step's: an overshoot past the goal towards 0 still brakes as a rise
+    assert target.target(l_m, D(goal_deg) * 0.5, 0.10, D(goal_deg))[1] is rising
+
+
+def test_a_pivot_across_0_to_a_higher_goal_rises_to_the_top_then_descends():
+    l_m = 0.137
+    target = PivotHeightTarget(Primitive.P2, D(10.5), D(-7.1), l_m)
+    assert target.target(l_m, D(10.5), l_m, D(-7.1)) == (pytest.approx(l_m), True)
+    assert target.target(l_m, D(2.0), l_m, D(-7.1)) == (pytest.approx(l_m), True)
+    lower = (pytest.approx(l_m * math.cos(D(7.1))), False)
+    assert target.target(l_m, D(-0.5), l_m, D(-7.1)) == lower  # crossed 0: the descent
+    assert target.target(l_m, D(0.5), l_m, D(-7.1)) == lower  # latched: θ̂'s noise at 0
 
 
 def test_progress():
