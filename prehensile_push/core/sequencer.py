@@ -7,7 +7,8 @@ sequences in which every step passes its primitive's applicability rules, each k
 (core.planning: direction, friction cone, clearance, the grasp's orientation; core.gravity: G).
 
 What each primitive can do (the search's moves; α = atan μ_s, m the cone margin):
-  * S: l down to l_d with θ held, only inside the cone, |θ| < α − m (4.1);
+  * S: l down to l_d with θ held, only inside the cone, |θ| < α − m (4.1), and in a sequence
+    only within a fraction f of it, |θ| ≤ f·(α − m) (TaskPlanParams.slide_cone_fraction);
   * P1: |θ| up on its side, from beyond the cone, |θ| > α + m (4.2);
   * P2: inside the cone, either side, through 0 (4.3);
   * P1+2: from inside the cone to beyond it, on either side (5.3.3);
@@ -50,11 +51,13 @@ def step_problem(
     min_clearance_m: float | None = None,
     gripper_vs_normal_rad: float | None = None,
     orientation_tolerance_rad: float = math.radians(10.0),
+    slide_cone_fraction: float = 1.0,
 ) -> str | None:
     """Why ``primitive`` cannot take the rod from ``state`` to ``target`` (None: it can).
 
     States are (l [m], θ [rad]); μ_s the surface's friction; the grasp's orientation against
-    the normal [rad] (None: unknown, not checked) with its tolerance [rad].
+    the normal [rad] (None: unknown, not checked) with its tolerance [rad]; S only where
+    |θ| ≤ ``slide_cone_fraction`` × (α − margin) (1: anywhere the tip sticks, 4.1).
     """
     p = Primitive(primitive)
     (l_m, th), (l_t, th_t) = state, target
@@ -70,6 +73,10 @@ def step_problem(
         if not p2_pivots(th, mu_s, m):
             return (f"S needs the tip to stick, |θ| < α = {deg(friction_cone_rad(mu_s)):.1f}° "
                     f"(θ = {deg(th):.1f}°)")
+        bound = slide_cone_fraction * (friction_cone_rad(mu_s) - m)
+        if abs(th) > bound + 1e-12:
+            return (f"S slides only within {slide_cone_fraction:g} of the friction cone, "
+                    f"|θ| ≤ {deg(bound):.1f}° (θ = {deg(th):.1f}°)")
     elif l_t != l_m:
         return f"{p.value} holds l"
     elif p is Primitive.P1 and not (p1_raises(th, th_t) and p1_pivots(th, mu_s, m)):
@@ -89,11 +96,15 @@ def step_problem(
 def _moves(primitive: Primitive, state: tuple[float, float], goal: tuple[float, float],
            waypoint_rad: float, l_tol_m: float,
            theta_tol_rad: float) -> list[tuple[float, float]]:
-    """Return the targets a step of ``primitive`` may aim at from ``state``: the goal's, or ±w."""
+    """Return the targets a step of ``primitive`` may aim at from ``state``: the goal's, or ±w.
+
+    P2 may also aim at 0, where S slides if its band (``slide_cone_fraction``) is narrower than
+    w; G does not: it turns the rod towards hanging and overshoots towards 0 (module docstring).
+    """
     (l_m, th), (l_d, th_d) = state, goal
     if primitive is Primitive.S:
         return [(l_d, th)] if abs(l_m - l_d) > l_tol_m else []
-    angles = (th_d, waypoint_rad, -waypoint_rad)
+    angles = (th_d, waypoint_rad, -waypoint_rad) + ((0.0,) if primitive is Primitive.P2 else ())
     return [(l_m, a) for a in dict.fromkeys(angles) if abs(a - th) > theta_tol_rad]
 
 
@@ -138,6 +149,7 @@ def plan_sequence(
     mu_grip_max: float = 1.0,
     gripper_floor_n: float = 0.5,
     gravity_problem: str | None = None,
+    slide_cone_fraction: float = 1.0,
 ) -> Plan | Unreachable:
     """Plan a sequence from ``state`` to ``goal`` (both (l [m], θ [rad])), or say why none can.
 
@@ -147,6 +159,9 @@ def plan_sequence(
     ``gripper_floor_n`` [N] go to the gravity-sliding rule of a longer l_d (as in
     :func:`~prehensile_push.core.planning.plan_primitives`); the rest as :func:`step_problem`.
     """
+    fraction = _checks.finite("slide_cone_fraction", slide_cone_fraction)
+    if not 0.0 <= fraction <= 1.0:
+        raise ValueError(f"slide_cone_fraction must lie in [0, 1], got {fraction}")
     l_m = _checks.positive("l_m (state)", state[0], "m")
     th = _checks.finite("theta_rad (state)", state[1], "rad")
     l_d = _checks.positive("l_d_m (goal)", goal[0], "m")
@@ -169,7 +184,8 @@ def plan_sequence(
         first, l_m = (PlanStep(Primitive.GS, l_d, th),), l_d
     rules = dict(angle_margin_rad=margin, min_clearance_m=min_clearance_m,
                  gripper_vs_normal_rad=gripper_vs_normal_rad,
-                 orientation_tolerance_rad=orientation_tolerance_rad)
+                 orientation_tolerance_rad=orientation_tolerance_rad,
+                 slide_cone_fraction=fraction)
     waypoint = 0.5 * max(friction_cone_rad(mu_s) - margin, 0.0)
     use_gravity = use_gravity and gravity_problem is None
     for allowed in (SURFACE, SURFACE + (Primitive.G,)) if use_gravity else (SURFACE,):
@@ -243,6 +259,6 @@ def plan_task_sequence(params, state: tuple[float, float], goal: tuple[float, fl
             orientation_tolerance_rad=params.orientation_tolerance_rad,
             use_gravity=params.sequence_gravity, rod_weight_n=params.rod_weight_n,
             mu_grip_max=params.mu_grip_max, gripper_floor_n=params.gripper_floor_n,
-            gravity_problem=gravity_problem)
+            gravity_problem=gravity_problem, slide_cone_fraction=params.slide_cone_fraction)
     except ValueError as exc:
         return Unreachable(str(exc))

@@ -71,6 +71,12 @@ class TaskPlanParams:
     #: plan P1 only beyond α + this, P2 and S only inside α − this [rad] (the cone's edge, where
     #: neither pivot's torque is large, METHOD.md "with margin"; α from the planner's μ_s)
     cone_margin_rad: float = 0.0
+    #: in a sequence (auto) S slides only where |θ̂| ≤ this × (α − cone margin), else a pivot
+    #: first brings the rod to ±w = half of it (or 0): the push along the rod meets the table
+    #: at θ, the planner's μ_s is nominal (α 9.6–13.9° over the scenarios' ±20 %), θ̂ errs by
+    #: 1–3°, and θ grew 10.5° → 12.6° over a 6.5 cm slide at the edge before the rod left
+    #: the tips (random goals, draw 7). 0.6: w plus P2's 1° tolerance at α ≈ 12°. 1: the cone.
+    slide_cone_fraction: float = 0.6
     #: G lifts the gripping point at this rate [m/s] until the rod's tip at θ_d clears the
     #: surface by ``gravity_clearance_m`` [m] (the tip drops as |θ| falls: l·cos θ grows)
     gravity_lift_m_per_s: float = 0.02

@@ -124,6 +124,7 @@ class TrajectoryPlannerNode(ros.Node):
             pivot_reference_l_m=p["pivot_reference_l_m"],
             stall_push_descent_m=p["stall_push_descent_m"],
             cone_margin_rad=math.radians(p["cone_margin_deg"]),
+            slide_cone_fraction=p["slide_cone_fraction"],
             gravity_lift_m_per_s=p["gravity_lift_m_per_s"],
             gravity_clearance_m=p["gravity_clearance_m"], rod_weight_n=self.rod_weight_n,
             gravity_slide=SlideTimeline(release_s=p["gravity_slide_release_s"],

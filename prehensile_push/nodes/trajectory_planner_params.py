@@ -93,6 +93,9 @@ PARAMS = [
           "(0: l̂'s value only) [-]", 0.0, 10.0),
     Param("cone_margin_deg", 0.0, "plan P1 only beyond the friction cone's angle α + this, P2 "
           "and S only inside α − this (auto) [deg]", 0.0, 30.0),
+    Param("slide_cone_fraction", 0.6, "in a sequence (auto) S slides only where |θ̂| ≤ this × "
+          "(α − cone_margin_deg); else a pivot first brings θ to half the cone or 0 (1: "
+          "anywhere the tip sticks) [-]", 0.0, 1.0),
     Param("timeout_s", 120.0, "failed when the task takes longer than this [s]", 1.0, 3600.0),
     # 80 ms: with the 10 ms tick, the hold within 100 ms of the estimate's last sample (issue 15)
     Param("estimate_timeout_s", 0.08, "hold when the estimate is older than this [s]", 0.01, 10.0),

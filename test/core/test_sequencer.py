@@ -87,6 +87,22 @@ def test_unreachable_goals_say_why(start, goal, kw, words):
     assert not res.reachable and words in res.reason
 
 
+def test_in_a_sequence_s_slides_only_within_a_fraction_of_the_cone():
+    # random goals, draw 7: (13.7 cm, 10.6°) to (5.7 cm, −7.1°), near the edge (α 11.9°)
+    start, goal = (0.137, D(10.6)), (0.057, D(-7.1))
+    assert kinds(plan_sequence(start, goal, MU_S)) == (S, P2)  # the whole cone: S first
+    plan = plan_sequence(start, goal, MU_S, slide_cone_fraction=0.6)
+    assert kinds(plan) == (P2, S)  # across 0 to θ_d, inside 0.6 of the cone, then S there
+    assert plan.steps[1].theta_goal_rad == pytest.approx(D(-7.1))
+    why = step_problem(S, start, (0.057, D(10.6)), MU_S, slide_cone_fraction=0.6)
+    assert why.startswith("S slides only within 0.6 of the friction cone, |θ| ≤ 7.1°")
+    # a goal S cannot take from beyond the band: the pivot aims at 0 first
+    plan = plan_sequence((0.137, D(10.6)), (0.06, D(10.6)), MU_S, slide_cone_fraction=0.25)
+    assert kinds(plan) == (P2, S, P2) and plan.steps[0].theta_goal_rad == 0.0
+    with pytest.raises(ValueError, match="slide_cone_fraction"):
+        plan_sequence(start, goal, MU_S, slide_cone_fraction=1.5)
+
+
 def test_the_cones_edge_is_reached_by_g_from_beyond_it():
     edge = -math.atan(MU_S)
     plan = plan_sequence((0.156, D(-30)), (0.156, edge), MU_S, angle_margin_rad=D(2))
@@ -211,11 +227,13 @@ def test_g_then_the_touch_then_s_in_one_task(past_deg):
     assert math.degrees(goal) == pytest.approx(-40.0 + 0.6 * 35.0)
     t = _feed(task, params, [(l, goal + D(past_deg), 1e-8)], t, height=0.4)
     assert task.phase == "estimating" and task.gravity_round == 1
-    # the touch found −8°: inside the cone, so no more G: S at −8°, then P2 to −5°
+    # the touch found −8°: inside the cone, so no more G; beyond S's band (0.6 of the cone,
+    # 7.1°), so P2 to −5° first (towards 0: the rising grip law), then S there
     _feed(task, params, [(l, D(-8.0), 1e-8)] * 13, t, height=0.25)
     assert task.phase == "executing", task.reason
-    assert [s.primitive for s in task.plan] == [G, S, P2]  # the G turn stays in the status
-    assert task.current_step.primitive is S and task.step_index == 1
+    assert [s.primitive for s in task.plan] == [G, P2, S]  # the G turn stays in the status
+    assert task.current_step.primitive is P2 and task.step_index == 1
+    assert task.plan[2].theta_goal_rad == pytest.approx(D(-5.0))
 
 
 @pytest.mark.parametrize("variance_m2, planned", [(4.9e-6, True), (1e-8, False)])
