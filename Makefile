@@ -34,7 +34,7 @@ test-two-hosts: $(STAMP)
 # Beyond the thesis (issue 14): primitives G and GS, P1 on an unknown tilted table, a sequence S → P1+2, a closed-loop
 # lockstep run each (minutes); left out of `make test` (setup.cfg) to keep it near 15 minutes.
 test-beyond: $(STAMP)
-	$(PY) -m pytest -q -s -m "beyond and not surface_sweep" test/integration/test_gravity.py test/integration/test_gravity_slide.py test/integration/test_unknown_surface.py test/integration/test_sequences.py
+	$(PY) -m pytest -q -s -m "beyond and not surface_sweep" test/integration/test_gravity.py test/integration/test_gravity_slide.py test/integration/test_unknown_surface.py test/integration/test_sequences.py test/integration/test_p2_towards_zero.py
 
 # The unknown surface (issue 14) on tables tilted ±10° about either horizontal axis, a closed-loop
 # lockstep run each (about a minute quiet); `make test` runs one tilted case.
